@@ -1,0 +1,510 @@
+//! Drawing a [`Figure`] onto any plotters backend: layout of the stacked
+//! panels, grid and axes, series (clipped to the plot area, broken at missing
+//! values), markers, reference lines and the legend.
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::axis::{fixed_range, to_axis, Axis, Extent};
+use crate::figure::{Figure, LineStyle, Panel, Scale, Series};
+use crate::PALETTE;
+
+/// Font family every text uses; the embedded font is registered under it.
+pub(crate) const FONT: &str = "sans-serif";
+const TITLE_SIZE: f64 = 28.0;
+const CAPTION_SIZE: f64 = 22.0;
+const AXIS_LABEL_SIZE: f64 = 20.0;
+const TICK_LABEL_SIZE: f64 = 18.0;
+const LEGEND_SIZE: f64 = 18.0;
+const LINE_WIDTH: u32 = 2;
+const POINT_RADIUS: i32 = 4;
+const MARKER_RADIUS: i32 = 7;
+/// Panels smaller than this (in pixels, plus room for a caption) are left
+/// blank: their axes would not fit.
+const MIN_PANEL_WIDTH: u32 = 220;
+const MIN_PANEL_HEIGHT: u32 = 140;
+
+type Point = (f64, f64);
+
+/// Converts any displayable plotters error into our message string.
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+fn palette_color(index: usize) -> RGBColor {
+    let (r, g, b) = PALETTE[index % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+/// Draws the whole figure on `root` (which must already have the figure's
+/// size). Does not call `present`.
+pub(crate) fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(err)?;
+    let (_, height) = root.dim_in_pixel();
+    // plotters mis-lays out (and may panic on) areas smaller than their
+    // contents, so titles and panels that do not fit are left out.
+    let area = if fig.title.trim().is_empty() || f64::from(height) < 3.0 * TITLE_SIZE + 20.0 {
+        root.clone()
+    } else {
+        root.titled(&fig.title, (FONT, TITLE_SIZE).into_font().color(&BLACK))
+            .map_err(err)?
+    };
+    if fig.panels.is_empty() {
+        return Ok(());
+    }
+    let areas = area.split_evenly((fig.panels.len(), 1));
+    for (panel, sub) in fig.panels.iter().zip(areas.iter()) {
+        draw_panel(sub, panel)?;
+    }
+    Ok(())
+}
+
+/// A series converted to axis space: `None` marks a point that cannot be
+/// drawn and breaks the line there.
+struct Prepared<'a> {
+    series: &'a Series,
+    points: Vec<Option<Point>>,
+    color: RGBColor,
+}
+
+fn prepare(panel: &Panel) -> Vec<Prepared<'_>> {
+    let mut next_auto = 0usize;
+    panel
+        .series
+        .iter()
+        .map(|s| {
+            let color = match s.color {
+                Some(i) => palette_color(i),
+                None => {
+                    next_auto += 1;
+                    palette_color(next_auto - 1)
+                }
+            };
+            let points =
+                s.x.iter()
+                    .zip(s.y.iter())
+                    .map(|(&x, &y)| Some((to_axis(x, Scale::Linear)?, to_axis(y, panel.y_scale)?)))
+                    .collect();
+            Prepared {
+                series: s,
+                points,
+                color,
+            }
+        })
+        .collect()
+}
+
+/// The x and y axes of a panel, from its fixed ranges or from the data.
+fn axes(panel: &Panel, prepared: &[Prepared<'_>]) -> (Axis, Axis) {
+    let mut ex = Extent::default();
+    let mut ey = Extent::default();
+    for (x, y) in prepared.iter().flat_map(|p| p.points.iter().flatten()) {
+        ex.add(*x);
+        ey.add(*y);
+    }
+    for m in &panel.markers {
+        if let (Some(x), Some(y)) = (to_axis(m.x, Scale::Linear), to_axis(m.y, panel.y_scale)) {
+            ex.add(x);
+            ey.add(y);
+        }
+    }
+    for v in &panel.vlines {
+        if let Some(x) = to_axis(v.x, Scale::Linear) {
+            ex.add(x);
+        }
+    }
+    let (xlo, xhi) =
+        fixed_range(panel.x_range, Scale::Linear).unwrap_or_else(|| ex.auto_range(Scale::Linear));
+    let (ylo, yhi) =
+        fixed_range(panel.y_range, panel.y_scale).unwrap_or_else(|| ey.auto_range(panel.y_scale));
+    (
+        Axis {
+            lo: xlo,
+            hi: xhi,
+            scale: Scale::Linear,
+        },
+        Axis {
+            lo: ylo,
+            hi: yhi,
+            scale: panel.y_scale,
+        },
+    )
+}
+
+/// Axis-aligned rectangle in axis space.
+#[derive(Debug, Clone, Copy)]
+struct Rect {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Rect {
+    fn contains(&self, (x, y): Point) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+}
+
+/// Liang–Barsky clipping of the segment `p`–`q` to `r`.
+fn clip_segment(p: Point, q: Point, r: &Rect) -> Option<(Point, Point)> {
+    let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    let mut t0 = 0.0f64;
+    let mut t1 = 1.0f64;
+    for (den, num) in [
+        (-dx, p.0 - r.x0),
+        (dx, r.x1 - p.0),
+        (-dy, p.1 - r.y0),
+        (dy, r.y1 - p.1),
+    ] {
+        if den == 0.0 {
+            if num < 0.0 {
+                return None;
+            }
+        } else {
+            let t = num / den;
+            if den < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    if t0.is_nan() || t1.is_nan() || t0 > t1 {
+        return None;
+    }
+    let at = |t: f64| {
+        if t == 0.0 {
+            p
+        } else if t == 1.0 {
+            q
+        } else {
+            (p.0 + t * dx, p.1 + t * dy)
+        }
+    };
+    Some((at(t0), at(t1)))
+}
+
+/// Splits a series into polylines lying inside `r`, breaking at missing
+/// points and where the data leaves the rectangle.
+fn clip_polylines(points: &[Option<Point>], r: &Rect) -> Vec<Vec<Point>> {
+    let mut out = Vec::new();
+    let mut cur: Vec<Point> = Vec::new();
+    let mut flush = |cur: &mut Vec<Point>| {
+        if cur.len() >= 2 {
+            out.push(std::mem::take(cur));
+        } else {
+            cur.clear();
+        }
+    };
+    for w in points.windows(2) {
+        match (w[0], w[1]) {
+            (Some(p), Some(q)) => match clip_segment(p, q, r) {
+                Some((a, b)) => {
+                    if cur.last() != Some(&a) {
+                        flush(&mut cur);
+                        cur.push(a);
+                    }
+                    cur.push(b);
+                }
+                None => flush(&mut cur),
+            },
+            _ => flush(&mut cur),
+        }
+    }
+    flush(&mut cur);
+    out
+}
+
+/// Points of a line series that no drawable segment passes through: runs of
+/// valid points (between missing ones) that collapse to a single point. Each
+/// gets a dot so that the data is not silently invisible.
+fn isolated_points(points: &[Option<Point>], r: &Rect) -> Vec<Point> {
+    points
+        .split(Option::is_none)
+        .filter_map(|run| {
+            let first = run.first().copied().flatten()?;
+            let single = run.iter().all(|p| *p == Some(first));
+            (single && r.contains(first)).then_some(first)
+        })
+        .collect()
+}
+
+/// Picks the corner with the fewest data points for the legend.
+fn legend_position(prepared: &[Prepared<'_>], x: &Axis, y: &Axis) -> SeriesLabelPosition {
+    // (position, x fraction range, y fraction range)
+    let corners = [
+        (SeriesLabelPosition::UpperRight, 0.6, 1.0, 0.65, 1.0),
+        (SeriesLabelPosition::UpperLeft, 0.0, 0.4, 0.65, 1.0),
+        (SeriesLabelPosition::LowerRight, 0.6, 1.0, 0.0, 0.35),
+        (SeriesLabelPosition::LowerLeft, 0.0, 0.4, 0.0, 0.35),
+    ];
+    let mut counts = [0usize; 4];
+    for (px, py) in prepared.iter().flat_map(|p| p.points.iter().flatten()) {
+        let (fx, fy) = (x.frac(*px), y.frac(*py));
+        for (i, (_, x0, x1, y0, y1)) in corners.iter().enumerate() {
+            if fx >= *x0 && fx <= *x1 && fy >= *y0 && fy <= *y1 {
+                counts[i] += 1;
+            }
+        }
+    }
+    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+    corners[best].0.clone()
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<(), String> {
+    let prepared = prepare(panel);
+    let (x_axis, y_axis) = axes(panel, &prepared);
+    let rect = Rect {
+        x0: x_axis.lo,
+        x1: x_axis.hi,
+        y0: y_axis.lo,
+        y1: y_axis.hi,
+    };
+    let (width, height) = area.dim_in_pixel();
+    let has_caption = !panel.title.trim().is_empty();
+    let min_height = if has_caption {
+        MIN_PANEL_HEIGHT + 40
+    } else {
+        MIN_PANEL_HEIGHT
+    };
+    if width < MIN_PANEL_WIDTH || height < min_height {
+        return Ok(());
+    }
+
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(10)
+        .margin_right(30)
+        .x_label_area_size(60)
+        .y_label_area_size(100);
+    if has_caption {
+        builder.caption(&panel.title, (FONT, CAPTION_SIZE).into_font().color(&BLACK));
+    }
+    let mut chart = builder.build_cartesian_2d(x_axis, y_axis).map_err(err)?;
+
+    let grid = RGBColor(200, 200, 200);
+    let fine_grid = RGBColor(236, 236, 236);
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .axis_desc_style((FONT, AXIS_LABEL_SIZE).into_font().color(&BLACK))
+        .label_style((FONT, TICK_LABEL_SIZE).into_font().color(&BLACK))
+        .x_labels((width as usize / 110).clamp(2, 12))
+        .y_labels((height as usize / 55).clamp(2, 10))
+        .bold_line_style(grid.stroke_width(1))
+        .light_line_style(fine_grid.stroke_width(1))
+        .axis_style(BLACK.stroke_width(1))
+        .draw()
+        .map_err(err)?;
+
+    // Reference lines go below the data.
+    let ref_color = RGBColor(90, 90, 90);
+    for v in &panel.vlines {
+        let Some(x) = to_axis(v.x, Scale::Linear).filter(|x| *x >= rect.x0 && *x <= rect.x1) else {
+            continue;
+        };
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x, rect.y0), (x, rect.y1)],
+                8,
+                6,
+                ref_color.stroke_width(LINE_WIDTH),
+            ))
+            .map_err(err)?;
+        if !v.label.is_empty() {
+            let right_side = x_axis.frac(x) > 0.8;
+            let (dx, hpos) = if right_side {
+                (-6, HPos::Right)
+            } else {
+                (6, HPos::Left)
+            };
+            let style = (FONT, LEGEND_SIZE)
+                .into_font()
+                .color(&ref_color)
+                .pos(Pos::new(hpos, VPos::Top));
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((x, rect.y1)) + Text::new(v.label.clone(), (dx, 6), style),
+                ))
+                .map_err(err)?;
+        }
+    }
+
+    for p in &prepared {
+        draw_series(&mut chart, p, &rect)?;
+    }
+
+    for m in &panel.markers {
+        let (Some(x), Some(y)) = (to_axis(m.x, Scale::Linear), to_axis(m.y, panel.y_scale)) else {
+            continue;
+        };
+        if !rect.contains((x, y)) {
+            continue;
+        }
+        let (fx, fy) = (x_axis.frac(x), y_axis.frac(y));
+        let (dx, hpos) = if fx > 0.8 {
+            (-MARKER_RADIUS - 4, HPos::Right)
+        } else {
+            (MARKER_RADIUS + 4, HPos::Left)
+        };
+        let (dy, vpos) = if fy > 0.85 {
+            (MARKER_RADIUS, VPos::Top)
+        } else {
+            (-MARKER_RADIUS, VPos::Bottom)
+        };
+        let style = (FONT, LEGEND_SIZE)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(hpos, vpos));
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((x, y))
+                    + Circle::new((0, 0), MARKER_RADIUS, BLACK.stroke_width(LINE_WIDTH))
+                    + Text::new(m.label.clone(), (dx, dy), style),
+            ))
+            .map_err(err)?;
+    }
+
+    if prepared.iter().any(|p| !p.series.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(legend_position(&prepared, &x_axis, &y_axis))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, LEGEND_SIZE).into_font().color(&BLACK))
+            .legend_area_size(40)
+            .margin(10)
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
+
+fn draw_series<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    p: &Prepared<'_>,
+    rect: &Rect,
+) -> Result<(), String> {
+    let color = p.color;
+    let line = color.stroke_width(LINE_WIDTH);
+    let style = p.series.style;
+    if matches!(
+        style,
+        LineStyle::Solid | LineStyle::Dashed | LineStyle::LineAndPoints
+    ) {
+        for poly in clip_polylines(&p.points, rect) {
+            if style == LineStyle::Dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(poly, 12, 8, line))
+                    .map_err(err)?;
+            } else {
+                chart
+                    .draw_series(LineSeries::new(poly, line))
+                    .map_err(err)?;
+            }
+        }
+        let dot = LINE_WIDTH as i32 + 1;
+        chart
+            .draw_series(
+                isolated_points(&p.points, rect)
+                    .into_iter()
+                    .map(|pt| Circle::new(pt, dot, color.filled())),
+            )
+            .map_err(err)?;
+    }
+    if matches!(style, LineStyle::Points | LineStyle::LineAndPoints) {
+        chart
+            .draw_series(
+                p.points
+                    .iter()
+                    .flatten()
+                    .filter(|pt| rect.contains(**pt))
+                    .map(|pt| Circle::new(*pt, POINT_RADIUS, color.filled())),
+            )
+            .map_err(err)?;
+    }
+    if !p.series.label.is_empty() {
+        // An empty element carries the legend entry, so even a series with
+        // nothing drawable is listed.
+        let anno = chart
+            .draw_series(std::iter::empty::<PathElement<Point>>())
+            .map_err(err)?
+            .label(p.series.label.clone());
+        // The sample drawn in front of the legend text.
+        const LEN: i32 = 30;
+        match style {
+            LineStyle::Solid => {
+                anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + LEN, y)], line))
+            }
+            LineStyle::Dashed => anno.legend(move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + LEN, y)], 8, 4, line)
+            }),
+            LineStyle::Points => anno
+                .legend(move |(x, y)| Circle::new((x + LEN / 2, y), POINT_RADIUS, color.filled())),
+            LineStyle::LineAndPoints => anno.legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (LEN, 0)], line)
+                    + Circle::new((LEN / 2, 0), POINT_RADIUS, color.filled())
+            }),
+        };
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const R: Rect = Rect {
+        x0: 0.0,
+        x1: 10.0,
+        y0: 0.0,
+        y1: 10.0,
+    };
+
+    #[test]
+    fn clipping_splits_lines() {
+        let pts = [
+            Some((1.0, 1.0)),
+            Some((2.0, 2.0)),
+            Some((2.0, 20.0)),
+            Some((3.0, 3.0)),
+            None,
+            Some((4.0, 4.0)),
+            Some((5.0, 5.0)),
+        ];
+        let polys = clip_polylines(&pts, &R);
+        assert_eq!(polys.len(), 3);
+        assert_eq!(polys[0], vec![(1.0, 1.0), (2.0, 2.0), (2.0, 10.0)]);
+        assert_eq!(polys[1].last(), Some(&(3.0, 3.0)));
+        assert_eq!(polys[2], vec![(4.0, 4.0), (5.0, 5.0)]);
+        assert!(clip_segment((-1.0, -1.0), (-2.0, 5.0), &R).is_none());
+        assert!(clip_polylines(&[], &R).is_empty());
+        assert!(clip_polylines(&[Some((1.0, 1.0))], &R).is_empty());
+        assert_eq!(isolated_points(&pts, &R), Vec::<Point>::new());
+        let lonely = [
+            Some((1.0, 1.0)),
+            None,
+            Some((2.0, 2.0)),
+            Some((2.0, 2.0)),
+            Some((20.0, 2.0)),
+        ];
+        assert_eq!(isolated_points(&lonely, &R), vec![(1.0, 1.0)]);
+        assert_eq!(
+            isolated_points(&[Some((3.0, 3.0)); 3], &R),
+            vec![(3.0, 3.0)]
+        );
+    }
+}

@@ -1,0 +1,324 @@
+//! Integration tests for whirl-plot: render real figures to PNG and SVG,
+//! check the output files, make sure awkward data never panics, and make
+//! sure rendering works with system fonts hidden (in a child process).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use whirl_plot::{
+    render_png, render_svg, svg_string, Figure, LineStyle, Marker, Panel, PlotError, Scale, Series,
+    VLine,
+};
+
+const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+/// Set in the child process of `renders_without_system_fonts`; holds the
+/// output directory.
+const CHILD_ENV: &str = "WHIRL_PLOT_FONTLESS_CHILD_DIR";
+
+/// A fresh, unique output directory under the system temp dir.
+fn out_dir(name: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let dir = std::env::temp_dir().join(format!(
+        "whirl-plot-test-{name}-{}-{nanos}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).expect("create temp dir");
+    dir
+}
+
+/// Removes a test's output directory, unless `WHIRL_PLOT_KEEP_OUTPUT` is set
+/// (then its path is printed so the figures can be looked at).
+fn finish(dir: &Path) {
+    if std::env::var_os("WHIRL_PLOT_KEEP_OUTPUT").is_some() {
+        eprintln!("figures kept in {}", dir.display());
+    } else {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// Width and height from the IHDR chunk, after checking the signature.
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).expect("read png");
+    assert!(bytes.len() > 24, "PNG too short");
+    assert_eq!(bytes[..8], PNG_SIGNATURE, "not a PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR", "first chunk is not IHDR");
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}
+
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// A Campbell diagram over an unbalance response on a log axis.
+fn sample_figure() -> Figure {
+    let speed = linspace(0.0, 12000.0, 61);
+    let hz = |rpm: f64| rpm / 60.0;
+    let fw: Vec<f64> = speed.iter().map(|s| 40.0 + 0.004 * s).collect();
+    let bw: Vec<f64> = speed.iter().map(|s| 40.0 - 0.002 * s).collect();
+    let fw2: Vec<f64> = speed.iter().map(|s| 150.0 + 0.006 * s).collect();
+    let one_x: Vec<f64> = speed.iter().map(|s| hz(*s)).collect();
+    let campbell = Panel::new("Campbell diagram", "Rotor speed [rpm]", "Frequency [Hz]")
+        .with_series(Series::line("Mode 1 forward", speed.clone(), fw))
+        .with_series(Series::dashed("Mode 1 backward", speed.clone(), bw))
+        .with_series(Series::line("Mode 2 forward", speed.clone(), fw2))
+        .with_series(Series::points("1X excitation", speed.clone(), one_x).with_color(6))
+        .with_marker(Marker::new(2727.0, 45.5, "Critical 2727 rpm"))
+        .with_marker(Marker::new(11250.0, 187.5, "Critical 11250 rpm"))
+        .with_vline(VLine::new(9000.0, "Operating speed"));
+
+    let freq = linspace(1.0, 400.0, 200);
+    let amp: Vec<f64> = freq
+        .iter()
+        .map(|f| {
+            let r: f64 = f / 45.0;
+            let r2: f64 = f / 190.0;
+            1e-6 * r * r / ((1.0 - r * r).powi(2) + (0.1 * r).powi(2)).sqrt()
+                + 2e-7 * r2 * r2 / ((1.0 - r2 * r2).powi(2) + (0.05 * r2).powi(2)).sqrt()
+        })
+        .collect();
+    let sparse_f: Vec<f64> = freq.iter().step_by(10).copied().collect();
+    let sparse_a: Vec<f64> = amp.iter().step_by(10).map(|a| a * 0.5).collect();
+    let response = Panel::new(
+        "Unbalance response",
+        "Excitation frequency [Hz]",
+        "Amplitude [m]",
+    )
+    .with_y_scale(Scale::Log10)
+    .with_series(Series::line("Bearing 1", freq.clone(), amp))
+    .with_series(Series::line_and_points("Bearing 2", sparse_f, sparse_a))
+    .with_marker(Marker::new(45.0, 1e-5, "Peak"))
+    .with_vline(VLine::new(150.0, "Running speed"));
+
+    Figure::new("whirl-plot test figure")
+        .with_panel(campbell)
+        .with_panel(response)
+}
+
+#[test]
+fn renders_png_and_svg() {
+    let dir = out_dir("render");
+    let fig = sample_figure();
+    let png = dir.join("figure.png");
+    render_png(&fig, &png).expect("render png");
+    assert_eq!(png_size(&png), (1200, 800));
+    let size = std::fs::metadata(&png).expect("png metadata").len();
+    assert!(size > 20_000, "PNG suspiciously small ({size} bytes)");
+
+    let svg_path = dir.join("figure.svg");
+    render_svg(&fig, &svg_path).expect("render svg");
+    let svg = std::fs::read_to_string(&svg_path).expect("read svg");
+    assert!(svg.starts_with("<svg"), "not an SVG document");
+    for text in [
+        "Rotor speed [rpm]",
+        "Frequency [Hz]",
+        "Amplitude [m]",
+        "Campbell diagram",
+        "Mode 1 backward",
+        "Critical 2727 rpm",
+        "Operating speed",
+    ] {
+        assert!(svg.contains(text), "SVG lacks text {text:?}");
+    }
+    assert_eq!(svg_string(&fig).expect("svg string"), svg);
+
+    let small = fig.clone().with_size(640, 480);
+    let png_small = dir.join("small.PNG");
+    render_png(&small, &png_small).expect("render small png");
+    assert_eq!(png_size(&png_small), (640, 480));
+    finish(&dir);
+}
+
+#[test]
+fn awkward_data_renders_without_panicking() {
+    let dir = out_dir("awkward");
+    let nan = f64::NAN;
+    let inf = f64::INFINITY;
+    let panels = vec![
+        Panel::new("NaN and inf", "x [-]", "y [-]")
+            .with_series(Series::line(
+                "gaps",
+                vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+                vec![1.0, nan, 2.0, inf, 3.0, -inf],
+            ))
+            .with_series(Series::line("all NaN", vec![nan; 4], vec![nan; 4]))
+            .with_series(Series::dashed("empty", vec![], vec![]))
+            .with_series(Series::points("ragged", vec![1.0, 2.0, 3.0], vec![1.0]))
+            .with_marker(Marker::new(nan, 1.0, "nan marker"))
+            .with_vline(VLine::new(inf, "inf line")),
+        Panel::new("constant", "x", "y")
+            .with_series(Series::line("c", vec![2.0; 5], vec![7.0; 5]))
+            .with_series(Series::line("single", vec![3.0], vec![0.0])),
+        Panel::new("log with non-positive", "x", "y")
+            .log_y()
+            .with_series(Series::line_and_points(
+                "mixed",
+                vec![0.0, 1.0, 2.0, 3.0, 4.0],
+                vec![-1.0, 0.0, 1e-3, 10.0, 0.0],
+            ))
+            .with_marker(Marker::new(1.0, -5.0, "negative on log")),
+        Panel::new("log all non-positive", "x", "y")
+            .log_y()
+            .with_series(Series::line("zeros", vec![0.0, 1.0], vec![0.0, -2.0])),
+        Panel::new("", "", "").with_series(Series::line("", vec![0.0, 1.0], vec![0.0, 1.0])),
+        Panel::new("bad fixed ranges", "x", "y")
+            .with_x_range(nan, 1.0)
+            .with_y_range(3.0, 3.0)
+            .with_series(Series::line("a", vec![0.0, 1.0], vec![5.0, 6.0])),
+        Panel::new("data beyond fixed range", "x", "y")
+            .with_x_range(1.0, 0.0)
+            .with_y_range(-1.0, 1.0)
+            .with_series(Series::line(
+                "huge",
+                vec![-1e308, 0.5, 1e308, 2.0],
+                vec![1e300, 0.0, -1e300, 1e6],
+            ))
+            .with_marker(Marker::new(5.0, 5.0, "outside"))
+            .with_vline(VLine::new(-3.0, "outside")),
+        Panel::new("log narrow", "x", "y")
+            .log_y()
+            .with_y_range(0.0, 1.0)
+            .with_series(Series::line("n", vec![0.0, 1.0], vec![2.0, 2.01])),
+    ];
+    let fig = Figure {
+        title: String::new(),
+        panels,
+        width: 1200,
+        height: 2400,
+    };
+    let png = dir.join("awkward.png");
+    render_png(&fig, &png).expect("awkward png");
+    assert_eq!(png_size(&png), (1200, 2400));
+    svg_string(&fig).expect("awkward svg");
+
+    let tiny = Figure::new("tiny")
+        .with_panel(Panel::new("a", "x", "y"))
+        .with_panel(Panel::new("b", "x", "y").log_y())
+        .with_panel(Panel::new("c", "x", "y"))
+        .with_size(40, 30);
+    render_png(&tiny, &dir.join("tiny.png")).expect("tiny png");
+    svg_string(&tiny).expect("tiny svg");
+
+    let empty = Figure::new("no panels");
+    render_png(&empty, &dir.join("empty.png")).expect("empty png");
+    svg_string(&Figure::new("")).expect("untitled svg");
+
+    let styles = [
+        LineStyle::Solid,
+        LineStyle::Dashed,
+        LineStyle::Points,
+        LineStyle::LineAndPoints,
+    ];
+    let mut many = Panel::new("palette wraps", "x", "y");
+    for i in 0..20 {
+        let s = Series::line(
+            format!("s{i}"),
+            vec![0.0, 1.0],
+            vec![i as f64, i as f64 + 1.0],
+        )
+        .with_style(styles[i % 4]);
+        many = many.with_series(if i % 3 == 0 { s.with_color(i * 7) } else { s });
+    }
+    svg_string(&Figure::new("many").with_panel(many)).expect("many series");
+
+    // Every size, however cramped, renders (panels that do not fit are blank).
+    for w in (1..=601).step_by(60) {
+        for h in (1..=601).step_by(50) {
+            let fig = Figure::new("cramped")
+                .with_size(w, h)
+                .with_panel(
+                    Panel::new("top", "x [m]", "y [m]").with_series(Series::line(
+                        "a",
+                        vec![0.0, 1.0],
+                        vec![1.0, 2.0],
+                    )),
+                )
+                .with_panel(Panel::new("", "x [m]", "y [m]").log_y());
+            svg_string(&fig).unwrap_or_else(|e| panic!("{w}x{h}: {e}"));
+        }
+    }
+    finish(&dir);
+}
+
+#[test]
+fn bad_requests_are_errors() {
+    let dir = out_dir("errors");
+    let fig = sample_figure();
+    let zero = fig.clone().with_size(0, 100);
+    assert!(matches!(
+        render_png(&zero, &dir.join("zero.png")),
+        Err(PlotError::InvalidSize { .. })
+    ));
+    assert!(matches!(
+        svg_string(&zero),
+        Err(PlotError::InvalidSize { .. })
+    ));
+    assert!(matches!(
+        svg_string(&fig.clone().with_size(100, 100_000)),
+        Err(PlotError::InvalidSize { .. })
+    ));
+
+    let not_png = dir.join("figure.jpg");
+    let e = render_png(&fig, &not_png).unwrap_err();
+    assert!(matches!(e, PlotError::NotPngPath { .. }));
+    assert!(e.to_string().contains("figure.jpg"), "{e}");
+    assert!(!not_png.exists());
+
+    let missing = dir.join("no-such-dir").join("figure.png");
+    let e = render_png(&fig, &missing).unwrap_err();
+    assert!(e.to_string().contains("no-such-dir"), "{e}");
+    let missing_svg = dir.join("no-such-dir").join("figure.svg");
+    let e = render_svg(&fig, &missing_svg).unwrap_err();
+    assert!(matches!(e, PlotError::Io { .. }));
+    assert!(e.to_string().contains("figure.svg"), "{e}");
+    finish(&dir);
+}
+
+/// Re-runs itself in a child process with every font lookup path pointing
+/// nowhere; the child renders PNG and SVG using only the embedded font.
+#[test]
+fn renders_without_system_fonts() {
+    if let Some(dir) = std::env::var_os(CHILD_ENV) {
+        let dir = PathBuf::from(dir);
+        let fig = sample_figure();
+        render_png(&fig, &dir.join("fontless.png")).expect("fontless png");
+        render_svg(&fig, &dir.join("fontless.svg")).expect("fontless svg");
+        return;
+    }
+    let dir = out_dir("fontless");
+    let exe = std::env::current_exe().expect("current exe");
+    let output = Command::new(exe)
+        .args([
+            "--exact",
+            "renders_without_system_fonts",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD_ENV, &dir)
+        .env("FONTCONFIG_FILE", "/nonexistent")
+        .env("FONTCONFIG_PATH", "/nonexistent")
+        .env("XDG_DATA_DIRS", "/nonexistent")
+        .env("XDG_DATA_HOME", "/nonexistent")
+        .env("HOME", "/nonexistent")
+        .output()
+        .expect("spawn child test process");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "child failed\nstdout:\n{stdout}\nstderr:\n{stderr}"
+    );
+    assert!(
+        stdout.contains("1 passed"),
+        "child did not run the test\nstdout:\n{stdout}"
+    );
+    assert_eq!(png_size(&dir.join("fontless.png")), (1200, 800));
+    let svg = std::fs::read_to_string(dir.join("fontless.svg")).expect("read svg");
+    assert!(svg.contains("Rotor speed [rpm]"));
+    finish(&dir);
+}

@@ -1,0 +1,335 @@
+//! Banded LU with partial pivoting (the LAPACK `gbtrf`/`gbtrs` scheme), real
+//! or complex, and the layout that maps global DOFs into band storage.
+//!
+//! faer has dense and general sparse LU but no banded solver; for rotor
+//! matrices (half-bandwidth ~7 for 4 DOF/node) a band factorisation costs
+//! n·kl·(kl+ku) operations — tens of microseconds for 100 DOFs — which is what
+//! makes per-speed solves (unbalance response, eigenvector refinement) and
+//! per-step solves (Newmark) cheap. Hence this small hand-written kernel.
+//!
+//! Storage is row-major: row i holds columns i−kl ..= i+kl+ku (the extra kl
+//! super-diagonals receive fill-in from row interchanges).
+
+use super::ordering::{bandwidth, reverse_cuthill_mckee};
+use super::{Scalar, Sparse};
+
+/// DOF permutation and bandwidths of a sparsity pattern.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandedLayout {
+    /// Dimension.
+    pub n: usize,
+    /// Lower bandwidth.
+    pub kl: usize,
+    /// Upper bandwidth (of the matrix, before pivoting fill).
+    pub ku: usize,
+    /// perm[new] = old.
+    pub perm: Vec<usize>,
+    /// iperm[old] = new.
+    pub iperm: Vec<usize>,
+}
+
+impl BandedLayout {
+    /// Layout for the union pattern of `mats`; uses RCM when it narrows the
+    /// band compared with the natural order.
+    pub fn for_matrices(n: usize, mats: &[&Sparse]) -> Self {
+        let mut pattern: Vec<(usize, usize)> = mats.iter().flat_map(|m| m.entries.iter().map(|e| (e.0, e.1))).collect();
+        pattern.extend((0..n).map(|i| (i, i)));
+        pattern.sort_unstable();
+        pattern.dedup();
+        Self::for_pattern(n, &pattern)
+    }
+
+    /// Layout for an explicit pattern (symmetrised internally).
+    pub fn for_pattern(n: usize, pattern: &[(usize, usize)]) -> Self {
+        let natural: Vec<usize> = (0..n).collect();
+        let (kl0, ku0) = bandwidth(pattern, &natural);
+        let mut adj = vec![Vec::new(); n];
+        for &(i, j) in pattern {
+            if i != j {
+                adj[i].push(j);
+                adj[j].push(i);
+            }
+        }
+        let perm = reverse_cuthill_mckee(&adj);
+        let mut iperm = vec![0; n];
+        for (new, &old) in perm.iter().enumerate() {
+            iperm[old] = new;
+        }
+        let (kl1, ku1) = bandwidth(pattern, &iperm);
+        if kl1.max(ku1) < kl0.max(ku0) {
+            BandedLayout { n, kl: kl1, ku: ku1, perm, iperm }
+        } else {
+            BandedLayout { n, kl: kl0, ku: ku0, perm: natural.clone(), iperm: natural }
+        }
+    }
+
+    /// Row width of the band storage.
+    pub fn width(&self) -> usize {
+        2 * self.kl + self.ku + 1
+    }
+
+    /// Storage index of global (old-numbered) entry (i, j).
+    #[inline]
+    pub fn index(&self, i: usize, j: usize) -> usize {
+        let (a, b) = (self.iperm[i], self.iperm[j]);
+        a * self.width() + (b + self.kl - a)
+    }
+
+    /// Permute a global vector into solver order.
+    pub fn to_solver<T: Scalar>(&self, x: &[T], out: &mut [T]) {
+        for (new, &old) in self.perm.iter().enumerate() {
+            out[new] = x[old];
+        }
+    }
+
+    /// Permute a solver-order vector back to global order.
+    pub fn from_solver<T: Scalar>(&self, x: &[T], out: &mut [T]) {
+        for (new, &old) in self.perm.iter().enumerate() {
+            out[old] = x[new];
+        }
+    }
+}
+
+/// Error of a banded factorisation: exactly zero (or non-finite) pivot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SingularPivot {
+    /// Solver-order row of the failing pivot.
+    pub row: usize,
+}
+
+/// A banded matrix being assembled, factored in place, then used for solves.
+#[derive(Debug, Clone)]
+pub struct BandedLu<T: Scalar> {
+    n: usize,
+    kl: usize,
+    ku2: usize,
+    width: usize,
+    a: Vec<T>,
+    piv: Vec<usize>,
+}
+
+impl<T: Scalar> BandedLu<T> {
+    /// Zero matrix with the layout's dimensions.
+    pub fn new(layout: &BandedLayout) -> Self {
+        let width = layout.width();
+        BandedLu {
+            n: layout.n,
+            kl: layout.kl,
+            ku2: layout.kl + layout.ku,
+            width,
+            a: vec![T::zero(); layout.n * width],
+            piv: vec![0; layout.n],
+        }
+    }
+
+    /// Set all entries to zero (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.a.iter_mut().for_each(|v| *v = T::zero());
+    }
+
+    /// Add `v` at storage index `idx` (from [`BandedLayout::index`]).
+    #[inline]
+    pub fn add_at(&mut self, idx: usize, v: T) {
+        self.a[idx] += v;
+    }
+
+    /// Factor in place: P A = L U with partial pivoting within the band.
+    pub fn factor(&mut self) -> Result<(), SingularPivot> {
+        let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
+        for i in 0..n {
+            let last_row = (i + kl).min(n - 1);
+            let last_col = (i + ku2).min(n - 1);
+            // pivot search in column i, rows i..=last_row
+            let mut p = i;
+            let mut best = self.a[i * w + kl].abs1();
+            for r in i + 1..=last_row {
+                let v = self.a[r * w + (i + kl - r)].abs1();
+                if v > best {
+                    best = v;
+                    p = r;
+                }
+            }
+            self.piv[i] = p;
+            if best == 0.0 || !best.is_finite() {
+                return Err(SingularPivot { row: i });
+            }
+            if p != i {
+                for c in i..=last_col {
+                    self.a.swap(i * w + (c + kl - i), p * w + (c + kl - p));
+                }
+            }
+            let pivot = self.a[i * w + kl];
+            for r in i + 1..=last_row {
+                let lr = r * w + (i + kl - r);
+                let l = self.a[lr] / pivot;
+                self.a[lr] = l;
+                if l == T::zero() {
+                    continue;
+                }
+                // row r: columns i+1..=last_col; row i offset (c + kl - i)
+                let ri = i * w + kl - i;
+                let rr = r * w + kl - r;
+                for c in i + 1..=last_col {
+                    let u = self.a[ri + c];
+                    self.a[rr + c] -= l * u;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve A x = b in place (b in solver order) after [`factor`](Self::factor).
+    pub fn solve_in_place(&self, b: &mut [T]) {
+        let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
+        for i in 0..n {
+            let p = self.piv[i];
+            if p != i {
+                b.swap(i, p);
+            }
+            let bi = b[i];
+            if bi == T::zero() {
+                continue;
+            }
+            for r in i + 1..=(i + kl).min(n - 1) {
+                b[r] -= self.a[r * w + (i + kl - r)] * bi;
+            }
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            let ri = i * w + kl - i;
+            for c in i + 1..=(i + ku2).min(n - 1) {
+                s -= self.a[ri + c] * b[c];
+            }
+            b[i] = s / self.a[i * w + kl];
+        }
+    }
+}
+
+/// Several sparse matrices on one union pattern, with their band-storage
+/// positions precomputed, so that any linear combination Σ cₖ Aₖ is written
+/// into a [`BandedLu`] in one pass without searching.
+#[derive(Debug, Clone)]
+pub struct Pencil {
+    /// The banded layout.
+    pub layout: BandedLayout,
+    pos: Vec<usize>,
+    vals: Vec<f64>,
+    nmat: usize,
+}
+
+impl Pencil {
+    /// Build from matrices of equal dimension; `extra` adds pattern entries
+    /// that will be filled separately (e.g. speed-dependent supports).
+    pub fn new(mats: &[&Sparse], extra: &[(usize, usize)]) -> Self {
+        let n = mats.first().map(|m| m.n).unwrap_or(0);
+        let nmat = mats.len();
+        let mut keys: Vec<(usize, usize)> = mats.iter().flat_map(|m| m.entries.iter().map(|e| (e.0, e.1))).collect();
+        keys.extend_from_slice(extra);
+        keys.extend((0..n).map(|i| (i, i)));
+        keys.sort_unstable();
+        keys.dedup();
+        let layout = BandedLayout::for_pattern(n, &keys);
+        let mut vals = vec![0.0; keys.len() * nmat];
+        for (m, mat) in mats.iter().enumerate() {
+            for &(i, j, v) in &mat.entries {
+                let k = keys.binary_search(&(i, j)).expect("pattern contains every entry");
+                vals[k * nmat + m] = v;
+            }
+        }
+        let pos = keys.iter().map(|&(i, j)| layout.index(i, j)).collect();
+        Pencil { layout, pos, vals, nmat }
+    }
+
+    /// Overwrite `lu` with Σ coeffs[k]·A_k.
+    pub fn fill<T: Scalar>(&self, lu: &mut BandedLu<T>, coeffs: &[T]) {
+        debug_assert_eq!(coeffs.len(), self.nmat);
+        lu.clear();
+        for (k, &p) in self.pos.iter().enumerate() {
+            let row = &self.vals[k * self.nmat..(k + 1) * self.nmat];
+            let mut s = T::zero();
+            for (c, &v) in coeffs.iter().zip(row) {
+                if v != 0.0 {
+                    s += *c * T::from_real(v);
+                }
+            }
+            lu.add_at(p, s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::{Triplets, C64};
+
+    fn random_band(n: usize, seed: u64) -> Sparse {
+        let mut s = seed;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 33) as f64 / (1u64 << 31) as f64) - 0.5
+        };
+        let mut t = Triplets::new(n);
+        for i in 0..n {
+            for j in i.saturating_sub(3)..(i + 3).min(n) {
+                t.add(i, j, rnd());
+            }
+            // a far coupling to exercise the ordering
+            if i + 10 < n && i % 7 == 0 {
+                t.add(i, i + 10, rnd());
+                t.add(i + 10, i, rnd());
+            }
+        }
+        t.build()
+    }
+
+    #[test]
+    fn banded_lu_matches_matvec_real_and_complex() {
+        let n = 40;
+        let a = random_band(n, 1);
+        let b = random_band(n, 2);
+        let pencil = Pencil::new(&[&a, &b], &[]);
+        let coeffs = [C64::new(1.0, 0.3), C64::new(-0.7, 2.0)];
+        let mut lu = BandedLu::<C64>::new(&pencil.layout);
+        pencil.fill(&mut lu, &coeffs);
+        lu.factor().unwrap();
+        let x: Vec<C64> = (0..n).map(|i| C64::new(i as f64, 1.0 - i as f64 * 0.1)).collect();
+        let mut y = vec![C64::new(0.0, 0.0); n];
+        a.matvec_add(coeffs[0], &x, &mut y);
+        b.matvec_add(coeffs[1], &x, &mut y);
+        let mut ys = y.clone();
+        pencil.layout.to_solver(&y, &mut ys);
+        lu.solve_in_place(&mut ys);
+        let mut xs = ys.clone();
+        pencil.layout.from_solver(&ys, &mut xs);
+        for i in 0..n {
+            assert!((xs[i] - x[i]).norm() < 1e-9 * (1.0 + x[i].norm()), "{i}: {} vs {}", xs[i], x[i]);
+        }
+        let mut lr = BandedLu::<f64>::new(&pencil.layout);
+        pencil.fill(&mut lr, &[1.0, 0.5]);
+        lr.factor().unwrap();
+        let xr: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let mut yr = vec![0.0; n];
+        a.matvec_add(1.0, &xr, &mut yr);
+        b.matvec_add(0.5, &xr, &mut yr);
+        let mut ysr = yr.clone();
+        pencil.layout.to_solver(&yr, &mut ysr);
+        lr.solve_in_place(&mut ysr);
+        let mut back = ysr.clone();
+        pencil.layout.from_solver(&ysr, &mut back);
+        for i in 0..n {
+            assert!((back[i] - xr[i]).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn singular_is_reported() {
+        let mut t = Triplets::new(3);
+        t.add(0, 0, 1.0);
+        t.add(2, 2, 1.0);
+        let a = t.build();
+        let p = Pencil::new(&[&a], &[]);
+        let mut lu = BandedLu::<f64>::new(&p.layout);
+        p.fill(&mut lu, &[1.0]);
+        assert!(lu.factor().is_err());
+    }
+}

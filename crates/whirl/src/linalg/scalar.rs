@@ -1,0 +1,69 @@
+//! The scalar trait the banded solver is generic over (f64 and complex f64).
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// Field operations needed by the banded LU.
+pub trait Scalar:
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + PartialEq
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + 'static
+{
+    /// Additive identity.
+    fn zero() -> Self;
+    /// Embedding of a real number.
+    fn from_real(v: f64) -> Self;
+    /// Cheap magnitude for pivoting (|re| + |im|).
+    fn abs1(self) -> f64;
+    /// All components finite.
+    fn is_finite(self) -> bool;
+}
+
+impl Scalar for f64 {
+    #[inline]
+    fn zero() -> Self {
+        0.0
+    }
+    #[inline]
+    fn from_real(v: f64) -> Self {
+        v
+    }
+    #[inline]
+    fn abs1(self) -> f64 {
+        self.abs()
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+impl Scalar for num_complex::Complex64 {
+    #[inline]
+    fn zero() -> Self {
+        num_complex::Complex64::new(0.0, 0.0)
+    }
+    #[inline]
+    fn from_real(v: f64) -> Self {
+        num_complex::Complex64::new(v, 0.0)
+    }
+    #[inline]
+    fn abs1(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        self.re.is_finite() && self.im.is_finite()
+    }
+}

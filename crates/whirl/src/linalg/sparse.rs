@@ -1,0 +1,100 @@
+//! Sparse matrices for assembly: triplets summed into a sorted coordinate list.
+//!
+//! The global matrices of a rotor model have a few entries per row; they are
+//! assembled once and then either copied into banded storage (solvers) or
+//! expanded to dense (reference eigen-solutions, tests).
+
+use faer::Mat;
+
+/// Unsorted (row, col, value) entries; duplicates are summed on [`Triplets::build`].
+#[derive(Debug, Clone, Default)]
+pub struct Triplets {
+    n: usize,
+    entries: Vec<(usize, usize, f64)>,
+}
+
+impl Triplets {
+    /// Empty n×n.
+    pub fn new(n: usize) -> Self {
+        Triplets { n, entries: Vec::new() }
+    }
+    /// Add `v` at (i, j).
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        debug_assert!(i < self.n && j < self.n);
+        if v != 0.0 {
+            self.entries.push((i, j, v));
+        }
+    }
+    /// Sum duplicates and sort row-major.
+    pub fn build(mut self) -> Sparse {
+        self.entries.sort_by_key(|&(i, j, _)| (i, j));
+        let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(self.entries.len());
+        for (i, j, v) in self.entries {
+            match out.last_mut() {
+                Some(last) if last.0 == i && last.1 == j => last.2 += v,
+                _ => out.push((i, j, v)),
+            }
+        }
+        out.retain(|e| e.2 != 0.0);
+        Sparse { n: self.n, entries: out }
+    }
+}
+
+/// A square sparse matrix as a sorted (row-major) coordinate list.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sparse {
+    /// Dimension.
+    pub n: usize,
+    /// (row, col, value), sorted, unique.
+    pub entries: Vec<(usize, usize, f64)>,
+}
+
+impl Sparse {
+    /// Zero n×n.
+    pub fn zeros(n: usize) -> Self {
+        Sparse { n, entries: Vec::new() }
+    }
+    /// y = A x.
+    pub fn matvec<T: super::Scalar>(&self, x: &[T], y: &mut [T]) {
+        y.iter_mut().for_each(|v| *v = T::zero());
+        for &(i, j, v) in &self.entries {
+            y[i] += T::from_real(v) * x[j];
+        }
+    }
+    /// y += a·A x.
+    pub fn matvec_add<T: super::Scalar>(&self, a: T, x: &[T], y: &mut [T]) {
+        for &(i, j, v) in &self.entries {
+            y[i] += a * T::from_real(v) * x[j];
+        }
+    }
+    /// Value at (i, j) (binary search; for tests and small lookups).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        self.entries
+            .binary_search_by_key(&(i, j), |&(a, b, _)| (a, b))
+            .map(|k| self.entries[k].2)
+            .unwrap_or(0.0)
+    }
+    /// Dense copy.
+    pub fn to_dense(&self) -> Mat<f64> {
+        let mut m = Mat::<f64>::zeros(self.n, self.n);
+        for &(i, j, v) in &self.entries {
+            m[(i, j)] += v;
+        }
+        m
+    }
+    /// a·A + b·B.
+    pub fn combine(a: f64, am: &Sparse, b: f64, bm: &Sparse) -> Sparse {
+        let mut t = Triplets::new(am.n);
+        for &(i, j, v) in &am.entries {
+            t.add(i, j, a * v);
+        }
+        for &(i, j, v) in &bm.entries {
+            t.add(i, j, b * v);
+        }
+        t.build()
+    }
+    /// Largest |value|.
+    pub fn max_abs(&self) -> f64 {
+        self.entries.iter().fold(0.0, |m, e| m.max(e.2.abs()))
+    }
+}

@@ -1,0 +1,377 @@
+//! Validation of a parsed [`Model`]: references resolve, numbers are finite
+//! and physically admissible. The first problem found is returned with the
+//! dotted path of its field.
+
+use super::{CoefficientTable, Connection, Model, Point};
+use crate::InputError;
+
+fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
+    InputError { file: String::new(), field: field.into(), position: None, reason: reason.into() }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), InputError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(err(field, format!("must be a finite number, got {v}")))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), InputError> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(err(field, format!("must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), InputError> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(err(field, format!("must be ≥ 0, got {v}")))
+    }
+}
+
+pub(super) fn validate(m: &Model) -> Result<(), InputError> {
+    materials(m)?;
+    rotors(m)?;
+    bodies(m)?;
+    disks(m)?;
+    for (i, c) in m.bearings.iter().enumerate() {
+        connection(m, &format!("bearing[{i}]"), c)?;
+    }
+    for (i, c) in m.links.iter().enumerate() {
+        connection(m, &format!("link[{i}]"), c)?;
+    }
+    for (i, u) in m.unbalances.iter().enumerate() {
+        let f = format!("unbalance[{i}]");
+        rotor_node(m, &f, u.rotor.as_deref(), u.node)?;
+        non_negative(&format!("{f}.magnitude"), u.magnitude)?;
+        finite(&format!("{f}.phase_deg"), u.phase_deg)?;
+    }
+    if let Some(d) = &m.damping {
+        match (&d.rayleigh, &d.modal) {
+            (Some(_), Some(_)) => return Err(err("damping", "give either `rayleigh` or `modal`, not both")),
+            (None, None) => return Err(err("damping", "give `rayleigh = { alpha, beta }` or `modal = { zeta = [..] }`")),
+            (Some(r), None) => {
+                non_negative("damping.rayleigh.alpha", r.alpha)?;
+                non_negative("damping.rayleigh.beta", r.beta)?;
+            }
+            (None, Some(md)) => {
+                for (k, z) in md.zeta.iter().enumerate() {
+                    non_negative(&format!("damping.modal.zeta[{k}]"), *z)?;
+                    if *z >= 1.0 {
+                        return Err(err(format!("damping.modal.zeta[{k}]"), format!("damping ratio must be < 1, got {z}")));
+                    }
+                }
+                if let Some(f) = md.frequencies_hz {
+                    positive("damping.modal.frequencies_hz[0]", f[0])?;
+                    positive("damping.modal.frequencies_hz[1]", f[1])?;
+                    if f[0] == f[1] {
+                        return Err(err("damping.modal.frequencies_hz", "the two frequencies must differ"));
+                    }
+                }
+            }
+        }
+    }
+    if let Some(g) = &m.gravity {
+        finite("gravity.y", g.y)?;
+        finite("gravity.z", g.z)?;
+    }
+    Ok(())
+}
+
+fn materials(m: &Model) -> Result<(), InputError> {
+    for (i, mat) in m.materials.iter().enumerate() {
+        let f = format!("material[{i}]");
+        if mat.name.trim().is_empty() {
+            return Err(err(format!("{f}.name"), "must not be empty"));
+        }
+        if m.materials[..i].iter().any(|o| o.name == mat.name) {
+            return Err(err(format!("{f}.name"), format!("duplicate material name `{}`", mat.name)));
+        }
+        positive(&format!("{f}.density"), mat.density)?;
+        positive(&format!("{f}.youngs_modulus"), mat.youngs_modulus)?;
+        match (mat.poisson_ratio, mat.shear_modulus) {
+            (Some(_), Some(_)) => {
+                return Err(err(f, "give either `poisson_ratio` or `shear_modulus`, not both"));
+            }
+            (None, None) => {
+                return Err(err(f, "missing `poisson_ratio` (or `shear_modulus`)"));
+            }
+            (Some(nu), None) => {
+                finite(&format!("{f}.poisson_ratio"), nu)?;
+                if !(nu > -1.0 && nu < 0.5) {
+                    return Err(err(format!("{f}.poisson_ratio"), format!("must lie in (-1, 0.5), got {nu}")));
+                }
+            }
+            (None, Some(g)) => positive(&format!("{f}.shear_modulus"), g)?,
+        }
+    }
+    Ok(())
+}
+
+fn rotors(m: &Model) -> Result<(), InputError> {
+    if m.rotors.is_empty() {
+        return Err(err("rotor", "the model has no [[rotor]]"));
+    }
+    for (i, r) in m.rotors.iter().enumerate() {
+        let f = format!("rotor[{i}]");
+        let name = m.rotor_name(i);
+        if (0..i).any(|j| m.rotor_name(j) == name) {
+            return Err(err(format!("{f}.name"), format!("duplicate rotor name `{name}`")));
+        }
+        finite(&format!("{f}.speed_ratio"), r.speed_ratio)?;
+        finite(&format!("{f}.start"), r.start)?;
+        if let Some(mat) = &r.material {
+            if m.material(mat).is_none() {
+                return Err(err(format!("{f}.material"), format!("no material named `{mat}`")));
+            }
+        }
+        if r.sections.is_empty() {
+            return Err(err(format!("{f}.section"), "a rotor needs at least one [[rotor.section]]"));
+        }
+        for (k, s) in r.sections.iter().enumerate() {
+            let fs = format!("{f}.section[{k}]");
+            positive(&format!("{fs}.length"), s.length)?;
+            positive(&format!("{fs}.outer_diameter"), s.outer_diameter)?;
+            non_negative(&format!("{fs}.inner_diameter"), s.inner_diameter)?;
+            if s.inner_diameter >= s.outer_diameter {
+                return Err(err(
+                    format!("{fs}.inner_diameter"),
+                    format!("must be smaller than outer_diameter ({} ≥ {})", s.inner_diameter, s.outer_diameter),
+                ));
+            }
+            if s.n_elements == 0 {
+                return Err(err(format!("{fs}.n_elements"), "must be ≥ 1"));
+            }
+            match s.material.as_ref().or(r.material.as_ref()) {
+                None => {
+                    return Err(err(
+                        format!("{fs}.material"),
+                        "missing material: give `material` on the section or on its rotor",
+                    ))
+                }
+                Some(mat) if m.material(mat).is_none() => {
+                    return Err(err(format!("{fs}.material"), format!("no material named `{mat}`")))
+                }
+                _ => {}
+            }
+            if let Some(ray) = &s.rayleigh {
+                non_negative(&format!("{fs}.rayleigh.alpha"), ray.alpha)?;
+                non_negative(&format!("{fs}.rayleigh.beta"), ray.beta)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn bodies(m: &Model) -> Result<(), InputError> {
+    for (i, b) in m.bodies.iter().enumerate() {
+        let f = format!("body[{i}]");
+        if b.name.trim().is_empty() {
+            return Err(err(format!("{f}.name"), "must not be empty"));
+        }
+        if m.bodies[..i].iter().any(|o| o.name == b.name) {
+            return Err(err(format!("{f}.name"), format!("duplicate body name `{}`", b.name)));
+        }
+        positive(&format!("{f}.mass"), b.mass)?;
+        non_negative(&format!("{f}.ky"), b.ky)?;
+        non_negative(&format!("{f}.kz"), b.kz)?;
+        non_negative(&format!("{f}.cy"), b.cy)?;
+        non_negative(&format!("{f}.cz"), b.cz)?;
+    }
+    Ok(())
+}
+
+fn rotor_node(m: &Model, f: &str, rotor: Option<&str>, node: usize) -> Result<usize, InputError> {
+    let r = match m.rotor_index(rotor) {
+        Some(r) => r,
+        None => {
+            return Err(match rotor {
+                Some(n) => err(format!("{f}.rotor"), format!("no rotor named `{n}`")),
+                None => err(format!("{f}.rotor"), "the model has several rotors: name one"),
+            })
+        }
+    };
+    let n = m.rotor_node_count(r);
+    if node == 0 || node > n {
+        return Err(err(
+            format!("{f}.node"),
+            format!("node {node} does not exist: rotor `{}` has nodes 1..={n}", m.rotor_name(r)),
+        ));
+    }
+    Ok(r)
+}
+
+fn disks(m: &Model) -> Result<(), InputError> {
+    for (i, d) in m.disks.iter().enumerate() {
+        let f = format!("disk[{i}]");
+        rotor_node(m, &f, d.rotor.as_deref(), d.node)?;
+        let inertia_form = d.mass.is_some() || d.diametral_inertia.is_some() || d.polar_inertia.is_some();
+        let geometry_form = d.width.is_some() || d.outer_diameter.is_some() || d.bore_diameter.is_some() || d.material.is_some();
+        match (inertia_form, geometry_form) {
+            (true, true) => {
+                return Err(err(
+                    f,
+                    "give either mass/diametral_inertia/polar_inertia or width/outer_diameter/bore_diameter/material, not both",
+                ))
+            }
+            (false, false) => return Err(err(f, "missing `mass` (or the disk geometry)")),
+            (true, false) => {
+                let need = |name: &str, v: Option<f64>| -> Result<f64, InputError> {
+                    v.ok_or_else(|| err(format!("{f}.{name}"), "missing (needed with `mass`)"))
+                };
+                positive(&format!("{f}.mass"), need("mass", d.mass)?)?;
+                non_negative(&format!("{f}.diametral_inertia"), need("diametral_inertia", d.diametral_inertia)?)?;
+                non_negative(&format!("{f}.polar_inertia"), need("polar_inertia", d.polar_inertia)?)?;
+            }
+            (false, true) => {
+                let w = d.width.ok_or_else(|| err(format!("{f}.width"), "missing (needed with the disk geometry)"))?;
+                let od = d
+                    .outer_diameter
+                    .ok_or_else(|| err(format!("{f}.outer_diameter"), "missing (needed with the disk geometry)"))?;
+                positive(&format!("{f}.width"), w)?;
+                positive(&format!("{f}.outer_diameter"), od)?;
+                let bore = d.bore_diameter.unwrap_or(0.0);
+                non_negative(&format!("{f}.bore_diameter"), bore)?;
+                if bore >= od {
+                    return Err(err(format!("{f}.bore_diameter"), "must be smaller than outer_diameter"));
+                }
+                match &d.material {
+                    None => return Err(err(format!("{f}.material"), "missing (needed with the disk geometry)")),
+                    Some(mat) if m.material(mat).is_none() => {
+                        return Err(err(format!("{f}.material"), format!("no material named `{mat}`")))
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn point(m: &Model, f: &str, p: &Point) -> Result<(), InputError> {
+    match (p.node, &p.body) {
+        (Some(_), Some(_)) => Err(err(f, "give either `node` or `body`, not both")),
+        (None, None) => Err(err(f, "missing `node` or `body`")),
+        (Some(n), None) => rotor_node(m, f, p.rotor.as_deref(), n).map(|_| ()),
+        (None, Some(b)) => {
+            if p.rotor.is_some() {
+                return Err(err(format!("{f}.rotor"), "a body end takes no rotor"));
+            }
+            if m.bodies.iter().any(|x| &x.name == b) {
+                Ok(())
+            } else {
+                Err(err(format!("{f}.body"), format!("no body named `{b}`")))
+            }
+        }
+    }
+}
+
+/// The first end of a connection, from `a` or from the `node`/`rotor` shorthand.
+pub(crate) fn end_a(c: &Connection) -> Option<Point> {
+    match (&c.a, c.node) {
+        (Some(a), None) if c.rotor.is_none() => Some(a.clone()),
+        (None, Some(n)) => Some(Point { rotor: c.rotor.clone(), node: Some(n), body: None }),
+        _ => None,
+    }
+}
+
+fn connection(m: &Model, f: &str, c: &Connection) -> Result<(), InputError> {
+    if c.a.is_some() && (c.node.is_some() || c.rotor.is_some()) {
+        return Err(err(f, "give the first end either as `node`/`rotor` or as `a = { … }`, not both"));
+    }
+    let Some(a) = end_a(c) else {
+        return Err(err(format!("{f}.node"), "missing `node` (or `a = { node = … }` / `a = { body = … }`)"));
+    };
+    let fa = if c.a.is_some() { format!("{f}.a") } else { f.to_string() };
+    point(m, &fa, &a)?;
+    if let Some(b) = &c.b {
+        point(m, &format!("{f}.b"), b)?;
+        let same_body = a.body.is_some() && a.body == b.body;
+        let same_node = a.node.is_some()
+            && a.node == b.node
+            && m.rotor_index(a.rotor.as_deref()) == m.rotor_index(b.rotor.as_deref());
+        if same_body || same_node {
+            return Err(err(format!("{f}.b"), "both ends are the same point"));
+        }
+    }
+    let consts = [
+        ("kyy", c.kyy, true),
+        ("kyz", c.kyz, false),
+        ("kzy", c.kzy, false),
+        ("kzz", c.kzz, true),
+        ("cyy", c.cyy, true),
+        ("cyz", c.cyz, false),
+        ("czy", c.czy, false),
+        ("czz", c.czz, true),
+    ];
+    if let Some(t) = &c.table {
+        if let Some((name, _, _)) = consts.iter().find(|(_, v, _)| v.is_some()) {
+            return Err(err(format!("{f}.{name}"), "give coefficients either as constants or in `table`, not both"));
+        }
+        table(&format!("{f}.table"), t)?;
+    } else {
+        if consts.iter().all(|(_, v, _)| v.is_none()) {
+            return Err(err(f, "no stiffness or damping given (kyy, kzz, cyy, czz, … or a table)"));
+        }
+        for (name, v, direct) in consts {
+            if let Some(v) = v {
+                let fv = format!("{f}.{name}");
+                if direct {
+                    non_negative(&fv, v)?;
+                } else {
+                    finite(&fv, v)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn table(f: &str, t: &CoefficientTable) -> Result<(), InputError> {
+    if t.speed_rpm.is_empty() {
+        return Err(err(format!("{f}.speed_rpm"), "needs at least one speed"));
+    }
+    for (i, s) in t.speed_rpm.iter().enumerate() {
+        non_negative(&format!("{f}.speed_rpm[{i}]"), *s)?;
+        if i > 0 && *s <= t.speed_rpm[i - 1] {
+            return Err(err(format!("{f}.speed_rpm"), "speeds must be strictly increasing"));
+        }
+    }
+    let n = t.speed_rpm.len();
+    let cols: [(&str, &Vec<f64>, bool); 8] = [
+        ("kyy", &t.kyy, true),
+        ("kyz", &t.kyz, false),
+        ("kzy", &t.kzy, false),
+        ("kzz", &t.kzz, true),
+        ("cyy", &t.cyy, true),
+        ("cyz", &t.cyz, false),
+        ("czy", &t.czy, false),
+        ("czz", &t.czz, true),
+    ];
+    for (name, col, direct) in cols {
+        if col.is_empty() {
+            continue;
+        }
+        if col.len() != n {
+            return Err(err(
+                format!("{f}.{name}"),
+                format!("has {} values but speed_rpm has {n}", col.len()),
+            ));
+        }
+        for (i, v) in col.iter().enumerate() {
+            let fv = format!("{f}.{name}[{i}]");
+            if direct {
+                non_negative(&fv, *v)?;
+            } else {
+                finite(&fv, *v)?;
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,7 @@
+//! Analyses of an assembled [`System`](crate::system::System).
+
+pub mod campbell;
+pub mod damping;
+pub mod modal;
+pub mod statics;
+pub mod unbalance;

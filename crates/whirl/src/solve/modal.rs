@@ -1,0 +1,415 @@
+//! Modal analysis at a spin speed: complex eigenvalues of
+//! (λ²M + λ(C + C_s(Ω) + ΩG) + K + K_s(Ω)) x = 0, natural and damped
+//! frequencies, damping ratios, log decrements, whirl direction, mode shapes.
+//!
+//! Two paths:
+//! * [`modes_dense`] — the reference: dense eigen-decomposition of the 2n×2n
+//!   first-order matrix. ~10–20 ms for 100 DOFs.
+//! * [`ModalSolver`] — the fast path used by Campbell diagrams and critical
+//!   speeds: a basis of undamped non-rotating modes is computed once; at each
+//!   speed the small projected first-order problem gives starting values,
+//!   and each reported mode is then converged on the *full* banded system by
+//!   Newton's method for nonlinear eigenproblems (T(λ)u = T'(λ)x,
+//!   λ ← λ − 1/(vᴴu)), one banded complex LU per iteration, quadratic
+//!   convergence. The result is exact to round-off, not a truncation; if the
+//!   iteration fails or two starts converge to one eigenvalue the solver
+//!   falls back to the dense path for that speed.
+
+use crate::linalg::banded::Pencil;
+use crate::linalg::dense::{real_eigen, sym_generalized_eigen};
+use crate::linalg::{BandedLu, Sparse, C64};
+use crate::system::System;
+use crate::SolveError;
+use faer::Mat;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Direction of a mode's whirl, judged from the orbits of all rotor nodes
+/// that move: `forward` (same sense as the spin), `backward`, `mixed` (some
+/// nodes each way) or `planar` (straight-line orbits, e.g. at rest on
+/// anisotropic supports).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Whirl {
+    /// Forward whirl.
+    Forward,
+    /// Backward whirl.
+    Backward,
+    /// Nodes whirl in different directions.
+    Mixed,
+    /// Straight-line orbits.
+    Planar,
+}
+
+impl Whirl {
+    /// Lowercase name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Whirl::Forward => "forward",
+            Whirl::Backward => "backward",
+            Whirl::Mixed => "mixed",
+            Whirl::Planar => "planar",
+        }
+    }
+}
+
+/// One mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct Mode {
+    /// Undamped-equivalent natural frequency |λ|/2π, Hz.
+    pub natural_frequency_hz: f64,
+    /// Damped frequency Im λ/2π, Hz.
+    pub damped_frequency_hz: f64,
+    /// Damping ratio −Re λ/|λ|.
+    pub damping_ratio: f64,
+    /// Logarithmic decrement −2π Re λ/Im λ.
+    pub log_dec: f64,
+    /// Whirl direction.
+    pub whirl: Whirl,
+    /// Share of forward-whirl amplitude (Σ|a_f|² / Σ(|a_f|² + |a_b|²) over rotor nodes).
+    pub forward_fraction: f64,
+    /// Eigenvalue (re, im), 1/s.
+    #[serde(skip)]
+    pub eigenvalue: C64,
+    /// Mode shape on all DOFs (largest translation scaled to 1).
+    #[serde(skip)]
+    pub shape: Vec<C64>,
+}
+
+/// Modes at one speed.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModalResult {
+    /// Spin speed, rad/s.
+    pub speed: f64,
+    /// Modes sorted by natural frequency.
+    pub modes: Vec<Mode>,
+    /// True when the fast path fell back to the dense solver.
+    #[serde(skip)]
+    pub used_dense_fallback: bool,
+}
+
+/// Reference modal analysis: dense first-order eigenproblem. Returns the
+/// `n_modes` lowest oscillatory modes (Im λ > 0).
+pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
+    let n = sys.n();
+    let m = sys.m.to_dense();
+    let k = sys.k_at(speed).to_dense();
+    let d = sys.d_at(speed).to_dense();
+    let llt = m.llt(faer::Side::Lower).map_err(|_| SolveError::Singular {
+        what: "mass matrix".into(),
+        hint: "every DOF needs mass or inertia (check disks/bodies)".into(),
+    })?;
+    use faer::linalg::solvers::Solve;
+    let minv_k = llt.solve(&k);
+    let minv_d = llt.solve(&d);
+    let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -minv_k[(i, j)];
+            a[(n + i, n + j)] = -minv_d[(i, j)];
+        }
+    }
+    let (vals, vecs) = real_eigen(&a).map_err(|_| SolveError::NoConvergence {
+        what: "dense eigen-solver".into(),
+        detail: format!("{} DOFs at {speed} rad/s", n),
+    })?;
+    let mut cand: Vec<(C64, Vec<C64>)> = vals
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1e-300))
+        .map(|(c, l)| (*l, (0..n).map(|i| vecs[(i, c)]).collect()))
+        .collect();
+    cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
+    cand.truncate(n_modes);
+    Ok(ModalResult {
+        speed,
+        modes: cand.into_iter().map(|(l, x)| make_mode(sys, l, x)).collect(),
+        used_dense_fallback: false,
+    })
+}
+
+/// Modal analysis through the fast path (see module docs).
+pub fn modes(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
+    ModalSolver::new(sys, n_modes)?.solve(speed)
+}
+
+/// Build a [`Mode`] from an eigenpair: normalise and classify.
+pub fn make_mode(sys: &System, lambda: C64, mut x: Vec<C64>) -> Mode {
+    // scale so the largest translation is 1 + 0i
+    let mut best = (0usize, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        if sys.dofs.is_translation(i) && v.norm() > best.1 {
+            best = (i, v.norm());
+        }
+    }
+    if best.1 > 0.0 {
+        let s = x[best.0];
+        x.iter_mut().for_each(|v| *v /= s);
+    }
+    let (whirl, forward_fraction) = classify_whirl(sys, &x);
+    let wn = lambda.norm();
+    Mode {
+        natural_frequency_hz: wn / (2.0 * PI),
+        damped_frequency_hz: lambda.im / (2.0 * PI),
+        damping_ratio: if wn > 0.0 { -lambda.re / wn } else { 0.0 },
+        log_dec: if lambda.im != 0.0 { -2.0 * PI * lambda.re / lambda.im } else { f64::INFINITY },
+        whirl,
+        forward_fraction,
+        eigenvalue: lambda,
+        shape: x,
+    }
+}
+
+/// Whirl direction of a complex mode shape (λ with Im > 0): at each rotor
+/// node y + iz = a_f e^{iωt} + a_b e^{−iωt} with |a_f| = |Y + iZ|/2,
+/// |a_b| = |Y − iZ|/2.
+pub fn classify_whirl(sys: &System, x: &[C64]) -> (Whirl, f64) {
+    let i = C64::new(0.0, 1.0);
+    let mut per_node = Vec::new();
+    for r in 0..sys.dofs.rotor_nodes.len() {
+        for node in 1..=sys.dofs.rotor_nodes[r] {
+            let y = x[sys.dofs.rotor_dof(r, node, 0)];
+            let z = x[sys.dofs.rotor_dof(r, node, 1)];
+            per_node.push(((y + i * z).norm(), (y - i * z).norm()));
+        }
+    }
+    let rmax = per_node.iter().fold(0.0f64, |m, &(f, b)| m.max(f + b));
+    let (mut nf, mut nb, mut ef, mut eb) = (0, 0, 0.0, 0.0);
+    for &(f, b) in &per_node {
+        if f + b <= 1e-3 * rmax {
+            continue;
+        }
+        ef += f * f;
+        eb += b * b;
+        let s = (f - b) / (f + b);
+        if s > 1e-3 {
+            nf += 1;
+        } else if s < -1e-3 {
+            nb += 1;
+        }
+    }
+    let frac = if ef + eb > 0.0 { ef / (ef + eb) } else { 0.5 };
+    let w = match (nf > 0, nb > 0) {
+        (true, true) => Whirl::Mixed,
+        (true, false) => Whirl::Forward,
+        (false, true) => Whirl::Backward,
+        (false, false) => Whirl::Planar,
+    };
+    (w, frac)
+}
+
+/// Reusable fast modal solver (modal basis + banded Newton refinement).
+pub struct ModalSolver<'a> {
+    sys: &'a System,
+    n_modes: usize,
+    phi: Mat<f64>,
+    kr: Mat<f64>,
+    cr: Mat<f64>,
+    gr: Mat<f64>,
+    pencil: Pencil,
+    lu: BandedLu<C64>,
+    sd_pos: Vec<usize>,
+    work: Vec<Vec<C64>>,
+}
+
+impl<'a> ModalSolver<'a> {
+    /// Precompute the modal basis (lowest undamped modes of the symmetric
+    /// part of K(0) with M) and the banded pencil.
+    pub fn new(sys: &'a System, n_modes: usize) -> Result<Self, SolveError> {
+        let n = sys.n();
+        if n_modes == 0 {
+            return Err(SolveError::Argument { name: "n_modes".into(), reason: "must be ≥ 1".into() });
+        }
+        let k0 = sys.k_at(0.0).to_dense();
+        let mut ks = k0.clone();
+        for i in 0..n {
+            for j in 0..n {
+                ks[(i, j)] = 0.5 * (k0[(i, j)] + k0[(j, i)]);
+            }
+        }
+        let (_vals, all) = sym_generalized_eigen(&ks, &sys.m.to_dense()).map_err(|_| SolveError::Singular {
+            what: "mass matrix".into(),
+            hint: "every DOF needs mass or inertia (check disks/bodies)".into(),
+        })?;
+        let nb = (n_modes + 4).max(8).min(n);
+        let phi = all.subcols(0, nb).to_owned();
+        let project = |a: &Sparse| {
+            let mut r = Mat::<f64>::zeros(nb, nb);
+            for &(i, j, v) in &a.entries {
+                for p in 0..nb {
+                    let fp = phi[(i, p)] * v;
+                    if fp == 0.0 {
+                        continue;
+                    }
+                    for q in 0..nb {
+                        r[(p, q)] += fp * phi[(j, q)];
+                    }
+                }
+            }
+            r
+        };
+        let kr = project(&sys.k);
+        let cr = project(&sys.c);
+        let gr = project(&sys.g);
+        let extra = sys.speed_dependent_pattern();
+        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &extra);
+        let sd_pos = extra.iter().map(|&(i, j)| pencil.layout.index(i, j)).collect();
+        let lu = BandedLu::new(&pencil.layout);
+        Ok(ModalSolver { sys, n_modes, phi, kr, cr, gr, pencil, lu, sd_pos, work: vec![vec![C64::new(0.0, 0.0); n]; 4] })
+    }
+
+    fn fill(&mut self, lambda: C64, speed: f64) -> Result<(), ()> {
+        let one = C64::new(1.0, 0.0);
+        self.pencil.fill(&mut self.lu, &[lambda * lambda, lambda, lambda * speed, one]);
+        if self.sys.has_speed_dependence() {
+            let mut k = 0;
+            let sys = self.sys;
+            for con in sys.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+                con.for_each_entry(speed, |_, _, kv, cv| {
+                    self.lu.add_at(self.sd_pos[k], lambda * cv + kv);
+                    k += 1;
+                });
+            }
+        }
+        self.lu.factor().map_err(|_| ())
+    }
+
+    /// Newton iteration for one eigenpair of T(λ) on the full system.
+    fn refine(&mut self, speed: f64, mut lambda: C64, x0: &[C64]) -> Option<(C64, Vec<C64>)> {
+        let n = self.sys.n();
+        let (ks, cs) = if self.sys.has_speed_dependence() {
+            self.sys.speed_dependent(speed)
+        } else {
+            (Sparse::zeros(n), Sparse::zeros(n))
+        };
+        let _ = ks;
+        let v: Vec<C64> = x0.to_vec();
+        let vx: C64 = v.iter().zip(x0).map(|(a, b)| a.conj() * b).sum();
+        let mut x: Vec<C64> = x0.iter().map(|b| b / vx).collect();
+        for _ in 0..12 {
+            if self.fill(lambda, speed).is_err() {
+                // λ is an eigenvalue to machine precision
+                return Some((lambda, x));
+            }
+            // y = T'(λ) x = 2λ M x + (C + C_s + Ω G) x
+            let [y, ys, _, _] = &mut self.work[..] else { unreachable!() };
+            self.sys.m.matvec(&x, y);
+            y.iter_mut().for_each(|e| *e *= 2.0 * lambda);
+            self.sys.c.matvec_add(C64::new(1.0, 0.0), &x, y);
+            cs.matvec_add(C64::new(1.0, 0.0), &x, y);
+            self.sys.g.matvec_add(C64::new(speed, 0.0), &x, y);
+            self.pencil.layout.to_solver(y, ys);
+            self.lu.solve_in_place(ys);
+            self.pencil.layout.from_solver(ys, y);
+            let s: C64 = v.iter().zip(y.iter()).map(|(a, b)| a.conj() * b).sum();
+            if !(s.norm() > 0.0) || !s.re.is_finite() || !s.im.is_finite() {
+                return None;
+            }
+            let dl = C64::new(1.0, 0.0) / s;
+            lambda -= dl;
+            for (xi, yi) in x.iter_mut().zip(y.iter()) {
+                *xi = yi / s;
+            }
+            if dl.norm() <= 1e-9 * lambda.norm() {
+                return Some((lambda, x));
+            }
+        }
+        None
+    }
+
+    /// Modes at spin speed `speed` (rad/s).
+    pub fn solve(&mut self, speed: f64) -> Result<ModalResult, SolveError> {
+        let nb = self.phi.ncols();
+        let n = self.sys.n();
+        let mut kr = self.kr.clone();
+        let mut dr = self.cr.clone();
+        for p in 0..nb {
+            for q in 0..nb {
+                dr[(p, q)] += speed * self.gr[(p, q)];
+            }
+        }
+        if self.sys.has_speed_dependence() {
+            let sys = self.sys;
+            for con in sys.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+                con.for_each_entry(speed, |i, j, kv, cv| {
+                    for p in 0..nb {
+                        for q in 0..nb {
+                            let f = self.phi[(i, p)] * self.phi[(j, q)];
+                            kr[(p, q)] += f * kv;
+                            dr[(p, q)] += f * cv;
+                        }
+                    }
+                });
+            }
+        }
+        let mut a = Mat::<f64>::zeros(2 * nb, 2 * nb);
+        for i in 0..nb {
+            a[(i, nb + i)] = 1.0;
+            for j in 0..nb {
+                a[(nb + i, j)] = -kr[(i, j)];
+                a[(nb + i, nb + j)] = -dr[(i, j)];
+            }
+        }
+        let Ok((vals, vecs)) = real_eigen(&a) else {
+            return self.fallback(speed);
+        };
+        let mut cand: Vec<(C64, usize)> = vals
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1e-300))
+            .map(|(c, l)| (*l, c))
+            .collect();
+        cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
+        let want = self.n_modes.min(cand.len());
+        let take = (self.n_modes + 2).min(cand.len());
+        let mut found: Vec<(C64, Vec<C64>)> = Vec::with_capacity(take);
+        for &(l, c) in cand.iter().take(take) {
+            let mut x0 = vec![C64::new(0.0, 0.0); n];
+            for (i, xi) in x0.iter_mut().enumerate() {
+                for p in 0..nb {
+                    *xi += vecs[(p, c)] * self.phi[(i, p)];
+                }
+            }
+            match self.refine(speed, l, &x0) {
+                Some(r) => found.push(r),
+                None => return self.fallback(speed),
+            }
+        }
+        found.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
+        // two starts converging to one eigenvalue with parallel vectors means
+        // one mode was missed: do not guess, use the reference path
+        for w in found.windows(2) {
+            if (w[0].0 - w[1].0).norm() <= 1e-7 * w[0].0.norm() && mac(&w[0].1, &w[1].1) > 0.99 {
+                return self.fallback(speed);
+            }
+        }
+        if found.len() < want {
+            return self.fallback(speed);
+        }
+        found.truncate(want);
+        Ok(ModalResult {
+            speed,
+            modes: found.into_iter().map(|(l, x)| make_mode(self.sys, l, x)).collect(),
+            used_dense_fallback: false,
+        })
+    }
+
+    fn fallback(&self, speed: f64) -> Result<ModalResult, SolveError> {
+        let mut r = modes_dense(self.sys, speed, self.n_modes)?;
+        r.used_dense_fallback = true;
+        Ok(r)
+    }
+}
+
+/// Modal assurance criterion |aᴴb|² / (|a|²|b|²) of two complex shapes.
+pub fn mac(a: &[C64], b: &[C64]) -> f64 {
+    let ab: C64 = a.iter().zip(b).map(|(x, y)| x.conj() * y).sum();
+    let aa: f64 = a.iter().map(|x| x.norm_sqr()).sum();
+    let bb: f64 = b.iter().map(|x| x.norm_sqr()).sum();
+    if aa == 0.0 || bb == 0.0 {
+        0.0
+    } else {
+        ab.norm_sqr() / (aa * bb)
+    }
+}

@@ -1,0 +1,214 @@
+//! Steady unbalance response: at each speed Ω solve
+//! (K + K_s(Ω) − Ω²M + iΩ(C + C_s(Ω) + ΩG)) Q = F(Ω)
+//! with F_y = Σ m e (rΩ)² e^{iβ}, F_z = −i F_y per unbalance (r the rotor's
+//! speed ratio), i.e. forces m e Ω² (cos(Ωt+β), sin(Ωt+β)).
+//! The response of a DOF is q(t) = |Q| cos(Ωt + arg Q): the phase is relative
+//! to the spin angle reference (unbalance at β = 0 lies on +y at t = 0).
+//!
+//! One banded complex LU per speed (no dense solve, no modal truncation).
+
+use crate::linalg::banded::Pencil;
+use crate::linalg::{BandedLu, C64};
+use crate::system::System;
+use crate::SolveError;
+use serde::Serialize;
+
+/// Response of one rotor node over the speed grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct NodeResponse {
+    /// Label such as `rotor.n10`.
+    pub label: String,
+    /// Rotor index.
+    pub rotor: usize,
+    /// Node (1-based).
+    pub node: usize,
+    /// Complex y amplitude per speed, m.
+    #[serde(skip)]
+    pub y: Vec<C64>,
+    /// Complex z amplitude per speed, m.
+    #[serde(skip)]
+    pub z: Vec<C64>,
+}
+
+/// Orbit ellipse of a harmonic lateral motion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Ellipse {
+    /// Semi-major axis, m.
+    pub major: f64,
+    /// Semi-minor axis, m.
+    pub minor: f64,
+    /// Forward (true) or backward whirl.
+    pub forward: bool,
+}
+
+/// Orbit ellipse of (y, z) = Re((Y, Z) e^{iΩt}): a_f = |Y + iZ|/2,
+/// a_b = |Y − iZ|/2, major = a_f + a_b, minor = |a_f − a_b|.
+pub fn ellipse(y: C64, z: C64) -> Ellipse {
+    let i = C64::new(0.0, 1.0);
+    let af = (y + i * z).norm() / 2.0;
+    let ab = (y - i * z).norm() / 2.0;
+    Ellipse { major: af + ab, minor: (af - ab).abs(), forward: af >= ab }
+}
+
+/// Unbalance response over a speed grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct UnbalanceResponse {
+    /// Speeds, rpm.
+    pub speeds_rpm: Vec<f64>,
+    /// Responses of the requested nodes.
+    pub nodes: Vec<NodeResponse>,
+}
+
+/// A resonance peak of one node and direction.
+#[derive(Debug, Clone, Serialize)]
+pub struct Peak {
+    /// Node label.
+    pub label: String,
+    /// Node number.
+    pub node: usize,
+    /// "y" or "z".
+    pub direction: String,
+    /// Speed of the peak, rpm (refined between grid points).
+    pub speed_rpm: f64,
+    /// Amplitude at the peak, m.
+    pub amplitude_m: f64,
+}
+
+/// Solver reused across speeds: pencil, factor storage and work vectors.
+pub struct UnbalanceSolver<'a> {
+    sys: &'a System,
+    pencil: Pencil,
+    lu: BandedLu<C64>,
+    sd_pos: Vec<usize>,
+    rhs: Vec<C64>,
+    sol: Vec<C64>,
+}
+
+impl<'a> UnbalanceSolver<'a> {
+    /// Prepare for `sys`.
+    pub fn new(sys: &'a System) -> Self {
+        let extra = sys.speed_dependent_pattern();
+        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &extra);
+        let sd_pos = extra.iter().map(|&(i, j)| pencil.layout.index(i, j)).collect();
+        let lu = BandedLu::new(&pencil.layout);
+        let n = sys.n();
+        UnbalanceSolver { sys, pencil, lu, sd_pos, rhs: vec![C64::new(0.0, 0.0); n], sol: vec![C64::new(0.0, 0.0); n] }
+    }
+
+    /// Solve at speed `w` (rad/s); the full complex response (global order) is
+    /// returned as a slice valid until the next call.
+    pub fn solve(&mut self, w: f64) -> Result<&[C64], SolveError> {
+        let i = C64::new(0.0, 1.0);
+        let one = C64::new(1.0, 0.0);
+        self.pencil.fill(&mut self.lu, &[C64::new(-w * w, 0.0), i * w, i * w * w, one]);
+        let sys = self.sys;
+        if sys.has_speed_dependence() {
+            let mut k = 0;
+            for con in sys.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+                con.for_each_entry(w, |_, _, kv, cv| {
+                    self.lu.add_at(self.sd_pos[k], C64::new(kv, w * cv));
+                    k += 1;
+                });
+            }
+        }
+        self.lu.factor().map_err(|_| SolveError::Singular {
+            what: format!("dynamic stiffness at {:.3} rpm", crate::rad_s_to_rpm(w)),
+            hint: "undamped resonance or unsupported rigid-body motion".into(),
+        })?;
+        self.sol.iter_mut().for_each(|v| *v = C64::new(0.0, 0.0));
+        for u in &sys.unbalances {
+            let ws = u.speed_ratio * w;
+            let fy = C64::from_polar(u.me * ws * ws, u.speed_ratio.signum() * u.phase);
+            self.sol[u.y] += fy;
+            self.sol[u.z] += -i * u.speed_ratio.signum() * fy;
+        }
+        self.pencil.layout.to_solver(&self.sol, &mut self.rhs);
+        self.lu.solve_in_place(&mut self.rhs);
+        self.pencil.layout.from_solver(&self.rhs, &mut self.sol);
+        Ok(&self.sol)
+    }
+}
+
+/// Response at the given (rotor, node) pairs over `speeds_rpm`.
+pub fn unbalance_response(sys: &System, speeds_rpm: &[f64], nodes: &[(usize, usize)]) -> Result<UnbalanceResponse, SolveError> {
+    if sys.unbalances.is_empty() {
+        return Err(SolveError::Argument { name: "unbalance".into(), reason: "the model has no [[unbalance]]".into() });
+    }
+    for &(r, n) in nodes {
+        if r >= sys.dofs.rotor_nodes.len() || n == 0 || n > sys.dofs.rotor_nodes[r] {
+            return Err(SolveError::Argument { name: "node".into(), reason: format!("node {n} does not exist") });
+        }
+    }
+    let mut solver = UnbalanceSolver::new(sys);
+    let mut out: Vec<NodeResponse> = nodes
+        .iter()
+        .map(|&(r, n)| NodeResponse {
+            label: format!("{}.n{}", sys.dofs.rotor_names[r], n),
+            rotor: r,
+            node: n,
+            y: Vec::with_capacity(speeds_rpm.len()),
+            z: Vec::with_capacity(speeds_rpm.len()),
+        })
+        .collect();
+    for &s in speeds_rpm {
+        let q = solver.solve(crate::rpm_to_rad_s(s))?;
+        for nr in out.iter_mut() {
+            nr.y.push(q[sys.dofs.rotor_dof(nr.rotor, nr.node, 0)]);
+            nr.z.push(q[sys.dofs.rotor_dof(nr.rotor, nr.node, 1)]);
+        }
+    }
+    Ok(UnbalanceResponse { speeds_rpm: speeds_rpm.to_vec(), nodes: out })
+}
+
+/// Local maxima of |y| and |z| of each node above `rel` × the node's largest
+/// amplitude, refined by golden-section search on the exact response between
+/// the neighbouring grid speeds.
+pub fn peaks(sys: &System, resp: &UnbalanceResponse, rel: f64) -> Result<Vec<Peak>, SolveError> {
+    let mut solver = UnbalanceSolver::new(sys);
+    let mut out = Vec::new();
+    let s = &resp.speeds_rpm;
+    for nr in &resp.nodes {
+        for (dir, series) in [("y", &nr.y), ("z", &nr.z)] {
+            let amp: Vec<f64> = series.iter().map(|c| c.norm()).collect();
+            let top = amp.iter().cloned().fold(0.0, f64::max);
+            for k in 1..amp.len().saturating_sub(1) {
+                if amp[k] >= amp[k - 1] && amp[k] > amp[k + 1] && amp[k] >= rel * top {
+                    let dof = sys.dofs.rotor_dof(nr.rotor, nr.node, if dir == "y" { 0 } else { 1 });
+                    let mut f = |rpm: f64| -> Result<f64, SolveError> {
+                        Ok(solver.solve(crate::rpm_to_rad_s(rpm))?[dof].norm())
+                    };
+                    let (sp, a) = golden_max(&mut f, s[k - 1], s[k + 1])?;
+                    out.push(Peak { label: nr.label.clone(), node: nr.node, direction: dir.into(), speed_rpm: sp, amplitude_m: a });
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn golden_max(f: &mut impl FnMut(f64) -> Result<f64, SolveError>, mut a: f64, mut b: f64) -> Result<(f64, f64), SolveError> {
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    for _ in 0..60 {
+        if (b - a).abs() <= 1e-9 * b.abs().max(1.0) {
+            break;
+        }
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = f(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = f(d)?;
+        }
+    }
+    let x = 0.5 * (a + b);
+    Ok((x, f(x)?))
+}

@@ -1,0 +1,95 @@
+//! DOF numbering: rotor nodes (y, z, θy, θz) rotor after rotor, then bodies (y, z).
+
+use crate::elements::NODE_DOFS;
+
+/// What a DOF belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DofOwner {
+    /// Rotor `rotor` (index), node `node` (1-based), local direction 0..4 (y, z, θy, θz).
+    RotorNode {
+        /// Rotor index.
+        rotor: usize,
+        /// 1-based node.
+        node: usize,
+        /// 0 = y, 1 = z, 2 = θy, 3 = θz.
+        dir: usize,
+    },
+    /// Body index, direction 0 = y, 1 = z.
+    Body {
+        /// Body index.
+        body: usize,
+        /// 0 = y, 1 = z.
+        dir: usize,
+    },
+}
+
+/// Global DOF numbering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DofMap {
+    /// Total DOFs.
+    pub n: usize,
+    /// First DOF of each rotor.
+    pub rotor_offset: Vec<usize>,
+    /// Node count of each rotor.
+    pub rotor_nodes: Vec<usize>,
+    /// Rotor names.
+    pub rotor_names: Vec<String>,
+    /// First DOF of the bodies.
+    pub body_offset: usize,
+    /// Body names.
+    pub body_names: Vec<String>,
+}
+
+const DIR: [&str; 4] = ["y", "z", "ty", "tz"];
+
+impl DofMap {
+    /// Numbering for rotors with the given node counts and `n_bodies` bodies.
+    pub fn new(rotor_names: Vec<String>, rotor_nodes: Vec<usize>, body_names: Vec<String>) -> Self {
+        let mut off = Vec::with_capacity(rotor_nodes.len());
+        let mut n = 0;
+        for &k in &rotor_nodes {
+            off.push(n);
+            n += NODE_DOFS * k;
+        }
+        let body_offset = n;
+        n += 2 * body_names.len();
+        DofMap { n, rotor_offset: off, rotor_nodes, rotor_names, body_offset, body_names }
+    }
+
+    /// Global DOF of rotor `rotor`, node `node` (1-based), direction `dir`.
+    pub fn rotor_dof(&self, rotor: usize, node: usize, dir: usize) -> usize {
+        self.rotor_offset[rotor] + NODE_DOFS * (node - 1) + dir
+    }
+
+    /// Global DOF of body `body`, direction 0 (y) or 1 (z).
+    pub fn body_dof(&self, body: usize, dir: usize) -> usize {
+        self.body_offset + 2 * body + dir
+    }
+
+    /// Owner of a global DOF.
+    pub fn owner(&self, dof: usize) -> DofOwner {
+        if dof >= self.body_offset {
+            let k = dof - self.body_offset;
+            return DofOwner::Body { body: k / 2, dir: k % 2 };
+        }
+        let rotor = self.rotor_offset.iter().rposition(|&o| o <= dof).unwrap_or(0);
+        let k = dof - self.rotor_offset[rotor];
+        DofOwner::RotorNode { rotor, node: k / NODE_DOFS + 1, dir: k % NODE_DOFS }
+    }
+
+    /// Human-readable label, e.g. `rotor.n10.y` or `stator.z`.
+    pub fn label(&self, dof: usize) -> String {
+        match self.owner(dof) {
+            DofOwner::RotorNode { rotor, node, dir } => format!("{}.n{}.{}", self.rotor_names[rotor], node, DIR[dir]),
+            DofOwner::Body { body, dir } => format!("{}.{}", self.body_names[body], DIR[dir]),
+        }
+    }
+
+    /// Whether a DOF is a lateral translation (y or z).
+    pub fn is_translation(&self, dof: usize) -> bool {
+        match self.owner(dof) {
+            DofOwner::RotorNode { dir, .. } => dir < 2,
+            DofOwner::Body { .. } => true,
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! Helpers shared by the integration tests.
+
+use std::path::PathBuf;
+use whirl::model::Model;
+use whirl::system::System;
+
+/// Path of a file under the repository's `examples/`.
+pub fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+}
+
+/// Parse + build, panicking with the error text (tests only).
+pub fn system_from_str(src: &str) -> System {
+    let m = Model::from_toml_str(src, "test.toml").unwrap_or_else(|e| panic!("{e}"));
+    whirl::build_system(&m).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Relative difference.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}

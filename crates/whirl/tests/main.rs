@@ -1,0 +1,9 @@
+//! Integration tests of the whirl library (one test binary keeps link time low).
+
+mod common;
+mod elements;
+mod input_errors;
+mod jeffcott;
+mod modal_fast_path;
+mod timoshenko;
+mod two_disk;
