@@ -1,1 +1,149 @@
-fn main(){}
+//! `whirl` — command-line face of the whirl library.
+//!
+//! Exit codes: 0 success, 1 an analysis failed, 2 bad input (model file or
+//! arguments). Every error is one line naming the file, field and reason.
+
+mod commands;
+mod figures;
+mod speeds;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Rotor–stator dynamics: FE rotors, linear rotordynamics, rub simulation.
+#[derive(Parser)]
+#[command(name = "whirl", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a model file and print a summary.
+    #[command(after_help = "Example:\n  whirl check examples/two_disk_rotor.toml")]
+    Check {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Modes at one spin speed: frequencies, damping, whirl direction.
+    #[command(after_help = "Example:\n  whirl modal examples/two_disk_rotor.toml --speed-rpm 3000 --json")]
+    Modal {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// Spin speed, rpm.
+        #[arg(long, default_value_t = 0.0)]
+        speed_rpm: f64,
+        /// Number of modes.
+        #[arg(long, default_value_t = 8)]
+        modes: usize,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Use the dense reference eigen-solver instead of the fast path.
+        #[arg(long)]
+        dense: bool,
+        /// Also write modal.json (and the mode shapes as CSV) into DIR.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Campbell diagram and critical speeds over a speed range.
+    #[command(after_help = "Example:\n  whirl campbell examples/two_disk_rotor.toml --speeds-rpm 0:8000:81 --out out/campbell")]
+    Campbell {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// Speed grid A:B:N in rpm (N points from A to B).
+        #[arg(long, default_value = "0:10000:101")]
+        speeds_rpm: String,
+        /// Number of modes (branches).
+        #[arg(long, default_value_t = 8)]
+        modes: usize,
+        /// Excitation order for the critical speeds (1 = synchronous).
+        #[arg(long, default_value_t = 1.0)]
+        order: f64,
+        /// Output directory (campbell.csv, campbell.png, campbell.svg, summary.json).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Steady unbalance response over a speed range.
+    #[command(after_help = "Example:\n  whirl unbalance examples/two_disk_rotor.toml --speeds-rpm 300:9000:1000 --out out/unbalance")]
+    Unbalance {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// Speed grid A:B:N in rpm.
+        #[arg(long, default_value = "100:10000:1000")]
+        speeds_rpm: String,
+        /// Rotor node to report (repeatable; `ROTOR:NODE` for multi-rotor
+        /// models). Default: disk and unbalance nodes.
+        #[arg(long = "node")]
+        nodes: Vec<String>,
+        /// Output directory (unbalance.csv, unbalance.png, unbalance.svg, summary.json).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// An error with its exit code.
+pub enum Failure {
+    /// Bad input (exit 2).
+    Input(String),
+    /// Analysis or output failure (exit 1).
+    Failed(String),
+}
+
+impl From<whirl::InputError> for Failure {
+    fn from(e: whirl::InputError) -> Self {
+        Failure::Input(e.to_string())
+    }
+}
+
+impl From<whirl::SolveError> for Failure {
+    fn from(e: whirl::SolveError) -> Self {
+        match e {
+            whirl::SolveError::Input(i) => Failure::Input(i.to_string()),
+            whirl::SolveError::Argument { .. } => Failure::Input(e.to_string()),
+            other => Failure::Failed(other.to_string()),
+        }
+    }
+}
+
+impl From<whirl_io::WriteError> for Failure {
+    fn from(e: whirl_io::WriteError) -> Self {
+        Failure::Failed(e.to_string())
+    }
+}
+
+impl From<whirl_plot::PlotError> for Failure {
+    fn from(e: whirl_plot::PlotError) -> Self {
+        Failure::Failed(e.to_string())
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check { model, json } => commands::check(&model, json),
+        Command::Modal { model, speed_rpm, modes, json, dense, out } => {
+            commands::modal(&model, speed_rpm, modes, json, dense, out.as_deref())
+        }
+        Command::Campbell { model, speeds_rpm, modes, order, out } => {
+            commands::campbell(&model, &speeds_rpm, modes, order, &out)
+        }
+        Command::Unbalance { model, speeds_rpm, nodes, out } => commands::unbalance(&model, &speeds_rpm, &nodes, &out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Failed(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}

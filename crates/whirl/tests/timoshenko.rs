@@ -7,7 +7,7 @@
 
 use crate::common::{rel, system_from_str};
 use std::f64::consts::PI;
-use whirl::solve::modal::{modes_dense, Whirl};
+use whirl::solve::modal::Whirl;
 
 const L: f64 = 1.0;
 const D: f64 = 0.05;
@@ -16,6 +16,10 @@ const G: f64 = 81.2e9;
 const RHO: f64 = 7810.0;
 
 fn shaft(n_el: usize, shear: bool, g: f64) -> String {
+    shaft_d(n_el, shear, g, D)
+}
+
+fn shaft_d(n_el: usize, shear: bool, g: f64, d: f64) -> String {
     format!(
         r#"
 [[material]]
@@ -28,7 +32,7 @@ material = "s"
 shear_deformation = {shear}
 [[rotor.section]]
 length = {L}
-outer_diameter = {D}
+outer_diameter = {d}
 n_elements = {n_el}
 [[bearing]]
 node = 1
@@ -128,25 +132,28 @@ fn pinned_pinned_gyroscopic_split_at_30000_rpm() {
 
 #[test]
 fn euler_bernoulli_limit() {
-    // Φ = 0 (shear deformation off: the κGA → ∞ limit of the same element)
-    // tends to (nπ/L)²√(EI/ρA) corrected only by rotary inertia, which the
-    // closed form with κGA → ∞ keeps: ω² = EIk⁴/(ρA + ρIk²).
+    // Φ = 0 (shear deformation off: the κGA → ∞ limit of the same element).
+    // With rotary inertia kept, the closed form's κGA → ∞ limit is the
+    // Rayleigh beam ω² = EIk⁴/(ρA + ρIk²); for a slender shaft (d = 5 mm,
+    // ρIk²/ρA < 1.4e-4 for n ≤ 3) it is (nπ/L)²√(EI/ρA) within 0.1 %.
     // (A huge G with shear on is not this limit: Cowper's κ depends on
     // ν = E/2G − 1, which tends to −1 and drives κ → 0.)
-    let a = PI * D * D / 4.0;
-    let i = PI * D.powi(4) / 64.0;
-    {
-        let src = shaft(40, false, G);
-        let sys = system_from_str(&src);
-        let res = modes_dense(&sys, 0.0, 6).unwrap();
+    for d in [D, 0.005] {
+        let sys = system_from_str(&shaft_d(40, false, G, d));
+        let res = whirl::solve::modal::modes(&sys, 0.0, 6).unwrap();
+        let a = PI * d * d / 4.0;
+        let i = PI * d.powi(4) / 64.0;
         for n in 1..=3 {
             let k = n as f64 * PI / L;
             let rayleigh_beam = (E * i * k.powi(4) / (RHO * a + RHO * i * k * k)).sqrt() / (2.0 * PI);
             let bernoulli = k * k * (E * i / (RHO * a)).sqrt() / (2.0 * PI);
-            let f = res.modes[2 * (n - 1)].natural_frequency_hz;
-            assert!(rel(f, rayleigh_beam) < 1e-3, "n={n}: {f} vs {rayleigh_beam}");
-            // and the rotary-inertia correction is small: within 0.5 % of (nπ/L)²√(EI/ρA)
-            assert!(rel(f, bernoulli) < 5e-3, "n={n}: {f} vs {bernoulli}");
+            for m in &res.modes[2 * (n - 1)..2 * n] {
+                let f = m.natural_frequency_hz;
+                assert!(rel(f, rayleigh_beam) < 1e-4, "d={d} n={n}: {f} vs {rayleigh_beam}");
+                if d < 0.01 {
+                    assert!(rel(f, bernoulli) < 1e-3, "d={d} n={n}: {f} vs {bernoulli}");
+                }
+            }
         }
     }
 }

@@ -92,22 +92,21 @@ pub struct ModalResult {
 /// `n_modes` lowest oscillatory modes (Im λ > 0).
 pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
     let n = sys.n();
-    let m = sys.m.to_dense();
+    // Work in the coordinates of all n undamped modes of (K_sym(0), M): an
+    // exact change of basis (not a truncation) that balances the first-order
+    // matrix — with very stiff supports M⁻¹K spans many decades and a direct
+    // dense eigen-solve loses the low modes' accuracy.
     let k = sys.k_at(speed).to_dense();
     let d = sys.d_at(speed).to_dense();
-    let llt = m.llt(faer::Side::Lower).map_err(|_| SolveError::Singular {
-        what: "mass matrix".into(),
-        hint: "every DOF needs mass or inertia (check disks/bodies)".into(),
-    })?;
-    use faer::linalg::solvers::Solve;
-    let minv_k = llt.solve(&k);
-    let minv_d = llt.solve(&d);
+    let phi = full_modal_basis(sys)?;
+    let kt = phi.transpose() * &k * &phi;
+    let dt = phi.transpose() * &d * &phi;
     let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
         a[(i, n + i)] = 1.0;
         for j in 0..n {
-            a[(n + i, j)] = -minv_k[(i, j)];
-            a[(n + i, n + j)] = -minv_d[(i, j)];
+            a[(n + i, j)] = -kt[(i, j)];
+            a[(n + i, n + j)] = -dt[(i, j)];
         }
     }
     let (vals, vecs) = real_eigen(&a).map_err(|_| SolveError::NoConvergence {
@@ -118,7 +117,12 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
         .iter()
         .enumerate()
         .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1e-300))
-        .map(|(c, l)| (*l, (0..n).map(|i| vecs[(i, c)]).collect()))
+        .map(|(c, l)| {
+            let x = (0..n)
+                .map(|i| (0..n).map(|p| vecs[(p, c)] * phi[(i, p)]).sum::<C64>())
+                .collect();
+            (*l, x)
+        })
         .collect();
     cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
     cand.truncate(n_modes);
@@ -127,6 +131,23 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
         modes: cand.into_iter().map(|(l, x)| make_mode(sys, l, x)).collect(),
         used_dense_fallback: false,
     })
+}
+
+/// All undamped modes of the symmetric part of K(0) with M, M-orthonormal.
+fn full_modal_basis(sys: &System) -> Result<Mat<f64>, SolveError> {
+    let n = sys.n();
+    let k0 = sys.k_at(0.0).to_dense();
+    let mut ks = k0.clone();
+    for i in 0..n {
+        for j in 0..n {
+            ks[(i, j)] = 0.5 * (k0[(i, j)] + k0[(j, i)]);
+        }
+    }
+    let (_vals, phi) = sym_generalized_eigen(&ks, &sys.m.to_dense()).map_err(|_| SolveError::Singular {
+        what: "mass matrix".into(),
+        hint: "every DOF needs mass or inertia (check disks/bodies)".into(),
+    })?;
+    Ok(phi)
 }
 
 /// Modal analysis through the fast path (see module docs).
@@ -221,17 +242,7 @@ impl<'a> ModalSolver<'a> {
         if n_modes == 0 {
             return Err(SolveError::Argument { name: "n_modes".into(), reason: "must be ≥ 1".into() });
         }
-        let k0 = sys.k_at(0.0).to_dense();
-        let mut ks = k0.clone();
-        for i in 0..n {
-            for j in 0..n {
-                ks[(i, j)] = 0.5 * (k0[(i, j)] + k0[(j, i)]);
-            }
-        }
-        let (_vals, all) = sym_generalized_eigen(&ks, &sys.m.to_dense()).map_err(|_| SolveError::Singular {
-            what: "mass matrix".into(),
-            hint: "every DOF needs mass or inertia (check disks/bodies)".into(),
-        })?;
+        let all = full_modal_basis(sys)?;
         let nb = (n_modes + 4).max(8).min(n);
         let phi = all.subcols(0, nb).to_owned();
         let project = |a: &Sparse| {

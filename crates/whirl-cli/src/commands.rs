@@ -1,0 +1,252 @@
+//! The CLI commands: thin wrappers over library calls plus output writing.
+
+use crate::figures;
+use crate::speeds::parse_grid;
+use crate::Failure;
+use serde_json::json;
+use std::path::Path;
+use whirl::model::Model;
+use whirl::solve::{campbell as cb, modal, unbalance as ub};
+use whirl::system::System;
+use whirl_io::{ensure_dir, num, write_json, Csv};
+
+fn load(path: &Path) -> Result<(Model, System), Failure> {
+    let model = Model::from_file(path)?;
+    let sys = whirl::build_system(&model)?;
+    Ok((model, sys))
+}
+
+/// `whirl check`.
+pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
+    let (model, sys) = load(path)?;
+    let rotors: Vec<_> = (0..model.rotors.len())
+        .map(|r| {
+            let x = &sys.node_x[r];
+            json!({
+                "name": sys.dofs.rotor_names[r],
+                "nodes": sys.dofs.rotor_nodes[r],
+                "elements": sys.elements_per_rotor[r],
+                "length_m": x.last().unwrap_or(&0.0) - x.first().unwrap_or(&0.0),
+                "speed_ratio": model.rotors[r].speed_ratio,
+            })
+        })
+        .collect();
+    let statics = if model.gravity.is_some() { Some(whirl::solve::statics::static_deflection(&sys)?) } else { None };
+    let summary = json!({
+        "model": path.display().to_string(),
+        "name": model.meta.name,
+        "dofs": sys.n(),
+        "rotors": rotors,
+        "disks": sys.disks.len(),
+        "bearings": model.bearings.len(),
+        "bodies": model.bodies.len(),
+        "links": model.links.len(),
+        "unbalances": model.unbalances.len(),
+        "total_mass_kg": sys.total_mass,
+        "rayleigh": sys.rayleigh.map(|(a, b)| json!({"alpha": a, "beta": b})),
+        "static": statics.as_ref().map(|s| json!({"max_deflection_m": s.max_deflection, "reactions": s.reactions})),
+    });
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
+        return Ok(());
+    }
+    println!("{}: ok", path.display());
+    if !model.meta.name.is_empty() {
+        println!("  name        {}", model.meta.name);
+    }
+    for r in 0..model.rotors.len() {
+        let x = &sys.node_x[r];
+        println!(
+            "  rotor       {}: {} nodes, {} elements, length {:.4} m, speed ratio {}",
+            sys.dofs.rotor_names[r],
+            sys.dofs.rotor_nodes[r],
+            sys.elements_per_rotor[r],
+            x.last().unwrap_or(&0.0) - x.first().unwrap_or(&0.0),
+            model.rotors[r].speed_ratio
+        );
+    }
+    println!("  DOFs        {}", sys.n());
+    println!("  disks       {}", sys.disks.len());
+    println!("  bearings    {}", model.bearings.len());
+    println!("  bodies      {}", model.bodies.len());
+    println!("  links       {}", model.links.len());
+    println!("  unbalances  {}", model.unbalances.len());
+    println!("  total mass  {:.6} kg", sys.total_mass);
+    if let Some((a, b)) = sys.rayleigh {
+        println!("  Rayleigh    alpha = {a:.6e} 1/s, beta = {b:.6e} s");
+    }
+    if let Some(s) = statics {
+        println!("  static deflection under gravity: max {:.6e} m", s.max_deflection);
+        for r in s.reactions {
+            println!("    {:<10} Fy = {:>12.5e} N  Fz = {:>12.5e} N", r.name, r.force_y, r.force_z);
+        }
+    }
+    Ok(())
+}
+
+/// `whirl modal`.
+pub fn modal(path: &Path, speed_rpm: f64, n: usize, json_out: bool, dense: bool, out: Option<&Path>) -> Result<(), Failure> {
+    if !speed_rpm.is_finite() {
+        return Err(Failure::Input(format!("argument `--speed-rpm`: must be finite, got {speed_rpm}")));
+    }
+    if n == 0 {
+        return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
+    }
+    let (_, sys) = load(path)?;
+    let w = whirl::rpm_to_rad_s(speed_rpm);
+    let res = if dense { modal::modes_dense(&sys, w, n)? } else { modal::modes(&sys, w, n)? };
+    let doc = json!({ "speed_rpm": speed_rpm, "modes": res.modes });
+    if let Some(dir) = out {
+        ensure_dir(dir)?;
+        write_json(&dir.join("modal.json"), &doc)?;
+        let mut csv = Csv::new(&["mode", "dof", "label", "re", "im", "abs", "phase_deg"]);
+        for (k, m) in res.modes.iter().enumerate() {
+            for (i, v) in m.shape.iter().enumerate() {
+                csv.row(vec![(k + 1).to_string(), i.to_string(), sys.dofs.label(i), num(v.re), num(v.im), num(v.norm()), num(v.arg().to_degrees())]);
+            }
+        }
+        csv.write(&dir.join("mode_shapes.csv"))?;
+    }
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        return Ok(());
+    }
+    println!("modes of {} at {speed_rpm} rpm", path.display());
+    println!("{:>4} {:>14} {:>14} {:>10} {:>10}  whirl", "#", "f_n [Hz]", "f_d [Hz]", "zeta", "log dec");
+    for (k, m) in res.modes.iter().enumerate() {
+        println!(
+            "{:>4} {:>14.4} {:>14.4} {:>10.5} {:>10.5}  {}",
+            k + 1,
+            m.natural_frequency_hz,
+            m.damped_frequency_hz,
+            m.damping_ratio,
+            m.log_dec,
+            m.whirl.as_str()
+        );
+    }
+    Ok(())
+}
+
+/// `whirl campbell`.
+pub fn campbell(path: &Path, speeds: &str, n: usize, order: f64, out: &Path) -> Result<(), Failure> {
+    let grid = parse_grid(speeds, "--speeds-rpm")?;
+    if n == 0 {
+        return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
+    }
+    if !(order.is_finite() && order > 0.0) {
+        return Err(Failure::Input(format!("argument `--order`: must be > 0, got {order}")));
+    }
+    let (_, sys) = load(path)?;
+    let c = cb::campbell(&sys, &grid, n, order)?;
+    ensure_dir(out)?;
+    let mut csv = Csv::new(&["speed_rpm", "branch", "frequency_hz", "damping_ratio", "whirl"]);
+    for (b, br) in c.branches.iter().enumerate() {
+        for (k, s) in c.speeds_rpm.iter().enumerate() {
+            csv.row(vec![num(*s), (b + 1).to_string(), num(br.frequency_hz[k]), num(br.damping_ratio[k]), br.whirl[k].as_str().into()]);
+        }
+    }
+    csv.write(&out.join("campbell.csv"))?;
+    let fig = figures::campbell(&c);
+    whirl_plot::render_png(&fig, &out.join("campbell.png"))?;
+    whirl_plot::render_svg(&fig, &out.join("campbell.svg"))?;
+    let by = |w: modal::Whirl| -> Vec<f64> { c.critical_speeds.iter().filter(|s| s.whirl == w).map(|s| s.speed_rpm).collect() };
+    let mut crit = serde_json::Map::new();
+    crit.insert("forward".into(), json!(by(modal::Whirl::Forward)));
+    crit.insert("backward".into(), json!(by(modal::Whirl::Backward)));
+    for w in [modal::Whirl::Mixed, modal::Whirl::Planar] {
+        let v = by(w);
+        if !v.is_empty() {
+            crit.insert(w.as_str().into(), json!(v));
+        }
+    }
+    let summary = json!({
+        "model": path.display().to_string(),
+        "order": order,
+        "speeds_rpm": {"from": grid[0], "to": grid[grid.len() - 1], "count": grid.len()},
+        "critical_speeds_rpm": crit,
+        "critical_speeds": c.critical_speeds,
+        "rayleigh": sys.rayleigh.map(|(a, b)| json!({"alpha": a, "beta": b})),
+    });
+    write_json(&out.join("summary.json"), &summary)?;
+    println!("critical speeds ({}×):", order);
+    for s in &c.critical_speeds {
+        println!("  {:>10.1} rpm  {:>9.3} Hz  {}", s.speed_rpm, s.frequency_hz, s.whirl.as_str());
+    }
+    println!("wrote {}/campbell.csv, campbell.png, campbell.svg, summary.json", out.display());
+    Ok(())
+}
+
+fn parse_node(model: &Model, s: &str) -> Result<(usize, usize), Failure> {
+    let bad = |why: String| Failure::Input(format!("argument `--node {s}`: {why}"));
+    let (rotor, node) = match s.split_once(':') {
+        Some((r, n)) => (Some(r), n),
+        None => (None, s),
+    };
+    let node: usize = node.trim().parse().map_err(|_| bad("not a node number".into()))?;
+    let r = model.rotor_index(rotor).ok_or_else(|| bad("unknown rotor (use ROTOR:NODE in multi-rotor models)".into()))?;
+    let count = model.rotor_node_count(r);
+    if node == 0 || node > count {
+        return Err(bad(format!("node does not exist: rotor `{}` has nodes 1..={count}", model.rotor_name(r))));
+    }
+    Ok((r, node))
+}
+
+/// `whirl unbalance`.
+pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Result<(), Failure> {
+    let grid = parse_grid(speeds, "--speeds-rpm")?;
+    let (model, sys) = load(path)?;
+    let mut probe: Vec<(usize, usize)> = Vec::new();
+    for s in nodes {
+        probe.push(parse_node(&model, s)?);
+    }
+    if probe.is_empty() {
+        probe.extend(sys.disks.iter().map(|d| (d.rotor, d.node)));
+        for u in &model.unbalances {
+            probe.push((model.rotor_index(u.rotor.as_deref()).unwrap_or(0), u.node));
+        }
+        probe.sort_unstable();
+        probe.dedup();
+    }
+    let resp = ub::unbalance_response(&sys, &grid, &probe)?;
+    let peaks = ub::peaks(&sys, &resp, 0.01)?;
+    ensure_dir(out)?;
+    let mut csv = Csv::new(&[
+        "speed_rpm", "node", "y_amplitude_m", "y_phase_deg", "z_amplitude_m", "z_phase_deg", "major_m", "minor_m", "whirl",
+    ]);
+    for (k, s) in resp.speeds_rpm.iter().enumerate() {
+        for nr in &resp.nodes {
+            let (y, z) = (nr.y[k], nr.z[k]);
+            let e = ub::ellipse(y, z);
+            csv.row(vec![
+                num(*s),
+                nr.label.clone(),
+                num(y.norm()),
+                num(y.arg().to_degrees()),
+                num(z.norm()),
+                num(z.arg().to_degrees()),
+                num(e.major),
+                num(e.minor),
+                if e.forward { "forward".into() } else { "backward".into() },
+            ]);
+        }
+    }
+    csv.write(&out.join("unbalance.csv"))?;
+    let fig = figures::unbalance(&resp, &peaks);
+    whirl_plot::render_png(&fig, &out.join("unbalance.png"))?;
+    whirl_plot::render_svg(&fig, &out.join("unbalance.svg"))?;
+    let summary = json!({
+        "model": path.display().to_string(),
+        "speeds_rpm": {"from": grid[0], "to": grid[grid.len() - 1], "count": grid.len()},
+        "peaks": peaks.iter().map(|p| json!({
+            "node": p.node, "label": p.label, "direction": p.direction,
+            "speed_rpm": p.speed_rpm, "frequency_hz": p.speed_rpm / 60.0, "amplitude_m": p.amplitude_m,
+        })).collect::<Vec<_>>(),
+    });
+    write_json(&out.join("summary.json"), &summary)?;
+    println!("peaks:");
+    for p in &peaks {
+        println!("  {:<12} {}  {:>10.1} rpm ({:>8.3} Hz)  {:.4e} m", p.label, p.direction, p.speed_rpm, p.speed_rpm / 60.0, p.amplitude_m);
+    }
+    println!("wrote {}/unbalance.csv, unbalance.png, unbalance.svg, summary.json", out.display());
+    Ok(())
+}
