@@ -40,3 +40,54 @@ fn critical_speeds_and_frequencies_at_rest() {
     assert!(rel(rest.modes[0].natural_frequency_hz, 27.87) < 0.01);
     assert!(rel(rest.modes[2].natural_frequency_hz, 106.35) < 0.01);
 }
+
+#[test]
+fn unbalance_peaks_condition_1_and_2() {
+    // paper 001 Fig. 8 / §3: condition 1 (in phase) excites the first mode,
+    // condition 2 (out of phase) the second; whirl's peaks ≈ 28.05 and 107.7 Hz
+    // (paper: 27 and 105.5 Hz, slightly below its own critical speeds; see docs/validation.md)
+    use whirl::solve::unbalance::{peaks, unbalance_response};
+    for (file, lo, hi) in [("two_disk_rotor.toml", 27.5, 28.5), ("two_disk_rotor_condition2.toml", 107.0, 108.0)] {
+        let sys = load(file);
+        let grid = linspace(300.0, 9000.0, 300);
+        let r = unbalance_response(&sys, &grid, &[(0, 10)]).unwrap();
+        let p = peaks(&sys, &r, 0.01).unwrap();
+        let top = p.iter().filter(|p| p.direction == "z").max_by(|a, b| a.amplitude_m.total_cmp(&b.amplitude_m)).unwrap();
+        let f = top.speed_rpm / 60.0;
+        eprintln!("{file}: z peak at node 10: {f:.3} Hz, {:.4e} m", top.amplitude_m);
+        assert!(f > lo && f < hi, "{file}: {f} Hz");
+    }
+}
+
+#[test]
+fn gravity_sag_and_reactions() {
+    // equilibrium: bearing reactions balance the weight exactly
+    let src = std::fs::read_to_string(example("two_disk_rotor.toml")).unwrap() + "\n[gravity]\ny = -9.81\n";
+    let m = Model::from_toml_str(&src, "two_disk+gravity").unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    let s = whirl::solve::statics::static_deflection(&sys).unwrap();
+    let fy: f64 = s.reactions.iter().map(|r| r.force_y).sum();
+    let fz: f64 = s.reactions.iter().map(|r| r.force_z).sum();
+    assert!(rel(fy, sys.total_mass * 9.81) < 1e-10, "{fy} vs {}", sys.total_mass * 9.81);
+    assert!(fz.abs() < 1e-9);
+    assert!(s.max_deflection > 0.0);
+}
+
+#[test]
+fn uniform_beam_sag_matches_closed_form() {
+    // simply supported uniform Euler–Bernoulli beam under its own weight:
+    // mid-span deflection 5 q L⁴ / (384 EI), q = ρ A g (consistent loads are
+    // nodally exact for this element)
+    let (l, d, e, rho, g) = (1.2f64, 0.04f64, 2.0e11f64, 7800.0f64, 9.81f64);
+    let src = format!(
+        "[[material]]\nname='s'\ndensity={rho}\nyoungs_modulus={e}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\nshear_deformation=false\n[[rotor.section]]\nlength={l}\nouter_diameter={d}\nn_elements=10\n[[bearing]]\nnode=1\nkyy=1e14\nkzz=1e14\n[[bearing]]\nnode=11\nkyy=1e14\nkzz=1e14\n[gravity]\ny=-{g}\n"
+    );
+    let m = Model::from_toml_str(&src, "beam").unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    let s = whirl::solve::statics::static_deflection(&sys).unwrap();
+    let a = std::f64::consts::PI * d * d / 4.0;
+    let i = std::f64::consts::PI * d.powi(4) / 64.0;
+    let exact = 5.0 * rho * a * g * l.powi(4) / (384.0 * e * i);
+    let mid = s.displacement[sys.dofs.rotor_dof(0, 6, 0)];
+    assert!(rel(-mid, exact) < 1e-6, "{mid} vs {exact}");
+}
