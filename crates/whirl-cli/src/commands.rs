@@ -31,7 +31,11 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
             })
         })
         .collect();
-    let statics = if model.gravity.is_some() { Some(whirl::solve::statics::static_deflection(&sys)?) } else { None };
+    let statics = if model.gravity.is_some() {
+        Some(whirl::solve::statics::static_deflection(&sys)?)
+    } else {
+        None
+    };
     let summary = json!({
         "model": path.display().to_string(),
         "name": model.meta.name,
@@ -47,16 +51,19 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
         "static": statics.as_ref().map(|s| json!({"max_deflection_m": s.max_deflection, "reactions": s.reactions})),
     });
     if json_out {
-        println!("{}", serde_json::to_string_pretty(&summary).unwrap_or_default());
+        say!(
+            "{}",
+            serde_json::to_string_pretty(&summary).unwrap_or_default()
+        );
         return Ok(());
     }
-    println!("{}: ok", path.display());
+    say!("{}: ok", path.display());
     if !model.meta.name.is_empty() {
-        println!("  name        {}", model.meta.name);
+        say!("  name        {}", model.meta.name);
     }
     for r in 0..model.rotors.len() {
         let x = &sys.node_x[r];
-        println!(
+        say!(
             "  rotor       {}: {} nodes, {} elements, length {:.4} m, speed ratio {}",
             sys.dofs.rotor_names[r],
             sys.dofs.rotor_nodes[r],
@@ -65,36 +72,57 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
             model.rotors[r].speed_ratio
         );
     }
-    println!("  DOFs        {}", sys.n());
-    println!("  disks       {}", sys.disks.len());
-    println!("  bearings    {}", model.bearings.len());
-    println!("  bodies      {}", model.bodies.len());
-    println!("  links       {}", model.links.len());
-    println!("  unbalances  {}", model.unbalances.len());
-    println!("  total mass  {:.6} kg", sys.total_mass);
+    say!("  DOFs        {}", sys.n());
+    say!("  disks       {}", sys.disks.len());
+    say!("  bearings    {}", model.bearings.len());
+    say!("  bodies      {}", model.bodies.len());
+    say!("  links       {}", model.links.len());
+    say!("  unbalances  {}", model.unbalances.len());
+    say!("  total mass  {:.6} kg", sys.total_mass);
     if let Some((a, b)) = sys.rayleigh {
-        println!("  Rayleigh    alpha = {a:.6e} 1/s, beta = {b:.6e} s");
+        say!("  Rayleigh    alpha = {a:.6e} 1/s, beta = {b:.6e} s");
     }
     if let Some(s) = statics {
-        println!("  static deflection under gravity: max {:.6e} m", s.max_deflection);
+        say!(
+            "  static deflection under gravity: max {:.6e} m",
+            s.max_deflection
+        );
         for r in s.reactions {
-            println!("    {:<10} Fy = {:>12.5e} N  Fz = {:>12.5e} N", r.name, r.force_y, r.force_z);
+            say!(
+                "    {:<10} Fy = {:>12.5e} N  Fz = {:>12.5e} N",
+                r.name,
+                r.force_y,
+                r.force_z
+            );
         }
     }
     Ok(())
 }
 
 /// `whirl modal`.
-pub fn modal(path: &Path, speed_rpm: f64, n: usize, json_out: bool, dense: bool, out: Option<&Path>) -> Result<(), Failure> {
+pub fn modal(
+    path: &Path,
+    speed_rpm: f64,
+    n: usize,
+    json_out: bool,
+    dense: bool,
+    out: Option<&Path>,
+) -> Result<(), Failure> {
     if !speed_rpm.is_finite() {
-        return Err(Failure::Input(format!("argument `--speed-rpm`: must be finite, got {speed_rpm}")));
+        return Err(Failure::Input(format!(
+            "argument `--speed-rpm`: must be finite, got {speed_rpm}"
+        )));
     }
     if n == 0 {
         return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
     }
     let (_, sys) = load(path)?;
     let w = whirl::rpm_to_rad_s(speed_rpm);
-    let res = if dense { modal::modes_dense(&sys, w, n)? } else { modal::modes(&sys, w, n)? };
+    let res = if dense {
+        modal::modes_dense(&sys, w, n)?
+    } else {
+        modal::modes(&sys, w, n)?
+    };
     let doc = json!({ "speed_rpm": speed_rpm, "modes": res.modes });
     if let Some(dir) = out {
         ensure_dir(dir)?;
@@ -102,19 +130,34 @@ pub fn modal(path: &Path, speed_rpm: f64, n: usize, json_out: bool, dense: bool,
         let mut csv = Csv::new(&["mode", "dof", "label", "re", "im", "abs", "phase_deg"]);
         for (k, m) in res.modes.iter().enumerate() {
             for (i, v) in m.shape.iter().enumerate() {
-                csv.row(vec![(k + 1).to_string(), i.to_string(), sys.dofs.label(i), num(v.re), num(v.im), num(v.norm()), num(v.arg().to_degrees())]);
+                csv.row(vec![
+                    (k + 1).to_string(),
+                    i.to_string(),
+                    sys.dofs.label(i),
+                    num(v.re),
+                    num(v.im),
+                    num(v.norm()),
+                    num(v.arg().to_degrees()),
+                ]);
             }
         }
         csv.write(&dir.join("mode_shapes.csv"))?;
     }
     if json_out {
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        say!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
         return Ok(());
     }
-    println!("modes of {} at {speed_rpm} rpm", path.display());
-    println!("{:>4} {:>14} {:>14} {:>10} {:>10}  whirl", "#", "f_n [Hz]", "f_d [Hz]", "zeta", "log dec");
+    say!("modes of {} at {speed_rpm} rpm", path.display());
+    say!(
+        "{:>4} {:>14} {:>14} {:>10} {:>10}  whirl",
+        "#",
+        "f_n [Hz]",
+        "f_d [Hz]",
+        "zeta",
+        "log dec"
+    );
     for (k, m) in res.modes.iter().enumerate() {
-        println!(
+        say!(
             "{:>4} {:>14.4} {:>14.4} {:>10.5} {:>10.5}  {}",
             k + 1,
             m.natural_frequency_hz,
@@ -128,28 +171,54 @@ pub fn modal(path: &Path, speed_rpm: f64, n: usize, json_out: bool, dense: bool,
 }
 
 /// `whirl campbell`.
-pub fn campbell(path: &Path, speeds: &str, n: usize, order: f64, out: &Path) -> Result<(), Failure> {
+pub fn campbell(
+    path: &Path,
+    speeds: &str,
+    n: usize,
+    order: f64,
+    out: &Path,
+) -> Result<(), Failure> {
     let grid = parse_grid(speeds, "--speeds-rpm")?;
     if n == 0 {
         return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
     }
     if !(order.is_finite() && order > 0.0) {
-        return Err(Failure::Input(format!("argument `--order`: must be > 0, got {order}")));
+        return Err(Failure::Input(format!(
+            "argument `--order`: must be > 0, got {order}"
+        )));
     }
     let (_, sys) = load(path)?;
     let c = cb::campbell(&sys, &grid, n, order)?;
     ensure_dir(out)?;
-    let mut csv = Csv::new(&["speed_rpm", "branch", "frequency_hz", "damping_ratio", "whirl"]);
+    let mut csv = Csv::new(&[
+        "speed_rpm",
+        "branch",
+        "frequency_hz",
+        "damping_ratio",
+        "whirl",
+    ]);
     for (b, br) in c.branches.iter().enumerate() {
         for (k, s) in c.speeds_rpm.iter().enumerate() {
-            csv.row(vec![num(*s), (b + 1).to_string(), num(br.frequency_hz[k]), num(br.damping_ratio[k]), br.whirl[k].as_str().into()]);
+            csv.row(vec![
+                num(*s),
+                (b + 1).to_string(),
+                num(br.frequency_hz[k]),
+                num(br.damping_ratio[k]),
+                br.whirl[k].as_str().into(),
+            ]);
         }
     }
     csv.write(&out.join("campbell.csv"))?;
     let fig = figures::campbell(&c);
     whirl_plot::render_png(&fig, &out.join("campbell.png"))?;
     whirl_plot::render_svg(&fig, &out.join("campbell.svg"))?;
-    let by = |w: modal::Whirl| -> Vec<f64> { c.critical_speeds.iter().filter(|s| s.whirl == w).map(|s| s.speed_rpm).collect() };
+    let by = |w: modal::Whirl| -> Vec<f64> {
+        c.critical_speeds
+            .iter()
+            .filter(|s| s.whirl == w)
+            .map(|s| s.speed_rpm)
+            .collect()
+    };
     let mut crit = serde_json::Map::new();
     crit.insert("forward".into(), json!(by(modal::Whirl::Forward)));
     crit.insert("backward".into(), json!(by(modal::Whirl::Backward)));
@@ -168,11 +237,19 @@ pub fn campbell(path: &Path, speeds: &str, n: usize, order: f64, out: &Path) -> 
         "rayleigh": sys.rayleigh.map(|(a, b)| json!({"alpha": a, "beta": b})),
     });
     write_json(&out.join("summary.json"), &summary)?;
-    println!("critical speeds ({}×):", order);
+    say!("critical speeds ({}×):", order);
     for s in &c.critical_speeds {
-        println!("  {:>10.1} rpm  {:>9.3} Hz  {}", s.speed_rpm, s.frequency_hz, s.whirl.as_str());
+        say!(
+            "  {:>10.1} rpm  {:>9.3} Hz  {}",
+            s.speed_rpm,
+            s.frequency_hz,
+            s.whirl.as_str()
+        );
     }
-    println!("wrote {}/campbell.csv, campbell.png, campbell.svg, summary.json", out.display());
+    say!(
+        "wrote {}/campbell.csv, campbell.png, campbell.svg, summary.json",
+        out.display()
+    );
     Ok(())
 }
 
@@ -182,11 +259,19 @@ fn parse_node(model: &Model, s: &str) -> Result<(usize, usize), Failure> {
         Some((r, n)) => (Some(r), n),
         None => (None, s),
     };
-    let node: usize = node.trim().parse().map_err(|_| bad("not a node number".into()))?;
-    let r = model.rotor_index(rotor).ok_or_else(|| bad("unknown rotor (use ROTOR:NODE in multi-rotor models)".into()))?;
+    let node: usize = node
+        .trim()
+        .parse()
+        .map_err(|_| bad("not a node number".into()))?;
+    let r = model
+        .rotor_index(rotor)
+        .ok_or_else(|| bad("unknown rotor (use ROTOR:NODE in multi-rotor models)".into()))?;
     let count = model.rotor_node_count(r);
     if node == 0 || node > count {
-        return Err(bad(format!("node does not exist: rotor `{}` has nodes 1..={count}", model.rotor_name(r))));
+        return Err(bad(format!(
+            "node does not exist: rotor `{}` has nodes 1..={count}",
+            model.rotor_name(r)
+        )));
     }
     Ok((r, node))
 }
@@ -211,7 +296,15 @@ pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Res
     let peaks = ub::peaks(&sys, &resp, 0.01)?;
     ensure_dir(out)?;
     let mut csv = Csv::new(&[
-        "speed_rpm", "node", "y_amplitude_m", "y_phase_deg", "z_amplitude_m", "z_phase_deg", "major_m", "minor_m", "whirl",
+        "speed_rpm",
+        "node",
+        "y_amplitude_m",
+        "y_phase_deg",
+        "z_amplitude_m",
+        "z_phase_deg",
+        "major_m",
+        "minor_m",
+        "whirl",
     ]);
     for (k, s) in resp.speeds_rpm.iter().enumerate() {
         for nr in &resp.nodes {
@@ -226,7 +319,11 @@ pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Res
                 num(z.arg().to_degrees()),
                 num(e.major),
                 num(e.minor),
-                if e.forward { "forward".into() } else { "backward".into() },
+                if e.forward {
+                    "forward".into()
+                } else {
+                    "backward".into()
+                },
             ]);
         }
     }
@@ -243,10 +340,20 @@ pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Res
         })).collect::<Vec<_>>(),
     });
     write_json(&out.join("summary.json"), &summary)?;
-    println!("peaks:");
+    say!("peaks:");
     for p in &peaks {
-        println!("  {:<12} {}  {:>10.1} rpm ({:>8.3} Hz)  {:.4e} m", p.label, p.direction, p.speed_rpm, p.speed_rpm / 60.0, p.amplitude_m);
+        say!(
+            "  {:<12} {}  {:>10.1} rpm ({:>8.3} Hz)  {:.4e} m",
+            p.label,
+            p.direction,
+            p.speed_rpm,
+            p.speed_rpm / 60.0,
+            p.amplitude_m
+        );
     }
-    println!("wrote {}/unbalance.csv, unbalance.png, unbalance.svg, summary.json", out.display());
+    say!(
+        "wrote {}/unbalance.csv, unbalance.png, unbalance.svg, summary.json",
+        out.display()
+    );
     Ok(())
 }

@@ -25,44 +25,97 @@ pub fn campbell(c: &Campbell) -> Figure {
     for (b, br) in c.branches.iter().enumerate() {
         let nf = br.whirl.iter().filter(|w| **w == Whirl::Forward).count();
         let nb = br.whirl.iter().filter(|w| **w == Whirl::Backward).count();
-        let w = if nf > nb { Whirl::Forward } else if nb > nf { Whirl::Backward } else { Whirl::Mixed };
+        let w = if nf > nb {
+            Whirl::Forward
+        } else if nb > nf {
+            Whirl::Backward
+        } else {
+            Whirl::Mixed
+        };
         let tag = match w {
             Whirl::Forward => "F",
             Whirl::Backward => "B",
             _ => "",
         };
-        p = p.with_series(Series::line(format!("mode {} {tag}", b + 1), c.speeds_rpm.clone(), br.frequency_hz.clone()).with_color(whirl_color(w)));
+        p = p.with_series(
+            Series::line(
+                format!("mode {} {tag}", b + 1),
+                c.speeds_rpm.clone(),
+                br.frequency_hz.clone(),
+            )
+            .with_color(whirl_color(w)),
+        );
     }
     let s0 = c.speeds_rpm[0];
     let s1 = *c.speeds_rpm.last().unwrap_or(&s0);
-    p = p.with_series(Series::dashed(format!("{}× excitation", c.order), vec![s0, s1], vec![c.order * s0 / 60.0, c.order * s1 / 60.0]).with_color(6));
+    p = p.with_series(
+        Series::dashed(
+            format!("{}× excitation", c.order),
+            vec![s0, s1],
+            vec![c.order * s0 / 60.0, c.order * s1 / 60.0],
+        )
+        .with_color(6),
+    );
     for cs in &c.critical_speeds {
         let tag = match cs.whirl {
             Whirl::Forward => "F",
             Whirl::Backward => "B",
             _ => "",
         };
-        p = p.with_marker(Marker::new(cs.speed_rpm, cs.frequency_hz, format!("{:.0} rpm {tag}", cs.speed_rpm)));
+        p = p.with_marker(Marker::new(
+            cs.speed_rpm,
+            cs.frequency_hz,
+            format!("{:.0} rpm {tag}", cs.speed_rpm),
+        ));
     }
-    let fmax = c.branches.iter().flat_map(|b| b.frequency_hz.iter()).cloned().fold(0.0, f64::max);
+    let fmax = c
+        .branches
+        .iter()
+        .flat_map(|b| b.frequency_hz.iter())
+        .cloned()
+        .fold(0.0, f64::max);
     p = p.with_y_range(0.0, fmax * 1.05).with_x_range(s0, s1);
     Figure::new("whirl campbell").with_panel(p)
 }
 
 /// Unbalance response: amplitude (log) and phase vs speed per node/direction.
 pub fn unbalance(r: &UnbalanceResponse, peaks: &[Peak]) -> Figure {
-    let mut amp = Panel::new("Unbalance response amplitude", "spin speed [rpm]", "amplitude [m]").log_y();
-    let mut ph = Panel::new("Unbalance response phase", "spin speed [rpm]", "phase [deg]").with_y_range(-180.0, 180.0);
+    let mut amp = Panel::new(
+        "Unbalance response amplitude",
+        "spin speed [rpm]",
+        "amplitude [m]",
+    )
+    .log_y();
+    let mut ph = Panel::new(
+        "Unbalance response phase",
+        "spin speed [rpm]",
+        "phase [deg]",
+    )
+    .with_y_range(-180.0, 180.0);
     for nr in &r.nodes {
         for (dir, s) in [("y", &nr.y), ("z", &nr.z)] {
             let a: Vec<f64> = s.iter().map(|c| c.norm()).collect();
             let p: Vec<f64> = s.iter().map(|c| c.arg().to_degrees()).collect();
-            amp = amp.with_series(Series::line(format!("{} {dir}", nr.label), r.speeds_rpm.clone(), a));
-            ph = ph.with_series(Series::line(format!("{} {dir}", nr.label), r.speeds_rpm.clone(), p));
+            amp = amp.with_series(Series::line(
+                format!("{} {dir}", nr.label),
+                r.speeds_rpm.clone(),
+                a,
+            ));
+            ph = ph.with_series(Series::line(
+                format!("{} {dir}", nr.label),
+                r.speeds_rpm.clone(),
+                p,
+            ));
         }
     }
     for pk in peaks {
-        amp = amp.with_marker(Marker::new(pk.speed_rpm, pk.amplitude_m, format!("{:.0} rpm", pk.speed_rpm)));
+        amp = amp.with_marker(Marker::new(
+            pk.speed_rpm,
+            pk.amplitude_m,
+            format!("{:.0} rpm", pk.speed_rpm),
+        ));
     }
-    Figure::new("whirl unbalance").with_panel(amp).with_panel(ph)
+    Figure::new("whirl unbalance")
+        .with_panel(amp)
+        .with_panel(ph)
 }

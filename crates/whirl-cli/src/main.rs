@@ -3,11 +3,21 @@
 //! Exit codes: 0 success, 1 an analysis failed, 2 bad input (model file or
 //! arguments). Every error is one line naming the file, field and reason.
 
+/// `println!` that ignores a closed stdout (e.g. `whirl … | head`) instead of panicking.
+#[macro_export]
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod commands;
 mod figures;
 mod speeds;
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,7 +41,10 @@ enum Command {
         json: bool,
     },
     /// Modes at one spin speed: frequencies, damping, whirl direction.
-    #[command(after_help = "Example:\n  whirl modal examples/two_disk_rotor.toml --speed-rpm 3000 --json")]
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Example:\n  whirl modal examples/two_disk_rotor.toml --speed-rpm 3000 --json"
+    )]
     Modal {
         /// Model file (TOML).
         model: PathBuf,
@@ -52,7 +65,9 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// Campbell diagram and critical speeds over a speed range.
-    #[command(after_help = "Example:\n  whirl campbell examples/two_disk_rotor.toml --speeds-rpm 0:8000:81 --out out/campbell")]
+    #[command(
+        after_help = "Example:\n  whirl campbell examples/two_disk_rotor.toml --speeds-rpm 0:8000:81 --out out/campbell"
+    )]
     Campbell {
         /// Model file (TOML).
         model: PathBuf,
@@ -70,7 +85,9 @@ enum Command {
         out: PathBuf,
     },
     /// Steady unbalance response over a speed range.
-    #[command(after_help = "Example:\n  whirl unbalance examples/two_disk_rotor.toml --speeds-rpm 300:9000:1000 --out out/unbalance")]
+    #[command(
+        after_help = "Example:\n  whirl unbalance examples/two_disk_rotor.toml --speeds-rpm 300:9000:1000 --out out/unbalance"
+    )]
     Unbalance {
         /// Model file (TOML).
         model: PathBuf,
@@ -127,22 +144,36 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check { model, json } => commands::check(&model, json),
-        Command::Modal { model, speed_rpm, modes, json, dense, out } => {
-            commands::modal(&model, speed_rpm, modes, json, dense, out.as_deref())
-        }
-        Command::Campbell { model, speeds_rpm, modes, order, out } => {
-            commands::campbell(&model, &speeds_rpm, modes, order, &out)
-        }
-        Command::Unbalance { model, speeds_rpm, nodes, out } => commands::unbalance(&model, &speeds_rpm, &nodes, &out),
+        Command::Modal {
+            model,
+            speed_rpm,
+            modes,
+            json,
+            dense,
+            out,
+        } => commands::modal(&model, speed_rpm, modes, json, dense, out.as_deref()),
+        Command::Campbell {
+            model,
+            speeds_rpm,
+            modes,
+            order,
+            out,
+        } => commands::campbell(&model, &speeds_rpm, modes, order, &out),
+        Command::Unbalance {
+            model,
+            speeds_rpm,
+            nodes,
+            out,
+        } => commands::unbalance(&model, &speeds_rpm, &nodes, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(msg)) => {
-            eprintln!("error: {msg}");
+            let _ = writeln!(std::io::stderr(), "error: {msg}");
             ExitCode::from(2)
         }
         Err(Failure::Failed(msg)) => {
-            eprintln!("error: {msg}");
+            let _ = writeln!(std::io::stderr(), "error: {msg}");
             ExitCode::from(1)
         }
     }

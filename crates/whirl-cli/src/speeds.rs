@@ -4,7 +4,11 @@ use crate::Failure;
 
 /// Parse `A:B:N` (rpm) into N evenly spaced speeds; `A` alone is one speed.
 pub fn parse_grid(arg: &str, name: &str) -> Result<Vec<f64>, Failure> {
-    let bad = |why: &str| Failure::Input(format!("argument `{name}`: {why} (expected A:B:N, e.g. 0:8000:81), got `{arg}`"));
+    let bad = |why: &str| {
+        Failure::Input(format!(
+            "argument `{name}`: {why} (expected A:B:N, e.g. 0:8000:81), got `{arg}`"
+        ))
+    };
     let parts: Vec<&str> = arg.split(':').collect();
     let num = |s: &str| -> Result<f64, Failure> {
         let v: f64 = s.trim().parse().map_err(|_| bad("not a number"))?;
@@ -18,7 +22,10 @@ pub fn parse_grid(arg: &str, name: &str) -> Result<Vec<f64>, Failure> {
         [a] => Ok(vec![num(a)?]),
         [a, b, n] => {
             let (a, b) = (num(a)?, num(b)?);
-            let n: usize = n.trim().parse().map_err(|_| bad("N must be a whole number"))?;
+            let n: usize = n
+                .trim()
+                .parse()
+                .map_err(|_| bad("N must be a whole number"))?;
             if n < 2 {
                 return Err(bad("N must be at least 2"));
             }

@@ -20,7 +20,10 @@ pub struct WriteError {
 }
 
 fn werr(path: &Path, e: impl std::fmt::Display) -> WriteError {
-    WriteError { path: path.to_path_buf(), reason: e.to_string() }
+    WriteError {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
 }
 
 /// Create `dir` (and parents).
@@ -30,8 +33,15 @@ pub fn ensure_dir(dir: &Path) -> Result<(), WriteError> {
 
 /// Write `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| werr(path, "not a file path"))?.to_string_lossy().to_string();
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| werr(path, "not a file path"))?
+        .to_string_lossy()
+        .to_string();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     {
         let mut f = fs::File::create(&tmp).map_err(|e| werr(path, e))?;
@@ -61,7 +71,10 @@ pub struct Csv {
 impl Csv {
     /// Table with the given column names.
     pub fn new(header: &[&str]) -> Self {
-        Csv { header: header.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
+        Csv {
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+        }
     }
     /// Append a row (must have as many cells as the header).
     pub fn row(&mut self, cells: Vec<String>) {
@@ -109,7 +122,11 @@ mod tests {
         let p = dir.join("t.csv");
         c.write(&p).unwrap();
         assert_eq!(fs::read_to_string(&p).unwrap(), c.to_text());
-        let left: Vec<_> = fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+        let left: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .collect();
         assert!(left.is_empty());
         fs::remove_dir_all(&dir).unwrap();
         assert_eq!(num(0.5).parse::<f64>().unwrap(), 0.5);

@@ -6,7 +6,9 @@ use whirl::system::System;
 
 /// Path of a file under the repository's `examples/`.
 pub fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
 }
 
 /// Parse + build, panicking with the error text (tests only).

@@ -48,8 +48,16 @@ fn symmetry_definiteness_skewness() {
     for e in elements() {
         let m = e.matrices();
         let scale_m = m.mass.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-        let scale_k = m.stiffness.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-        let scale_g = m.gyroscopic.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+        let scale_k = m
+            .stiffness
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        let scale_g = m
+            .gyroscopic
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, v| a.max(v.abs()));
         for i in 0..8 {
             for j in 0..8 {
                 assert!((m.mass[i][j] - m.mass[j][i]).abs() <= 1e-14 * scale_m);
@@ -82,7 +90,10 @@ fn rigid_body_motions_give_no_elastic_force() {
         let scale = k.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
         for q in cases {
             let f = matvec(&k, &q);
-            assert!(f.iter().all(|v| v.abs() <= 1e-12 * scale * l.max(1.0)), "{f:?}");
+            assert!(
+                f.iter().all(|v| v.abs() <= 1e-12 * scale * l.max(1.0)),
+                "{f:?}"
+            );
         }
         // a rotation with the wrong sign convention must strain the element
         let wrong = [0.0, 0.0, 1.0, 0.0, 0.0, l, 1.0, 0.0];

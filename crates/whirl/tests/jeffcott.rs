@@ -66,14 +66,25 @@ magnitude = {me}
             let (y, z) = (r.nodes[0].y[k_], r.nodes[0].z[k_]);
             for amp in [y.norm(), z.norm()] {
                 let got = amp / ecc;
-                assert!((got - exact).abs() <= 5e-3 * exact, "ζ={zeta} η={eta}: {got} vs {exact}");
+                assert!(
+                    (got - exact).abs() <= 5e-3 * exact,
+                    "ζ={zeta} η={eta}: {got} vs {exact}"
+                );
             }
             // y(t) = |Y| cos(Ωt + arg Y) lags the unbalance (at angle Ωt) by `lag`;
             // z lags it by the same angle from sin(Ωt): arg Z = −lag − π/2.
             let dy = (y.arg() + lag + PI).rem_euclid(2.0 * PI) - PI;
             let dz = (z.arg() + lag + PI / 2.0 + PI).rem_euclid(2.0 * PI) - PI;
-            assert!(dy.abs() <= 5e-3 * lag.max(0.05), "ζ={zeta} η={eta}: phase {} vs {}", -y.arg(), lag);
-            assert!(dz.abs() <= 5e-3 * lag.max(0.05), "ζ={zeta} η={eta}: z phase");
+            assert!(
+                dy.abs() <= 5e-3 * lag.max(0.05),
+                "ζ={zeta} η={eta}: phase {} vs {}",
+                -y.arg(),
+                lag
+            );
+            assert!(
+                dz.abs() <= 5e-3 * lag.max(0.05),
+                "ζ={zeta} η={eta}: z phase"
+            );
         }
     }
 }

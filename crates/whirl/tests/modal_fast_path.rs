@@ -9,6 +9,7 @@ use whirl::solve::modal::{modes_dense, ModalSolver};
 
 fn compare(sys: &whirl::system::System, speeds_rpm: &[f64], n: usize) {
     let mut fast = ModalSolver::new(sys, n).unwrap();
+    let mut worst: f64 = 0.0;
     for &s in speeds_rpm {
         let w = whirl::rpm_to_rad_s(s);
         let a = fast.solve(w).unwrap();
@@ -17,12 +18,20 @@ fn compare(sys: &whirl::system::System, speeds_rpm: &[f64], n: usize) {
         assert_eq!(a.modes.len(), b.modes.len());
         for (ma, mb) in a.modes.iter().zip(&b.modes) {
             let d = (ma.eigenvalue - mb.eigenvalue).norm() / mb.eigenvalue.norm();
-            assert!(d < 1e-6, "{s} rpm: {} vs {} ({d:e})", ma.eigenvalue, mb.eigenvalue);
-            let df = (ma.damped_frequency_hz - mb.damped_frequency_hz).abs() / mb.damped_frequency_hz;
+            assert!(
+                d < 1e-6,
+                "{s} rpm: {} vs {} ({d:e})",
+                ma.eigenvalue,
+                mb.eigenvalue
+            );
+            worst = worst.max(d);
+            let df =
+                (ma.damped_frequency_hz - mb.damped_frequency_hz).abs() / mb.damped_frequency_hz;
             assert!(df < 1e-6);
             assert_eq!(ma.whirl, mb.whirl, "{s} rpm");
         }
     }
+    eprintln!("largest relative eigenvalue difference fast vs dense: {worst:.2e}");
 }
 
 #[test]

@@ -54,7 +54,8 @@ fn closed_form(n: usize, omega: f64, s: f64, kgas: f64) -> f64 {
     let k = n as f64 * PI / L;
     let f = |w: f64| {
         let rw = w * (w - s * 2.0 * omega);
-        RHO * a * w * w * RHO * i * rw - (RHO * a * (E * i * k * k + kgas) * w * w + RHO * i * kgas * k * k * rw)
+        RHO * a * w * w * RHO * i * rw
+            - (RHO * a * (E * i * k * k + kgas) * w * w + RHO * i * kgas * k * k * rw)
             + kgas * E * i * k.powi(4)
     };
     // bracket the lowest root above 1 rad/s by scanning
@@ -111,7 +112,11 @@ fn pinned_pinned_timoshenko_frequencies_within_0p1_percent() {
         // two degenerate modes (y and z planes) per n
         for m in &res.modes[2 * (n - 1)..2 * n] {
             let e = rel(m.natural_frequency_hz, exact);
-            assert!(e < 1e-3, "mode {n}: {} Hz vs {exact} Hz ({e:.2e})", m.natural_frequency_hz);
+            assert!(
+                e < 1e-3,
+                "mode {n}: {} Hz vs {exact} Hz ({e:.2e})",
+                m.natural_frequency_hz
+            );
         }
     }
 }
@@ -122,11 +127,27 @@ fn pinned_pinned_gyroscopic_split_at_30000_rpm() {
     let w = whirl::rpm_to_rad_s(30000.0);
     let res = whirl::solve::modal::modes(&sys, w, 2).unwrap();
     let k = kappa_ga();
-    let fwd = res.modes.iter().find(|m| m.whirl == Whirl::Forward).expect("forward mode");
-    let bwd = res.modes.iter().find(|m| m.whirl == Whirl::Backward).expect("backward mode");
+    let fwd = res
+        .modes
+        .iter()
+        .find(|m| m.whirl == Whirl::Forward)
+        .expect("forward mode");
+    let bwd = res
+        .modes
+        .iter()
+        .find(|m| m.whirl == Whirl::Backward)
+        .expect("backward mode");
     let (ef, eb) = (closed_form(1, w, 1.0, k), closed_form(1, w, -1.0, k));
-    assert!(rel(fwd.natural_frequency_hz, ef) < 1e-3, "forward {} vs {ef}", fwd.natural_frequency_hz);
-    assert!(rel(bwd.natural_frequency_hz, eb) < 1e-3, "backward {} vs {eb}", bwd.natural_frequency_hz);
+    assert!(
+        rel(fwd.natural_frequency_hz, ef) < 1e-3,
+        "forward {} vs {ef}",
+        fwd.natural_frequency_hz
+    );
+    assert!(
+        rel(bwd.natural_frequency_hz, eb) < 1e-3,
+        "backward {} vs {eb}",
+        bwd.natural_frequency_hz
+    );
     assert!(fwd.natural_frequency_hz > bwd.natural_frequency_hz);
 }
 
@@ -145,11 +166,15 @@ fn euler_bernoulli_limit() {
         let i = PI * d.powi(4) / 64.0;
         for n in 1..=3 {
             let k = n as f64 * PI / L;
-            let rayleigh_beam = (E * i * k.powi(4) / (RHO * a + RHO * i * k * k)).sqrt() / (2.0 * PI);
+            let rayleigh_beam =
+                (E * i * k.powi(4) / (RHO * a + RHO * i * k * k)).sqrt() / (2.0 * PI);
             let bernoulli = k * k * (E * i / (RHO * a)).sqrt() / (2.0 * PI);
             for m in &res.modes[2 * (n - 1)..2 * n] {
                 let f = m.natural_frequency_hz;
-                assert!(rel(f, rayleigh_beam) < 1e-4, "d={d} n={n}: {f} vs {rayleigh_beam}");
+                assert!(
+                    rel(f, rayleigh_beam) < 1e-4,
+                    "d={d} n={n}: {f} vs {rayleigh_beam}"
+                );
                 if d < 0.01 {
                     assert!(rel(f, bernoulli) < 1e-3, "d={d} n={n}: {f} vs {bernoulli}");
                 }

@@ -24,14 +24,27 @@ fn critical_speeds_and_frequencies_at_rest() {
     let sys = load("two_disk_rotor.toml");
     let rest = whirl::solve::modal::modes(&sys, 0.0, 4).unwrap();
     for m in &rest.modes {
-        eprintln!("rest {:.3} Hz zeta {:.4} {:?}", m.natural_frequency_hz, m.damping_ratio, m.whirl);
+        eprintln!(
+            "rest {:.3} Hz zeta {:.4} {:?}",
+            m.natural_frequency_hz, m.damping_ratio, m.whirl
+        );
     }
     let c = campbell(&sys, &linspace(0.0, 8000.0, 81), 6, 1.0).unwrap();
     for cs in &c.critical_speeds {
         eprintln!("critical {:.1} rpm {:?}", cs.speed_rpm, cs.whirl);
     }
-    let fwd: Vec<f64> = c.critical_speeds.iter().filter(|s| s.whirl == Whirl::Forward).map(|s| s.speed_rpm).collect();
-    let bwd: Vec<f64> = c.critical_speeds.iter().filter(|s| s.whirl == Whirl::Backward).map(|s| s.speed_rpm).collect();
+    let fwd: Vec<f64> = c
+        .critical_speeds
+        .iter()
+        .filter(|s| s.whirl == Whirl::Forward)
+        .map(|s| s.speed_rpm)
+        .collect();
+    let bwd: Vec<f64> = c
+        .critical_speeds
+        .iter()
+        .filter(|s| s.whirl == Whirl::Backward)
+        .map(|s| s.speed_rpm)
+        .collect();
     assert!(rel(fwd[0], 1680.0) < 0.01, "{fwd:?}");
     assert!(rel(fwd[1], 6450.0) < 0.01, "{fwd:?}");
     assert!(rel(bwd[0], 1665.0) < 0.01, "{bwd:?}");
@@ -47,14 +60,24 @@ fn unbalance_peaks_condition_1_and_2() {
     // condition 2 (out of phase) the second; whirl's peaks ≈ 28.05 and 107.7 Hz
     // (paper: 27 and 105.5 Hz, slightly below its own critical speeds; see docs/validation.md)
     use whirl::solve::unbalance::{peaks, unbalance_response};
-    for (file, lo, hi) in [("two_disk_rotor.toml", 27.5, 28.5), ("two_disk_rotor_condition2.toml", 107.0, 108.0)] {
+    for (file, lo, hi) in [
+        ("two_disk_rotor.toml", 27.5, 28.5),
+        ("two_disk_rotor_condition2.toml", 107.0, 108.0),
+    ] {
         let sys = load(file);
         let grid = linspace(300.0, 9000.0, 300);
         let r = unbalance_response(&sys, &grid, &[(0, 10)]).unwrap();
         let p = peaks(&sys, &r, 0.01).unwrap();
-        let top = p.iter().filter(|p| p.direction == "z").max_by(|a, b| a.amplitude_m.total_cmp(&b.amplitude_m)).unwrap();
+        let top = p
+            .iter()
+            .filter(|p| p.direction == "z")
+            .max_by(|a, b| a.amplitude_m.total_cmp(&b.amplitude_m))
+            .unwrap();
         let f = top.speed_rpm / 60.0;
-        eprintln!("{file}: z peak at node 10: {f:.3} Hz, {:.4e} m", top.amplitude_m);
+        eprintln!(
+            "{file}: z peak at node 10: {f:.3} Hz, {:.4e} m",
+            top.amplitude_m
+        );
         assert!(f > lo && f < hi, "{file}: {f} Hz");
     }
 }
@@ -62,13 +85,18 @@ fn unbalance_peaks_condition_1_and_2() {
 #[test]
 fn gravity_sag_and_reactions() {
     // equilibrium: bearing reactions balance the weight exactly
-    let src = std::fs::read_to_string(example("two_disk_rotor.toml")).unwrap() + "\n[gravity]\ny = -9.81\n";
+    let src = std::fs::read_to_string(example("two_disk_rotor.toml")).unwrap()
+        + "\n[gravity]\ny = -9.81\n";
     let m = Model::from_toml_str(&src, "two_disk+gravity").unwrap();
     let sys = whirl::build_system(&m).unwrap();
     let s = whirl::solve::statics::static_deflection(&sys).unwrap();
     let fy: f64 = s.reactions.iter().map(|r| r.force_y).sum();
     let fz: f64 = s.reactions.iter().map(|r| r.force_z).sum();
-    assert!(rel(fy, sys.total_mass * 9.81) < 1e-10, "{fy} vs {}", sys.total_mass * 9.81);
+    assert!(
+        rel(fy, sys.total_mass * 9.81) < 1e-10,
+        "{fy} vs {}",
+        sys.total_mass * 9.81
+    );
     assert!(fz.abs() < 1e-9);
     assert!(s.max_deflection > 0.0);
 }

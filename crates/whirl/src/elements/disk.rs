@@ -26,7 +26,11 @@ impl DiskInertia {
         let mass = rho * std::f64::consts::PI * (od * od - bore * bore) * w / 4.0;
         let polar = mass * (od * od + bore * bore) / 8.0;
         let diametral = polar / 2.0 + mass * w * w / 12.0;
-        DiskInertia { mass, diametral, polar }
+        DiskInertia {
+            mass,
+            diametral,
+            polar,
+        }
     }
 
     /// 4×4 mass matrix on (y, z, θy, θz).

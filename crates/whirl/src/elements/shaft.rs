@@ -37,6 +37,9 @@ pub struct ShaftElement {
     pub shear: bool,
 }
 
+/// 4×4 plane matrix on (w1, s1, w2, s2).
+pub type Mat4 = [[f64; 4]; 4];
+
 /// 8×8 element matrix on (y1, z1, θy1, θz1, y2, z2, θy2, θz2).
 pub type Mat8 = [[f64; 8]; 8];
 
@@ -97,7 +100,7 @@ impl ShaftElement {
     }
 
     /// Plane matrices (K_p, M_t, M_r) on (w1, s1, w2, s2).
-    pub fn plane_matrices(&self) -> ([[f64; 4]; 4], [[f64; 4]; 4], [[f64; 4]; 4]) {
+    pub fn plane_matrices(&self) -> (Mat4, Mat4, Mat4) {
         let l = self.length;
         let p = self.phi();
         let ei = self.youngs_modulus * self.second_moment();
@@ -166,6 +169,10 @@ impl ShaftElement {
                 gyroscopic[i][j] = p[j][i] - p[i][j];
             }
         }
-        ShaftMatrices { mass, stiffness, gyroscopic }
+        ShaftMatrices {
+            mass,
+            stiffness,
+            gyroscopic,
+        }
     }
 }

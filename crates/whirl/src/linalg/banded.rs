@@ -32,7 +32,10 @@ impl BandedLayout {
     /// Layout for the union pattern of `mats`; uses RCM when it narrows the
     /// band compared with the natural order.
     pub fn for_matrices(n: usize, mats: &[&Sparse]) -> Self {
-        let mut pattern: Vec<(usize, usize)> = mats.iter().flat_map(|m| m.entries.iter().map(|e| (e.0, e.1))).collect();
+        let mut pattern: Vec<(usize, usize)> = mats
+            .iter()
+            .flat_map(|m| m.entries.iter().map(|e| (e.0, e.1)))
+            .collect();
         pattern.extend((0..n).map(|i| (i, i)));
         pattern.sort_unstable();
         pattern.dedup();
@@ -57,9 +60,21 @@ impl BandedLayout {
         }
         let (kl1, ku1) = bandwidth(pattern, &iperm);
         if kl1.max(ku1) < kl0.max(ku0) {
-            BandedLayout { n, kl: kl1, ku: ku1, perm, iperm }
+            BandedLayout {
+                n,
+                kl: kl1,
+                ku: ku1,
+                perm,
+                iperm,
+            }
         } else {
-            BandedLayout { n, kl: kl0, ku: ku0, perm: natural.clone(), iperm: natural }
+            BandedLayout {
+                n,
+                kl: kl0,
+                ku: ku0,
+                perm: natural.clone(),
+                iperm: natural,
+            }
         }
     }
 
@@ -106,7 +121,17 @@ pub struct BandedLu<T: Scalar> {
     width: usize,
     a: Vec<T>,
     piv: Vec<usize>,
+    /// Rightmost column that may be non-zero in each row (grows with fill-in).
+    ext: Vec<usize>,
+    ku: usize,
 }
+
+/// Threshold of the partial pivoting: the diagonal is kept when it is at
+/// least this fraction of the column's largest entry (threshold partial
+/// pivoting, as in sparse direct solvers). Rows are swapped only when
+/// needed, so well-conditioned rotor matrices factor without fill-in at the
+/// cost of the plain band, and the growth factor stays bounded.
+const PIVOT_THRESHOLD: f64 = 0.1;
 
 impl<T: Scalar> BandedLu<T> {
     /// Zero matrix with the layout's dimensions.
@@ -119,6 +144,8 @@ impl<T: Scalar> BandedLu<T> {
             width,
             a: vec![T::zero(); layout.n * width],
             piv: vec![0; layout.n],
+            ext: vec![0; layout.n],
+            ku: layout.ku,
         }
     }
 
@@ -133,15 +160,18 @@ impl<T: Scalar> BandedLu<T> {
         self.a[idx] += v;
     }
 
-    /// Factor in place: P A = L U with partial pivoting within the band.
+    /// Factor in place: P A = L U with (threshold) partial pivoting within the band.
     pub fn factor(&mut self) -> Result<(), SingularPivot> {
         let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
+        for (i, e) in self.ext.iter_mut().enumerate() {
+            *e = (i + self.ku).min(n - 1);
+        }
         for i in 0..n {
             let last_row = (i + kl).min(n - 1);
-            let last_col = (i + ku2).min(n - 1);
             // pivot search in column i, rows i..=last_row
+            let diag = self.a[i * w + kl].abs1();
             let mut p = i;
-            let mut best = self.a[i * w + kl].abs1();
+            let mut best = diag;
             for r in i + 1..=last_row {
                 let v = self.a[r * w + (i + kl - r)].abs1();
                 if v > best {
@@ -149,16 +179,24 @@ impl<T: Scalar> BandedLu<T> {
                     p = r;
                 }
             }
-            self.piv[i] = p;
             if best == 0.0 || !best.is_finite() {
                 return Err(SingularPivot { row: i });
             }
+            if diag >= PIVOT_THRESHOLD * best {
+                p = i;
+            }
+            self.piv[i] = p;
             if p != i {
-                for c in i..=last_col {
+                let last = self.ext[i].max(self.ext[p]).min((i + ku2).min(n - 1));
+                for c in i..=last {
                     self.a.swap(i * w + (c + kl - i), p * w + (c + kl - p));
                 }
+                self.ext.swap(i, p);
+                self.ext[i] = last.max(self.ext[i]);
             }
+            let last_col = self.ext[i];
             let pivot = self.a[i * w + kl];
+            let len = last_col - i;
             for r in i + 1..=last_row {
                 let lr = r * w + (i + kl - r);
                 let l = self.a[lr] / pivot;
@@ -166,18 +204,23 @@ impl<T: Scalar> BandedLu<T> {
                 if l == T::zero() {
                     continue;
                 }
-                // row r: columns i+1..=last_col; row i offset (c + kl - i)
-                let ri = i * w + kl - i;
-                let rr = r * w + kl - r;
-                for c in i + 1..=last_col {
-                    let u = self.a[ri + c];
-                    self.a[rr + c] -= l * u;
+                // row r -= l · row i over columns i+1..=last_col
+                let (head, tail) = self.a.split_at_mut(r * w);
+                let src = &head[i * w + kl + 1..i * w + kl + 1 + len];
+                let d0 = kl + i + 1 - r;
+                let dst = &mut tail[d0..d0 + len];
+                for (d, s) in dst.iter_mut().zip(src) {
+                    *d -= l * *s;
+                }
+                if last_col > self.ext[r] {
+                    self.ext[r] = last_col;
                 }
             }
         }
         Ok(())
     }
 
+    #[allow(clippy::needless_range_loop)] // index form mirrors the band formulas
     /// Solve A x = b in place (b in solver order) after [`factor`](Self::factor).
     pub fn solve_in_place(&self, b: &mut [T]) {
         let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
@@ -194,10 +237,11 @@ impl<T: Scalar> BandedLu<T> {
                 b[r] -= self.a[r * w + (i + kl - r)] * bi;
             }
         }
+        let _ = ku2;
         for i in (0..n).rev() {
             let mut s = b[i];
             let ri = i * w + kl - i;
-            for c in i + 1..=(i + ku2).min(n - 1) {
+            for c in i + 1..=self.ext[i] {
                 s -= self.a[ri + c] * b[c];
             }
             b[i] = s / self.a[i * w + kl];
@@ -223,7 +267,10 @@ impl Pencil {
     pub fn new(mats: &[&Sparse], extra: &[(usize, usize)]) -> Self {
         let n = mats.first().map(|m| m.n).unwrap_or(0);
         let nmat = mats.len();
-        let mut keys: Vec<(usize, usize)> = mats.iter().flat_map(|m| m.entries.iter().map(|e| (e.0, e.1))).collect();
+        let mut keys: Vec<(usize, usize)> = mats
+            .iter()
+            .flat_map(|m| m.entries.iter().map(|e| (e.0, e.1)))
+            .collect();
         keys.extend_from_slice(extra);
         keys.extend((0..n).map(|i| (i, i)));
         keys.sort_unstable();
@@ -232,12 +279,19 @@ impl Pencil {
         let mut vals = vec![0.0; keys.len() * nmat];
         for (m, mat) in mats.iter().enumerate() {
             for &(i, j, v) in &mat.entries {
-                let k = keys.binary_search(&(i, j)).expect("pattern contains every entry");
+                let k = keys
+                    .binary_search(&(i, j))
+                    .expect("pattern contains every entry");
                 vals[k * nmat + m] = v;
             }
         }
         let pos = keys.iter().map(|&(i, j)| layout.index(i, j)).collect();
-        Pencil { layout, pos, vals, nmat }
+        Pencil {
+            layout,
+            pos,
+            vals,
+            nmat,
+        }
     }
 
     /// Overwrite `lu` with Σ coeffs[k]·A_k.
@@ -248,9 +302,7 @@ impl Pencil {
             let row = &self.vals[k * self.nmat..(k + 1) * self.nmat];
             let mut s = T::zero();
             for (c, &v) in coeffs.iter().zip(row) {
-                if v != 0.0 {
-                    s += *c * T::from_real(v);
-                }
+                s += c.mul_real(v);
             }
             lu.add_at(p, s);
         }
@@ -265,7 +317,9 @@ mod tests {
     fn random_band(n: usize, seed: u64) -> Sparse {
         let mut s = seed;
         let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 33) as f64 / (1u64 << 31) as f64) - 0.5
         };
         let mut t = Triplets::new(n);
@@ -292,7 +346,9 @@ mod tests {
         let mut lu = BandedLu::<C64>::new(&pencil.layout);
         pencil.fill(&mut lu, &coeffs);
         lu.factor().unwrap();
-        let x: Vec<C64> = (0..n).map(|i| C64::new(i as f64, 1.0 - i as f64 * 0.1)).collect();
+        let x: Vec<C64> = (0..n)
+            .map(|i| C64::new(i as f64, 1.0 - i as f64 * 0.1))
+            .collect();
         let mut y = vec![C64::new(0.0, 0.0); n];
         a.matvec_add(coeffs[0], &x, &mut y);
         b.matvec_add(coeffs[1], &x, &mut y);
@@ -302,7 +358,12 @@ mod tests {
         let mut xs = ys.clone();
         pencil.layout.from_solver(&ys, &mut xs);
         for i in 0..n {
-            assert!((xs[i] - x[i]).norm() < 1e-9 * (1.0 + x[i].norm()), "{i}: {} vs {}", xs[i], x[i]);
+            assert!(
+                (xs[i] - x[i]).norm() < 1e-9 * (1.0 + x[i].norm()),
+                "{i}: {} vs {}",
+                xs[i],
+                x[i]
+            );
         }
         let mut lr = BandedLu::<f64>::new(&pencil.layout);
         pencil.fill(&mut lr, &[1.0, 0.5]);

@@ -3,7 +3,9 @@
 //! (first-order form of the gyroscopic/damped system, reference solutions).
 
 use super::C64;
-use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::{Mat, Par, Side};
 
 /// Error of a dense decomposition.
@@ -17,9 +19,14 @@ pub enum DenseError {
 
 /// Eigenvalues (ascending) and M-orthonormal eigenvectors (columns) of
 /// K φ = λ M φ with K symmetric and M symmetric positive definite.
-pub fn sym_generalized_eigen(k: &Mat<f64>, m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>), DenseError> {
+pub fn sym_generalized_eigen(
+    k: &Mat<f64>,
+    m: &Mat<f64>,
+) -> Result<(Vec<f64>, Mat<f64>), DenseError> {
     let n = k.nrows();
-    let llt = m.llt(Side::Lower).map_err(|_| DenseError::NotPositiveDefinite)?;
+    let llt = m
+        .llt(Side::Lower)
+        .map_err(|_| DenseError::NotPositiveDefinite)?;
     let l = llt.L();
     // A = L⁻¹ K L⁻ᵀ
     let mut x = k.clone();
@@ -34,7 +41,9 @@ pub fn sym_generalized_eigen(k: &Mat<f64>, m: &Mat<f64>) -> Result<(Vec<f64>, Ma
             a[(j, i)] = s;
         }
     }
-    let evd = a.self_adjoint_eigen(Side::Lower).map_err(|_| DenseError::NoConvergence)?;
+    let evd = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| DenseError::NoConvergence)?;
     let vals: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();
     let mut phi = evd.U().to_owned();
     // φ = L⁻ᵀ v

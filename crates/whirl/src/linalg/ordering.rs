@@ -12,7 +12,10 @@ pub fn reverse_cuthill_mckee(adj: &[Vec<usize>]) -> Vec<usize> {
     let mut order = Vec::with_capacity(n);
     while order.len() < n {
         // start each component at an unvisited node of minimum degree
-        let start = (0..n).filter(|&i| !visited[i]).min_by_key(|&i| (deg[i], i)).unwrap_or(0);
+        let start = (0..n)
+            .filter(|&i| !visited[i])
+            .min_by_key(|&i| (deg[i], i))
+            .unwrap_or(0);
         visited[start] = true;
         let mut head = order.len();
         order.push(start);

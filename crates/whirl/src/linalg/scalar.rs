@@ -28,6 +28,8 @@ pub trait Scalar:
     fn abs1(self) -> f64;
     /// All components finite.
     fn is_finite(self) -> bool;
+    /// Product with a real number.
+    fn mul_real(self, v: f64) -> Self;
 }
 
 impl Scalar for f64 {
@@ -47,6 +49,10 @@ impl Scalar for f64 {
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }
+    #[inline]
+    fn mul_real(self, v: f64) -> Self {
+        self * v
+    }
 }
 
 impl Scalar for num_complex::Complex64 {
@@ -65,5 +71,9 @@ impl Scalar for num_complex::Complex64 {
     #[inline]
     fn is_finite(self) -> bool {
         self.re.is_finite() && self.im.is_finite()
+    }
+    #[inline]
+    fn mul_real(self, v: f64) -> Self {
+        num_complex::Complex64::new(self.re * v, self.im * v)
     }
 }

@@ -16,7 +16,10 @@ pub struct Triplets {
 impl Triplets {
     /// Empty n×n.
     pub fn new(n: usize) -> Self {
-        Triplets { n, entries: Vec::new() }
+        Triplets {
+            n,
+            entries: Vec::new(),
+        }
     }
     /// Add `v` at (i, j).
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
@@ -36,7 +39,10 @@ impl Triplets {
             }
         }
         out.retain(|e| e.2 != 0.0);
-        Sparse { n: self.n, entries: out }
+        Sparse {
+            n: self.n,
+            entries: out,
+        }
     }
 }
 
@@ -52,7 +58,10 @@ pub struct Sparse {
 impl Sparse {
     /// Zero n×n.
     pub fn zeros(n: usize) -> Self {
-        Sparse { n, entries: Vec::new() }
+        Sparse {
+            n,
+            entries: Vec::new(),
+        }
     }
     /// y = A x.
     pub fn matvec<T: super::Scalar>(&self, x: &[T], y: &mut [T]) {

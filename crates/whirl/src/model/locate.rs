@@ -83,9 +83,21 @@ fn scan(src: &str) -> Vec<Line<'_>> {
                 }
             }
             table = resolved;
-            out.push(Line { number: i + 1, start, text, table: table.clone(), header: true });
+            out.push(Line {
+                number: i + 1,
+                start,
+                text,
+                table: table.clone(),
+                header: true,
+            });
         } else {
-            out.push(Line { number: i + 1, start, text, table: table.clone(), header: false });
+            out.push(Line {
+                number: i + 1,
+                start,
+                text,
+                table: table.clone(),
+                header: false,
+            });
         }
     }
     out
@@ -155,7 +167,7 @@ pub fn path_at(src: &str, offset: usize) -> String {
     };
     let mut path = join(&line.table, first);
     // a key inside an inline table, before the offset
-    if let Some((_, inner)) = keys.iter().skip(1).filter(|(c, _)| *c <= col).last() {
+    if let Some((_, inner)) = keys.iter().skip(1).rfind(|(c, _)| *c <= col) {
         path = join(&path, inner);
     }
     path
@@ -193,7 +205,10 @@ pub fn locate(src: &str, path: &str) -> Option<(usize, usize)> {
         let keys = keys_on_line(l.text);
         if let Some((c0, k0)) = keys.first() {
             let full = join(&l.table, k0);
-            if path == full || path.starts_with(&format!("{full}.")) || path.starts_with(&format!("{full}[")) {
+            if path == full
+                || path.starts_with(&format!("{full}."))
+                || path.starts_with(&format!("{full}["))
+            {
                 consider(full.len(), (l.number, c0 + 1));
                 for (c, k) in keys.iter().skip(1) {
                     let nested = join(&full, k);

@@ -389,7 +389,8 @@ fn yes() -> bool {
 impl Model {
     /// Parse and validate a model from TOML text. `file` names the source in errors.
     pub fn from_toml_str(src: &str, file: &str) -> Result<Model, crate::InputError> {
-        let model: Model = toml::from_str(src).map_err(|e| parse_error_to_input_error(&e, src, file))?;
+        let model: Model =
+            toml::from_str(src).map_err(|e| parse_error_to_input_error(&e, src, file))?;
         model.validate().map_err(|mut e| {
             e.file = file.to_string();
             e.position = locate::locate(src, &e.field);

@@ -6,7 +6,12 @@ use super::{CoefficientTable, Connection, Model, Point};
 use crate::InputError;
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
-    InputError { file: String::new(), field: field.into(), position: None, reason: reason.into() }
+    InputError {
+        file: String::new(),
+        field: field.into(),
+        position: None,
+        reason: reason.into(),
+    }
 }
 
 fn finite(field: &str, v: f64) -> Result<(), InputError> {
@@ -54,8 +59,18 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
     }
     if let Some(d) = &m.damping {
         match (&d.rayleigh, &d.modal) {
-            (Some(_), Some(_)) => return Err(err("damping", "give either `rayleigh` or `modal`, not both")),
-            (None, None) => return Err(err("damping", "give `rayleigh = { alpha, beta }` or `modal = { zeta = [..] }`")),
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "damping",
+                    "give either `rayleigh` or `modal`, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(err(
+                    "damping",
+                    "give `rayleigh = { alpha, beta }` or `modal = { zeta = [..] }`",
+                ))
+            }
             (Some(r), None) => {
                 non_negative("damping.rayleigh.alpha", r.alpha)?;
                 non_negative("damping.rayleigh.beta", r.beta)?;
@@ -64,14 +79,20 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
                 for (k, z) in md.zeta.iter().enumerate() {
                     non_negative(&format!("damping.modal.zeta[{k}]"), *z)?;
                     if *z >= 1.0 {
-                        return Err(err(format!("damping.modal.zeta[{k}]"), format!("damping ratio must be < 1, got {z}")));
+                        return Err(err(
+                            format!("damping.modal.zeta[{k}]"),
+                            format!("damping ratio must be < 1, got {z}"),
+                        ));
                     }
                 }
                 if let Some(f) = md.frequencies_hz {
                     positive("damping.modal.frequencies_hz[0]", f[0])?;
                     positive("damping.modal.frequencies_hz[1]", f[1])?;
                     if f[0] == f[1] {
-                        return Err(err("damping.modal.frequencies_hz", "the two frequencies must differ"));
+                        return Err(err(
+                            "damping.modal.frequencies_hz",
+                            "the two frequencies must differ",
+                        ));
                     }
                 }
             }
@@ -91,13 +112,19 @@ fn materials(m: &Model) -> Result<(), InputError> {
             return Err(err(format!("{f}.name"), "must not be empty"));
         }
         if m.materials[..i].iter().any(|o| o.name == mat.name) {
-            return Err(err(format!("{f}.name"), format!("duplicate material name `{}`", mat.name)));
+            return Err(err(
+                format!("{f}.name"),
+                format!("duplicate material name `{}`", mat.name),
+            ));
         }
         positive(&format!("{f}.density"), mat.density)?;
         positive(&format!("{f}.youngs_modulus"), mat.youngs_modulus)?;
         match (mat.poisson_ratio, mat.shear_modulus) {
             (Some(_), Some(_)) => {
-                return Err(err(f, "give either `poisson_ratio` or `shear_modulus`, not both"));
+                return Err(err(
+                    f,
+                    "give either `poisson_ratio` or `shear_modulus`, not both",
+                ));
             }
             (None, None) => {
                 return Err(err(f, "missing `poisson_ratio` (or `shear_modulus`)"));
@@ -105,34 +132,74 @@ fn materials(m: &Model) -> Result<(), InputError> {
             (Some(nu), None) => {
                 finite(&format!("{f}.poisson_ratio"), nu)?;
                 if !(nu > -1.0 && nu < 0.5) {
-                    return Err(err(format!("{f}.poisson_ratio"), format!("must lie in (-1, 0.5), got {nu}")));
+                    return Err(err(
+                        format!("{f}.poisson_ratio"),
+                        format!("must lie in (-1, 0.5), got {nu}"),
+                    ));
                 }
             }
-            (None, Some(g)) => positive(&format!("{f}.shear_modulus"), g)?,
+            (None, Some(g)) => {
+                positive(&format!("{f}.shear_modulus"), g)?;
+                let nu = mat.youngs_modulus / (2.0 * g) - 1.0;
+                if !(nu > -1.0 && nu < 0.5) {
+                    return Err(err(
+                        format!("{f}.shear_modulus"),
+                        format!("implies a Poisson ratio E/(2G) − 1 = {nu:.4} outside (-1, 0.5): need E/3 < G"),
+                    ));
+                }
+            }
         }
     }
     Ok(())
 }
 
+/// Largest number of shaft elements in one model (and per section): the
+/// dense modal basis of the linear analyses is O(n³) in the DOF count.
+const MAX_ELEMENTS: usize = 5000;
+
 fn rotors(m: &Model) -> Result<(), InputError> {
     if m.rotors.is_empty() {
         return Err(err("rotor", "the model has no [[rotor]]"));
     }
+    let total: usize = m
+        .rotors
+        .iter()
+        .flat_map(|r| r.sections.iter())
+        .map(|s| s.n_elements.min(MAX_ELEMENTS + 1))
+        .sum();
+    if total > MAX_ELEMENTS {
+        return Err(err(
+            "rotor",
+            format!("the model has {total} shaft elements; at most {MAX_ELEMENTS} are supported"),
+        ));
+    }
     for (i, r) in m.rotors.iter().enumerate() {
         let f = format!("rotor[{i}]");
         let name = m.rotor_name(i);
+        if name.trim().is_empty() {
+            return Err(err(format!("{f}.name"), "must not be empty"));
+        }
         if (0..i).any(|j| m.rotor_name(j) == name) {
-            return Err(err(format!("{f}.name"), format!("duplicate rotor name `{name}`")));
+            return Err(err(
+                format!("{f}.name"),
+                format!("duplicate rotor name `{name}`"),
+            ));
         }
         finite(&format!("{f}.speed_ratio"), r.speed_ratio)?;
         finite(&format!("{f}.start"), r.start)?;
         if let Some(mat) = &r.material {
             if m.material(mat).is_none() {
-                return Err(err(format!("{f}.material"), format!("no material named `{mat}`")));
+                return Err(err(
+                    format!("{f}.material"),
+                    format!("no material named `{mat}`"),
+                ));
             }
         }
         if r.sections.is_empty() {
-            return Err(err(format!("{f}.section"), "a rotor needs at least one [[rotor.section]]"));
+            return Err(err(
+                format!("{f}.section"),
+                "a rotor needs at least one [[rotor.section]]",
+            ));
         }
         for (k, s) in r.sections.iter().enumerate() {
             let fs = format!("{f}.section[{k}]");
@@ -142,11 +209,20 @@ fn rotors(m: &Model) -> Result<(), InputError> {
             if s.inner_diameter >= s.outer_diameter {
                 return Err(err(
                     format!("{fs}.inner_diameter"),
-                    format!("must be smaller than outer_diameter ({} ≥ {})", s.inner_diameter, s.outer_diameter),
+                    format!(
+                        "must be smaller than outer_diameter ({} ≥ {})",
+                        s.inner_diameter, s.outer_diameter
+                    ),
                 ));
             }
             if s.n_elements == 0 {
                 return Err(err(format!("{fs}.n_elements"), "must be ≥ 1"));
+            }
+            if s.n_elements > MAX_ELEMENTS {
+                return Err(err(
+                    format!("{fs}.n_elements"),
+                    format!("must be ≤ {MAX_ELEMENTS}"),
+                ));
             }
             match s.material.as_ref().or(r.material.as_ref()) {
                 None => {
@@ -156,7 +232,10 @@ fn rotors(m: &Model) -> Result<(), InputError> {
                     ))
                 }
                 Some(mat) if m.material(mat).is_none() => {
-                    return Err(err(format!("{fs}.material"), format!("no material named `{mat}`")))
+                    return Err(err(
+                        format!("{fs}.material"),
+                        format!("no material named `{mat}`"),
+                    ))
                 }
                 _ => {}
             }
@@ -176,7 +255,10 @@ fn bodies(m: &Model) -> Result<(), InputError> {
             return Err(err(format!("{f}.name"), "must not be empty"));
         }
         if m.bodies[..i].iter().any(|o| o.name == b.name) {
-            return Err(err(format!("{f}.name"), format!("duplicate body name `{}`", b.name)));
+            return Err(err(
+                format!("{f}.name"),
+                format!("duplicate body name `{}`", b.name),
+            ));
         }
         positive(&format!("{f}.mass"), b.mass)?;
         non_negative(&format!("{f}.ky"), b.ky)?;
@@ -193,7 +275,10 @@ fn rotor_node(m: &Model, f: &str, rotor: Option<&str>, node: usize) -> Result<us
         None => {
             return Err(match rotor {
                 Some(n) => err(format!("{f}.rotor"), format!("no rotor named `{n}`")),
-                None => err(format!("{f}.rotor"), "the model has several rotors: name one"),
+                None => err(
+                    format!("{f}.rotor"),
+                    "the model has several rotors: name one",
+                ),
             })
         }
     };
@@ -201,7 +286,10 @@ fn rotor_node(m: &Model, f: &str, rotor: Option<&str>, node: usize) -> Result<us
     if node == 0 || node > n {
         return Err(err(
             format!("{f}.node"),
-            format!("node {node} does not exist: rotor `{}` has nodes 1..={n}", m.rotor_name(r)),
+            format!(
+                "node {node} does not exist: rotor `{}` has nodes 1..={n}",
+                m.rotor_name(r)
+            ),
         ));
     }
     Ok(r)
@@ -210,9 +298,21 @@ fn rotor_node(m: &Model, f: &str, rotor: Option<&str>, node: usize) -> Result<us
 fn disks(m: &Model) -> Result<(), InputError> {
     for (i, d) in m.disks.iter().enumerate() {
         let f = format!("disk[{i}]");
+        if let Some(n) = &d.name {
+            if m.disks[..i].iter().any(|o| o.name.as_ref() == Some(n)) {
+                return Err(err(
+                    format!("{f}.name"),
+                    format!("duplicate disk name `{n}`"),
+                ));
+            }
+        }
         rotor_node(m, &f, d.rotor.as_deref(), d.node)?;
-        let inertia_form = d.mass.is_some() || d.diametral_inertia.is_some() || d.polar_inertia.is_some();
-        let geometry_form = d.width.is_some() || d.outer_diameter.is_some() || d.bore_diameter.is_some() || d.material.is_some();
+        let inertia_form =
+            d.mass.is_some() || d.diametral_inertia.is_some() || d.polar_inertia.is_some();
+        let geometry_form = d.width.is_some()
+            || d.outer_diameter.is_some()
+            || d.bore_diameter.is_some()
+            || d.material.is_some();
         match (inertia_form, geometry_form) {
             (true, true) => {
                 return Err(err(
@@ -223,7 +323,7 @@ fn disks(m: &Model) -> Result<(), InputError> {
             (false, false) => return Err(err(f, "missing `mass` (or the disk geometry)")),
             (true, false) => {
                 let need = |name: &str, v: Option<f64>| -> Result<f64, InputError> {
-                    v.ok_or_else(|| err(format!("{f}.{name}"), "missing (needed with `mass`)"))
+                    v.ok_or_else(|| err(format!("{f}.{name}"), "missing: the inertia form needs mass, diametral_inertia and polar_inertia"))
                 };
                 positive(&format!("{f}.mass"), need("mass", d.mass)?)?;
                 non_negative(&format!("{f}.diametral_inertia"), need("diametral_inertia", d.diametral_inertia)?)?;
@@ -276,19 +376,49 @@ fn point(m: &Model, f: &str, p: &Point) -> Result<(), InputError> {
 pub(crate) fn end_a(c: &Connection) -> Option<Point> {
     match (&c.a, c.node) {
         (Some(a), None) if c.rotor.is_none() => Some(a.clone()),
-        (None, Some(n)) => Some(Point { rotor: c.rotor.clone(), node: Some(n), body: None }),
+        (None, Some(n)) => Some(Point {
+            rotor: c.rotor.clone(),
+            node: Some(n),
+            body: None,
+        }),
         _ => None,
     }
 }
 
 fn connection(m: &Model, f: &str, c: &Connection) -> Result<(), InputError> {
+    if let Some(n) = &c.name {
+        let same = m
+            .bearings
+            .iter()
+            .chain(m.links.iter())
+            .filter(|o| o.name.as_ref() == Some(n))
+            .count();
+        if same > 1 {
+            return Err(err(
+                format!("{f}.name"),
+                format!(
+                    "duplicate connection name `{n}` (bearing and link names share one namespace)"
+                ),
+            ));
+        }
+    }
     if c.a.is_some() && (c.node.is_some() || c.rotor.is_some()) {
-        return Err(err(f, "give the first end either as `node`/`rotor` or as `a = { … }`, not both"));
+        return Err(err(
+            f,
+            "give the first end either as `node`/`rotor` or as `a = { … }`, not both",
+        ));
     }
     let Some(a) = end_a(c) else {
-        return Err(err(format!("{f}.node"), "missing `node` (or `a = { node = … }` / `a = { body = … }`)"));
+        return Err(err(
+            format!("{f}.node"),
+            "missing `node` (or `a = { node = … }` / `a = { body = … }`)",
+        ));
     };
-    let fa = if c.a.is_some() { format!("{f}.a") } else { f.to_string() };
+    let fa = if c.a.is_some() {
+        format!("{f}.a")
+    } else {
+        f.to_string()
+    };
     point(m, &fa, &a)?;
     if let Some(b) = &c.b {
         point(m, &format!("{f}.b"), b)?;
@@ -312,12 +442,18 @@ fn connection(m: &Model, f: &str, c: &Connection) -> Result<(), InputError> {
     ];
     if let Some(t) = &c.table {
         if let Some((name, _, _)) = consts.iter().find(|(_, v, _)| v.is_some()) {
-            return Err(err(format!("{f}.{name}"), "give coefficients either as constants or in `table`, not both"));
+            return Err(err(
+                format!("{f}.{name}"),
+                "give coefficients either as constants or in `table`, not both",
+            ));
         }
         table(&format!("{f}.table"), t)?;
     } else {
         if consts.iter().all(|(_, v, _)| v.is_none()) {
-            return Err(err(f, "no stiffness or damping given (kyy, kzz, cyy, czz, … or a table)"));
+            return Err(err(
+                f,
+                "no stiffness or damping given (kyy, kzz, cyy, czz, … or a table)",
+            ));
         }
         for (name, v, direct) in consts {
             if let Some(v) = v {
@@ -340,10 +476,21 @@ fn table(f: &str, t: &CoefficientTable) -> Result<(), InputError> {
     for (i, s) in t.speed_rpm.iter().enumerate() {
         non_negative(&format!("{f}.speed_rpm[{i}]"), *s)?;
         if i > 0 && *s <= t.speed_rpm[i - 1] {
-            return Err(err(format!("{f}.speed_rpm"), "speeds must be strictly increasing"));
+            return Err(err(
+                format!("{f}.speed_rpm"),
+                "speeds must be strictly increasing",
+            ));
         }
     }
     let n = t.speed_rpm.len();
+    if [
+        &t.kyy, &t.kyz, &t.kzy, &t.kzz, &t.cyy, &t.cyz, &t.czy, &t.czz,
+    ]
+    .iter()
+    .all(|c| c.is_empty())
+    {
+        return Err(err(f, "no coefficient lists given (kyy, kzz, cyy, …)"));
+    }
     let cols: [(&str, &Vec<f64>, bool); 8] = [
         ("kyy", &t.kyy, true),
         ("kyz", &t.kyz, false),

@@ -57,29 +57,50 @@ pub struct Campbell {
 
 /// Compute a Campbell diagram over `speeds_rpm` (increasing) with the
 /// `n_modes` lowest modes, and the critical speeds for excitation `order`.
-pub fn campbell(sys: &System, speeds_rpm: &[f64], n_modes: usize, order: f64) -> Result<Campbell, SolveError> {
+pub fn campbell(
+    sys: &System,
+    speeds_rpm: &[f64],
+    n_modes: usize,
+    order: f64,
+) -> Result<Campbell, SolveError> {
     if speeds_rpm.is_empty() {
-        return Err(SolveError::Argument { name: "speeds".into(), reason: "no speeds given".into() });
+        return Err(SolveError::Argument {
+            name: "speeds".into(),
+            reason: "no speeds given".into(),
+        });
     }
     if speeds_rpm.windows(2).any(|w| w[1] <= w[0]) || speeds_rpm.iter().any(|s| !s.is_finite()) {
-        return Err(SolveError::Argument { name: "speeds".into(), reason: "speeds must be finite and increasing".into() });
+        return Err(SolveError::Argument {
+            name: "speeds".into(),
+            reason: "speeds must be finite and increasing".into(),
+        });
     }
-    let mut solver = ModalSolver::new(sys, n_modes + 2)?;
-    let mut results: Vec<ModalResult> = Vec::with_capacity(speeds_rpm.len());
-    for &s in speeds_rpm {
-        results.push(solver.solve(crate::rpm_to_rad_s(s))?);
-    }
-    let nb = n_modes.min(results[0].modes.len());
-    // assignment[k][b] = index of the mode of speed k on branch b
-    let mut tracked: Vec<Vec<Mode>> = vec![Vec::with_capacity(speeds_rpm.len()); nb];
-    for (b, t) in tracked.iter_mut().enumerate() {
-        t.push(results[0].modes[b].clone());
-    }
-    for res in results.iter().skip(1) {
-        let prev: Vec<&Mode> = tracked.iter().map(|t| t.last().expect("non-empty")).collect();
-        let assign = assign_by_mac(&prev, &res.modes);
-        for (b, t) in tracked.iter_mut().enumerate() {
-            t.push(res.modes[assign[b]].clone());
+    let mut solver = ModalSolver::new(sys, n_modes + 1)?;
+    let first = solver.solve(crate::rpm_to_rad_s(speeds_rpm[0]))?;
+    let nb = n_modes.min(first.modes.len());
+    let mut tracked: Vec<Vec<Mode>> = first
+        .modes
+        .iter()
+        .take(nb)
+        .map(|m| vec![m.clone()])
+        .collect();
+    for k in 1..speeds_rpm.len() {
+        let w = crate::rpm_to_rad_s(speeds_rpm[k]);
+        let next = match continue_branches(&mut solver, &tracked, speeds_rpm, k) {
+            Some(modes) => modes,
+            None => {
+                // continuation failed (or two branches met): full solve and MAC pairing
+                let res = solver.solve(w)?;
+                let prev: Vec<&Mode> = tracked
+                    .iter()
+                    .map(|t| t.last().expect("non-empty"))
+                    .collect();
+                let assign = assign_by_mac(&prev, &res.modes);
+                assign.iter().map(|&c| res.modes[c].clone()).collect()
+            }
+        };
+        for (t, m) in tracked.iter_mut().zip(next) {
+            t.push(m);
         }
     }
     let mut critical = Vec::new();
@@ -111,7 +132,49 @@ pub fn campbell(sys: &System, speeds_rpm: &[f64], n_modes: usize, order: f64) ->
             whirl: t.iter().map(|m| m.whirl).collect(),
         })
         .collect();
-    Ok(Campbell { speeds_rpm: speeds_rpm.to_vec(), branches, critical_speeds: critical, order })
+    Ok(Campbell {
+        speeds_rpm: speeds_rpm.to_vec(),
+        branches,
+        critical_speeds: critical,
+        order,
+    })
+}
+
+/// Follow every branch from speed k−1 to speed k: linear predictor of the
+/// eigenvalue from the two previous speeds, the previous shape as start,
+/// Newton on the full system. `None` if any branch fails or two branches
+/// converge to one mode.
+fn continue_branches(
+    solver: &mut ModalSolver<'_>,
+    tracked: &[Vec<Mode>],
+    speeds_rpm: &[f64],
+    k: usize,
+) -> Option<Vec<Mode>> {
+    let w = crate::rpm_to_rad_s(speeds_rpm[k]);
+    let mut out: Vec<Mode> = Vec::with_capacity(tracked.len());
+    for t in tracked {
+        let last = &t[k - 1];
+        // linear predictor of the eigenvalue from the two previous speeds
+        let pred = if k >= 2 {
+            let r = (speeds_rpm[k] - speeds_rpm[k - 1]) / (speeds_rpm[k - 1] - speeds_rpm[k - 2]);
+            last.eigenvalue + (last.eigenvalue - t[k - 2].eigenvalue) * r
+        } else {
+            last.eigenvalue
+        };
+        let m = solver.refine_mode(w, pred, &last.shape)?;
+        // the converged mode must still be this branch
+        if mac(&m.shape, &last.shape) < 0.5 {
+            return None;
+        }
+        if out.iter().any(|o| {
+            (o.eigenvalue - m.eigenvalue).norm() <= 1e-7 * m.eigenvalue.norm()
+                && mac(&o.shape, &m.shape) > 0.99
+        }) {
+            return None;
+        }
+        out.push(m);
+    }
+    Some(out)
 }
 
 /// Greedy MAC assignment of `prev` branches to `cur` modes.
@@ -121,7 +184,8 @@ fn assign_by_mac(prev: &[&Mode], cur: &[Mode]) -> Vec<usize> {
         for (c, m) in cur.iter().enumerate() {
             // MAC first; a small frequency-proximity term breaks ties between
             // degenerate pairs (isotropic rotors at rest)
-            let df = (p.damped_frequency_hz - m.damped_frequency_hz).abs() / p.damped_frequency_hz.abs().max(1e-9);
+            let df = (p.damped_frequency_hz - m.damped_frequency_hz).abs()
+                / p.damped_frequency_hz.abs().max(1e-9);
             pairs.push((mac(&p.shape, &m.shape) - 0.05 * df.min(1.0), b, c));
         }
     }
@@ -153,15 +217,29 @@ fn refine_crossing(
     let mut best: Option<(f64, Mode)> = None;
     let mut side = 0i8;
     for _ in 0..40 {
-        let w = if hi.1 == lo.1 { 0.5 * (lo.0 + hi.0) } else { lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1) };
-        let res = solver.solve(w)?;
-        let Some(mode) = res.modes.iter().max_by(|a, b| mac(&reference.shape, &a.shape).total_cmp(&mac(&reference.shape, &b.shape)))
-        else {
-            break;
+        let w = if hi.1 == lo.1 {
+            0.5 * (lo.0 + hi.0)
+        } else {
+            lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1)
+        };
+        let start = best.as_ref().map(|b| &b.1).unwrap_or(reference);
+        let mode = match solver.refine_mode(w, start.eigenvalue, &start.shape) {
+            Some(m) if mac(&m.shape, &start.shape) >= 0.5 => m,
+            _ => {
+                let res = solver.solve(w)?;
+                match res.modes.iter().max_by(|a, b| {
+                    mac(&start.shape, &a.shape).total_cmp(&mac(&start.shape, &b.shape))
+                }) {
+                    Some(m) => m.clone(),
+                    None => break,
+                }
+            }
         };
         let g = mode.eigenvalue.im - order * w;
-        best = Some((w, mode.clone()));
-        if g.abs() <= 1e-10 * mode.eigenvalue.im.abs().max(1.0) || (hi.0 - lo.0).abs() <= 1e-10 * w.abs() {
+        let done = g.abs() <= 1e-10 * mode.eigenvalue.im.abs().max(1.0)
+            || (hi.0 - lo.0).abs() <= 1e-10 * w.abs();
+        best = Some((w, mode));
+        if done {
             break;
         }
         if g.signum() == lo.1.signum() {
@@ -178,12 +256,19 @@ fn refine_crossing(
             side = 1;
         }
     }
-    best.ok_or_else(|| SolveError::NoConvergence { what: "critical speed".into(), detail: "no mode found".into() })
+    best.ok_or_else(|| SolveError::NoConvergence {
+        what: "critical speed".into(),
+        detail: "no mode found".into(),
+    })
 }
 
 /// Forward whirl critical speeds (rpm) of a Campbell result.
 pub fn forward_critical_speeds_rpm(c: &Campbell) -> Vec<f64> {
-    c.critical_speeds.iter().filter(|s| s.whirl == Whirl::Forward).map(|s| s.speed_rpm).collect()
+    c.critical_speeds
+        .iter()
+        .filter(|s| s.whirl == Whirl::Forward)
+        .map(|s| s.speed_rpm)
+        .collect()
 }
 
 /// A speed grid from `a` to `b` rpm with `n` points.
@@ -191,13 +276,20 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     match n {
         0 => vec![],
         1 => vec![a],
-        _ => (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect(),
+        _ => (0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect(),
     }
 }
 
 /// Rough upper speed bound (rad/s) to search for the first `k` critical
 /// speeds: 1.5 × the k-th undamped frequency at rest, scaled by the order.
 pub fn search_limit(modes_at_rest: &ModalResult, k: usize, order: f64) -> f64 {
-    let f = modes_at_rest.modes.get(k.saturating_sub(1) * 2 + 1).or(modes_at_rest.modes.last()).map(|m| m.natural_frequency_hz).unwrap_or(1.0);
+    let f = modes_at_rest
+        .modes
+        .get(k.saturating_sub(1) * 2 + 1)
+        .or(modes_at_rest.modes.last())
+        .map(|m| m.natural_frequency_hz)
+        .unwrap_or(1.0);
     1.6 * 2.0 * PI * f / order.abs().max(1e-9)
 }

@@ -35,7 +35,8 @@ pub fn first_two_forward_critical_speeds(sys: &System) -> Result<[f64; 2], Solve
     }
     Err(SolveError::NoConvergence {
         what: "modal Rayleigh damping".into(),
-        detail: "fewer than two forward critical speeds found; give damping.modal.frequencies_hz".into(),
+        detail: "fewer than two forward critical speeds found; give damping.modal.frequencies_hz"
+            .into(),
     })
 }
 
@@ -48,7 +49,31 @@ pub fn resolve_modal_rayleigh(sys: &mut System) -> Result<(), SolveError> {
         Some(f) => [2.0 * PI * f[0], 2.0 * PI * f[1]],
         None => first_two_forward_critical_speeds(sys)?,
     };
+    if (w[1] - w[0]).abs() <= 1e-9 * w[1].abs() {
+        return Err(SolveError::Input(crate::InputError {
+            file: String::new(),
+            field: "damping.modal".into(),
+            position: None,
+            reason: format!(
+                "the two frequencies coincide ({:.6} rad/s): α, β are undefined",
+                w[0]
+            ),
+        }));
+    }
     let (a, b) = rayleigh_coefficients(md.zeta, w);
+    if a < 0.0 || b < 0.0 {
+        return Err(SolveError::Input(crate::InputError {
+            file: String::new(),
+            field: "damping.modal.zeta".into(),
+            position: None,
+            reason: format!(
+                "ξ = {:?} at {:.4}/{:.4} Hz gives α = {a:.4e}, β = {b:.4e}; a negative coefficient makes some modes unstable",
+                md.zeta,
+                w[0] / (2.0 * PI),
+                w[1] / (2.0 * PI)
+            ),
+        }));
+    }
     sys.apply_rayleigh(a, b);
     Ok(())
 }

@@ -88,6 +88,20 @@ pub struct ModalResult {
     pub used_dense_fallback: bool,
 }
 
+/// Damping ratio from which a mode counts as overdamped and is not reported.
+pub const OVERDAMPED_ZETA: f64 = 0.999;
+
+/// Whether an eigenvalue is a reported oscillatory mode: Im λ > 0 and
+/// damping ratio ζ = −Re λ/|λ| below [`OVERDAMPED_ZETA`]. Overdamped modes
+/// give real pairs, which round-off and weak gyroscopic coupling turn into
+/// ill-conditioned clusters of nearly real complex pairs (seen at ~1.7 kHz
+/// in the two-disk rotor with Rayleigh damping); they carry no whirl
+/// frequency and are left out.
+pub fn is_oscillatory(l: C64) -> bool {
+    let lim = (1.0 - OVERDAMPED_ZETA * OVERDAMPED_ZETA).sqrt();
+    l.im > lim * l.norm() && l.im.is_finite()
+}
+
 /// Reference modal analysis: dense first-order eigenproblem. Returns the
 /// `n_modes` lowest oscillatory modes (Im λ > 0).
 pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
@@ -98,15 +112,22 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
     // dense eigen-solve loses the low modes' accuracy.
     let k = sys.k_at(speed).to_dense();
     let d = sys.d_at(speed).to_dense();
-    let phi = full_modal_basis(sys)?;
+    let (lam, phi) = full_modal_basis(sys)?;
     let kt = phi.transpose() * &k * &phi;
     let dt = phi.transpose() * &d * &phi;
+    // State (η, W⁻¹η̇) with W = diag(ω_i): a similarity transform that
+    // brings entries from ω² down to ω, so the low eigenvalues keep ~1e-13
+    // relative accuracy even next to very stiff supports.
+    let wv: Vec<f64> = lam
+        .iter()
+        .map(|&l| if l > 0.0 { l.sqrt() } else { 1.0 })
+        .collect();
     let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
-        a[(i, n + i)] = 1.0;
+        a[(i, n + i)] = wv[i];
         for j in 0..n {
-            a[(n + i, j)] = -kt[(i, j)];
-            a[(n + i, n + j)] = -dt[(i, j)];
+            a[(n + i, j)] = -kt[(i, j)] / wv[i];
+            a[(n + i, n + j)] = -dt[(i, j)] * wv[j] / wv[i];
         }
     }
     let (vals, vecs) = real_eigen(&a).map_err(|_| SolveError::NoConvergence {
@@ -116,7 +137,7 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
     let mut cand: Vec<(C64, Vec<C64>)> = vals
         .iter()
         .enumerate()
-        .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1e-300))
+        .filter(|(_, l)| is_oscillatory(**l))
         .map(|(c, l)| {
             let x = (0..n)
                 .map(|i| (0..n).map(|p| vecs[(p, c)] * phi[(i, p)]).sum::<C64>())
@@ -128,13 +149,16 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
     cand.truncate(n_modes);
     Ok(ModalResult {
         speed,
-        modes: cand.into_iter().map(|(l, x)| make_mode(sys, l, x)).collect(),
+        modes: cand
+            .into_iter()
+            .map(|(l, x)| make_mode(sys, l, x))
+            .collect(),
         used_dense_fallback: false,
     })
 }
 
 /// All undamped modes of the symmetric part of K(0) with M, M-orthonormal.
-fn full_modal_basis(sys: &System) -> Result<Mat<f64>, SolveError> {
+fn full_modal_basis(sys: &System) -> Result<(Vec<f64>, Mat<f64>), SolveError> {
     let n = sys.n();
     let k0 = sys.k_at(0.0).to_dense();
     let mut ks = k0.clone();
@@ -143,11 +167,10 @@ fn full_modal_basis(sys: &System) -> Result<Mat<f64>, SolveError> {
             ks[(i, j)] = 0.5 * (k0[(i, j)] + k0[(j, i)]);
         }
     }
-    let (_vals, phi) = sym_generalized_eigen(&ks, &sys.m.to_dense()).map_err(|_| SolveError::Singular {
+    sym_generalized_eigen(&ks, &sys.m.to_dense()).map_err(|_| SolveError::Singular {
         what: "mass matrix".into(),
         hint: "every DOF needs mass or inertia (check disks/bodies)".into(),
-    })?;
-    Ok(phi)
+    })
 }
 
 /// Modal analysis through the fast path (see module docs).
@@ -174,7 +197,11 @@ pub fn make_mode(sys: &System, lambda: C64, mut x: Vec<C64>) -> Mode {
         natural_frequency_hz: wn / (2.0 * PI),
         damped_frequency_hz: lambda.im / (2.0 * PI),
         damping_ratio: if wn > 0.0 { -lambda.re / wn } else { 0.0 },
-        log_dec: if lambda.im != 0.0 { -2.0 * PI * lambda.re / lambda.im } else { f64::INFINITY },
+        log_dec: if lambda.im != 0.0 {
+            -2.0 * PI * lambda.re / lambda.im
+        } else {
+            f64::INFINITY
+        },
         whirl,
         forward_fraction,
         eigenvalue: lambda,
@@ -240,9 +267,12 @@ impl<'a> ModalSolver<'a> {
     pub fn new(sys: &'a System, n_modes: usize) -> Result<Self, SolveError> {
         let n = sys.n();
         if n_modes == 0 {
-            return Err(SolveError::Argument { name: "n_modes".into(), reason: "must be ≥ 1".into() });
+            return Err(SolveError::Argument {
+                name: "n_modes".into(),
+                reason: "must be ≥ 1".into(),
+            });
         }
-        let all = full_modal_basis(sys)?;
+        let (_, all) = full_modal_basis(sys)?;
         let nb = (n_modes + 4).max(8).min(n);
         let phi = all.subcols(0, nb).to_owned();
         let project = |a: &Sparse| {
@@ -265,18 +295,39 @@ impl<'a> ModalSolver<'a> {
         let gr = project(&sys.g);
         let extra = sys.speed_dependent_pattern();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &extra);
-        let sd_pos = extra.iter().map(|&(i, j)| pencil.layout.index(i, j)).collect();
+        let sd_pos = extra
+            .iter()
+            .map(|&(i, j)| pencil.layout.index(i, j))
+            .collect();
         let lu = BandedLu::new(&pencil.layout);
-        Ok(ModalSolver { sys, n_modes, phi, kr, cr, gr, pencil, lu, sd_pos, work: vec![vec![C64::new(0.0, 0.0); n]; 4] })
+        Ok(ModalSolver {
+            sys,
+            n_modes,
+            phi,
+            kr,
+            cr,
+            gr,
+            pencil,
+            lu,
+            sd_pos,
+            work: vec![vec![C64::new(0.0, 0.0); n]; 4],
+        })
     }
 
     fn fill(&mut self, lambda: C64, speed: f64) -> Result<(), ()> {
         let one = C64::new(1.0, 0.0);
-        self.pencil.fill(&mut self.lu, &[lambda * lambda, lambda, lambda * speed, one]);
+        self.pencil.fill(
+            &mut self.lu,
+            &[lambda * lambda, lambda, lambda * speed, one],
+        );
         if self.sys.has_speed_dependence() {
             let mut k = 0;
             let sys = self.sys;
-            for con in sys.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+            for con in sys
+                .connections
+                .iter()
+                .filter(|c| c.coefficients.is_speed_dependent())
+            {
                 con.for_each_entry(speed, |_, _, kv, cv| {
                     self.lu.add_at(self.sd_pos[k], lambda * cv + kv);
                     k += 1;
@@ -304,7 +355,9 @@ impl<'a> ModalSolver<'a> {
                 return Some((lambda, x));
             }
             // y = T'(λ) x = 2λ M x + (C + C_s + Ω G) x
-            let [y, ys, _, _] = &mut self.work[..] else { unreachable!() };
+            let [y, ys, _, _] = &mut self.work[..] else {
+                unreachable!()
+            };
             self.sys.m.matvec(&x, y);
             y.iter_mut().for_each(|e| *e *= 2.0 * lambda);
             self.sys.c.matvec_add(C64::new(1.0, 0.0), &x, y);
@@ -314,7 +367,7 @@ impl<'a> ModalSolver<'a> {
             self.lu.solve_in_place(ys);
             self.pencil.layout.from_solver(ys, y);
             let s: C64 = v.iter().zip(y.iter()).map(|(a, b)| a.conj() * b).sum();
-            if !(s.norm() > 0.0) || !s.re.is_finite() || !s.im.is_finite() {
+            if s.norm() == 0.0 || !s.re.is_finite() || !s.im.is_finite() {
                 return None;
             }
             let dl = C64::new(1.0, 0.0) / s;
@@ -322,11 +375,24 @@ impl<'a> ModalSolver<'a> {
             for (xi, yi) in x.iter_mut().zip(y.iter()) {
                 *xi = yi / s;
             }
-            if dl.norm() <= 1e-9 * lambda.norm() {
+            // quadratic convergence: after a correction of relative size
+            // 1e-6 the remaining error is of order 1e-12 / (relative gap to
+            // the nearest other eigenvalue) — e.g. 2e-9 for the closest pair
+            // of the two-disk rotor at rest; tests check 1e-6 against the
+            // dense reference
+            if dl.norm() <= 1e-6 * lambda.norm() {
                 return Some((lambda, x));
             }
         }
         None
+    }
+
+    /// Converge one mode at `speed` from a starting eigenpair (e.g. the same
+    /// branch at a neighbouring speed): Newton on the full banded system.
+    /// `None` when the iteration does not converge.
+    pub fn refine_mode(&mut self, speed: f64, lambda0: C64, x0: &[C64]) -> Option<Mode> {
+        let (l, x) = self.refine(speed, lambda0, x0)?;
+        is_oscillatory(l).then(|| make_mode(self.sys, l, x))
     }
 
     /// Modes at spin speed `speed` (rad/s).
@@ -342,7 +408,11 @@ impl<'a> ModalSolver<'a> {
         }
         if self.sys.has_speed_dependence() {
             let sys = self.sys;
-            for con in sys.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+            for con in sys
+                .connections
+                .iter()
+                .filter(|c| c.coefficients.is_speed_dependent())
+            {
                 con.for_each_entry(speed, |i, j, kv, cv| {
                     for p in 0..nb {
                         for q in 0..nb {
@@ -368,7 +438,7 @@ impl<'a> ModalSolver<'a> {
         let mut cand: Vec<(C64, usize)> = vals
             .iter()
             .enumerate()
-            .filter(|(_, l)| l.im > 1e-9 * l.norm().max(1e-300))
+            .filter(|(_, l)| is_oscillatory(**l))
             .map(|(c, l)| (*l, c))
             .collect();
         cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
@@ -388,20 +458,36 @@ impl<'a> ModalSolver<'a> {
             }
         }
         found.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
-        // two starts converging to one eigenvalue with parallel vectors means
-        // one mode was missed: do not guess, use the reference path
-        for w in found.windows(2) {
-            if (w[0].0 - w[1].0).norm() <= 1e-7 * w[0].0.norm() && mac(&w[0].1, &w[1].1) > 0.99 {
+        // Two starts converging to one eigenvalue (parallel vectors) mean a
+        // mode may have been missed. Among the guard candidates above the
+        // reported range that is harmless; inside it, do not guess: use the
+        // reference path.
+        let mut unique: Vec<(C64, Vec<C64>)> = Vec::with_capacity(found.len());
+        let mut dup_at: Option<f64> = None;
+        for f in found {
+            match unique.last() {
+                Some(u) if (u.0 - f.0).norm() <= 1e-7 * u.0.norm() && mac(&u.1, &f.1) > 0.99 => {
+                    dup_at.get_or_insert(f.0.norm());
+                }
+                _ => unique.push(f),
+            }
+        }
+        if unique.len() < want {
+            return self.fallback(speed);
+        }
+        if let Some(d) = dup_at {
+            if d <= unique[want - 1].0.norm() * (1.0 + 1e-7) {
                 return self.fallback(speed);
             }
         }
-        if found.len() < want {
-            return self.fallback(speed);
-        }
+        let mut found = unique;
         found.truncate(want);
         Ok(ModalResult {
             speed,
-            modes: found.into_iter().map(|(l, x)| make_mode(self.sys, l, x)).collect(),
+            modes: found
+                .into_iter()
+                .map(|(l, x)| make_mode(self.sys, l, x))
+                .collect(),
             used_dense_fallback: false,
         })
     }

@@ -74,5 +74,9 @@ pub fn static_deflection(sys: &System) -> Result<StaticResult, SolveError> {
             max_deflection = max_deflection.max(y.hypot(z));
         }
     }
-    Ok(StaticResult { displacement: x, reactions, max_deflection })
+    Ok(StaticResult {
+        displacement: x,
+        reactions,
+        max_deflection,
+    })
 }

@@ -1,7 +1,9 @@
 //! Steady unbalance response: at each speed Ω solve
 //! (K + K_s(Ω) − Ω²M + iΩ(C + C_s(Ω) + ΩG)) Q = F(Ω)
 //! with F_y = Σ m e (rΩ)² e^{iβ}, F_z = −i F_y per unbalance (r the rotor's
-//! speed ratio), i.e. forces m e Ω² (cos(Ωt+β), sin(Ωt+β)).
+//! speed ratio), i.e. forces m e (rΩ)² (cos(rΩt+β), sin(rΩt+β)); the dynamic
+//! stiffness is then evaluated at the excitation frequency rΩ (with the
+//! gyroscopic term at the spin speeds), K − (rΩ)²M + i rΩ(C + ΩG).
 //! The response of a DOF is q(t) = |Q| cos(Ωt + arg Q): the phase is relative
 //! to the spin angle reference (unbalance at β = 0 lies on +y at t = 0).
 //!
@@ -47,7 +49,11 @@ pub fn ellipse(y: C64, z: C64) -> Ellipse {
     let i = C64::new(0.0, 1.0);
     let af = (y + i * z).norm() / 2.0;
     let ab = (y - i * z).norm() / 2.0;
-    Ellipse { major: af + ab, minor: (af - ab).abs(), forward: af >= ab }
+    Ellipse {
+        major: af + ab,
+        minor: (af - ab).abs(),
+        forward: af >= ab,
+    }
 }
 
 /// Unbalance response over a speed grid.
@@ -89,24 +95,45 @@ impl<'a> UnbalanceSolver<'a> {
     pub fn new(sys: &'a System) -> Self {
         let extra = sys.speed_dependent_pattern();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &extra);
-        let sd_pos = extra.iter().map(|&(i, j)| pencil.layout.index(i, j)).collect();
+        let sd_pos = extra
+            .iter()
+            .map(|&(i, j)| pencil.layout.index(i, j))
+            .collect();
         let lu = BandedLu::new(&pencil.layout);
         let n = sys.n();
-        UnbalanceSolver { sys, pencil, lu, sd_pos, rhs: vec![C64::new(0.0, 0.0); n], sol: vec![C64::new(0.0, 0.0); n] }
+        UnbalanceSolver {
+            sys,
+            pencil,
+            lu,
+            sd_pos,
+            rhs: vec![C64::new(0.0, 0.0); n],
+            sol: vec![C64::new(0.0, 0.0); n],
+        }
     }
 
     /// Solve at speed `w` (rad/s); the full complex response (global order) is
-    /// returned as a slice valid until the next call.
+    /// returned as a slice valid until the next call. The excitation
+    /// frequency is r·w for unbalances on a rotor of speed ratio r (all
+    /// unbalances must share one ratio; see [`unbalance_response`]).
     pub fn solve(&mut self, w: f64) -> Result<&[C64], SolveError> {
         let i = C64::new(0.0, 1.0);
         let one = C64::new(1.0, 0.0);
-        self.pencil.fill(&mut self.lu, &[C64::new(-w * w, 0.0), i * w, i * w * w, one]);
         let sys = self.sys;
+        let r = sys.unbalances.first().map(|u| u.speed_ratio).unwrap_or(1.0);
+        let we = r * w;
+        self.pencil.fill(
+            &mut self.lu,
+            &[C64::new(-we * we, 0.0), i * we, i * we * w, one],
+        );
         if sys.has_speed_dependence() {
             let mut k = 0;
-            for con in sys.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+            for con in sys
+                .connections
+                .iter()
+                .filter(|c| c.coefficients.is_speed_dependent())
+            {
                 con.for_each_entry(w, |_, _, kv, cv| {
-                    self.lu.add_at(self.sd_pos[k], C64::new(kv, w * cv));
+                    self.lu.add_at(self.sd_pos[k], C64::new(kv, we * cv));
                     k += 1;
                 });
             }
@@ -116,11 +143,11 @@ impl<'a> UnbalanceSolver<'a> {
             hint: "undamped resonance or unsupported rigid-body motion".into(),
         })?;
         self.sol.iter_mut().for_each(|v| *v = C64::new(0.0, 0.0));
+        // F = m e (rΩ)² (cos(rΩt + β), sin(rΩt + β)) = Re((1, −i) m e (rΩ)² e^{iβ} e^{i rΩ t})
         for u in &sys.unbalances {
-            let ws = u.speed_ratio * w;
-            let fy = C64::from_polar(u.me * ws * ws, u.speed_ratio.signum() * u.phase);
+            let fy = C64::from_polar(u.me * we * we, u.phase);
             self.sol[u.y] += fy;
-            self.sol[u.z] += -i * u.speed_ratio.signum() * fy;
+            self.sol[u.z] += -i * fy;
         }
         self.pencil.layout.to_solver(&self.sol, &mut self.rhs);
         self.lu.solve_in_place(&mut self.rhs);
@@ -130,13 +157,38 @@ impl<'a> UnbalanceSolver<'a> {
 }
 
 /// Response at the given (rotor, node) pairs over `speeds_rpm`.
-pub fn unbalance_response(sys: &System, speeds_rpm: &[f64], nodes: &[(usize, usize)]) -> Result<UnbalanceResponse, SolveError> {
+pub fn unbalance_response(
+    sys: &System,
+    speeds_rpm: &[f64],
+    nodes: &[(usize, usize)],
+) -> Result<UnbalanceResponse, SolveError> {
     if sys.unbalances.is_empty() {
-        return Err(SolveError::Argument { name: "unbalance".into(), reason: "the model has no [[unbalance]]".into() });
+        return Err(SolveError::Argument {
+            name: "unbalance".into(),
+            reason: "the model has no [[unbalance]]".into(),
+        });
+    }
+    let r0 = sys.unbalances[0].speed_ratio;
+    if sys.unbalances.iter().any(|u| u.speed_ratio != r0) {
+        return Err(SolveError::Argument {
+            name: "unbalance".into(),
+            reason: "unbalances on rotors with different speed ratios excite different frequencies; \
+                     the steady harmonic response of one frequency cannot hold them (run them as separate models)"
+                .into(),
+        });
+    }
+    if r0 == 0.0 {
+        return Err(SolveError::Argument {
+            name: "unbalance".into(),
+            reason: "unbalance on a non-rotating structure (speed_ratio = 0)".into(),
+        });
     }
     for &(r, n) in nodes {
         if r >= sys.dofs.rotor_nodes.len() || n == 0 || n > sys.dofs.rotor_nodes[r] {
-            return Err(SolveError::Argument { name: "node".into(), reason: format!("node {n} does not exist") });
+            return Err(SolveError::Argument {
+                name: "node".into(),
+                reason: format!("node {n} does not exist"),
+            });
         }
     }
     let mut solver = UnbalanceSolver::new(sys);
@@ -157,7 +209,10 @@ pub fn unbalance_response(sys: &System, speeds_rpm: &[f64], nodes: &[(usize, usi
             nr.z.push(q[sys.dofs.rotor_dof(nr.rotor, nr.node, 1)]);
         }
     }
-    Ok(UnbalanceResponse { speeds_rpm: speeds_rpm.to_vec(), nodes: out })
+    Ok(UnbalanceResponse {
+        speeds_rpm: speeds_rpm.to_vec(),
+        nodes: out,
+    })
 }
 
 /// Local maxima of |y| and |z| of each node above `rel` × the node's largest
@@ -173,12 +228,20 @@ pub fn peaks(sys: &System, resp: &UnbalanceResponse, rel: f64) -> Result<Vec<Pea
             let top = amp.iter().cloned().fold(0.0, f64::max);
             for k in 1..amp.len().saturating_sub(1) {
                 if amp[k] >= amp[k - 1] && amp[k] > amp[k + 1] && amp[k] >= rel * top {
-                    let dof = sys.dofs.rotor_dof(nr.rotor, nr.node, if dir == "y" { 0 } else { 1 });
+                    let dof = sys
+                        .dofs
+                        .rotor_dof(nr.rotor, nr.node, if dir == "y" { 0 } else { 1 });
                     let mut f = |rpm: f64| -> Result<f64, SolveError> {
                         Ok(solver.solve(crate::rpm_to_rad_s(rpm))?[dof].norm())
                     };
                     let (sp, a) = golden_max(&mut f, s[k - 1], s[k + 1])?;
-                    out.push(Peak { label: nr.label.clone(), node: nr.node, direction: dir.into(), speed_rpm: sp, amplitude_m: a });
+                    out.push(Peak {
+                        label: nr.label.clone(),
+                        node: nr.node,
+                        direction: dir.into(),
+                        speed_rpm: sp,
+                        amplitude_m: a,
+                    });
                 }
             }
         }
@@ -186,7 +249,11 @@ pub fn peaks(sys: &System, resp: &UnbalanceResponse, rel: f64) -> Result<Vec<Pea
     Ok(out)
 }
 
-fn golden_max(f: &mut impl FnMut(f64) -> Result<f64, SolveError>, mut a: f64, mut b: f64) -> Result<(f64, f64), SolveError> {
+fn golden_max(
+    f: &mut impl FnMut(f64) -> Result<f64, SolveError>,
+    mut a: f64,
+    mut b: f64,
+) -> Result<(f64, f64), SolveError> {
     let r = (5f64.sqrt() - 1.0) / 2.0;
     let mut c = b - r * (b - a);
     let mut d = a + r * (b - a);

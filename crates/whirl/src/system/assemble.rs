@@ -12,7 +12,12 @@ use crate::model::{Connection, Model, Point};
 use crate::InputError;
 
 fn assembly_error(field: String, reason: String) -> InputError {
-    InputError { file: String::new(), field, position: None, reason }
+    InputError {
+        file: String::new(),
+        field,
+        position: None,
+        reason,
+    }
 }
 
 impl System {
@@ -39,9 +44,17 @@ impl System {
             let mut xs = vec![x];
             let mut node = 1;
             for sec in &rotor.sections {
-                let mat_name = sec.material.as_ref().or(rotor.material.as_ref()).cloned().unwrap_or_default();
+                let mat_name = sec
+                    .material
+                    .as_ref()
+                    .or(rotor.material.as_ref())
+                    .cloned()
+                    .unwrap_or_default();
                 let mat = model.material(&mat_name).ok_or_else(|| {
-                    assembly_error(format!("rotor[{ri}].material"), format!("no material named `{mat_name}`"))
+                    assembly_error(
+                        format!("rotor[{ri}].material"),
+                        format!("no material named `{mat_name}`"),
+                    )
                 })?;
                 let le = sec.length / sec.n_elements as f64;
                 let el = ShaftElement {
@@ -60,9 +73,17 @@ impl System {
                         for j in 0..2 * NODE_DOFS {
                             m.add(base + i, base + j, mats.mass[i][j]);
                             k.add(base + i, base + j, mats.stiffness[i][j]);
-                            g.add(base + i, base + j, rotor.speed_ratio * mats.gyroscopic[i][j]);
+                            g.add(
+                                base + i,
+                                base + j,
+                                rotor.speed_ratio * mats.gyroscopic[i][j],
+                            );
                             if let Some(r) = &sec.rayleigh {
-                                c.add(base + i, base + j, r.alpha * mats.mass[i][j] + r.beta * mats.stiffness[i][j]);
+                                c.add(
+                                    base + i,
+                                    base + j,
+                                    r.alpha * mats.mass[i][j] + r.beta * mats.stiffness[i][j],
+                                );
                             }
                         }
                     }
@@ -88,9 +109,16 @@ impl System {
                     polar: d.polar_inertia.unwrap_or(0.0),
                 },
                 None => {
-                    let mat = d.material.as_deref().and_then(|n| model.material(n)).ok_or_else(|| {
-                        assembly_error(format!("disk[{i}].material"), "material not found".into())
-                    })?;
+                    let mat = d
+                        .material
+                        .as_deref()
+                        .and_then(|n| model.material(n))
+                        .ok_or_else(|| {
+                            assembly_error(
+                                format!("disk[{i}].material"),
+                                "material not found".into(),
+                            )
+                        })?;
                     DiskInertia::from_geometry(
                         d.width.unwrap_or(0.0),
                         d.outer_diameter.unwrap_or(0.0),
@@ -130,33 +158,51 @@ impl System {
         }
 
         let mut connections = Vec::new();
-        let groups: [(&str, &Vec<Connection>, bool); 2] =
-            [("bearing", &model.bearings, true), ("link", &model.links, false)];
+        let groups: [(&str, &Vec<Connection>, bool); 2] = [
+            ("bearing", &model.bearings, true),
+            ("link", &model.links, false),
+        ];
         for (kind, list, is_bearing) in groups {
             for (i, con) in list.iter().enumerate() {
                 let field = format!("{kind}[{i}]");
                 let a = crate::model::validate_end_a(con)
                     .ok_or_else(|| assembly_error(field.clone(), "missing first end".into()))?;
-                let a = point_dofs(model, &dofs, &a).ok_or_else(|| assembly_error(field.clone(), "bad end".into()))?;
+                let a = point_dofs(model, &dofs, &a)
+                    .ok_or_else(|| assembly_error(field.clone(), "bad end".into()))?;
                 let b = match &con.b {
-                    Some(p) => Some(point_dofs(model, &dofs, p).ok_or_else(|| assembly_error(field.clone(), "bad end b".into()))?),
+                    Some(p) => Some(
+                        point_dofs(model, &dofs, p)
+                            .ok_or_else(|| assembly_error(field.clone(), "bad end b".into()))?,
+                    ),
                     None => None,
                 };
                 let coefficients = match &con.table {
                     None => Coefficients::Constant(
-                        [con.kyy, con.kyz, con.kzy, con.kzz, con.cyy, con.cyz, con.czy, con.czz].map(|v| v.unwrap_or(0.0)),
+                        [
+                            con.kyy, con.kyz, con.kzy, con.kzz, con.cyy, con.cyz, con.czy, con.czz,
+                        ]
+                        .map(|v| v.unwrap_or(0.0)),
                     ),
                     Some(t) => {
-                        let cols = [&t.kyy, &t.kyz, &t.kzy, &t.kzz, &t.cyy, &t.cyz, &t.czy, &t.czz];
+                        let cols = [
+                            &t.kyy, &t.kyz, &t.kzy, &t.kzz, &t.cyy, &t.cyz, &t.czy, &t.czz,
+                        ];
                         let values = (0..t.speed_rpm.len())
                             .map(|s| cols.map(|col| col.get(s).copied().unwrap_or(0.0)))
                             .collect();
-                        let speeds = t.speed_rpm.iter().map(|&r| crate::rpm_to_rad_s(r)).collect();
+                        let speeds = t
+                            .speed_rpm
+                            .iter()
+                            .map(|&r| crate::rpm_to_rad_s(r))
+                            .collect();
                         Coefficients::Table { speeds, values }
                     }
                 };
                 let lc = LinearConnection {
-                    name: con.name.clone().unwrap_or_else(|| format!("{kind}{}", i + 1)),
+                    name: con
+                        .name
+                        .clone()
+                        .unwrap_or_else(|| format!("{kind}{}", i + 1)),
                     is_bearing,
                     a,
                     b,
@@ -178,10 +224,18 @@ impl System {
             // f = M·a_g for a uniform lateral acceleration field: apply M to the
             // rigid translation field (1 on every y DOF times g_y, …).
             let mut field = vec![0.0; n];
-            for dof in 0..n {
+            for (dof, fv) in field.iter_mut().enumerate() {
                 match dofs.owner(dof) {
-                    super::DofOwner::RotorNode { dir, .. } | super::DofOwner::Body { dir, .. } if dir == Y => field[dof] = gr.y,
-                    super::DofOwner::RotorNode { dir, .. } | super::DofOwner::Body { dir, .. } if dir == Z => field[dof] = gr.z,
+                    super::DofOwner::RotorNode { dir, .. } | super::DofOwner::Body { dir, .. }
+                        if dir == Y =>
+                    {
+                        *fv = gr.y
+                    }
+                    super::DofOwner::RotorNode { dir, .. } | super::DofOwner::Body { dir, .. }
+                        if dir == Z =>
+                    {
+                        *fv = gr.z
+                    }
                     _ => {}
                 }
             }

@@ -53,7 +53,14 @@ impl DofMap {
         }
         let body_offset = n;
         n += 2 * body_names.len();
-        DofMap { n, rotor_offset: off, rotor_nodes, rotor_names, body_offset, body_names }
+        DofMap {
+            n,
+            rotor_offset: off,
+            rotor_nodes,
+            rotor_names,
+            body_offset,
+            body_names,
+        }
     }
 
     /// Global DOF of rotor `rotor`, node `node` (1-based), direction `dir`.
@@ -70,17 +77,30 @@ impl DofMap {
     pub fn owner(&self, dof: usize) -> DofOwner {
         if dof >= self.body_offset {
             let k = dof - self.body_offset;
-            return DofOwner::Body { body: k / 2, dir: k % 2 };
+            return DofOwner::Body {
+                body: k / 2,
+                dir: k % 2,
+            };
         }
-        let rotor = self.rotor_offset.iter().rposition(|&o| o <= dof).unwrap_or(0);
+        let rotor = self
+            .rotor_offset
+            .iter()
+            .rposition(|&o| o <= dof)
+            .unwrap_or(0);
         let k = dof - self.rotor_offset[rotor];
-        DofOwner::RotorNode { rotor, node: k / NODE_DOFS + 1, dir: k % NODE_DOFS }
+        DofOwner::RotorNode {
+            rotor,
+            node: k / NODE_DOFS + 1,
+            dir: k % NODE_DOFS,
+        }
     }
 
     /// Human-readable label, e.g. `rotor.n10.y` or `stator.z`.
     pub fn label(&self, dof: usize) -> String {
         match self.owner(dof) {
-            DofOwner::RotorNode { rotor, node, dir } => format!("{}.n{}.{}", self.rotor_names[rotor], node, DIR[dir]),
+            DofOwner::RotorNode { rotor, node, dir } => {
+                format!("{}.n{}.{}", self.rotor_names[rotor], node, DIR[dir])
+            }
             DofOwner::Body { body, dir } => format!("{}.{}", self.body_names[body], DIR[dir]),
         }
     }

@@ -171,7 +171,11 @@ impl System {
     pub fn speed_dependent(&self, w: f64) -> (Sparse, Sparse) {
         let mut k = crate::linalg::Triplets::new(self.n());
         let mut c = crate::linalg::Triplets::new(self.n());
-        for con in self.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+        for con in self
+            .connections
+            .iter()
+            .filter(|c| c.coefficients.is_speed_dependent())
+        {
             con.for_each_entry(w, |i, j, kv, cv| {
                 k.add(i, j, kv);
                 c.add(i, j, cv);
@@ -196,7 +200,11 @@ impl System {
     /// Pattern entries touched by speed-dependent connections.
     pub fn speed_dependent_pattern(&self) -> Vec<(usize, usize)> {
         let mut p = Vec::new();
-        for con in self.connections.iter().filter(|c| c.coefficients.is_speed_dependent()) {
+        for con in self
+            .connections
+            .iter()
+            .filter(|c| c.coefficients.is_speed_dependent())
+        {
             con.for_each_entry(0.0, |i, j, _, _| p.push((i, j)));
         }
         p
@@ -204,7 +212,9 @@ impl System {
 
     /// Whether any connection is speed dependent.
     pub fn has_speed_dependence(&self) -> bool {
-        self.connections.iter().any(|c| c.coefficients.is_speed_dependent())
+        self.connections
+            .iter()
+            .any(|c| c.coefficients.is_speed_dependent())
     }
 
     /// Add Rayleigh damping α M + β (K + K_s(0)) to `c`.

@@ -1,0 +1,26 @@
+//! Integration tests of the `whirl` binary: run it as a child process the
+//! way a user would and check exit codes, error messages and output files.
+//!
+//! - [`bad_input`]: malformed/inconsistent model files (fixtures in
+//!   `tests/bad_input/`) must give exit 2 and one precise error line.
+//! - [`arguments`]: bad command-line arguments give exit 2 and one line.
+//! - [`contract`]: JSON/CSV/PNG outputs and their field names, plus the
+//!   reference numbers of the paper-001 two-disk rotor.
+//! - [`help`]: every subcommand's `--help`.
+//! - [`robustness`]: closed stdout, fast vs dense eigen-solver.
+//!
+//! The crate root of a test target resolves `mod x;` next to itself, hence
+//! the `#[path]` attributes pointing into `tests/cli/`.
+
+#[path = "cli/arguments.rs"]
+mod arguments;
+#[path = "cli/bad_input.rs"]
+mod bad_input;
+#[path = "cli/common.rs"]
+mod common;
+#[path = "cli/contract.rs"]
+mod contract;
+#[path = "cli/help.rs"]
+mod help;
+#[path = "cli/robustness.rs"]
+mod robustness;

@@ -1,0 +1,41 @@
+//! `--help` and `--version`: exit 0, and every subcommand's help ends with a
+//! runnable example.
+
+use crate::common::whirl;
+
+const SUBCOMMANDS: [&str; 4] = ["check", "modal", "campbell", "unbalance"];
+
+#[test]
+fn every_subcommand_help_has_an_example() {
+    for sub in SUBCOMMANDS {
+        let run = whirl([sub, "--help"]);
+        let out = run.expect_ok();
+        assert!(
+            out.contains("Example:"),
+            "`whirl {sub} --help` has no `Example:`:\n{out}"
+        );
+        assert!(
+            out.contains(&format!("whirl {sub} ")),
+            "`whirl {sub} --help` example does not run `whirl {sub}`:\n{out}"
+        );
+    }
+}
+
+#[test]
+fn top_level_help_lists_the_subcommands() {
+    let run = whirl(["--help"]);
+    let out = run.expect_ok();
+    for sub in SUBCOMMANDS {
+        assert!(
+            out.contains(sub),
+            "`whirl --help` does not list `{sub}`:\n{out}"
+        );
+    }
+}
+
+#[test]
+fn version() {
+    let run = whirl(["--version"]);
+    let out = run.expect_ok();
+    assert!(out.starts_with("whirl "), "{out}");
+}
