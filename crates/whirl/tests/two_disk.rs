@@ -30,6 +30,16 @@ fn critical_speeds_and_frequencies_at_rest() {
         );
     }
     let c = campbell(&sys, &linspace(0.0, 8000.0, 81), 6, 1.0).unwrap();
+    eprintln!(
+        "factorizations {} dense fallbacks {}",
+        c.factorizations, c.dense_fallbacks
+    );
+    let c50 = campbell(&sys, &linspace(0.0, 8000.0, 50), 8, 1.0).unwrap();
+    eprintln!(
+        "50 speeds 8 modes: factorizations {} dense fallbacks {}",
+        c50.factorizations, c50.dense_fallbacks
+    );
+    assert_eq!(c50.dense_fallbacks, 0);
     for cs in &c.critical_speeds {
         eprintln!("critical {:.1} rpm {:?}", cs.speed_rpm, cs.whirl);
     }

@@ -124,13 +124,17 @@ pub struct BandedLu<T: Scalar> {
     /// Rightmost column that may be non-zero in each row (grows with fill-in).
     ext: Vec<usize>,
     ku: usize,
+    /// 1 / (largest |entry| of each row), for scaled pivoting.
+    row_scale: Vec<f64>,
 }
 
-/// Threshold of the partial pivoting: the diagonal is kept when it is at
-/// least this fraction of the column's largest entry (threshold partial
-/// pivoting, as in sparse direct solvers). Rows are swapped only when
-/// needed, so well-conditioned rotor matrices factor without fill-in at the
-/// cost of the plain band, and the growth factor stays bounded.
+/// Threshold of the partial pivoting: the diagonal is kept when its
+/// row-scaled magnitude is at least this fraction of the column's largest
+/// row-scaled entry (scaled threshold partial pivoting, as in sparse direct
+/// solvers). Row scaling matters for rotor matrices, whose translation and
+/// rotation rows differ by EI/L² in size. Rows are swapped only when needed,
+/// so rotor matrices factor without fill-in at the cost of the plain band,
+/// and the growth factor stays bounded.
 const PIVOT_THRESHOLD: f64 = 0.1;
 
 impl<T: Scalar> BandedLu<T> {
@@ -146,6 +150,7 @@ impl<T: Scalar> BandedLu<T> {
             piv: vec![0; layout.n],
             ext: vec![0; layout.n],
             ku: layout.ku,
+            row_scale: vec![1.0; layout.n],
         }
     }
 
@@ -161,25 +166,64 @@ impl<T: Scalar> BandedLu<T> {
     }
 
     /// Factor in place: P A = L U with (threshold) partial pivoting within the band.
+    ///
+    /// The kernel is compiled for the best SIMD level of the running CPU
+    /// (AVX2+FMA where available) through `pulp`'s runtime dispatch, the
+    /// mechanism faer itself uses.
     pub fn factor(&mut self) -> Result<(), SingularPivot> {
+        struct Op<'a, T: Scalar>(&'a mut BandedLu<T>);
+        impl<T: Scalar> pulp::WithSimd for Op<'_, T> {
+            type Output = Result<(), SingularPivot>;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+                self.0.factor_impl()
+            }
+        }
+        pulp::Arch::new().dispatch(Op(self))
+    }
+
+    #[inline(always)]
+    fn factor_impl(&mut self) -> Result<(), SingularPivot> {
         let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
         for (i, e) in self.ext.iter_mut().enumerate() {
             *e = (i + self.ku).min(n - 1);
         }
+        // row scales over the original band (columns i−kl ..= i+ku); fill
+        // columns are still zero here
+        let band = kl + self.ku + 1;
+        for (i, rs) in self.row_scale.iter_mut().enumerate() {
+            let row = &self.a[i * w..i * w + band];
+            let mut m = 0.0f64;
+            for v in row {
+                let a = v.abs1();
+                if a > m {
+                    m = a;
+                }
+            }
+            *rs = if m > 0.0 && m.is_finite() {
+                1.0 / m
+            } else {
+                1.0
+            };
+        }
         for i in 0..n {
             let last_row = (i + kl).min(n - 1);
-            // pivot search in column i, rows i..=last_row
-            let diag = self.a[i * w + kl].abs1();
+            // pivot search in column i, rows i..=last_row, on row-scaled magnitudes
+            let diag_raw = self.a[i * w + kl].abs1();
+            let diag = diag_raw * self.row_scale[i];
             let mut p = i;
             let mut best = diag;
+            let mut best_raw = diag_raw;
             for r in i + 1..=last_row {
-                let v = self.a[r * w + (i + kl - r)].abs1();
+                let raw = self.a[r * w + (i + kl - r)].abs1();
+                let v = raw * self.row_scale[r];
                 if v > best {
                     best = v;
+                    best_raw = raw;
                     p = r;
                 }
             }
-            if best == 0.0 || !best.is_finite() {
+            if best_raw == 0.0 || !best_raw.is_finite() {
                 return Err(SingularPivot { row: i });
             }
             if diag >= PIVOT_THRESHOLD * best {
@@ -192,14 +236,15 @@ impl<T: Scalar> BandedLu<T> {
                     self.a.swap(i * w + (c + kl - i), p * w + (c + kl - p));
                 }
                 self.ext.swap(i, p);
+                self.row_scale.swap(i, p);
                 self.ext[i] = last.max(self.ext[i]);
             }
             let last_col = self.ext[i];
-            let pivot = self.a[i * w + kl];
+            let inv_pivot = T::from_real(1.0) / self.a[i * w + kl];
             let len = last_col - i;
             for r in i + 1..=last_row {
                 let lr = r * w + (i + kl - r);
-                let l = self.a[lr] / pivot;
+                let l = self.a[lr] * inv_pivot;
                 self.a[lr] = l;
                 if l == T::zero() {
                     continue;
@@ -223,6 +268,20 @@ impl<T: Scalar> BandedLu<T> {
     #[allow(clippy::needless_range_loop)] // index form mirrors the band formulas
     /// Solve A x = b in place (b in solver order) after [`factor`](Self::factor).
     pub fn solve_in_place(&self, b: &mut [T]) {
+        struct Op<'a, 'b, T: Scalar>(&'a BandedLu<T>, &'b mut [T]);
+        impl<T: Scalar> pulp::WithSimd for Op<'_, '_, T> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                self.0.solve_impl(self.1)
+            }
+        }
+        pulp::Arch::new().dispatch(Op(self, b))
+    }
+
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn solve_impl(&self, b: &mut [T]) {
         let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
         for i in 0..n {
             let p = self.piv[i];
@@ -296,6 +355,19 @@ impl Pencil {
 
     /// Overwrite `lu` with Σ coeffs[k]·A_k.
     pub fn fill<T: Scalar>(&self, lu: &mut BandedLu<T>, coeffs: &[T]) {
+        struct Op<'a, T: Scalar>(&'a Pencil, &'a mut BandedLu<T>, &'a [T]);
+        impl<T: Scalar> pulp::WithSimd for Op<'_, T> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                self.0.fill_impl(self.1, self.2)
+            }
+        }
+        pulp::Arch::new().dispatch(Op(self, lu, coeffs))
+    }
+
+    #[inline(always)]
+    fn fill_impl<T: Scalar>(&self, lu: &mut BandedLu<T>, coeffs: &[T]) {
         debug_assert_eq!(coeffs.len(), self.nmat);
         lu.clear();
         for (k, &p) in self.pos.iter().enumerate() {

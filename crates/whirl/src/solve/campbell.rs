@@ -53,6 +53,10 @@ pub struct Campbell {
     pub critical_speeds: Vec<CriticalSpeed>,
     /// Excitation order used for the critical speeds.
     pub order: f64,
+    /// Banded LU factorisations used (cost diagnostics).
+    pub factorizations: usize,
+    /// Speeds at which the fast path fell back to the dense solver.
+    pub dense_fallbacks: usize,
 }
 
 /// Compute a Campbell diagram over `speeds_rpm` (increasing) with the
@@ -137,6 +141,8 @@ pub fn campbell(
         branches,
         critical_speeds: critical,
         order,
+        factorizations: solver.factorizations,
+        dense_fallbacks: solver.dense_fallbacks,
     })
 }
 

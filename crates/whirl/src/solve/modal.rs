@@ -259,6 +259,10 @@ pub struct ModalSolver<'a> {
     lu: BandedLu<C64>,
     sd_pos: Vec<usize>,
     work: Vec<Vec<C64>>,
+    /// Banded LU factorisations done so far (cost diagnostics).
+    pub factorizations: usize,
+    /// Dense fallbacks taken so far.
+    pub dense_fallbacks: usize,
 }
 
 impl<'a> ModalSolver<'a> {
@@ -311,10 +315,13 @@ impl<'a> ModalSolver<'a> {
             lu,
             sd_pos,
             work: vec![vec![C64::new(0.0, 0.0); n]; 4],
+            factorizations: 0,
+            dense_fallbacks: 0,
         })
     }
 
     fn fill(&mut self, lambda: C64, speed: f64) -> Result<(), ()> {
+        self.factorizations += 1;
         let one = C64::new(1.0, 0.0);
         self.pencil.fill(
             &mut self.lu,
@@ -492,7 +499,8 @@ impl<'a> ModalSolver<'a> {
         })
     }
 
-    fn fallback(&self, speed: f64) -> Result<ModalResult, SolveError> {
+    fn fallback(&mut self, speed: f64) -> Result<ModalResult, SolveError> {
+        self.dense_fallbacks += 1;
         let mut r = modes_dense(self.sys, speed, self.n_modes)?;
         r.used_dense_fallback = true;
         Ok(r)
