@@ -162,8 +162,8 @@ pub fn modal(
             k + 1,
             m.natural_frequency_hz,
             m.damped_frequency_hz,
-            m.damping_ratio,
-            m.log_dec,
+            m.damping_ratio + 0.0, // print -0 as 0
+            m.log_dec + 0.0,
             m.whirl.as_str()
         );
     }
