@@ -17,6 +17,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 CRIT = ROOT / "target" / "criterion" / "two_disk_rotor"
 NAMES = [
     "campbell_50_speeds_8_modes",
+    "campbell_50_speeds_6_modes",
     "dense_modes_1_speed_baseline",
     "unbalance_1000_speeds",
     "dense_lu_1_speed_baseline",
@@ -36,7 +37,9 @@ def med(n):
 print(f"two-disk rotor (100 DOF), median of {RUNS} criterion runs (ms):")
 for n in NAMES:
     print(f"  {n:32s} {med(n):9.3f}   runs: {', '.join(f'{v:.3f}' for v in runs[n])}")
-ratio_c = statistics.median(a / b for a, b in zip(runs[NAMES[0]], runs[NAMES[1]]))
-ratio_u = statistics.median(a / b for a, b in zip(runs[NAMES[2]], runs[NAMES[3]]))
-print(f"  Campbell 50 speeds / one dense eigen-solve (same run): {ratio_c:.2f}  (a dense Campbell costs 50)")
+ratio_c = statistics.median(a / b for a, b in zip(runs[NAMES[0]], runs[NAMES[2]]))
+ratio_c6 = statistics.median(a / b for a, b in zip(runs[NAMES[1]], runs[NAMES[2]]))
+ratio_u = statistics.median(a / b for a, b in zip(runs[NAMES[3]], runs[NAMES[4]]))
+print(f"  Campbell 50 speeds, 8 modes / one dense eigen-solve (same run): {ratio_c:.2f}  (a dense Campbell costs 50)")
+print(f"  Campbell 50 speeds, 6 modes / one dense eigen-solve (same run): {ratio_c6:.2f}")
 print(f"  unbalance 1000 speeds / one dense complex LU (same run): {ratio_u:.1f}  (a dense sweep costs 1000)")

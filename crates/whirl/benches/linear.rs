@@ -25,6 +25,10 @@ fn benches(c: &mut Criterion) {
     let grid1000 = linspace(100.0, 10000.0, 1000);
     let mut g = c.benchmark_group("two_disk_rotor");
     g.sample_size(20);
+    // 6 modes is the peer's default (ROSS `run_campbell(frequencies=6)`); 8 for headroom
+    g.bench_function("campbell_50_speeds_6_modes", |b| {
+        b.iter(|| campbell(black_box(&sys), &grid50, 6, 1.0).unwrap())
+    });
     g.bench_function("campbell_50_speeds_8_modes", |b| {
         b.iter(|| campbell(black_box(&sys), &grid50, 8, 1.0).unwrap())
     });

@@ -34,6 +34,11 @@ fn critical_speeds_and_frequencies_at_rest() {
         "factorizations {} dense fallbacks {}",
         c.factorizations, c.dense_fallbacks
     );
+    let c6 = campbell(&sys, &linspace(0.0, 8000.0, 50), 6, 1.0).unwrap();
+    eprintln!(
+        "50 speeds 6 modes: factorizations {} dense fallbacks {}",
+        c6.factorizations, c6.dense_fallbacks
+    );
     let c50 = campbell(&sys, &linspace(0.0, 8000.0, 50), 8, 1.0).unwrap();
     eprintln!(
         "50 speeds 8 modes: factorizations {} dense fallbacks {}",

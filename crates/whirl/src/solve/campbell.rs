@@ -160,12 +160,21 @@ fn continue_branches(
     let mut out: Vec<Mode> = Vec::with_capacity(tracked.len());
     for t in tracked {
         let last = &t[k - 1];
-        // linear predictor of the eigenvalue from the two previous speeds
-        let pred = if k >= 2 {
-            let r = (speeds_rpm[k] - speeds_rpm[k - 1]) / (speeds_rpm[k - 1] - speeds_rpm[k - 2]);
-            last.eigenvalue + (last.eigenvalue - t[k - 2].eigenvalue) * r
-        } else {
-            last.eigenvalue
+        // polynomial predictor of the eigenvalue through the last (up to)
+        // three points of the branch (Lagrange form)
+        let sp = |j: usize| speeds_rpm[j];
+        let lp = |j: usize| t[j].eigenvalue;
+        let x = sp(k);
+        let pred = match k {
+            1 => lp(0),
+            2 => lp(1) + (lp(1) - lp(0)) * ((x - sp(1)) / (sp(1) - sp(0))),
+            _ => {
+                let (a, b, c) = (k - 3, k - 2, k - 1);
+                let wa = (x - sp(b)) * (x - sp(c)) / ((sp(a) - sp(b)) * (sp(a) - sp(c)));
+                let wb = (x - sp(a)) * (x - sp(c)) / ((sp(b) - sp(a)) * (sp(b) - sp(c)));
+                let wc = (x - sp(a)) * (x - sp(b)) / ((sp(c) - sp(a)) * (sp(c) - sp(b)));
+                lp(a) * wa + lp(b) * wb + lp(c) * wc
+            }
         };
         let m = solver.refine_mode(w, pred, &last.shape)?;
         // the converged mode must still be this branch
