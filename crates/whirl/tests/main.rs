@@ -1,6 +1,7 @@
 //! Integration tests of the whirl library (one test binary keeps link time low).
 
 mod common;
+mod conventions;
 mod elements;
 mod input_errors;
 mod jeffcott;
