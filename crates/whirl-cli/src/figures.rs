@@ -14,6 +14,30 @@ fn whirl_color(w: Whirl) -> usize {
     }
 }
 
+/// Markers whose x values lie within 3 % of each other get one combined
+/// label (on the first), so close critical speeds or y/z peaks stay legible.
+fn merged_markers(points: Vec<(f64, f64, String)>) -> Vec<Marker> {
+    let mut out: Vec<Marker> = Vec::new();
+    let mut anchor: Option<(usize, f64)> = None;
+    let mut sorted = points;
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (x, y, label) in sorted {
+        match anchor {
+            Some((i, x0)) if (x - x0).abs() <= 0.03 * x0.abs().max(1e-12) => {
+                if !out[i].label.contains(&label) {
+                    out[i].label = format!("{} / {label}", out[i].label);
+                }
+                out.push(Marker::new(x, y, ""));
+            }
+            _ => {
+                anchor = Some((out.len(), x));
+                out.push(Marker::new(x, y, label));
+            }
+        }
+    }
+    out
+}
+
 /// Campbell diagram: branches coloured by whirl (dominant over the range),
 /// the excitation line dashed, critical speeds marked.
 pub fn campbell(c: &Campbell) -> Figure {
@@ -56,17 +80,24 @@ pub fn campbell(c: &Campbell) -> Figure {
         )
         .with_color(6),
     );
-    for cs in &c.critical_speeds {
-        let tag = match cs.whirl {
-            Whirl::Forward => "F",
-            Whirl::Backward => "B",
-            _ => "",
-        };
-        p = p.with_marker(Marker::new(
-            cs.speed_rpm,
-            cs.frequency_hz,
-            format!("{:.0} rpm {tag}", cs.speed_rpm),
-        ));
+    let pts = c
+        .critical_speeds
+        .iter()
+        .map(|cs| {
+            let tag = match cs.whirl {
+                Whirl::Forward => "F",
+                Whirl::Backward => "B",
+                _ => "",
+            };
+            (
+                cs.speed_rpm,
+                cs.frequency_hz,
+                format!("{:.0} rpm {tag}", cs.speed_rpm),
+            )
+        })
+        .collect();
+    for m in merged_markers(pts) {
+        p = p.with_marker(m);
     }
     let fmax = c
         .branches
@@ -108,12 +139,18 @@ pub fn unbalance(r: &UnbalanceResponse, peaks: &[Peak]) -> Figure {
             ));
         }
     }
-    for pk in peaks {
-        amp = amp.with_marker(Marker::new(
-            pk.speed_rpm,
-            pk.amplitude_m,
-            format!("{:.0} rpm", pk.speed_rpm),
-        ));
+    let pts = peaks
+        .iter()
+        .map(|pk| {
+            (
+                pk.speed_rpm,
+                pk.amplitude_m,
+                format!("{:.0} rpm", pk.speed_rpm),
+            )
+        })
+        .collect();
+    for m in merged_markers(pts) {
+        amp = amp.with_marker(m);
     }
     Figure::new("whirl unbalance")
         .with_panel(amp)
