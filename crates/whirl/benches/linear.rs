@@ -61,6 +61,21 @@ fn benches(c: &mut Criterion) {
             black_box(a.partial_piv_lu().solve(&rhs))
         })
     });
+    // issue 3 bar: linear Newmark, 1 s at dt = 1e-4, ≤ 20 ms
+    g.bench_function("newmark_linear_1s_dt_1e-4", |b| {
+        use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+        use whirl::solve::transient::{Loads, Probe};
+        let loads = Loads::from_system(&sys);
+        let probes = [Probe::displacement(&sys, sys.dofs.rotor_dof(0, 10, 0))];
+        let opts = NewmarkOptions {
+            dt: 1e-4,
+            t_end: 1.0,
+            speed: 314.0,
+            record_every: 1,
+            record_from: 0.0,
+        };
+        b.iter(|| newmark(black_box(&sys), &opts, &loads, &probes, None).unwrap())
+    });
     g.finish();
 }
 

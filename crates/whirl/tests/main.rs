@@ -7,4 +7,5 @@ mod input_errors;
 mod jeffcott;
 mod modal_fast_path;
 mod timoshenko;
+mod transient;
 mod two_disk;

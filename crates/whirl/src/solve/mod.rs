@@ -4,4 +4,5 @@ pub mod campbell;
 pub mod damping;
 pub mod modal;
 pub mod statics;
+pub mod transient;
 pub mod unbalance;

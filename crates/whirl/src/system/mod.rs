@@ -9,6 +9,8 @@
 
 mod assemble;
 mod dofs;
+pub mod excitation;
+pub mod speed;
 
 pub use dofs::{DofMap, DofOwner};
 

@@ -1,0 +1,137 @@
+//! Time integration of the assembled system (issue 3, in progress).
+//!
+//! So far: the linear average-acceleration Newmark integrator at constant
+//! speed ([`newmark`]), with unbalance, half-sine and gravity loads, probes,
+//! and an exact discrete energy balance. Force elements (contact, bearings,
+//! drives), Newton iterations with condensation on the nonlinear DOFs,
+//! HHT-α, adaptive Dormand–Prince with events, RK4, speed ramps in the
+//! implicit integrator and the `whirl simulate` command follow.
+
+pub mod newmark;
+
+use crate::system::excitation::{HalfSine, UnbalanceForce};
+use crate::system::System;
+
+/// What a probe records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProbeKind {
+    /// Displacement (m or rad).
+    Displacement,
+    /// Velocity.
+    Velocity,
+    /// Acceleration.
+    Acceleration,
+}
+
+/// A recorded channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Probe {
+    /// Channel name, e.g. `rotor.n10.y`.
+    pub name: String,
+    /// Global DOF.
+    pub dof: usize,
+    /// Quantity.
+    pub kind: ProbeKind,
+}
+
+impl Probe {
+    /// Displacement probe on a DOF, named by the DOF map.
+    pub fn displacement(sys: &System, dof: usize) -> Probe {
+        Probe {
+            name: sys.dofs.label(dof),
+            dof,
+            kind: ProbeKind::Displacement,
+        }
+    }
+}
+
+/// External loads of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Loads {
+    /// Unbalances (rotating, with optional sudden change).
+    pub unbalances: Vec<UnbalanceForce>,
+    /// Half-sine impulses.
+    pub impulses: Vec<HalfSine>,
+    /// Constant load vector (gravity, constant forces), N; empty = none.
+    pub constant: Vec<f64>,
+}
+
+impl Loads {
+    /// The system's own unbalances and gravity.
+    pub fn from_system(sys: &System) -> Loads {
+        Loads {
+            unbalances: sys
+                .unbalances
+                .iter()
+                .map(|u| UnbalanceForce {
+                    y: u.y,
+                    z: u.z,
+                    me: u.me,
+                    phase: u.phase,
+                    speed_ratio: u.speed_ratio,
+                    change: None,
+                })
+                .collect(),
+            impulses: Vec::new(),
+            constant: if sys.gravity.iter().any(|&g| g != 0.0) {
+                sys.gravity.clone()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// Write the load vector at time t (spin angle phi, speed w, acceleration wdot) into `f`.
+    pub fn eval(&self, t: f64, phi: f64, w: f64, wdot: f64, f: &mut [f64]) {
+        if self.constant.is_empty() {
+            f.iter_mut().for_each(|v| *v = 0.0);
+        } else {
+            f.copy_from_slice(&self.constant);
+        }
+        for u in &self.unbalances {
+            let (fy, fz) = u.force(t, phi, w, wdot);
+            f[u.y] += fy;
+            f[u.z] += fz;
+        }
+        for p in &self.impulses {
+            let (fy, fz) = p.force(t);
+            f[p.y] += fy;
+            f[p.z] += fz;
+        }
+    }
+}
+
+/// Energy balance of a run, J: input work = Δ(kinetic + potential) +
+/// dissipated + circulatory work, and the relative residual.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyBalance {
+    /// Work of the external loads.
+    pub input_work: f64,
+    /// Kinetic energy change.
+    pub delta_kinetic: f64,
+    /// Potential energy change (symmetric part of K).
+    pub delta_potential: f64,
+    /// Energy dissipated by the symmetric damping.
+    pub dissipated: f64,
+    /// Work absorbed by the skew (circulatory) part of K, e.g. cross-coupled bearings.
+    pub circulatory: f64,
+    /// |input − (ΔT + ΔV + dissipated + circulatory)| / max(|terms|).
+    pub relative_residual: f64,
+}
+
+/// Recorded time series and run statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransientResult {
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// One column per probe.
+    pub channels: Vec<(Probe, Vec<f64>)>,
+    /// Steps taken.
+    pub steps: usize,
+    /// Banded factorisations done.
+    pub factorizations: usize,
+    /// Energy balance over the whole run.
+    pub energy: EnergyBalance,
+    /// Final displacement, velocity, acceleration (all DOFs).
+    pub final_state: (Vec<f64>, Vec<f64>, Vec<f64>),
+}

@@ -1,0 +1,174 @@
+//! Linear Newmark (issue 3, first part): settles to the harmonic unbalance
+//! response, conserves energy exactly when undamped, closes the energy
+//! balance when damped and forced, and converges at second order on a
+//! damped oscillator with a closed-form solution.
+
+use crate::common::{example, system_from_str};
+use std::f64::consts::PI;
+use whirl::linalg::C64;
+use whirl::model::Model;
+use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+use whirl::solve::transient::{Loads, Probe};
+use whirl::solve::unbalance::unbalance_response;
+
+#[test]
+fn settles_to_the_unbalance_response() {
+    let m = Model::from_file(&example("two_disk_rotor.toml")).unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    let rpm = 3000.0;
+    let w = whirl::rpm_to_rad_s(rpm);
+    let dofs: Vec<usize> = [10, 16]
+        .iter()
+        .flat_map(|&n| [sys.dofs.rotor_dof(0, n, 0), sys.dofs.rotor_dof(0, n, 1)])
+        .collect();
+    let probes: Vec<Probe> = dofs.iter().map(|&d| Probe::displacement(&sys, d)).collect();
+    // 1.6 s: the slowest transient (first mode, ζ = 0.04, ω ≈ 175 rad/s) decays by e^{-11}
+    let opts = NewmarkOptions {
+        dt: 1e-4,
+        t_end: 1.6,
+        speed: w,
+        record_every: 1,
+        record_from: 1.4,
+    };
+    let r = newmark(&sys, &opts, &Loads::from_system(&sys), &probes, None).unwrap();
+    let reference = unbalance_response(&sys, &[rpm], &[(0, 10), (0, 16)]).unwrap();
+    let exact: Vec<C64> = reference
+        .nodes
+        .iter()
+        .flat_map(|n| [n.y[0], n.z[0]])
+        .collect();
+    // harmonic content over the last 10 revolutions (an integer number of
+    // periods of uniformly spaced samples: the DFT projection is exact)
+    let period_samples = (2.0 * PI / w / opts.dt).round() as usize;
+    for (k, (_, col)) in r.channels.iter().enumerate() {
+        let n = 10 * period_samples;
+        let start = col.len() - n;
+        let mut c = C64::new(0.0, 0.0);
+        for j in 0..n {
+            let t = r.t[start + j];
+            c += C64::from_polar(col[start + j], -w * t);
+        }
+        c *= 2.0 / n as f64;
+        let e = exact[k];
+        let amp_err = (c.norm() - e.norm()).abs() / e.norm();
+        let ph_err = (c / e).arg().abs();
+        eprintln!(
+            "{}: amplitude error {amp_err:.2e}, phase error {ph_err:.2e} rad",
+            probes[k].name
+        );
+        assert!(
+            amp_err < 5e-3,
+            "{}: amplitude {} vs {} ({amp_err:.2e})",
+            probes[k].name,
+            c.norm(),
+            e.norm()
+        );
+        assert!(
+            ph_err < 5e-3,
+            "{}: phase error {ph_err:.2e} rad",
+            probes[k].name
+        );
+    }
+    assert!(r.energy.relative_residual < 1e-9, "{:?}", r.energy);
+}
+
+#[test]
+fn undamped_free_vibration_conserves_energy_over_1000_periods() {
+    let src = std::fs::read_to_string(example("two_disk_rotor.toml")).unwrap();
+    // drop the damping: bearings' c and the Rayleigh table
+    let src: String = src
+        .lines()
+        .filter(|l| {
+            !l.starts_with("cyy")
+                && !l.starts_with("czz")
+                && !l.starts_with("modal")
+                && !l.starts_with("[damping]")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let sys = system_from_str(&src);
+    let n = sys.n();
+    let mut u0 = vec![0.0; n];
+    u0[sys.dofs.rotor_dof(0, 10, 0)] = 1e-4;
+    u0[sys.dofs.rotor_dof(0, 16, 1)] = -2e-4;
+    let v0 = vec![0.0; n];
+    // first period ≈ 1/27.9 s; 1000 periods at 40 steps per period
+    let t1 = 1.0 / 27.87;
+    let opts = NewmarkOptions {
+        dt: t1 / 40.0,
+        t_end: 1000.0 * t1,
+        speed: whirl::rpm_to_rad_s(3000.0),
+        record_every: 1000,
+        record_from: 0.0,
+    };
+    let r = newmark(&sys, &opts, &Loads::default(), &[], Some((&u0, &v0))).unwrap();
+    let e0 = 0.5 * dot(&u0, &sym_k(&sys, &u0));
+    let (u, v, _) = &r.final_state;
+    let mut mv = vec![0.0; n];
+    sys.m.matvec(v, &mut mv);
+    let e1 = 0.5 * dot(v, &mv) + 0.5 * dot(u, &sym_k(&sys, u));
+    let rel = (e1 - e0).abs() / e0;
+    eprintln!("energy drift over 1000 periods: {rel:.2e}");
+    assert!(rel < 1e-10, "energy drift {rel:.2e} over {} steps", r.steps);
+}
+
+fn sym_k(sys: &whirl::system::System, u: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; u.len()];
+    sys.k.matvec(u, &mut y);
+    y
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[test]
+fn second_order_convergence_on_a_damped_oscillator() {
+    // a lumped body on a spring and damper to ground is exactly a damped
+    // oscillator; the rotor is present (a model needs one) but uncoupled
+    let (m, k, zeta): (f64, f64, f64) = (2.0, 8.0e4, 0.05);
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let src = format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='b'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
+    );
+    let sys = system_from_str(&src);
+    let dof = sys.dofs.body_dof(0, 0);
+    let wn = (k / m).sqrt();
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let x0 = 1e-3;
+    let t_end = 0.2;
+    let exact = x0
+        * (-zeta * wn * t_end).exp()
+        * ((wd * t_end).cos() + zeta * wn / wd * (wd * t_end).sin());
+    let mut errs = Vec::new();
+    for steps in [200usize, 400, 800, 1600] {
+        let mut u0 = vec![0.0; sys.n()];
+        u0[dof] = x0;
+        let v0 = vec![0.0; sys.n()];
+        let opts = NewmarkOptions {
+            dt: t_end / steps as f64,
+            t_end,
+            speed: 0.0,
+            record_every: 1,
+            record_from: 0.0,
+        };
+        let r = newmark(
+            &sys,
+            &opts,
+            &Loads::default(),
+            &[Probe::displacement(&sys, dof)],
+            Some((&u0, &v0)),
+        )
+        .unwrap();
+        let last = *r.channels[0].1.last().unwrap();
+        errs.push((last - exact).abs());
+    }
+    eprintln!("Newmark errors at 200/400/800/1600 steps: {errs:?}");
+    for w in errs.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (order - 2.0).abs() < 0.1,
+            "observed order {order:.3} from errors {errs:?}"
+        );
+    }
+}
