@@ -100,7 +100,9 @@ mod tests {
             let g = phi(t) + 0.3;
             (2e-4 * g.cos(), 2e-4 * g.sin())
         };
-        let h = 1e-4;
+        // central second difference: truncation (ωh)²/12 ≈ 1e-7 relative at
+        // h = 1e-5, round-off ≈ e·ε/h² ≈ 2e-10 N; tolerance 1e-5 relative
+        let h = 1e-5;
         let (p0, pp, pm) = (pos(t), pos(t + h), pos(t - h));
         let acc = (
             (pp.0 - 2.0 * p0.0 + pm.0) / (h * h),
