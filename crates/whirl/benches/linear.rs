@@ -73,8 +73,10 @@ fn benches(c: &mut Criterion) {
             speed: 314.0,
             record_every: 1,
             record_from: 0.0,
+            newton_tol: 1e-10,
+            max_newton: 30,
         };
-        b.iter(|| newmark(black_box(&sys), &opts, &loads, &probes, None).unwrap())
+        b.iter(|| newmark(black_box(&sys), &opts, &loads, &mut [], &probes, None).unwrap())
     });
     g.finish();
 }

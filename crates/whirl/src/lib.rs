@@ -40,6 +40,7 @@
 
 pub mod elements;
 pub mod error;
+pub mod forces;
 pub mod linalg;
 pub mod model;
 pub mod solve;

@@ -29,8 +29,18 @@ fn settles_to_the_unbalance_response() {
         speed: w,
         record_every: 1,
         record_from: 1.4,
+        newton_tol: 1e-10,
+        max_newton: 30,
     };
-    let r = newmark(&sys, &opts, &Loads::from_system(&sys), &probes, None).unwrap();
+    let r = newmark(
+        &sys,
+        &opts,
+        &Loads::from_system(&sys),
+        &mut [],
+        &probes,
+        None,
+    )
+    .unwrap();
     let reference = unbalance_response(&sys, &[rpm], &[(0, 10), (0, 16)]).unwrap();
     let exact: Vec<C64> = reference
         .nodes
@@ -100,8 +110,18 @@ fn undamped_free_vibration_conserves_energy_over_1000_periods() {
         speed: whirl::rpm_to_rad_s(3000.0),
         record_every: 1000,
         record_from: 0.0,
+        newton_tol: 1e-10,
+        max_newton: 30,
     };
-    let r = newmark(&sys, &opts, &Loads::default(), &[], Some((&u0, &v0))).unwrap();
+    let r = newmark(
+        &sys,
+        &opts,
+        &Loads::default(),
+        &mut [],
+        &[],
+        Some((&u0, &v0)),
+    )
+    .unwrap();
     let e0 = 0.5 * dot(&u0, &sym_k(&sys, &u0));
     let (u, v, _) = &r.final_state;
     let mut mv = vec![0.0; n];
@@ -151,11 +171,14 @@ fn second_order_convergence_on_a_damped_oscillator() {
             speed: 0.0,
             record_every: 1,
             record_from: 0.0,
+            newton_tol: 1e-10,
+            max_newton: 30,
         };
         let r = newmark(
             &sys,
             &opts,
             &Loads::default(),
+            &mut [],
             &[Probe::displacement(&sys, dof)],
             Some((&u0, &v0)),
         )
@@ -171,4 +194,82 @@ fn second_order_convergence_on_a_damped_oscillator() {
             "observed order {order:.3} from errors {errs:?}"
         );
     }
+}
+
+/// Closed-form synchronous full annular rub of a Jeffcott rotor in a
+/// frictionless elastic ring (issue 4's formula with μ = 0):
+/// R²[(1 − η² + κ(1 − 1/R))² + (2ζη)²] = (εη²)², κ = k_s/k, ε = e/c, R = r/c.
+fn full_rub_radius(eta: f64, zeta: f64, kappa: f64, eps: f64) -> f64 {
+    let f = |r: f64| {
+        r * r * ((1.0 - eta * eta + kappa * (1.0 - 1.0 / r)).powi(2) + (2.0 * zeta * eta).powi(2))
+            - (eps * eta * eta).powi(2)
+    };
+    let (mut lo, mut hi) = (1.0, 10.0);
+    assert!(f(lo) < 0.0 && f(hi) > 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn jeffcott_full_annular_rub_matches_closed_form() {
+    use whirl::forces::ring::PenaltyRing;
+    use whirl::forces::ForceElement;
+    // disk 5 kg at mid-span of a light EB shaft, k = 48EI/L³; viscous damper ζ
+    let (l, d, e_mod, m): (f64, f64, f64, f64) = (0.6, 0.012, 2.1e11, 5.0);
+    let k = 48.0 * e_mod * (PI * d.powi(4) / 64.0) / l.powi(3);
+    let wn = (k / m).sqrt();
+    let (zeta, eta, kappa, eps) = (0.05, 0.8, 5.0, 1.0);
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let clearance = 1e-4;
+    let me = eps * clearance * m;
+    let src = format!(
+        "[[material]]\nname='light'\ndensity=1.0\nyoungs_modulus={e_mod}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='light'\nshear_deformation=false\n[[rotor.section]]\nlength={l}\nouter_diameter={d}\nn_elements=8\n[[disk]]\nnode=5\nmass={m}\ndiametral_inertia=0.02\npolar_inertia=0.04\n[[bearing]]\nnode=1\nkyy=1e13\nkzz=1e13\n[[bearing]]\nnode=9\nkyy=1e13\nkzz=1e13\n[[link]]\nnode=5\ncyy={c}\nczz={c}\n[[unbalance]]\nnode=5\nmagnitude={me}\n"
+    );
+    let sys = system_from_str(&src);
+    let (dy, dz) = (sys.dofs.rotor_dof(0, 5, 0), sys.dofs.rotor_dof(0, 5, 1));
+    let mut elements: Vec<Box<dyn ForceElement>> = vec![Box::new(PenaltyRing::fixed(
+        "ring",
+        [dy, dz],
+        clearance,
+        kappa * k,
+    ))];
+    let w = eta * wn;
+    // transients decay like e^{−ζ ω t}; 40/(ζ ωn) s leaves < 1e-8 of them
+    let t_end = 40.0 / (zeta * wn);
+    let period = 2.0 * PI / w;
+    let mut opts = NewmarkOptions::new(period / 400.0, t_end, w);
+    opts.record_from = t_end - 5.0 * period;
+    let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
+    let r = newmark(
+        &sys,
+        &opts,
+        &Loads::from_system(&sys),
+        &mut elements,
+        &probes,
+        None,
+    )
+    .unwrap();
+    let radii: Vec<f64> = r.channels[0]
+        .1
+        .iter()
+        .zip(&r.channels[1].1)
+        .map(|(y, z)| (y * y + z * z).sqrt() / clearance)
+        .collect();
+    let rmin = radii.iter().cloned().fold(f64::INFINITY, f64::min);
+    let rmax = radii.iter().cloned().fold(0.0, f64::max);
+    let exact = full_rub_radius(eta, zeta, kappa, eps);
+    eprintln!(
+        "full rub: R = {rmin:.7}..{rmax:.7}, closed form {exact:.7}; Newton max {} mean {:.2}; energy residual {:.1e}",
+        r.newton_iterations_max, r.newton_iterations_mean, r.energy.relative_residual
+    );
+    assert!(rmin > 1.0, "must be in continuous contact");
+    assert!((rmax - exact).abs() / exact < 1e-4 && (rmin - exact).abs() / exact < 1e-4);
+    assert!(r.energy.relative_residual < 1e-8);
 }

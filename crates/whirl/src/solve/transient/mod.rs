@@ -102,11 +102,15 @@ impl Loads {
 }
 
 /// Energy balance of a run, J: input work = Δ(kinetic + potential) +
-/// dissipated + circulatory work, and the relative residual.
+/// dissipated + circulatory work (+ element work on the input side), and
+/// the relative residual.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyBalance {
     /// Work of the external loads.
     pub input_work: f64,
+    /// Work of the force elements on the structure (negative: energy taken,
+    /// e.g. stored in or dissipated by contacts).
+    pub element_work: f64,
     /// Kinetic energy change.
     pub delta_kinetic: f64,
     /// Potential energy change (symmetric part of K).
@@ -115,7 +119,7 @@ pub struct EnergyBalance {
     pub dissipated: f64,
     /// Work absorbed by the skew (circulatory) part of K, e.g. cross-coupled bearings.
     pub circulatory: f64,
-    /// |input − (ΔT + ΔV + dissipated + circulatory)| / max(|terms|).
+    /// |input + element − (ΔT + ΔV + dissipated + circulatory)| / max(|terms|).
     pub relative_residual: f64,
 }
 
@@ -130,6 +134,10 @@ pub struct TransientResult {
     pub steps: usize,
     /// Banded factorisations done.
     pub factorizations: usize,
+    /// Largest Newton iteration count of a step (0 without force elements).
+    pub newton_iterations_max: usize,
+    /// Mean Newton iterations per step.
+    pub newton_iterations_mean: f64,
     /// Energy balance over the whole run.
     pub energy: EnergyBalance,
     /// Final displacement, velocity, acceleration (all DOFs).

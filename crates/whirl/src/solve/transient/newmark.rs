@@ -1,17 +1,26 @@
-//! Average-acceleration Newmark (β = 1/4, γ = 1/2) for the linear system
-//! M a + (C + ΩG) v + K u = f(t) at constant spin speed Ω.
+//! Average-acceleration Newmark (β = 1/4, γ = 1/2) for
+//! M a + (C + ΩG) v + K u = f(t) + f_nl(u, v, t) at constant spin speed Ω,
+//! f_nl from [`ForceElement`]s.
 //!
-//! The effective matrix K + γ/(βh)·D + 1/(βh²)·M is factored once (banded
-//! LU); each step is two sparse matrix–vector products and one banded solve,
-//! with all work vectors allocated before the loop.
+//! The effective matrix K_eff = K + γ/(βh)·D + 1/(βh²)·M is factored once
+//! (banded LU). Nonlinear elements touch a small DOF set N (m DOFs); the
+//! influence matrix S = K_eff⁻¹ E_N (m banded solves, once) condenses each
+//! step to: one banded solve for the linear part u_L, then Newton on the
+//! m-dimensional equation g(x) = x − u_L,N − S_NN f_N(x, v(x)) = 0 with the
+//! elements' exact Jacobians (J = I − S_NN(∂f/∂q + γ/(βh)·∂f/∂q̇)), then
+//! u = u_L + S f_N. So a step costs one banded solve plus a tiny dense
+//! Newton, and converges to the stated tolerance (not a lagged force). All
+//! work vectors are allocated before the step loop.
 //!
 //! Energy: with β = 1/4, γ = 1/2, Δu = h·v̄ and M ā = f̄ − D v̄ − K ū hold
 //! exactly (bars: averages of steps n and n+1), so per step
-//! ΔT + ΔV = h v̄ᵀ f̄ − h v̄ᵀ C_s v̄ − h v̄ᵀ K_a ū exactly (C_s symmetric part
-//! of C, K_a skew part of K; ΩG does no work). The reported residual is
-//! therefore round-off only — a strong check of the implementation.
+//! ΔT + ΔV = h v̄ᵀ (f̄ + f̄_nl) − h v̄ᵀ C_s v̄ − h v̄ᵀ K_a ū exactly (C_s
+//! symmetric part of C, K_a skew part of K; ΩG does no work). The reported
+//! residual is therefore round-off (plus the Newton tolerance) — a strong
+//! check of the implementation; the force elements' work is reported apart.
 
 use super::{EnergyBalance, Loads, Probe, ProbeKind, TransientResult};
+use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
 use crate::system::System;
@@ -30,6 +39,89 @@ pub struct NewmarkOptions {
     pub record_every: usize,
     /// Record only from this time on, s.
     pub record_from: f64,
+    /// Newton tolerance on the nonlinear DOFs: |Δx| ≤ tol·(max|x| + scale), m.
+    pub newton_tol: f64,
+    /// Newton iteration limit per step.
+    pub max_newton: usize,
+}
+
+impl NewmarkOptions {
+    /// Options with default Newton settings (tolerance 1e-10, 30 iterations).
+    pub fn new(dt: f64, t_end: f64, speed: f64) -> Self {
+        NewmarkOptions {
+            dt,
+            t_end,
+            speed,
+            record_every: 1,
+            record_from: 0.0,
+            newton_tol: 1e-10,
+            max_newton: 30,
+        }
+    }
+}
+
+/// The nonlinear DOF set and per-element work buffers, built before the loop.
+struct Condensed {
+    /// Global DOFs of N.
+    dofs: Vec<usize>,
+    /// For each element, the positions of its local DOFs in N.
+    map: Vec<Vec<usize>>,
+    /// S_NN (m×m, row-major) and S (n×m, column-major by N index).
+    s_nn: Vec<f64>,
+    s_full: Vec<f64>,
+    // work
+    x: Vec<f64>,
+    vx: Vec<f64>,
+    fx: Vec<f64>,
+    jq: Vec<f64>,
+    g: Vec<f64>,
+    jac: Vec<f64>,
+    dx: Vec<f64>,
+    eq: Vec<Vec<f64>>,
+    ev: Vec<Vec<f64>>,
+    ef: Vec<Vec<f64>>,
+    ej: Vec<Vec<f64>>,
+    ejv: Vec<Vec<f64>>,
+}
+
+/// Solve the small dense system A x = b in place (Gaussian elimination with
+/// partial pivoting; m is a handful of DOFs). Returns false if singular.
+fn dense_solve(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
+    for c in 0..m {
+        let mut p = c;
+        for r in c + 1..m {
+            if a[r * m + c].abs() > a[p * m + c].abs() {
+                p = r;
+            }
+        }
+        if a[p * m + c] == 0.0 || !a[p * m + c].is_finite() {
+            return false;
+        }
+        if p != c {
+            for k in 0..m {
+                a.swap(c * m + k, p * m + k);
+            }
+            b.swap(c, p);
+        }
+        let inv = 1.0 / a[c * m + c];
+        for r in c + 1..m {
+            let l = a[r * m + c] * inv;
+            if l != 0.0 {
+                for k in c..m {
+                    a[r * m + k] -= l * a[c * m + k];
+                }
+                b[r] -= l * b[c];
+            }
+        }
+    }
+    for c in (0..m).rev() {
+        let mut s = b[c];
+        for k in c + 1..m {
+            s -= a[c * m + k] * b[k];
+        }
+        b[c] = s / a[c * m + c];
+    }
+    true
 }
 
 fn singular(
@@ -44,11 +136,13 @@ fn singular(
     }
 }
 
-/// Integrate from the initial state (u0, v0) (zeros when `None`).
+/// Integrate from the initial state (u0, v0) (zeros when `None`) with the
+/// nonlinear `elements` (may be empty).
 pub fn newmark(
     sys: &System,
     opts: &NewmarkOptions,
     loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
@@ -71,6 +165,14 @@ pub fn newmark(
             name: "bearing table".into(),
             reason: "speed-tabulated connections are not yet supported in transient runs".into(),
         });
+    }
+    for e in elements.iter() {
+        if let Some(&d) = e.dofs().iter().find(|&&d| d >= n) {
+            return Err(SolveError::Argument {
+                name: e.name().into(),
+                reason: format!("DOF {d} out of range"),
+            });
+        }
     }
     let w = opts.speed;
     let (beta, gamma) = (0.25, 0.5);
@@ -96,24 +198,40 @@ pub fn newmark(
     mlu.factor()
         .map_err(|p| singular("mass matrix", sys, &pencil.layout, p.row))?;
 
+    let mut sol = vec![0.0; n];
+    let mut cond = condense(sys, elements, &pencil, &keff, &mut sol);
+    let m = cond.dofs.len();
+
     let (mut u, mut v) = match initial {
         Some((u0, v0)) => (u0.to_vec(), v0.to_vec()),
         None => (vec![0.0; n], vec![0.0; n]),
     };
     let mut f = vec![0.0; n];
     let mut f_new = vec![0.0; n];
+    let mut fnl = vec![0.0; m];
+    let mut fnl_new = vec![0.0; m];
     let mut acc = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut tmp2 = vec![0.0; n];
     let mut rhs = vec![0.0; n];
-    let mut sol = vec![0.0; n];
     let mut u_new = vec![0.0; n];
     let mut v_new = vec![0.0; n];
     let mut a_new = vec![0.0; n];
 
-    // initial acceleration: M a = f − D v − K u
+    // initial acceleration: M a = f + f_nl − D v − K u
     loads.eval(0.0, 0.0, w, 0.0, &mut f);
+    if m > 0 {
+        for (j, &dof) in cond.dofs.iter().enumerate() {
+            cond.x[j] = u[dof];
+            cond.vx[j] = v[dof];
+        }
+        eval_elements(elements, &mut cond, 0.0, 0.0, w);
+        fnl.copy_from_slice(&cond.fx);
+    }
     tmp.copy_from_slice(&f);
+    for (j, &dof) in cond.dofs.iter().enumerate() {
+        tmp[dof] += fnl[j];
+    }
     d.matvec_add(-1.0, &v, &mut tmp);
     sys.k.matvec_add(-1.0, &u, &mut tmp);
     pencil.layout.to_solver(&tmp, &mut sol);
@@ -128,7 +246,8 @@ pub fn newmark(
         (t, p)
     };
     let (t0_kin, t0_pot) = energy(&u, &v, &mut tmp);
-    let (mut w_in, mut w_diss, mut w_circ) = (0.0, 0.0, 0.0);
+    let (mut w_in, mut w_diss, mut w_circ, mut w_nl) = (0.0, 0.0, 0.0, 0.0);
+    let (mut newton_total, mut newton_max) = (0usize, 0usize);
 
     let steps = (opts.t_end / h).round() as usize;
     let mut times = Vec::with_capacity(steps / opts.record_every + 2);
@@ -169,7 +288,36 @@ pub fn newmark(
         d.matvec_add(1.0, &tmp2, &mut rhs);
         pencil.layout.to_solver(&rhs, &mut sol);
         keff.solve_in_place(&mut sol);
-        pencil.layout.from_solver(&sol, &mut u_new);
+        pencil.layout.from_solver(&sol, &mut u_new); // linear part u_L
+        if m > 0 {
+            let iters = newton(
+                elements,
+                &mut cond,
+                &u_new,
+                &u,
+                &v,
+                &acc,
+                (a1, a4, a5),
+                (t, w * t, w),
+                opts,
+            )
+            .map_err(|detail| SolveError::NoConvergence {
+                what: "Newmark Newton iteration".into(),
+                detail: format!("t = {t:.6e} s: {detail}"),
+            })?;
+            newton_total += iters;
+            newton_max = newton_max.max(iters);
+            fnl_new.copy_from_slice(&cond.fx);
+            // u = u_L + S f_N
+            for (j, &fj) in fnl_new.iter().enumerate() {
+                if fj != 0.0 {
+                    let col = &cond.s_full[j * n..(j + 1) * n];
+                    for (ui, si) in u_new.iter_mut().zip(col) {
+                        *ui += si * fj;
+                    }
+                }
+            }
+        }
         for i in 0..n {
             a_new[i] = a0 * (u_new[i] - u[i]) - a2 * v[i] - a3 * acc[i];
             v_new[i] = v[i] + h * ((1.0 - gamma) * acc[i] + gamma * a_new[i]);
@@ -190,6 +338,9 @@ pub fn newmark(
             fw += tmp[i] * 0.5 * (f[i] + f_new[i]);
         }
         w_in += h * fw;
+        for (j, &dof) in cond.dofs.iter().enumerate() {
+            w_nl += h * tmp[dof] * 0.5 * (fnl[j] + fnl_new[j]);
+        }
         rhs.iter_mut().for_each(|x| *x = 0.0);
         c_sym.matvec_add(1.0, &tmp, &mut rhs);
         w_diss += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
@@ -201,6 +352,10 @@ pub fn newmark(
         std::mem::swap(&mut v, &mut v_new);
         std::mem::swap(&mut acc, &mut a_new);
         std::mem::swap(&mut f, &mut f_new);
+        std::mem::swap(&mut fnl, &mut fnl_new);
+        if m > 0 {
+            commit(elements, &cond, &u, &v, t, w * t, w);
+        }
         if k % opts.record_every == 0 {
             record(t, &u, &v, &acc, &mut times, &mut cols);
         }
@@ -209,6 +364,7 @@ pub fn newmark(
     let (dk, dp) = (t1_kin - t0_kin, t1_pot - t0_pot);
     let scale = [
         w_in,
+        w_nl,
         dk,
         dp,
         w_diss,
@@ -218,14 +374,21 @@ pub fn newmark(
     ]
     .iter()
     .fold(0.0f64, |m, x| m.max(x.abs()));
-    let resid = (w_in - (dk + dp + w_diss + w_circ)).abs();
+    let resid = (w_in + w_nl - (dk + dp + w_diss + w_circ)).abs();
     Ok(TransientResult {
         t: times,
         channels: probes.iter().cloned().zip(cols).collect(),
         steps,
         factorizations: 2,
+        newton_iterations_max: newton_max,
+        newton_iterations_mean: if steps > 0 {
+            newton_total as f64 / steps as f64
+        } else {
+            0.0
+        },
         energy: EnergyBalance {
             input_work: w_in,
+            element_work: w_nl,
             delta_kinetic: dk,
             delta_potential: dp,
             dissipated: w_diss,
@@ -234,6 +397,211 @@ pub fn newmark(
         },
         final_state: (u, v, acc),
     })
+}
+
+/// Build the nonlinear DOF set, the element maps and the influence matrix.
+fn condense(
+    sys: &System,
+    elements: &[Box<dyn ForceElement>],
+    pencil: &Pencil,
+    keff: &BandedLu<f64>,
+    work: &mut [f64],
+) -> Condensed {
+    let n = sys.n();
+    let mut dofs: Vec<usize> = elements
+        .iter()
+        .flat_map(|e| e.dofs().iter().copied())
+        .collect();
+    dofs.sort_unstable();
+    dofs.dedup();
+    let m = dofs.len();
+    let map: Vec<Vec<usize>> = elements
+        .iter()
+        .map(|e| {
+            e.dofs()
+                .iter()
+                .map(|d| dofs.binary_search(d).expect("collected above"))
+                .collect()
+        })
+        .collect();
+    let mut s_full = vec![0.0; n * m];
+    let mut unit = vec![0.0; n];
+    for (j, &dof) in dofs.iter().enumerate() {
+        unit.iter_mut().for_each(|x| *x = 0.0);
+        unit[dof] = 1.0;
+        pencil.layout.to_solver(&unit, work);
+        keff.solve_in_place(work);
+        pencil
+            .layout
+            .from_solver(work, &mut s_full[j * n..(j + 1) * n]);
+    }
+    let mut s_nn = vec![0.0; m * m];
+    for r in 0..m {
+        for c in 0..m {
+            s_nn[r * m + c] = s_full[c * n + dofs[r]];
+        }
+    }
+    let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
+    Condensed {
+        dofs,
+        map,
+        s_nn,
+        s_full,
+        x: vec![0.0; m],
+        vx: vec![0.0; m],
+        fx: vec![0.0; m],
+        jq: vec![0.0; m * m],
+        g: vec![0.0; m],
+        jac: vec![0.0; m * m],
+        dx: vec![0.0; m],
+        eq: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+        ev: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+        ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+        ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+        ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+    }
+}
+
+/// Evaluate all elements at (cond.x, cond.vx): total force in cond.fx,
+/// ∂f/∂q in cond.jq and ∂f/∂q̇ accumulated into cond.jac (both m×m).
+fn eval_elements(
+    elements: &[Box<dyn ForceElement>],
+    cond: &mut Condensed,
+    t: f64,
+    phi: f64,
+    w: f64,
+) {
+    let m = cond.dofs.len();
+    cond.fx.iter_mut().for_each(|x| *x = 0.0);
+    cond.jq.iter_mut().for_each(|x| *x = 0.0);
+    cond.jac.iter_mut().for_each(|x| *x = 0.0);
+    for (e, el) in elements.iter().enumerate() {
+        let map = &cond.map[e];
+        for (l, &j) in map.iter().enumerate() {
+            cond.eq[e][l] = cond.x[j];
+            cond.ev[e][l] = cond.vx[j];
+        }
+        cond.ef[e].iter_mut().for_each(|x| *x = 0.0);
+        cond.ej[e].iter_mut().for_each(|x| *x = 0.0);
+        cond.ejv[e].iter_mut().for_each(|x| *x = 0.0);
+        let state = ElementState {
+            t,
+            phi,
+            omega: w,
+            q: &cond.eq[e],
+            v: &cond.ev[e],
+        };
+        el.eval(
+            &state,
+            &mut ElementOutput {
+                f: &mut cond.ef[e],
+                dfdq: &mut cond.ej[e],
+                dfdv: &mut cond.ejv[e],
+            },
+        );
+        let k = map.len();
+        for (l, &j) in map.iter().enumerate() {
+            cond.fx[j] += cond.ef[e][l];
+            for (l2, &j2) in map.iter().enumerate() {
+                cond.jq[j * m + j2] += cond.ej[e][l * k + l2];
+                cond.jac[j * m + j2] += cond.ejv[e][l * k + l2];
+            }
+        }
+    }
+}
+
+/// Newton on the condensed equation; on return cond.fx holds f_N at the
+/// converged state. Returns the iteration count.
+#[allow(clippy::too_many_arguments)]
+fn newton(
+    elements: &[Box<dyn ForceElement>],
+    cond: &mut Condensed,
+    u_lin: &[f64],
+    u: &[f64],
+    v: &[f64],
+    acc: &[f64],
+    (a1, a4, a5): (f64, f64, f64),
+    (t, phi, w): (f64, f64, f64),
+    opts: &NewmarkOptions,
+) -> Result<usize, String> {
+    let m = cond.dofs.len();
+    // start from the linear prediction
+    for (j, &dof) in cond.dofs.iter().enumerate() {
+        cond.x[j] = u_lin[dof];
+    }
+    let scale = cond.dofs.iter().map(|&d| u[d].abs()).fold(0.0f64, f64::max);
+    for it in 1..=opts.max_newton {
+        for (j, &dof) in cond.dofs.iter().enumerate() {
+            cond.vx[j] = a1 * (cond.x[j] - u[dof]) - a4 * v[dof] - a5 * acc[dof];
+        }
+        eval_elements(elements, cond, t, phi, w);
+        // g = x − u_L − S f ;  J = I − S (J_q + a1 J_v)
+        for r in 0..m {
+            let mut sf = 0.0;
+            for c in 0..m {
+                sf += cond.s_nn[r * m + c] * cond.fx[c];
+            }
+            cond.g[r] = cond.x[r] - u_lin[cond.dofs[r]] - sf;
+        }
+        for idx in 0..m * m {
+            cond.jq[idx] += a1 * cond.jac[idx];
+        }
+        for r in 0..m {
+            for c in 0..m {
+                let mut sj = 0.0;
+                for l in 0..m {
+                    sj += cond.s_nn[r * m + l] * cond.jq[l * m + c];
+                }
+                cond.jac[r * m + c] = if r == c { 1.0 } else { 0.0 } - sj;
+            }
+        }
+        for r in 0..m {
+            cond.dx[r] = -cond.g[r];
+        }
+        if !dense_solve(&mut cond.jac, &mut cond.dx, m) {
+            return Err("singular condensed Jacobian".into());
+        }
+        let xmax = cond.x.iter().fold(scale, |a, b| a.max(b.abs()));
+        let step = cond.dx.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for r in 0..m {
+            cond.x[r] += cond.dx[r];
+        }
+        if step <= opts.newton_tol * xmax.max(1e-12) {
+            // final force at the converged x
+            for (j, &dof) in cond.dofs.iter().enumerate() {
+                cond.vx[j] = a1 * (cond.x[j] - u[dof]) - a4 * v[dof] - a5 * acc[dof];
+            }
+            eval_elements(elements, cond, t, phi, w);
+            return Ok(it);
+        }
+    }
+    Err(format!(
+        "no convergence in {} iterations (step too large for the contact stiffness?)",
+        opts.max_newton
+    ))
+}
+
+fn commit(
+    elements: &mut [Box<dyn ForceElement>],
+    cond: &Condensed,
+    u: &[f64],
+    v: &[f64],
+    t: f64,
+    phi: f64,
+    w: f64,
+) {
+    for (e, el) in elements.iter_mut().enumerate() {
+        let q: Vec<f64> = el.dofs().iter().map(|&d| u[d]).collect();
+        let qv: Vec<f64> = el.dofs().iter().map(|&d| v[d]).collect();
+        let _ = &cond.map[e];
+        el.commit(&ElementState {
+            t,
+            phi,
+            omega: w,
+            q: &q,
+            v: &qv,
+        });
+    }
 }
 
 fn transpose(a: &Sparse) -> Sparse {

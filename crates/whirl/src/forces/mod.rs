@@ -1,0 +1,62 @@
+//! Nonlinear force elements: the plug between physics and the solvers.
+//!
+//! An element declares the global DOFs it touches and, given time, spin
+//! state and its local displacements and velocities, returns the force it
+//! exerts *on the structure* at those DOFs and the Jacobians ∂f/∂q, ∂f/∂q̇.
+//! It never knows which integrator calls it. Elements with history (latched
+//! impact velocity, friction stick state, multipliers) update it in
+//! [`ForceElement::commit`], called once per accepted step; `eval` must be
+//! a pure function of its arguments and the committed state, so that Newton
+//! iterations and rejected steps are safe.
+
+pub mod ring;
+
+/// What an element sees: time, spin, and its local DOF values (in the order
+/// of [`ForceElement::dofs`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ElementState<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// Spin angle of the reference rotor, rad.
+    pub phi: f64,
+    /// Spin speed, rad/s.
+    pub omega: f64,
+    /// Local displacements.
+    pub q: &'a [f64],
+    /// Local velocities.
+    pub v: &'a [f64],
+}
+
+/// Where an element writes: force on the structure (length m) and the
+/// Jacobians ∂f/∂q, ∂f/∂q̇ (row-major m×m). Buffers arrive zeroed.
+#[derive(Debug)]
+pub struct ElementOutput<'a> {
+    /// Force on the structure at the element's DOFs.
+    pub f: &'a mut [f64],
+    /// ∂f/∂q, row-major.
+    pub dfdq: &'a mut [f64],
+    /// ∂f/∂q̇, row-major.
+    pub dfdv: &'a mut [f64],
+}
+
+/// A nonlinear force element.
+pub trait ForceElement: std::fmt::Debug + Send + Sync {
+    /// Name for outputs and diagnostics.
+    fn name(&self) -> &str;
+    /// Global DOFs the element acts on (its local order).
+    fn dofs(&self) -> &[usize];
+    /// Force and Jacobians at a state.
+    fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>);
+    /// Update history variables after an accepted step (default: none).
+    fn commit(&mut self, _s: &ElementState<'_>) {}
+    /// Names of scalar outputs (default: none).
+    fn output_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Scalar outputs at a state, one per name.
+    fn outputs(&self, _s: &ElementState<'_>, _out: &mut [f64]) {}
+    /// Largest stiffness the element can add (N/m), for step-size advice.
+    fn max_stiffness(&self) -> f64 {
+        0.0
+    }
+}
