@@ -13,6 +13,14 @@
 use super::ordering::{bandwidth, reverse_cuthill_mckee};
 use super::{Scalar, Sparse};
 
+/// The SIMD level of this CPU, detected once: `pulp::Arch::new()` runs
+/// CPUID, which traps to the hypervisor on virtual machines (~µs), far too
+/// slow to repeat per solve.
+fn arch() -> pulp::Arch {
+    static ARCH: std::sync::OnceLock<pulp::Arch> = std::sync::OnceLock::new();
+    *ARCH.get_or_init(pulp::Arch::new)
+}
+
 /// DOF permutation and bandwidths of a sparsity pattern.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandedLayout {
@@ -126,6 +134,10 @@ pub struct BandedLu<T: Scalar> {
     ku: usize,
     /// 1 / (largest |entry| of each row), for scaled pivoting.
     row_scale: Vec<f64>,
+    /// L multipliers stored by column (kl per row) and reciprocal pivots,
+    /// copied after factorisation so that solves run on contiguous slices.
+    lcol: Vec<T>,
+    inv_diag: Vec<T>,
 }
 
 /// Threshold of the partial pivoting: the diagonal is kept when its
@@ -151,6 +163,8 @@ impl<T: Scalar> BandedLu<T> {
             ext: vec![0; layout.n],
             ku: layout.ku,
             row_scale: vec![1.0; layout.n],
+            lcol: vec![T::zero(); layout.n * layout.kl.max(1)],
+            inv_diag: vec![T::zero(); layout.n],
         }
     }
 
@@ -179,7 +193,7 @@ impl<T: Scalar> BandedLu<T> {
                 self.0.factor_impl()
             }
         }
-        pulp::Arch::new().dispatch(Op(self))
+        arch().dispatch(Op(self))
     }
 
     #[inline(always)]
@@ -262,6 +276,18 @@ impl<T: Scalar> BandedLu<T> {
                 }
             }
         }
+        // contiguous copies for the solves
+        for i in 0..n {
+            self.inv_diag[i] = T::from_real(1.0) / self.a[i * w + kl];
+            for k in 0..kl {
+                let r = i + 1 + k;
+                self.lcol[i * kl + k] = if r < n {
+                    self.a[r * w + (i + kl - r)]
+                } else {
+                    T::zero()
+                };
+            }
+        }
         Ok(())
     }
 
@@ -276,13 +302,13 @@ impl<T: Scalar> BandedLu<T> {
                 self.0.solve_impl(self.1)
             }
         }
-        pulp::Arch::new().dispatch(Op(self, b))
+        arch().dispatch(Op(self, b))
     }
 
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn solve_impl(&self, b: &mut [T]) {
-        let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
+        let (n, kl, w) = (self.n, self.kl, self.width);
         for i in 0..n {
             let p = self.piv[i];
             if p != i {
@@ -292,18 +318,30 @@ impl<T: Scalar> BandedLu<T> {
             if bi == T::zero() {
                 continue;
             }
-            for r in i + 1..=(i + kl).min(n - 1) {
-                b[r] -= self.a[r * w + (i + kl - r)] * bi;
+            let len = kl.min(n - 1 - i);
+            let lc = &self.lcol[i * kl..i * kl + len];
+            for (br, l) in b[i + 1..i + 1 + len].iter_mut().zip(lc) {
+                *br -= *l * bi;
             }
         }
-        let _ = ku2;
         for i in (0..n).rev() {
-            let mut s = b[i];
             let ri = i * w + kl - i;
-            for c in i + 1..=self.ext[i] {
-                s -= self.a[ri + c] * b[c];
+            let e = self.ext[i];
+            let row = &self.a[ri + i + 1..ri + e + 1];
+            let xs = &b[i + 1..e + 1];
+            // four partial sums break the dependency chain of the dot product
+            let mut acc = [T::zero(); 4];
+            let chunks = row.len() / 4;
+            for c in 0..chunks {
+                for k in 0..4 {
+                    acc[k] += row[4 * c + k] * xs[4 * c + k];
+                }
             }
-            b[i] = s / self.a[i * w + kl];
+            for k in 4 * chunks..row.len() {
+                acc[0] += row[k] * xs[k];
+            }
+            let s = b[i] - ((acc[0] + acc[1]) + (acc[2] + acc[3]));
+            b[i] = s * self.inv_diag[i];
         }
     }
 }
@@ -363,7 +401,7 @@ impl Pencil {
                 self.0.fill_impl(self.1, self.2)
             }
         }
-        pulp::Arch::new().dispatch(Op(self, lu, coeffs))
+        arch().dispatch(Op(self, lu, coeffs))
     }
 
     #[inline(always)]
