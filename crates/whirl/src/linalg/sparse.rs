@@ -39,42 +39,86 @@ impl Triplets {
             }
         }
         out.retain(|e| e.2 != 0.0);
-        Sparse {
-            n: self.n,
-            entries: out,
-        }
+        Sparse::from_sorted(self.n, out)
     }
 }
 
-/// A square sparse matrix as a sorted (row-major) coordinate list.
+/// A square sparse matrix as a sorted (row-major) coordinate list, with a
+/// compressed-row copy (row pointers, columns, values) for fast products.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Sparse {
     /// Dimension.
     pub n: usize,
     /// (row, col, value), sorted, unique.
     pub entries: Vec<(usize, usize, f64)>,
+    row_ptr: Vec<usize>,
+    cols: Vec<u32>,
+    vals: Vec<f64>,
 }
 
 impl Sparse {
     /// Zero n×n.
     pub fn zeros(n: usize) -> Self {
+        Sparse::from_sorted(n, Vec::new())
+    }
+
+    /// From sorted, unique (row, col, value) entries.
+    fn from_sorted(n: usize, entries: Vec<(usize, usize, f64)>) -> Self {
+        let mut row_ptr = vec![0usize; n + 1];
+        for &(i, _, _) in &entries {
+            row_ptr[i + 1] += 1;
+        }
+        for i in 0..n {
+            row_ptr[i + 1] += row_ptr[i];
+        }
+        let cols = entries.iter().map(|e| e.1 as u32).collect();
+        let vals = entries.iter().map(|e| e.2).collect();
         Sparse {
             n,
-            entries: Vec::new(),
+            entries,
+            row_ptr,
+            cols,
+            vals,
         }
     }
+
     /// y = A x.
     pub fn matvec<T: super::Scalar>(&self, x: &[T], y: &mut [T]) {
-        y.iter_mut().for_each(|v| *v = T::zero());
-        for &(i, j, v) in &self.entries {
-            y[i] += T::from_real(v) * x[j];
+        for (i, yi) in y.iter_mut().enumerate().take(self.n) {
+            *yi = self.row_dot(i, x);
         }
     }
+
     /// y += a·A x.
     pub fn matvec_add<T: super::Scalar>(&self, a: T, x: &[T], y: &mut [T]) {
-        for &(i, j, v) in &self.entries {
-            y[i] += a * T::from_real(v) * x[j];
+        for (i, yi) in y.iter_mut().enumerate().take(self.n) {
+            let s = self.row_dot(i, x);
+            if s != T::zero() {
+                *yi += a * s;
+            }
         }
+    }
+
+    /// Dot product of row i with x, with four partial sums: rows hold ~15
+    /// entries, and a single running sum is a chain of dependent additions
+    /// that costs 3–4× more than the arithmetic.
+    #[inline(always)]
+    fn row_dot<T: super::Scalar>(&self, i: usize, x: &[T]) -> T {
+        let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+        let cols = &self.cols[a..b];
+        let vals = &self.vals[a..b];
+        let mut acc = [T::zero(); 4];
+        let chunks = cols.len() / 4;
+        for c in 0..chunks {
+            for k in 0..4 {
+                let j = 4 * c + k;
+                acc[k] += x[cols[j] as usize].mul_real(vals[j]);
+            }
+        }
+        for j in 4 * chunks..cols.len() {
+            acc[0] += x[cols[j] as usize].mul_real(vals[j]);
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
     /// Value at (i, j) (binary search; for tests and small lookups).
     pub fn get(&self, i: usize, j: usize) -> f64 {
