@@ -99,6 +99,7 @@ impl Sparse {
         }
     }
 
+    #[allow(clippy::needless_range_loop)] // explicit lanes of the partial sums
     /// Dot product of row i with x, with four partial sums: rows hold ~15
     /// entries, and a single running sum is a chain of dependent additions
     /// that costs 3–4× more than the arithmetic.
