@@ -11,7 +11,7 @@ pub mod sparse;
 
 pub use banded::{BandedLayout, BandedLu};
 pub use scalar::Scalar;
-pub use sparse::{Sparse, Triplets};
+pub use sparse::{Sparse, SparsePair, Triplets};
 
 /// Complex double.
 pub type C64 = num_complex::Complex64;

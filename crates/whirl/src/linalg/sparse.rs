@@ -152,3 +152,59 @@ impl Sparse {
         self.entries.iter().fold(0.0, |m, e| m.max(e.2.abs()))
     }
 }
+
+/// Two sparse matrices on their union pattern (compressed rows), for the
+/// fused product y += A·x₁ + B·x₂ in one pass — the effective load of an
+/// implicit step needs M·(…) + D·(…) every step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SparsePair {
+    row_ptr: Vec<usize>,
+    cols: Vec<u32>,
+    va: Vec<f64>,
+    vb: Vec<f64>,
+}
+
+impl SparsePair {
+    /// Merge `a` and `b` (same dimension).
+    pub fn new(a: &Sparse, b: &Sparse) -> Self {
+        let n = a.n;
+        let mut keys: Vec<(usize, usize)> = a
+            .entries
+            .iter()
+            .chain(b.entries.iter())
+            .map(|e| (e.0, e.1))
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        let mut row_ptr = vec![0usize; n + 1];
+        for &(i, _) in &keys {
+            row_ptr[i + 1] += 1;
+        }
+        for i in 0..n {
+            row_ptr[i + 1] += row_ptr[i];
+        }
+        let cols = keys.iter().map(|k| k.1 as u32).collect();
+        let va = keys.iter().map(|&(i, j)| a.get(i, j)).collect();
+        let vb = keys.iter().map(|&(i, j)| b.get(i, j)).collect();
+        SparsePair {
+            row_ptr,
+            cols,
+            va,
+            vb,
+        }
+    }
+
+    /// y += A·x1 + B·x2.
+    pub fn apply_add(&self, x1: &[f64], x2: &[f64], y: &mut [f64]) {
+        for (i, yi) in y.iter_mut().enumerate().take(self.row_ptr.len() - 1) {
+            let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+            let (mut s1, mut s2) = (0.0, 0.0);
+            for k in a..b {
+                let c = self.cols[k] as usize;
+                s1 += self.va[k] * x1[c];
+                s2 += self.vb[k] * x2[c];
+            }
+            *yi += s1 + s2;
+        }
+    }
+}

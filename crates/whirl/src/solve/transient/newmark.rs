@@ -188,6 +188,8 @@ pub fn newmark(
     let k_skew = Sparse::combine(0.5, &sys.k, -0.5, &transpose(&sys.k));
     let k_sym = Sparse::combine(0.5, &sys.k, 0.5, &transpose(&sys.k));
 
+    let md = crate::linalg::SparsePair::new(&sys.m, &d);
+    let skew_free = k_skew.entries.is_empty();
     let pencil = Pencil::new(&[&sys.m, &d, &sys.k], &[]);
     let mut keff = BandedLu::<f64>::new(&pencil.layout);
     pencil.fill(&mut keff, &[a0, a1, 1.0]);
@@ -284,8 +286,7 @@ pub fn newmark(
             tmp2[i] = a1 * u[i] + a4 * v[i] + a5 * acc[i];
         }
         rhs.copy_from_slice(&f_new);
-        sys.m.matvec_add(1.0, &tmp, &mut rhs);
-        d.matvec_add(1.0, &tmp2, &mut rhs);
+        md.apply_add(&tmp, &tmp2, &mut rhs);
         pencil.layout.to_solver(&rhs, &mut sol);
         keff.solve_in_place(&mut sol);
         pencil.layout.from_solver(&sol, &mut u_new); // linear part u_L
@@ -344,9 +345,11 @@ pub fn newmark(
         rhs.iter_mut().for_each(|x| *x = 0.0);
         c_sym.matvec_add(1.0, &tmp, &mut rhs);
         w_diss += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
-        rhs.iter_mut().for_each(|x| *x = 0.0);
-        k_skew.matvec_add(1.0, &tmp2, &mut rhs);
-        w_circ += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
+        if !skew_free {
+            rhs.iter_mut().for_each(|x| *x = 0.0);
+            k_skew.matvec_add(1.0, &tmp2, &mut rhs);
+            w_circ += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
+        }
 
         std::mem::swap(&mut u, &mut u_new);
         std::mem::swap(&mut v, &mut v_new);
