@@ -357,7 +357,7 @@ pub fn newmark(
         std::mem::swap(&mut f, &mut f_new);
         std::mem::swap(&mut fnl, &mut fnl_new);
         if m > 0 {
-            commit(elements, &cond, &u, &v, t, w * t, w);
+            commit(elements, &mut cond, &u, &v, t, w * t, w);
         }
         if k % opts.record_every == 0 {
             record(t, &u, &v, &acc, &mut times, &mut cols);
@@ -586,23 +586,25 @@ fn newton(
 
 fn commit(
     elements: &mut [Box<dyn ForceElement>],
-    cond: &Condensed,
+    cond: &mut Condensed,
     u: &[f64],
     v: &[f64],
     t: f64,
     phi: f64,
     w: f64,
 ) {
+    // reuse the per-element buffers: no allocation inside the step loop
     for (e, el) in elements.iter_mut().enumerate() {
-        let q: Vec<f64> = el.dofs().iter().map(|&d| u[d]).collect();
-        let qv: Vec<f64> = el.dofs().iter().map(|&d| v[d]).collect();
-        let _ = &cond.map[e];
+        for (l, &d) in el.dofs().iter().enumerate() {
+            cond.eq[e][l] = u[d];
+            cond.ev[e][l] = v[d];
+        }
         el.commit(&ElementState {
             t,
             phi,
             omega: w,
-            q: &q,
-            v: &qv,
+            q: &cond.eq[e],
+            v: &cond.ev[e],
         });
     }
 }
