@@ -1,5 +1,6 @@
 //! Integration tests of the whirl library (one test binary keeps link time low).
 
+mod alloc;
 mod common;
 mod conventions;
 mod elements;

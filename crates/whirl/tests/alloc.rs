@@ -1,0 +1,80 @@
+//! Zero heap allocations per time step (issue 3): a counting global
+//! allocator (active only on the thread that asks, so parallel tests do not
+//! interfere) shows that runs of 1000 and 3000 steps allocate exactly the
+//! same number of times — with and without a nonlinear force element.
+
+use crate::common::example;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use whirl::forces::ring::PenaltyRing;
+use whirl::forces::ForceElement;
+use whirl::model::Model;
+use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+use whirl::solve::transient::{Loads, Probe};
+
+struct Counting;
+
+thread_local! {
+    static ON: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if ON.with(|o| o.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if ON.with(|o| o.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<F: FnOnce()>(f: F) -> usize {
+    COUNT.with(|c| c.set(0));
+    ON.with(|o| o.set(true));
+    f();
+    ON.with(|o| o.set(false));
+    COUNT.with(|c| c.get())
+}
+
+#[test]
+fn newmark_steps_do_not_allocate() {
+    let m = Model::from_file(&example("two_disk_rotor.toml")).unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    let (dy, dz) = (sys.dofs.rotor_dof(0, 10, 0), sys.dofs.rotor_dof(0, 10, 1));
+    let loads = Loads::from_system(&sys);
+    let probes = [Probe::displacement(&sys, dy)];
+    for with_ring in [false, true] {
+        let run = |steps: usize| {
+            let mut el: Vec<Box<dyn ForceElement>> = if with_ring {
+                vec![Box::new(PenaltyRing::fixed("ring", [dy, dz], 2e-4, 8e7))]
+            } else {
+                vec![]
+            };
+            let opts = NewmarkOptions::new(1e-4, steps as f64 * 1e-4, whirl::rpm_to_rad_s(1680.0));
+            count(|| {
+                let r = newmark(&sys, &opts, &loads, &mut el, &probes, None).unwrap();
+                assert_eq!(r.steps, steps);
+            })
+        };
+        let (a, b) = (run(1000), run(3000));
+        // the counter works: setting up a run does allocate
+        assert!(a > 0);
+        assert_eq!(
+            a, b,
+            "allocations depend on the step count (ring: {with_ring}): {a} vs {b}"
+        );
+    }
+}
