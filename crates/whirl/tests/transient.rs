@@ -273,3 +273,56 @@ fn jeffcott_full_annular_rub_matches_closed_form() {
     assert!((rmax - exact).abs() / exact < 1e-4 && (rmin - exact).abs() / exact < 1e-4);
     assert!(r.energy.relative_residual < 1e-8);
 }
+
+#[test]
+fn rk4_fourth_order_convergence_and_energy_balance() {
+    use whirl::solve::transient::rk4::{rk4, Rk4Options};
+    // the same damped oscillator (lumped body) as the Newmark order test
+    let (m, k, zeta): (f64, f64, f64) = (2.0, 8.0e4, 0.05);
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let src = format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='b'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
+    );
+    let sys = system_from_str(&src);
+    let dof = sys.dofs.body_dof(0, 0);
+    let wn = (k / m).sqrt();
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let x0 = 1e-3;
+    let t_end = 0.2;
+    let exact = x0
+        * (-zeta * wn * t_end).exp()
+        * ((wd * t_end).cos() + zeta * wn / wd * (wd * t_end).sin());
+    // the rotor's own modes (~10 kHz) bound the explicit step: h·ω_max < 2.8
+    let mut errs = Vec::new();
+    for steps in [2000usize, 4000, 8000] {
+        let mut u0 = vec![0.0; sys.n()];
+        u0[dof] = x0;
+        let v0 = vec![0.0; sys.n()];
+        let opts = Rk4Options {
+            dt: t_end / steps as f64,
+            t_end,
+            speed: 0.0,
+            record_every: 1,
+            record_from: 0.0,
+        };
+        let r = rk4(
+            &sys,
+            &opts,
+            &Loads::default(),
+            &mut [],
+            &[Probe::displacement(&sys, dof)],
+            Some((&u0, &v0)),
+        )
+        .unwrap();
+        errs.push((*r.channels[0].1.last().unwrap() - exact).abs());
+        assert!(r.energy.relative_residual < 1e-8, "{:?}", r.energy);
+    }
+    eprintln!("RK4 errors at 2000/4000/8000 steps: {errs:?}");
+    for w in errs.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (order - 4.0).abs() < 0.2,
+            "observed order {order:.3} from {errs:?}"
+        );
+    }
+}

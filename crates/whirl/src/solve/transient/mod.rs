@@ -8,6 +8,7 @@
 //! implicit integrator and the `whirl simulate` command follow.
 
 pub mod newmark;
+pub mod rk4;
 
 use crate::system::excitation::{HalfSine, UnbalanceForce};
 use crate::system::System;

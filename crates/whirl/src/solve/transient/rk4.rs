@@ -1,0 +1,286 @@
+//! Classic fixed-step fourth-order Runge–Kutta on the first-order form
+//! u̇ = v, M v̇ = f(t) + f_nl(u, v, t) − (C + ΩG) v − K u at constant speed
+//! (paper 002 integrates its models this way with step 2π/(1000 ω)).
+//!
+//! M is factored once (banded LU); each stage is two sparse products, one
+//! banded solve and one evaluation of the force elements. The energy terms
+//! (load work, element work, dissipation, circulatory work) are integrated
+//! with the same RK4 weights, so the balance closes to the method's order.
+
+use super::{EnergyBalance, Loads, Probe, ProbeKind, TransientResult};
+use crate::forces::{ElementOutput, ElementState, ForceElement};
+use crate::linalg::banded::Pencil;
+use crate::linalg::{BandedLu, Sparse};
+use crate::system::System;
+use crate::SolveError;
+
+/// Options of an RK4 run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rk4Options {
+    /// Time step, s.
+    pub dt: f64,
+    /// End time, s.
+    pub t_end: f64,
+    /// Constant spin speed, rad/s.
+    pub speed: f64,
+    /// Record every k-th step.
+    pub record_every: usize,
+    /// Record from this time on, s.
+    pub record_from: f64,
+}
+
+struct Rhs<'a> {
+    sys: &'a System,
+    d: Sparse,
+    c: &'a Sparse,
+    k_skew: Sparse,
+    pencil: Pencil,
+    mlu: BandedLu<f64>,
+    loads: &'a Loads,
+    w: f64,
+    f: Vec<f64>,
+    r: Vec<f64>,
+    s: Vec<f64>,
+    tmp: Vec<f64>,
+    eq: Vec<Vec<f64>>,
+    ev: Vec<Vec<f64>>,
+    ef: Vec<Vec<f64>>,
+    ej: Vec<Vec<f64>>,
+    ejv: Vec<Vec<f64>>,
+}
+
+/// Powers at one stage: (load, elements, dissipation, circulatory), W.
+type Powers = [f64; 4];
+
+impl Rhs<'_> {
+    /// a = M⁻¹(f + f_nl − D v − K u); returns the stage powers.
+    fn eval(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        t: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+    ) -> Powers {
+        let n = u.len();
+        self.loads.eval(t, self.w * t, self.w, 0.0, &mut self.f);
+        let p_load: f64 = self.f.iter().zip(v).map(|(f, v)| f * v).sum();
+        self.r.copy_from_slice(&self.f);
+        let mut p_el = 0.0;
+        for (e, el) in elements.iter().enumerate() {
+            for (l, &dof) in el.dofs().iter().enumerate() {
+                self.eq[e][l] = u[dof];
+                self.ev[e][l] = v[dof];
+            }
+            self.ef[e].iter_mut().for_each(|x| *x = 0.0);
+            let state = ElementState {
+                t,
+                phi: self.w * t,
+                omega: self.w,
+                q: &self.eq[e],
+                v: &self.ev[e],
+            };
+            el.eval(
+                &state,
+                &mut ElementOutput {
+                    f: &mut self.ef[e],
+                    dfdq: &mut self.ej[e],
+                    dfdv: &mut self.ejv[e],
+                },
+            );
+            for (l, &dof) in el.dofs().iter().enumerate() {
+                self.r[dof] += self.ef[e][l];
+                p_el += self.ef[e][l] * v[dof];
+            }
+        }
+        self.d.matvec_add(-1.0, v, &mut self.r);
+        self.sys.k.matvec_add(-1.0, u, &mut self.r);
+        self.tmp.iter_mut().for_each(|x| *x = 0.0);
+        self.c.matvec_add(1.0, v, &mut self.tmp);
+        let p_diss: f64 = self.tmp.iter().zip(v).map(|(a, b)| a * b).sum();
+        let p_circ = if self.k_skew.entries.is_empty() {
+            0.0
+        } else {
+            self.tmp.iter_mut().for_each(|x| *x = 0.0);
+            self.k_skew.matvec_add(1.0, u, &mut self.tmp);
+            self.tmp.iter().zip(v).map(|(a, b)| a * b).sum()
+        };
+        self.pencil.layout.to_solver(&self.r, &mut self.s);
+        self.mlu.solve_in_place(&mut self.s);
+        self.pencil.layout.from_solver(&self.s, &mut a[..n]);
+        [p_load, p_el, p_diss, p_circ]
+    }
+}
+
+/// Integrate with classic RK4 from (u0, v0) (zeros when `None`).
+pub fn rk4(
+    sys: &System,
+    opts: &Rk4Options,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<TransientResult, SolveError> {
+    let n = sys.n();
+    let h = opts.dt;
+    if !(h > 0.0 && h.is_finite() && opts.t_end > 0.0 && opts.t_end.is_finite())
+        || opts.record_every == 0
+    {
+        return Err(SolveError::Argument {
+            name: "dt/t_end/record_every".into(),
+            reason: "must be positive".into(),
+        });
+    }
+    if sys.has_speed_dependence() {
+        return Err(SolveError::Argument {
+            name: "bearing table".into(),
+            reason: "speed-tabulated connections are not yet supported in transient runs".into(),
+        });
+    }
+    let w = opts.speed;
+    let pencil = Pencil::new(&[&sys.m], &[]);
+    let mut mlu = BandedLu::<f64>::new(&pencil.layout);
+    pencil.fill(&mut mlu, &[1.0]);
+    mlu.factor().map_err(|_| SolveError::Singular {
+        what: "mass matrix".into(),
+        hint: "every DOF needs mass".into(),
+    })?;
+    let kt = {
+        let mut t = crate::linalg::Triplets::new(n);
+        for &(i, j, v) in &sys.k.entries {
+            t.add(j, i, v);
+        }
+        t.build()
+    };
+    let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
+    let mut rhs = Rhs {
+        sys,
+        d: Sparse::combine(1.0, &sys.c, w, &sys.g),
+        c: &sys.c,
+        k_skew: Sparse::combine(0.5, &sys.k, -0.5, &kt),
+        pencil,
+        mlu,
+        loads,
+        w,
+        f: vec![0.0; n],
+        r: vec![0.0; n],
+        s: vec![0.0; n],
+        tmp: vec![0.0; n],
+        eq: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+        ev: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+        ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+        ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+        ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+    };
+    let k_sym = Sparse::combine(0.5, &sys.k, 0.5, &kt);
+    let (mut u, mut v) = match initial {
+        Some((u0, v0)) => (u0.to_vec(), v0.to_vec()),
+        None => (vec![0.0; n], vec![0.0; n]),
+    };
+    let energy = |u: &[f64], v: &[f64], tmp: &mut Vec<f64>| -> (f64, f64) {
+        sys.m.matvec(v, tmp);
+        let t: f64 = v.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum();
+        k_sym.matvec(u, tmp);
+        let p: f64 = u.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum();
+        (0.5 * t, 0.5 * p)
+    };
+    let mut etmp = vec![0.0; n];
+    let e0 = energy(&u, &v, &mut etmp);
+    let mut work = [0.0f64; 4];
+    let (mut a1, mut a2, mut a3, mut a4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
+    let (mut v2, mut v3, mut v4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let steps = (opts.t_end / h).round() as usize;
+    let mut times = Vec::with_capacity(steps / opts.record_every + 2);
+    let mut cols: Vec<Vec<f64>> = probes
+        .iter()
+        .map(|_| Vec::with_capacity(steps / opts.record_every + 2))
+        .collect();
+    let mut acc = vec![0.0; n];
+    let record = |t: f64,
+                  u: &[f64],
+                  v: &[f64],
+                  a: &[f64],
+                  times: &mut Vec<f64>,
+                  cols: &mut Vec<Vec<f64>>| {
+        if t + 1e-12 * h < opts.record_from {
+            return;
+        }
+        times.push(t);
+        for (p, c) in probes.iter().zip(cols.iter_mut()) {
+            c.push(match p.kind {
+                ProbeKind::Displacement => u[p.dof],
+                ProbeKind::Velocity => v[p.dof],
+                ProbeKind::Acceleration => a[p.dof],
+            });
+        }
+    };
+    rhs.eval(elements, 0.0, &u, &v, &mut acc);
+    record(0.0, &u, &v, &acc, &mut times, &mut cols);
+    for k in 0..steps {
+        let t = k as f64 * h;
+        let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
+        for i in 0..n {
+            us[i] = u[i] + 0.5 * h * v[i];
+            v2[i] = v[i] + 0.5 * h * a1[i];
+        }
+        let p2 = rhs.eval(elements, t + 0.5 * h, &us, &v2, &mut a2);
+        for i in 0..n {
+            us[i] = u[i] + 0.5 * h * v2[i];
+            v3[i] = v[i] + 0.5 * h * a2[i];
+        }
+        let p3 = rhs.eval(elements, t + 0.5 * h, &us, &v3, &mut a3);
+        for i in 0..n {
+            us[i] = u[i] + h * v3[i];
+            v4[i] = v[i] + h * a3[i];
+        }
+        let p4 = rhs.eval(elements, t + h, &us, &v4, &mut a4);
+        for i in 0..n {
+            u[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            vs[i] = v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+        }
+        std::mem::swap(&mut v, &mut vs);
+        for q in 0..4 {
+            work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
+        }
+        if !u.iter().all(|x| x.is_finite()) {
+            return Err(SolveError::NoConvergence {
+                what: "RK4".into(),
+                detail: format!("non-finite state at t = {:.6e} s (step too large?)", t + h),
+            });
+        }
+        if (k + 1) % opts.record_every == 0 {
+            if probes.iter().any(|p| p.kind == ProbeKind::Acceleration) {
+                rhs.eval(elements, t + h, &u, &v, &mut acc);
+            }
+            record(t + h, &u, &v, &acc, &mut times, &mut cols);
+        }
+    }
+    let e1 = energy(&u, &v, &mut etmp);
+    let [w_in, w_el, w_diss, w_circ] = work;
+    let (dk, dp) = (e1.0 - e0.0, e1.1 - e0.1);
+    let de = dk + dp;
+    let scale = [w_in, w_el, w_diss, w_circ, e0.0 + e0.1, e1.0 + e1.1]
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let resid = (w_in + w_el - w_diss - w_circ - de).abs();
+    rhs.eval(elements, steps as f64 * h, &u, &v, &mut acc);
+    Ok(TransientResult {
+        t: times,
+        channels: probes.iter().cloned().zip(cols).collect(),
+        steps,
+        factorizations: 1,
+        newton_iterations_max: 0,
+        newton_iterations_mean: 0.0,
+        energy: EnergyBalance {
+            input_work: w_in,
+            element_work: w_el,
+            delta_kinetic: dk,
+            delta_potential: dp,
+            dissipated: w_diss,
+            circulatory: w_circ,
+            relative_residual: if scale > 0.0 { resid / scale } else { 0.0 },
+        },
+        final_state: (u, v, acc),
+    })
+}
