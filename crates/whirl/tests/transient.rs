@@ -326,3 +326,86 @@ fn rk4_fourth_order_convergence_and_energy_balance() {
         );
     }
 }
+
+#[test]
+fn dopri_locates_contact_onset_of_a_jeffcott_rotor_started_at_resonance() {
+    use whirl::forces::ring::PenaltyRing;
+    use whirl::forces::ForceElement;
+    use whirl::solve::transient::dopri::{dopri5, DopriOptions};
+    use whirl::system::excitation::UnbalanceForce;
+    // undamped lumped Jeffcott rotor (a body on isotropic springs), unbalance
+    // m·e driven exactly at ω = √(k/m) from rest. Closed form:
+    // y = (eω/2) t sin ωt,  z = (e/2) sin ωt − (eω/2) t cos ωt;
+    // contact onset = first t with √(y² + z²) = c (found here by bisection).
+    let (m, k, e, c): (f64, f64, f64, f64) = (2.0, 8.0e4, 1e-5, 1e-3);
+    let w = (k / m).sqrt();
+    let src = format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='jeffcott'\nmass={m}\nky={k}\nkz={k}\n"
+    );
+    let sys = system_from_str(&src);
+    let (dy, dz) = (sys.dofs.body_dof(0, 0), sys.dofs.body_dof(0, 1));
+    let r = |t: f64| {
+        let y = 0.5 * e * w * t * (w * t).sin();
+        let z = 0.5 * e * (w * t).sin() - 0.5 * e * w * t * (w * t).cos();
+        (y * y + z * z).sqrt()
+    };
+    let mut t0 = 0.0;
+    let dt = 1e-5;
+    while r(t0 + dt) < c {
+        t0 += dt;
+    }
+    let (mut lo, mut hi) = (t0, t0 + dt);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) < c {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let exact = 0.5 * (lo + hi);
+    let loads = Loads {
+        unbalances: vec![UnbalanceForce {
+            y: dy,
+            z: dz,
+            me: m * e,
+            phase: 0.0,
+            speed_ratio: 1.0,
+            change: None,
+        }],
+        ..Default::default()
+    };
+    let mut el: Vec<Box<dyn ForceElement>> =
+        vec![Box::new(PenaltyRing::fixed("guide", [dy, dz], c, 1e6))];
+    let opts = DopriOptions {
+        rtol: 1e-11,
+        atol: 1e-15,
+        t_end: exact * 1.02,
+        speed: w,
+        h0: 1e-5,
+        h_max: 2e-3,
+        max_steps: 1_000_000,
+        event_tol: 1e-13,
+    };
+    let res = dopri5(
+        &sys,
+        &opts,
+        &loads,
+        &mut el,
+        &[Probe::displacement(&sys, dy)],
+        None,
+    )
+    .unwrap();
+    let first = res.events.first().expect("contact onset located");
+    let rel = (first.t - exact).abs() / exact;
+    eprintln!(
+        "contact onset: located {:.12} s, closed form {exact:.12} s ({rel:.1e}); {} steps, {} rejected, {} events",
+        first.t,
+        res.run.steps,
+        res.rejected,
+        res.events.len()
+    );
+    assert_eq!(first.direction, 1);
+    assert_eq!(first.element, "guide");
+    assert!(rel < 1e-6, "event time {} vs {exact}", first.t);
+}

@@ -55,6 +55,13 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
     }
     /// Scalar outputs at a state, one per name.
     fn outputs(&self, _s: &ElementState<'_>, _out: &mut [f64]) {}
+    /// Number of switching functions (contact opening/closing…) whose sign
+    /// changes are events for adaptive integrators (default: none).
+    fn n_switches(&self) -> usize {
+        0
+    }
+    /// Values of the switching functions at a state.
+    fn switches(&self, _s: &ElementState<'_>, _out: &mut [f64]) {}
     /// Largest stiffness the element can add (N/m), for step-size advice.
     fn max_stiffness(&self) -> f64 {
         0.0

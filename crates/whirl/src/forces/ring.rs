@@ -125,6 +125,14 @@ impl ForceElement for PenaltyRing {
     fn max_stiffness(&self) -> f64 {
         self.stiffness
     }
+    fn n_switches(&self) -> usize {
+        1
+    }
+    /// g = |d| − c: positive in contact.
+    fn switches(&self, s: &ElementState<'_>, out: &mut [f64]) {
+        let d = self.relative(s.q);
+        out[0] = (d[0] * d[0] + d[1] * d[1]).sqrt() - self.clearance;
+    }
 }
 
 #[cfg(test)]

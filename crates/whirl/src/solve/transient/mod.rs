@@ -7,6 +7,7 @@
 //! HHT-α, adaptive Dormand–Prince with events, RK4, speed ramps in the
 //! implicit integrator and the `whirl simulate` command follow.
 
+pub mod dopri;
 pub mod newmark;
 pub mod rk4;
 

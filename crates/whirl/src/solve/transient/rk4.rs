@@ -29,7 +29,8 @@ pub struct Rk4Options {
     pub record_from: f64,
 }
 
-struct Rhs<'a> {
+/// The first-order right-hand side shared by the explicit integrators.
+pub(super) struct Rhs<'a> {
     sys: &'a System,
     d: Sparse,
     c: &'a Sparse,
@@ -50,11 +51,11 @@ struct Rhs<'a> {
 }
 
 /// Powers at one stage: (load, elements, dissipation, circulatory), W.
-type Powers = [f64; 4];
+pub(super) type Powers = [f64; 4];
 
 impl Rhs<'_> {
     /// a = M⁻¹(f + f_nl − D v − K u); returns the stage powers.
-    fn eval(
+    pub(super) fn eval(
         &mut self,
         elements: &[Box<dyn ForceElement>],
         t: f64,
@@ -112,6 +113,55 @@ impl Rhs<'_> {
     }
 }
 
+impl<'a> Rhs<'a> {
+    /// Factor M and prepare buffers; also returns the symmetric part of K
+    /// (for the potential energy).
+    pub(super) fn new(
+        sys: &'a System,
+        loads: &'a Loads,
+        elements: &[Box<dyn ForceElement>],
+        w: f64,
+    ) -> Result<(Self, Sparse), SolveError> {
+        let n = sys.n();
+        let pencil = Pencil::new(&[&sys.m], &[]);
+        let mut mlu = BandedLu::<f64>::new(&pencil.layout);
+        pencil.fill(&mut mlu, &[1.0]);
+        mlu.factor().map_err(|_| SolveError::Singular {
+            what: "mass matrix".into(),
+            hint: "every DOF needs mass".into(),
+        })?;
+        let kt = {
+            let mut t = crate::linalg::Triplets::new(n);
+            for &(i, j, v) in &sys.k.entries {
+                t.add(j, i, v);
+            }
+            t.build()
+        };
+        let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
+        let rhs = Rhs {
+            sys,
+            d: Sparse::combine(1.0, &sys.c, w, &sys.g),
+            c: &sys.c,
+            k_skew: Sparse::combine(0.5, &sys.k, -0.5, &kt),
+            pencil,
+            mlu,
+            loads,
+            w,
+            f: vec![0.0; n],
+            r: vec![0.0; n],
+            s: vec![0.0; n],
+            tmp: vec![0.0; n],
+            eq: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+            ev: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+            ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+            ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+            ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+        };
+        let k_sym = Sparse::combine(0.5, &sys.k, 0.5, &kt);
+        Ok((rhs, k_sym))
+    }
+}
+
 /// Integrate with classic RK4 from (u0, v0) (zeros when `None`).
 pub fn rk4(
     sys: &System,
@@ -138,41 +188,7 @@ pub fn rk4(
         });
     }
     let w = opts.speed;
-    let pencil = Pencil::new(&[&sys.m], &[]);
-    let mut mlu = BandedLu::<f64>::new(&pencil.layout);
-    pencil.fill(&mut mlu, &[1.0]);
-    mlu.factor().map_err(|_| SolveError::Singular {
-        what: "mass matrix".into(),
-        hint: "every DOF needs mass".into(),
-    })?;
-    let kt = {
-        let mut t = crate::linalg::Triplets::new(n);
-        for &(i, j, v) in &sys.k.entries {
-            t.add(j, i, v);
-        }
-        t.build()
-    };
-    let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
-    let mut rhs = Rhs {
-        sys,
-        d: Sparse::combine(1.0, &sys.c, w, &sys.g),
-        c: &sys.c,
-        k_skew: Sparse::combine(0.5, &sys.k, -0.5, &kt),
-        pencil,
-        mlu,
-        loads,
-        w,
-        f: vec![0.0; n],
-        r: vec![0.0; n],
-        s: vec![0.0; n],
-        tmp: vec![0.0; n],
-        eq: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-        ev: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-        ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-        ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
-        ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
-    };
-    let k_sym = Sparse::combine(0.5, &sys.k, 0.5, &kt);
+    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, w)?;
     let (mut u, mut v) = match initial {
         Some((u0, v0)) => (u0.to_vec(), v0.to_vec()),
         None => (vec![0.0; n], vec![0.0; n]),
