@@ -409,3 +409,82 @@ fn dopri_locates_contact_onset_of_a_jeffcott_rotor_started_at_resonance() {
     assert_eq!(first.element, "guide");
     assert!(rel < 1e-6, "event time {} vs {exact}", first.t);
 }
+
+#[test]
+fn half_sine_impulse_acts_at_the_right_time_direction_and_magnitude() {
+    use whirl::solve::transient::dopri::{dopri5, DopriOptions};
+    use whirl::system::excitation::HalfSine;
+    // a free lumped body (no supports) hit by paper 001's pulse (80 N, 250 Hz
+    // half-sine = 2 ms, at 45° between −y and −z): afterwards m·v = impulse
+    // 2Aτ/π along the pulse direction, and x(t) = (I/m)(t − t0 − τ/2)
+    // (symmetric pulse: its centroid is at mid-duration). The step limit
+    // (0.05 s) is 25× the pulse: only the breakpoints keep it from being skipped.
+    let m = 0.7;
+    let src = format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='free'\nmass={m}\n"
+    );
+    let sys = system_from_str(&src);
+    let (dy, dz) = (sys.dofs.body_dof(0, 0), sys.dofs.body_dof(0, 1));
+    let pulse = HalfSine {
+        y: dy,
+        z: dz,
+        amplitude: 80.0,
+        start: 0.1234,
+        duration: 1.0 / 500.0,
+        angle: 225f64.to_radians(),
+    };
+    let imp = pulse.impulse();
+    let loads = Loads {
+        impulses: vec![pulse.clone()],
+        ..Default::default()
+    };
+    let opts = DopriOptions {
+        rtol: 1e-10,
+        atol: 1e-14,
+        t_end: 0.3,
+        speed: 0.0,
+        h0: 1e-3,
+        h_max: 0.05,
+        max_steps: 100_000,
+        event_tol: 1e-12,
+    };
+    let res = dopri5(
+        &sys,
+        &opts,
+        &loads,
+        &mut [],
+        &[Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)],
+        None,
+    )
+    .unwrap();
+    let (u, v, _) = &res.run.final_state;
+    let dir = (225f64.to_radians().cos(), 225f64.to_radians().sin());
+    let vmag = imp / m;
+    assert!(
+        (v[dy] - vmag * dir.0).abs() <= 1e-6 * vmag && (v[dz] - vmag * dir.1).abs() <= 1e-6 * vmag,
+        "v = ({}, {}), expected {vmag} along 225°",
+        v[dy],
+        v[dz]
+    );
+    let x = vmag * (0.3 - pulse.start - 0.5 * pulse.duration);
+    assert!(
+        (u[dy] - x * dir.0).abs() <= 1e-6 * x.abs() && (u[dz] - x * dir.1).abs() <= 1e-6 * x.abs(),
+        "x = ({}, {}), expected {x}",
+        u[dy],
+        u[dz]
+    );
+    // nothing moves before the pulse
+    let before = res
+        .run
+        .t
+        .iter()
+        .zip(&res.run.channels[0].1)
+        .filter(|(t, _)| **t <= pulse.start)
+        .all(|(_, y)| *y == 0.0);
+    assert!(before);
+    eprintln!(
+        "impulse: {} steps; momentum error {:.1e}",
+        res.run.steps,
+        ((v[dy].hypot(v[dz]) * m) - imp).abs() / imp
+    );
+}

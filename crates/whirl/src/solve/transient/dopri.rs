@@ -5,6 +5,9 @@
 //! trial steps from the step start (not on an interpolant), the step is cut
 //! there, the event recorded, and integration continues in the new regime.
 //!
+//! Load discontinuities (impulse start/end, sudden unbalance) are
+//! breakpoints: a step ends on each, so a short pulse is never stepped over.
+//!
 //! Written here because the integrator must call the force elements and
 //! their switching functions on the structural first-order form and report
 //! the events; error control is the standard mixed absolute/relative RMS
@@ -233,6 +236,8 @@ pub fn dopri5(
         .iter()
         .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
         .collect();
+    let breaks = loads.breakpoints();
+    let mut next_break = 0usize;
     let mut t = 0.0;
     let mut h = o.h0.min(o.h_max);
     let (mut steps, mut rejected) = (0usize, 0usize);
@@ -255,7 +260,16 @@ pub fn dopri5(
                 detail: format!("step limit {} reached at t = {t:.6e} s", o.max_steps),
             });
         }
-        let hh = h.min(o.t_end - t);
+        while next_break < breaks.len() && breaks[next_break] <= t * (1.0 + 1e-15) {
+            next_break += 1;
+        }
+        let mut hh = h.min(o.t_end - t);
+        if let Some(&b) = breaks.get(next_break) {
+            // land exactly on the next load discontinuity
+            if b - t < hh {
+                hh = b - t;
+            }
+        }
         let err = step(&mut rhs, elements, &mut st, t, hh, &u, &v, &a, o);
         if !err.is_finite() || err > 1.0 {
             rejected += 1;

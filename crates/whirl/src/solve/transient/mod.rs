@@ -83,6 +83,22 @@ impl Loads {
         }
     }
 
+    /// Times where a load is discontinuous or switches on/off (impulse
+    /// start and end, sudden unbalance): adaptive integrators end a step on
+    /// each, so no short pulse is stepped over. Sorted.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut b: Vec<f64> = self
+            .impulses
+            .iter()
+            .flat_map(|p| [p.start, p.start + p.duration])
+            .chain(self.unbalances.iter().filter_map(|u| u.change.map(|c| c.0)))
+            .filter(|t| t.is_finite() && *t > 0.0)
+            .collect();
+        b.sort_by(f64::total_cmp);
+        b.dedup();
+        b
+    }
+
     /// Write the load vector at time t (spin angle phi, speed w, acceleration wdot) into `f`.
     pub fn eval(&self, t: f64, phi: f64, w: f64, wdot: f64, f: &mut [f64]) {
         if self.constant.is_empty() {
