@@ -488,3 +488,51 @@ fn half_sine_impulse_acts_at_the_right_time_direction_and_magnitude() {
         ((v[dy].hypot(v[dz]) * m) - imp).abs() / imp
     );
 }
+
+#[test]
+fn sudden_unbalance_acts_at_its_time_and_scales_the_response() {
+    // paper 001: unbalance ×1.2 at a given instant. Two-disk rotor at 3000 rpm,
+    // change at t0 = 1.0 s: identical to the unchanged run up to t0, different
+    // right after, and settling to 1.2 × the harmonic unbalance response.
+    let m = Model::from_file(&example("two_disk_rotor.toml")).unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    let rpm = 3000.0;
+    let w = whirl::rpm_to_rad_s(rpm);
+    let dy = sys.dofs.rotor_dof(0, 10, 0);
+    let probes = [Probe::displacement(&sys, dy)];
+    let t0 = 1.0;
+    let base = Loads::from_system(&sys);
+    let mut changed = base.clone();
+    for u in changed.unbalances.iter_mut() {
+        u.change = Some((t0, 1.2 * u.me, u.phase));
+    }
+    let opts = NewmarkOptions::new(1e-4, 2.6, w);
+    let a = newmark(&sys, &opts, &base, &mut [], &probes, None).unwrap();
+    let b = newmark(&sys, &opts, &changed, &mut [], &probes, None).unwrap();
+    let k0 = (t0 / 1e-4).round() as usize;
+    assert_eq!(
+        &a.channels[0].1[..k0],
+        &b.channels[0].1[..k0],
+        "must not act before t0"
+    );
+    assert!(
+        a.channels[0].1[k0 + 1] != b.channels[0].1[k0 + 1],
+        "must act right after t0"
+    );
+    let exact = unbalance_response(&sys, &[rpm], &[(0, 10)]).unwrap().nodes[0].y[0].norm();
+    let period = (2.0 * PI / w / 1e-4).round() as usize;
+    let amp = |col: &[f64], t: &[f64], end: usize| {
+        let n = 10 * period;
+        let mut c = C64::new(0.0, 0.0);
+        for j in end - n..end {
+            c += C64::from_polar(col[j], -w * t[j]);
+        }
+        (c * (2.0 / n as f64)).norm()
+    };
+    let last = b.t.len();
+    let after = amp(&b.channels[0].1, &b.t, last);
+    assert!(
+        (after / exact - 1.2).abs() < 5e-3 * 1.2,
+        "after: {after} vs 1.2 × {exact}"
+    );
+}
