@@ -11,6 +11,15 @@ use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
 use whirl::solve::transient::{Loads, Probe};
 use whirl::solve::unbalance::unbalance_response;
 
+/// A lumped body (mass m, springs k and dampers c to ground in y and z)
+/// beside an uncoupled short rotor (a model needs one): exactly a damped
+/// oscillator per direction.
+fn body_model(name: &str, m: f64, k: f64, c: f64) -> String {
+    format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='{name}'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
+    )
+}
+
 #[test]
 fn settles_to_the_unbalance_response() {
     let m = Model::from_file(&example("two_disk_rotor.toml")).unwrap();
@@ -148,9 +157,7 @@ fn second_order_convergence_on_a_damped_oscillator() {
     // oscillator; the rotor is present (a model needs one) but uncoupled
     let (m, k, zeta): (f64, f64, f64) = (2.0, 8.0e4, 0.05);
     let c = 2.0 * zeta * (k * m).sqrt();
-    let src = format!(
-        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='b'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
-    );
+    let src = body_model("b", m, k, c);
     let sys = system_from_str(&src);
     let dof = sys.dofs.body_dof(0, 0);
     let wn = (k / m).sqrt();
@@ -280,9 +287,7 @@ fn rk4_fourth_order_convergence_and_energy_balance() {
     // the same damped oscillator (lumped body) as the Newmark order test
     let (m, k, zeta): (f64, f64, f64) = (2.0, 8.0e4, 0.05);
     let c = 2.0 * zeta * (k * m).sqrt();
-    let src = format!(
-        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='b'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
-    );
+    let src = body_model("b", m, k, c);
     let sys = system_from_str(&src);
     let dof = sys.dofs.body_dof(0, 0);
     let wn = (k / m).sqrt();
@@ -339,9 +344,7 @@ fn dopri_locates_contact_onset_of_a_jeffcott_rotor_started_at_resonance() {
     // contact onset = first t with √(y² + z²) = c (found here by bisection).
     let (m, k, e, c): (f64, f64, f64, f64) = (2.0, 8.0e4, 1e-5, 1e-3);
     let w = (k / m).sqrt();
-    let src = format!(
-        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='jeffcott'\nmass={m}\nky={k}\nkz={k}\n"
-    );
+    let src = body_model("jeffcott", m, k, 0.0);
     let sys = system_from_str(&src);
     let (dy, dz) = (sys.dofs.body_dof(0, 0), sys.dofs.body_dof(0, 1));
     let r = |t: f64| {
@@ -420,9 +423,7 @@ fn half_sine_impulse_acts_at_the_right_time_direction_and_magnitude() {
     // (symmetric pulse: its centroid is at mid-duration). The step limit
     // (0.05 s) is 25× the pulse: only the breakpoints keep it from being skipped.
     let m = 0.7;
-    let src = format!(
-        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='free'\nmass={m}\n"
-    );
+    let src = body_model("free", m, 0.0, 0.0);
     let sys = system_from_str(&src);
     let (dy, dz) = (sys.dofs.body_dof(0, 0), sys.dofs.body_dof(0, 1));
     let pulse = HalfSine {

@@ -15,7 +15,7 @@
 //! to [0.2, 5]).
 
 use super::rk4::Rhs;
-use super::{EnergyBalance, Loads, Probe, ProbeKind, TransientResult};
+use super::{EnergyBalance, Loads, Probe, TransientResult};
 use crate::forces::{ElementState, ForceElement};
 use crate::system::System;
 use crate::SolveError;
@@ -242,17 +242,8 @@ pub fn dopri5(
     let mut h = o.h0.min(o.h_max);
     let (mut steps, mut rejected) = (0usize, 0usize);
     let mut events = Vec::new();
-    let mut times = vec![0.0];
-    let mut cols: Vec<Vec<f64>> = probes
-        .iter()
-        .map(|p| {
-            vec![match p.kind {
-                ProbeKind::Displacement => u[p.dof],
-                ProbeKind::Velocity => v[p.dof],
-                ProbeKind::Acceleration => a[p.dof],
-            }]
-        })
-        .collect();
+    let mut rec = super::Recorder::new(probes, 0.0, 1024);
+    rec.push(0.0, 0.0, &u, &v, &a);
     while t < o.t_end * (1.0 - 1e-15) {
         if steps + rejected >= o.max_steps {
             return Err(SolveError::NoConvergence {
@@ -377,22 +368,16 @@ pub fn dopri5(
             });
         }
         steps += 1;
-        times.push(t);
-        for (p, c) in probes.iter().zip(cols.iter_mut()) {
-            c.push(match p.kind {
-                ProbeKind::Displacement => u[p.dof],
-                ProbeKind::Velocity => v[p.dof],
-                ProbeKind::Acceleration => a[p.dof],
-            });
-        }
+        rec.push(t, 0.0, &u, &v, &a);
         if crossing.is_none() {
             h = (hh * (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0)).min(o.h_max);
         }
     }
+    let (times, channels) = rec.finish();
     Ok(DopriResult {
         run: TransientResult {
             t: times,
-            channels: probes.iter().cloned().zip(cols).collect(),
+            channels,
             steps,
             factorizations: 1,
             newton_iterations_max: 0,

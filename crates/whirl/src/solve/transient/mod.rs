@@ -119,6 +119,56 @@ impl Loads {
     }
 }
 
+/// Collects probe samples during a run (capacity reserved up front, so
+/// recording does not allocate inside the step loop).
+#[derive(Debug)]
+pub(crate) struct Recorder<'a> {
+    probes: &'a [Probe],
+    from: f64,
+    /// Sample times.
+    pub times: Vec<f64>,
+    /// One column per probe.
+    pub cols: Vec<Vec<f64>>,
+}
+
+impl<'a> Recorder<'a> {
+    /// Recorder for `probes`, keeping samples at t ≥ `from`, with room for `capacity` samples.
+    pub(crate) fn new(probes: &'a [Probe], from: f64, capacity: usize) -> Self {
+        Recorder {
+            probes,
+            from,
+            times: Vec::with_capacity(capacity),
+            cols: probes
+                .iter()
+                .map(|_| Vec::with_capacity(capacity))
+                .collect(),
+        }
+    }
+
+    /// Record the state at time t (`slack` absorbs round-off in t).
+    pub(crate) fn push(&mut self, t: f64, slack: f64, u: &[f64], v: &[f64], a: &[f64]) {
+        if t + slack < self.from {
+            return;
+        }
+        self.times.push(t);
+        for (p, c) in self.probes.iter().zip(self.cols.iter_mut()) {
+            c.push(match p.kind {
+                ProbeKind::Displacement => u[p.dof],
+                ProbeKind::Velocity => v[p.dof],
+                ProbeKind::Acceleration => a[p.dof],
+            });
+        }
+    }
+
+    /// The recorded channels, paired with their probes.
+    pub(crate) fn finish(self) -> (Vec<f64>, Vec<(Probe, Vec<f64>)>) {
+        (
+            self.times,
+            self.probes.iter().cloned().zip(self.cols).collect(),
+        )
+    }
+}
+
 /// Energy balance of a run, J: input work = Δ(kinetic + potential) +
 /// dissipated + circulatory work (+ element work on the input side), and
 /// the relative residual.

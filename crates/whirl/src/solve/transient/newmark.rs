@@ -19,7 +19,7 @@
 //! residual is therefore round-off (plus the Newton tolerance) — a strong
 //! check of the implementation; the force elements' work is reported apart.
 
-use super::{EnergyBalance, Loads, Probe, ProbeKind, TransientResult};
+use super::{EnergyBalance, Loads, Probe, TransientResult};
 use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
@@ -252,30 +252,8 @@ pub fn newmark(
     let (mut newton_total, mut newton_max) = (0usize, 0usize);
 
     let steps = (opts.t_end / h).round() as usize;
-    let mut times = Vec::with_capacity(steps / opts.record_every + 2);
-    let mut cols: Vec<Vec<f64>> = probes
-        .iter()
-        .map(|_| Vec::with_capacity(steps / opts.record_every + 2))
-        .collect();
-    let record = |t: f64,
-                  u: &[f64],
-                  v: &[f64],
-                  a: &[f64],
-                  times: &mut Vec<f64>,
-                  cols: &mut Vec<Vec<f64>>| {
-        if t + 1e-12 * h < opts.record_from {
-            return;
-        }
-        times.push(t);
-        for (p, c) in probes.iter().zip(cols.iter_mut()) {
-            c.push(match p.kind {
-                ProbeKind::Displacement => u[p.dof],
-                ProbeKind::Velocity => v[p.dof],
-                ProbeKind::Acceleration => a[p.dof],
-            });
-        }
-    };
-    record(0.0, &u, &v, &acc, &mut times, &mut cols);
+    let mut rec = super::Recorder::new(probes, opts.record_from, steps / opts.record_every + 2);
+    rec.push(0.0, 1e-12 * h, &u, &v, &acc);
 
     for k in 1..=steps {
         let t = k as f64 * h;
@@ -360,7 +338,7 @@ pub fn newmark(
             commit(elements, &mut cond, &u, &v, t, w * t, w);
         }
         if k % opts.record_every == 0 {
-            record(t, &u, &v, &acc, &mut times, &mut cols);
+            rec.push(t, 1e-12 * h, &u, &v, &acc);
         }
     }
     let (t1_kin, t1_pot) = energy(&u, &v, &mut tmp);
@@ -378,9 +356,10 @@ pub fn newmark(
     .iter()
     .fold(0.0f64, |m, x| m.max(x.abs()));
     let resid = (w_in + w_nl - (dk + dp + w_diss + w_circ)).abs();
+    let (times, channels) = rec.finish();
     Ok(TransientResult {
         t: times,
-        channels: probes.iter().cloned().zip(cols).collect(),
+        channels,
         steps,
         factorizations: 2,
         newton_iterations_max: newton_max,

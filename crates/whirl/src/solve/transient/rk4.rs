@@ -207,32 +207,10 @@ pub fn rk4(
     let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
     let (mut v2, mut v3, mut v4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let steps = (opts.t_end / h).round() as usize;
-    let mut times = Vec::with_capacity(steps / opts.record_every + 2);
-    let mut cols: Vec<Vec<f64>> = probes
-        .iter()
-        .map(|_| Vec::with_capacity(steps / opts.record_every + 2))
-        .collect();
+    let mut rec = super::Recorder::new(probes, opts.record_from, steps / opts.record_every + 2);
     let mut acc = vec![0.0; n];
-    let record = |t: f64,
-                  u: &[f64],
-                  v: &[f64],
-                  a: &[f64],
-                  times: &mut Vec<f64>,
-                  cols: &mut Vec<Vec<f64>>| {
-        if t + 1e-12 * h < opts.record_from {
-            return;
-        }
-        times.push(t);
-        for (p, c) in probes.iter().zip(cols.iter_mut()) {
-            c.push(match p.kind {
-                ProbeKind::Displacement => u[p.dof],
-                ProbeKind::Velocity => v[p.dof],
-                ProbeKind::Acceleration => a[p.dof],
-            });
-        }
-    };
     rhs.eval(elements, 0.0, &u, &v, &mut acc);
-    record(0.0, &u, &v, &acc, &mut times, &mut cols);
+    rec.push(0.0, 1e-12 * h, &u, &v, &acc);
     for k in 0..steps {
         let t = k as f64 * h;
         let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
@@ -269,7 +247,7 @@ pub fn rk4(
             if probes.iter().any(|p| p.kind == ProbeKind::Acceleration) {
                 rhs.eval(elements, t + h, &u, &v, &mut acc);
             }
-            record(t + h, &u, &v, &acc, &mut times, &mut cols);
+            rec.push(t + h, 1e-12 * h, &u, &v, &acc);
         }
     }
     let e1 = energy(&u, &v, &mut etmp);
@@ -281,9 +259,10 @@ pub fn rk4(
         .fold(0.0f64, |m, x| m.max(x.abs()));
     let resid = (w_in + w_el - w_diss - w_circ - de).abs();
     rhs.eval(elements, steps as f64 * h, &u, &v, &mut acc);
+    let (times, channels) = rec.finish();
     Ok(TransientResult {
         t: times,
-        channels: probes.iter().cloned().zip(cols).collect(),
+        channels,
         steps,
         factorizations: 1,
         newton_iterations_max: 0,
