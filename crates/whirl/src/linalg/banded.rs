@@ -291,7 +291,6 @@ impl<T: Scalar> BandedLu<T> {
         Ok(())
     }
 
-    #[allow(clippy::needless_range_loop)] // index form mirrors the band formulas
     /// Solve A x = b in place (b in solver order) after [`factor`](Self::factor).
     pub fn solve_in_place(&self, b: &mut [T]) {
         struct Op<'a, 'b, T: Scalar>(&'a BandedLu<T>, &'b mut [T]);

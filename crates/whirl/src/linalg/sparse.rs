@@ -147,6 +147,22 @@ impl Sparse {
         }
         t.build()
     }
+    /// Transpose.
+    pub fn transpose(&self) -> Sparse {
+        let mut t = Triplets::new(self.n);
+        for &(i, j, v) in &self.entries {
+            t.add(j, i, v);
+        }
+        t.build()
+    }
+    /// Symmetric and skew-symmetric parts (A + Aᵀ)/2, (A − Aᵀ)/2.
+    pub fn sym_skew(&self) -> (Sparse, Sparse) {
+        let t = self.transpose();
+        (
+            Sparse::combine(0.5, self, 0.5, &t),
+            Sparse::combine(0.5, self, -0.5, &t),
+        )
+    }
     /// Largest |value|.
     pub fn max_abs(&self) -> f64 {
         self.entries.iter().fold(0.0, |m, e| m.max(e.2.abs()))

@@ -347,12 +347,12 @@ impl<'a> ModalSolver<'a> {
     /// Newton iteration for one eigenpair of T(λ) on the full system.
     fn refine(&mut self, speed: f64, mut lambda: C64, x0: &[C64]) -> Option<(C64, Vec<C64>)> {
         let n = self.sys.n();
-        let (ks, cs) = if self.sys.has_speed_dependence() {
-            self.sys.speed_dependent(speed)
+        // only the damping of speed-tabulated connections enters T'(λ)
+        let cs = if self.sys.has_speed_dependence() {
+            self.sys.speed_dependent(speed).1
         } else {
-            (Sparse::zeros(n), Sparse::zeros(n))
+            Sparse::zeros(n)
         };
-        let _ = ks;
         let v: Vec<C64> = x0.to_vec();
         let vx: C64 = v.iter().zip(x0).map(|(a, b)| a.conj() * b).sum();
         let mut x: Vec<C64> = x0.iter().map(|b| b / vx).collect();

@@ -215,10 +215,7 @@ pub fn dopri5(
     }
     let w = o.speed;
     let (mut rhs, _k_sym) = Rhs::new(sys, loads, elements, w)?;
-    let (mut u, mut v) = match initial {
-        Some((u0, v0)) => (u0.to_vec(), v0.to_vec()),
-        None => (vec![0.0; n], vec![0.0; n]),
-    };
+    let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut st = Stages {
         ku: vec![vec![0.0; n]; 7],
         kv: vec![vec![0.0; n]; 7],

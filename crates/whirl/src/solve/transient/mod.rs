@@ -11,8 +11,10 @@ pub mod dopri;
 pub mod newmark;
 pub mod rk4;
 
+use crate::linalg::Sparse;
 use crate::system::excitation::{HalfSine, UnbalanceForce};
 use crate::system::System;
+use crate::SolveError;
 
 /// What a probe records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -166,6 +168,41 @@ impl<'a> Recorder<'a> {
             self.times,
             self.probes.iter().cloned().zip(self.cols).collect(),
         )
+    }
+}
+
+/// Kinetic and potential energy ½vᵀMv, ½uᵀK_s u (K_s the symmetric part
+/// of K), J; `tmp` is scratch of length n.
+pub(crate) fn energies(
+    m: &Sparse,
+    k_sym: &Sparse,
+    u: &[f64],
+    v: &[f64],
+    tmp: &mut [f64],
+) -> (f64, f64) {
+    m.matvec(v, tmp);
+    let t: f64 = v.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum();
+    k_sym.matvec(u, tmp);
+    let p: f64 = u.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum();
+    (0.5 * t, 0.5 * p)
+}
+
+/// The initial displacement and velocity vectors (zeros when `None`).
+pub(crate) fn initial_state(
+    n: usize,
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<(Vec<f64>, Vec<f64>), SolveError> {
+    match initial {
+        Some((u0, v0)) if u0.len() != n || v0.len() != n => Err(SolveError::Argument {
+            name: "initial state".into(),
+            reason: format!(
+                "needs {n} displacements and velocities, got {} and {}",
+                u0.len(),
+                v0.len()
+            ),
+        }),
+        Some((u0, v0)) => Ok((u0.to_vec(), v0.to_vec())),
+        None => Ok((vec![0.0; n], vec![0.0; n])),
     }
 }
 

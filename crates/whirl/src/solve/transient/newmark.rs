@@ -184,9 +184,8 @@ pub fn newmark(
     let a5 = h * (gamma / (2.0 * beta) - 1.0);
     let d = Sparse::combine(1.0, &sys.c, w, &sys.g);
     // symmetric damping and skew stiffness for the energy balance
-    let c_sym = Sparse::combine(0.5, &sys.c, 0.5, &transpose(&sys.c));
-    let k_skew = Sparse::combine(0.5, &sys.k, -0.5, &transpose(&sys.k));
-    let k_sym = Sparse::combine(0.5, &sys.k, 0.5, &transpose(&sys.k));
+    // (v̄ᵀ C v̄ only sees the symmetric part of C, so C itself is used)
+    let (k_sym, k_skew) = sys.k.sym_skew();
 
     let md = crate::linalg::SparsePair::new(&sys.m, &d);
     let skew_free = k_skew.entries.is_empty();
@@ -204,10 +203,7 @@ pub fn newmark(
     let mut cond = condense(sys, elements, &pencil, &keff, &mut sol);
     let m = cond.dofs.len();
 
-    let (mut u, mut v) = match initial {
-        Some((u0, v0)) => (u0.to_vec(), v0.to_vec()),
-        None => (vec![0.0; n], vec![0.0; n]),
-    };
+    let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut f = vec![0.0; n];
     let mut f_new = vec![0.0; n];
     let mut fnl = vec![0.0; m];
@@ -240,14 +236,7 @@ pub fn newmark(
     mlu.solve_in_place(&mut sol);
     pencil.layout.from_solver(&sol, &mut acc);
 
-    let energy = |u: &[f64], v: &[f64], tmp: &mut [f64]| -> (f64, f64) {
-        sys.m.matvec(v, tmp);
-        let t: f64 = 0.5 * v.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum::<f64>();
-        k_sym.matvec(u, tmp);
-        let p: f64 = 0.5 * u.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum::<f64>();
-        (t, p)
-    };
-    let (t0_kin, t0_pot) = energy(&u, &v, &mut tmp);
+    let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut tmp);
     let (mut w_in, mut w_diss, mut w_circ, mut w_nl) = (0.0, 0.0, 0.0, 0.0);
     let (mut newton_total, mut newton_max) = (0usize, 0usize);
 
@@ -321,7 +310,7 @@ pub fn newmark(
             w_nl += h * tmp[dof] * 0.5 * (fnl[j] + fnl_new[j]);
         }
         rhs.iter_mut().for_each(|x| *x = 0.0);
-        c_sym.matvec_add(1.0, &tmp, &mut rhs);
+        sys.c.matvec_add(1.0, &tmp, &mut rhs);
         w_diss += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
         if !skew_free {
             rhs.iter_mut().for_each(|x| *x = 0.0);
@@ -341,7 +330,7 @@ pub fn newmark(
             rec.push(t, 1e-12 * h, &u, &v, &acc);
         }
     }
-    let (t1_kin, t1_pot) = energy(&u, &v, &mut tmp);
+    let (t1_kin, t1_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut tmp);
     let (dk, dp) = (t1_kin - t0_kin, t1_pot - t0_pot);
     let scale = [
         w_in,
@@ -586,12 +575,4 @@ fn commit(
             v: &cond.ev[e],
         });
     }
-}
-
-fn transpose(a: &Sparse) -> Sparse {
-    let mut t = crate::linalg::Triplets::new(a.n);
-    for &(i, j, v) in &a.entries {
-        t.add(j, i, v);
-    }
-    t.build()
 }

@@ -33,7 +33,6 @@ pub struct Rk4Options {
 pub(super) struct Rhs<'a> {
     sys: &'a System,
     d: Sparse,
-    c: &'a Sparse,
     k_skew: Sparse,
     pencil: Pencil,
     mlu: BandedLu<f64>,
@@ -97,7 +96,7 @@ impl Rhs<'_> {
         self.d.matvec_add(-1.0, v, &mut self.r);
         self.sys.k.matvec_add(-1.0, u, &mut self.r);
         self.tmp.iter_mut().for_each(|x| *x = 0.0);
-        self.c.matvec_add(1.0, v, &mut self.tmp);
+        self.sys.c.matvec_add(1.0, v, &mut self.tmp);
         let p_diss: f64 = self.tmp.iter().zip(v).map(|(a, b)| a * b).sum();
         let p_circ = if self.k_skew.entries.is_empty() {
             0.0
@@ -130,19 +129,12 @@ impl<'a> Rhs<'a> {
             what: "mass matrix".into(),
             hint: "every DOF needs mass".into(),
         })?;
-        let kt = {
-            let mut t = crate::linalg::Triplets::new(n);
-            for &(i, j, v) in &sys.k.entries {
-                t.add(j, i, v);
-            }
-            t.build()
-        };
+        let (k_sym, k_skew) = sys.k.sym_skew();
         let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
         let rhs = Rhs {
             sys,
             d: Sparse::combine(1.0, &sys.c, w, &sys.g),
-            c: &sys.c,
-            k_skew: Sparse::combine(0.5, &sys.k, -0.5, &kt),
+            k_skew,
             pencil,
             mlu,
             loads,
@@ -157,7 +149,6 @@ impl<'a> Rhs<'a> {
             ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
             ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
         };
-        let k_sym = Sparse::combine(0.5, &sys.k, 0.5, &kt);
         Ok((rhs, k_sym))
     }
 }
@@ -189,19 +180,9 @@ pub fn rk4(
     }
     let w = opts.speed;
     let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, w)?;
-    let (mut u, mut v) = match initial {
-        Some((u0, v0)) => (u0.to_vec(), v0.to_vec()),
-        None => (vec![0.0; n], vec![0.0; n]),
-    };
-    let energy = |u: &[f64], v: &[f64], tmp: &mut Vec<f64>| -> (f64, f64) {
-        sys.m.matvec(v, tmp);
-        let t: f64 = v.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum();
-        k_sym.matvec(u, tmp);
-        let p: f64 = u.iter().zip(tmp.iter()).map(|(a, b)| a * b).sum();
-        (0.5 * t, 0.5 * p)
-    };
+    let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut etmp = vec![0.0; n];
-    let e0 = energy(&u, &v, &mut etmp);
+    let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
     let mut work = [0.0f64; 4];
     let (mut a1, mut a2, mut a3, mut a4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
@@ -250,7 +231,7 @@ pub fn rk4(
             rec.push(t + h, 1e-12 * h, &u, &v, &acc);
         }
     }
-    let e1 = energy(&u, &v, &mut etmp);
+    let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
     let [w_in, w_el, w_diss, w_circ] = work;
     let (dk, dp) = (e1.0 - e0.0, e1.1 - e0.1);
     let de = dk + dp;
