@@ -2,18 +2,32 @@
 //! file in the same directory, then rename), so an interrupted run never
 //! leaves a half-written file that looks complete.
 //!
-//! Parquet (for time series and sweep stores) joins this crate with the
-//! transient engine; CSV and JSON cover the linear analyses.
+//! CSV and JSON cover the linear analyses; Parquet ([`write_parquet`],
+//! [`read_parquet`]) holds time series and sweep stores.
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+mod parquet;
+
+pub use crate::parquet::{read_parquet, write_parquet, Column, ColumnRef, Table, ROW_GROUP_ROWS};
 
 /// Failure to write an output file.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot write {path}: {reason}")]
 pub struct WriteError {
     /// File being written.
+    pub path: PathBuf,
+    /// Why.
+    pub reason: String,
+}
+
+/// Failure to read an input file (e.g. a Parquet table).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot read {path}: {reason}")]
+pub struct ReadError {
+    /// File being read.
     pub path: PathBuf,
     /// Why.
     pub reason: String,
@@ -33,6 +47,20 @@ pub fn ensure_dir(dir: &Path) -> Result<(), WriteError> {
 
 /// Write `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// Write `path` atomically by streaming into a temporary file in the same
+/// directory, then renaming it into place.
+///
+/// `write` receives the open temporary file. If it fails (or the file cannot
+/// be synced or renamed), the temporary file is removed and `path` is left as
+/// it was: absent, or with its previous contents.
+pub fn write_atomic_with<E, F>(path: &Path, write: F) -> Result<(), WriteError>
+where
+    E: std::fmt::Display,
+    F: FnOnce(&mut fs::File) -> Result<(), E>,
+{
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -43,10 +71,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         .to_string_lossy()
         .to_string();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    {
-        let mut f = fs::File::create(&tmp).map_err(|e| werr(path, e))?;
-        f.write_all(bytes).map_err(|e| werr(path, e))?;
-        f.sync_all().map_err(|e| werr(path, e))?;
+    let mut f = fs::File::create(&tmp).map_err(|e| werr(path, e))?;
+    let written = write(&mut f)
+        .map_err(|e| werr(path, e))
+        .and_then(|()| f.sync_all().map_err(|e| werr(path, e)));
+    drop(f);
+    if let Err(e) = written {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
     }
     fs::rename(&tmp, path).map_err(|e| {
         let _ = fs::remove_file(&tmp);

@@ -67,15 +67,7 @@ fn benches(c: &mut Criterion) {
         use whirl::solve::transient::{Loads, Probe};
         let loads = Loads::from_system(&sys);
         let probes = [Probe::displacement(&sys, sys.dofs.rotor_dof(0, 10, 0))];
-        let opts = NewmarkOptions {
-            dt: 1e-4,
-            t_end: 1.0,
-            speed: 314.0,
-            record_every: 1,
-            record_from: 0.0,
-            newton_tol: 1e-10,
-            max_newton: 30,
-        };
+        let opts = NewmarkOptions::new(1e-4, 1.0, 314.0);
         b.iter(|| newmark(black_box(&sys), &opts, &loads, &mut [], &probes, None).unwrap())
     });
     // issue 3 bar: the same with one nonlinear element (penalty ring at node 10,

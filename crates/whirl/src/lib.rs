@@ -45,6 +45,7 @@ pub mod linalg;
 pub mod model;
 pub mod solve;
 pub mod system;
+pub mod validation;
 
 pub use error::{InputError, SolveError};
 

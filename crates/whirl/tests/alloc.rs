@@ -9,8 +9,9 @@ use std::cell::Cell;
 use whirl::forces::ring::PenaltyRing;
 use whirl::forces::ForceElement;
 use whirl::model::Model;
-use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+use whirl::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
 use whirl::solve::transient::{Loads, Probe};
+use whirl::system::speed::SpeedProfile;
 
 struct Counting;
 
@@ -56,14 +57,27 @@ fn newmark_steps_do_not_allocate() {
     let (dy, dz) = (sys.dofs.rotor_dof(0, 10, 0), sys.dofs.rotor_dof(0, 10, 1));
     let loads = Loads::from_system(&sys);
     let probes = [Probe::displacement(&sys, dy)];
-    for with_ring in [false, true] {
+    // linear and with a ring; constant speed, and a run-up (refactorisation
+    // and influence-matrix update every step) with HHT-α
+    let ramp = SpeedProfile::Ramp {
+        t0: 0.0,
+        t1: 1.0,
+        w0: 100.0,
+        w1: 300.0,
+    };
+    for (with_ring, run_up) in [(false, false), (true, false), (false, true), (true, true)] {
         let run = |steps: usize| {
             let mut el: Vec<Box<dyn ForceElement>> = if with_ring {
                 vec![Box::new(PenaltyRing::fixed("ring", [dy, dz], 2e-4, 8e7))]
             } else {
                 vec![]
             };
-            let opts = NewmarkOptions::new(1e-4, steps as f64 * 1e-4, whirl::rpm_to_rad_s(1680.0));
+            let mut opts =
+                NewmarkOptions::new(1e-4, steps as f64 * 1e-4, whirl::rpm_to_rad_s(1680.0));
+            if run_up {
+                opts.speed = ramp.clone();
+                opts.scheme = Scheme::Hht { alpha: -0.1 };
+            }
             count(|| {
                 let r = newmark(&sys, &opts, &loads, &mut el, &probes, None).unwrap();
                 assert_eq!(r.steps, steps);
@@ -74,7 +88,7 @@ fn newmark_steps_do_not_allocate() {
         assert!(a > 0);
         assert_eq!(
             a, b,
-            "allocations depend on the step count (ring: {with_ring}): {a} vs {b}"
+            "allocations depend on the step count (ring: {with_ring}, run-up: {run_up}): {a} vs {b}"
         );
     }
 }

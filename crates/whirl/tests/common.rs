@@ -21,3 +21,23 @@ pub fn system_from_str(src: &str) -> System {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// Run a shipped validation case and assert that every row passes,
+/// printing the table (visible with `--nocapture`).
+pub fn assert_case(name: &str) {
+    let rows = whirl::validation::run_case(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(!rows.is_empty(), "{name}: no rows");
+    for r in &rows {
+        eprintln!(
+            "{:<28} {:<70} expected {:>14.7e} computed {:>14.7e} {:<12} {}",
+            r.case,
+            r.quantity,
+            r.expected,
+            r.computed,
+            r.criterion_text(),
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+    let failed: Vec<_> = rows.iter().filter(|r| !r.pass).collect();
+    assert!(failed.is_empty(), "{name}: failing rows {failed:#?}");
+}

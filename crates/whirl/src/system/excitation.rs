@@ -78,6 +78,32 @@ impl HalfSine {
     }
 }
 
+/// A harmonic force F(t) = A cos(2π f t + ψ) on one DOF, starting at t0
+/// (zero before).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Harmonic {
+    /// DOF it acts on.
+    pub dof: usize,
+    /// Amplitude A, N (or N·m on a rotation).
+    pub amplitude: f64,
+    /// Frequency f, Hz.
+    pub frequency: f64,
+    /// Phase ψ, rad.
+    pub phase: f64,
+    /// Start time t0, s.
+    pub start: f64,
+}
+
+impl Harmonic {
+    /// Force at time t.
+    pub fn force(&self, t: f64) -> f64 {
+        if t < self.start {
+            return 0.0;
+        }
+        self.amplitude * (std::f64::consts::TAU * self.frequency * t + self.phase).cos()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -82,56 +82,76 @@ impl SpeedProfile {
     }
 
     /// Spin angle φ(t) = ∫₀ᵗ Ω dτ, rad (φ(0) = 0), exact for every profile.
+    /// Allocation-free (it is called inside time-step loops).
     pub fn angle(&self, time: f64) -> f64 {
-        // integral of a piecewise-linear function from 0 to `time`
-        let seg = |a: f64, b: f64, wa: f64, wb: f64, x: f64| -> f64 {
-            // ∫_a^x of the line through (a, wa), (b, wb)
-            let s = (wb - wa) / (b - a);
-            (x - a) * wa + 0.5 * s * (x - a) * (x - a)
-        };
         match self {
             SpeedProfile::Constant(w) => w * time,
             SpeedProfile::Ramp { t0, t1, w0, w1 } => {
-                let mut knots = vec![(*t0, *w0), (*t1, *w1)];
                 if t1 <= t0 {
-                    knots = vec![(*t0, *w1)];
+                    // a jump at t0
+                    let f = |x: f64| {
+                        if x <= *t0 {
+                            x * w0
+                        } else {
+                            t0 * w0 + (x - t0) * w1
+                        }
+                    };
+                    f(time) - f(0.0)
+                } else {
+                    let (ts, ws) = ([*t0, *t1], [*w0, *w1]);
+                    piecewise_integral(&ts, &ws, time) - piecewise_integral(&ts, &ws, 0.0)
                 }
-                piecewise_integral(&knots, time, &seg)
             }
             SpeedProfile::Table { t, w } => {
-                let knots: Vec<(f64, f64)> = t.iter().cloned().zip(w.iter().cloned()).collect();
-                piecewise_integral(&knots, time, &seg)
+                piecewise_integral(t, w, time) - piecewise_integral(t, w, 0.0)
+            }
+        }
+    }
+
+    /// Speeds the profile holds constant over an interval, for integrators
+    /// that factor once per speed: true when Ω is the same at both times and
+    /// constant in between.
+    pub fn is_constant_between(&self, a: f64, b: f64) -> bool {
+        match self {
+            SpeedProfile::Constant(_) => true,
+            SpeedProfile::Ramp { t0, t1, .. } => b <= *t0 || a >= *t1,
+            SpeedProfile::Table { t, w } => {
+                let n = t.len();
+                if b <= t[0] || a >= t[n - 1] {
+                    return true;
+                }
+                let lo = t.partition_point(|&x| x <= a).saturating_sub(1);
+                let hi = t.partition_point(|&x| x < b).min(n - 1);
+                w[lo..=hi].iter().all(|&x| x == w[lo])
             }
         }
     }
 }
 
-/// ∫₀ˣ of the function that is constant before the first knot, linear
-/// between knots and constant after the last (x may be negative).
-fn piecewise_integral(
-    knots: &[(f64, f64)],
-    x: f64,
-    seg: &dyn Fn(f64, f64, f64, f64, f64) -> f64,
-) -> f64 {
-    let value = |time: f64| -> f64 {
-        // ∫_{-∞ anchor = knots[0].0}^{time}, as a function with F(knots[0].0) = 0
-        let (ta, wa) = knots[0];
-        if time <= ta {
-            return (time - ta) * wa;
+impl From<f64> for SpeedProfile {
+    fn from(w: f64) -> Self {
+        SpeedProfile::Constant(w)
+    }
+}
+
+/// F(x) = ∫ from t[0] to x of the function that is w[0] before t[0], linear
+/// between knots and w[last] after the last knot (x may be below t[0]).
+fn piecewise_integral(t: &[f64], w: &[f64], x: f64) -> f64 {
+    if x <= t[0] {
+        return (x - t[0]) * w[0];
+    }
+    let mut acc = 0.0;
+    for k in 0..t.len() - 1 {
+        let (a, b, wa, wb) = (t[k], t[k + 1], w[k], w[k + 1]);
+        let s = (wb - wa) / (b - a);
+        let xe = x.min(b);
+        acc += (xe - a) * wa + 0.5 * s * (xe - a) * (xe - a);
+        if x <= b {
+            return acc;
         }
-        let mut acc = 0.0;
-        for k in 0..knots.len() - 1 {
-            let (a, wa) = knots[k];
-            let (b, wb) = knots[k + 1];
-            if time <= b {
-                return acc + seg(a, b, wa, wb, time);
-            }
-            acc += seg(a, b, wa, wb, b);
-        }
-        let (tl, wl) = knots[knots.len() - 1];
-        acc + (time - tl) * wl
-    };
-    value(x) - value(0.0)
+    }
+    let n = t.len() - 1;
+    acc + (x - t[n]) * w[n]
 }
 
 #[cfg(test)]

@@ -8,15 +8,26 @@
 //! Load discontinuities (impulse start/end, sudden unbalance) are
 //! breakpoints: a step ends on each, so a short pulse is never stepped over.
 //!
+//! Output either at every accepted step or, with `output_dt`, on a uniform
+//! grid through the method's 4th-order continuous extension (Hairer,
+//! Nørsett & Wanner, *Solving ODEs I*, §II.6, coefficients of DOPRI5's
+//! dense output). The energy terms (load and element work, dissipation,
+//! circulatory work) are integrated with the 5th-order weights, so the
+//! balance closes to the integration tolerance.
+//!
 //! Written here because the integrator must call the force elements and
 //! their switching functions on the structural first-order form and report
 //! the events; error control is the standard mixed absolute/relative RMS
 //! norm with the usual step-size controller (factor 0.9·err^(−1/5), limited
 //! to [0.2, 5]).
 
-use super::rk4::Rhs;
-use super::{EnergyBalance, Loads, Probe, TransientResult};
+use super::rk4::{commit_element, Powers, Rhs};
+use super::{
+    bad_dof, diagnose, spin, Control, EnergyBalance, Event, Loads, Method, Probe, ProbeKind,
+    RunStatus, Ticker, TransientResult,
+};
 use crate::forces::{ElementState, ForceElement};
+use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
@@ -29,40 +40,46 @@ pub struct DopriOptions {
     pub atol: f64,
     /// End time, s.
     pub t_end: f64,
-    /// Constant spin speed, rad/s.
-    pub speed: f64,
+    /// Imposed spin speed.
+    pub speed: SpeedProfile,
     /// Initial step, s.
     pub h0: f64,
     /// Largest step, s.
     pub h_max: f64,
-    /// Step limit.
+    /// Step limit (accepted + rejected).
     pub max_steps: usize,
     /// Event time tolerance (relative to the step), e.g. 1e-12.
     pub event_tol: f64,
+    /// Record on a uniform grid of this spacing (dense output); `None`
+    /// records every accepted step.
+    pub output_dt: Option<f64>,
+    /// Record from this time on, s.
+    pub record_from: f64,
+    /// A displacement beyond this magnitude (m, rad) is divergence.
+    pub displacement_limit: f64,
+    /// Progress and cancellation.
+    pub control: Control,
 }
 
-/// A located event.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Event {
-    /// Time, s.
-    pub t: f64,
-    /// Element name.
-    pub element: String,
-    /// Switch index within the element.
-    pub index: usize,
-    /// +1 when the switching function became positive (e.g. contact closes), −1 otherwise.
-    pub direction: i8,
-}
-
-/// Result of an adaptive run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DopriResult {
-    /// Time series (one sample per accepted step) and statistics.
-    pub run: TransientResult,
-    /// Located events in time order.
-    pub events: Vec<Event>,
-    /// Rejected steps.
-    pub rejected: usize,
+impl DopriOptions {
+    /// Defaults: rtol 1e-6, atol 1e-10, h0 1e-6 s, h_max t_end/10, ten
+    /// million steps, event tolerance 1e-12, every step recorded, 1 m limit.
+    pub fn new(t_end: f64, speed: impl Into<SpeedProfile>) -> Self {
+        DopriOptions {
+            rtol: 1e-6,
+            atol: 1e-10,
+            t_end,
+            speed: speed.into(),
+            h0: 1e-6,
+            h_max: t_end / 10.0,
+            max_steps: 10_000_000,
+            event_tol: 1e-12,
+            output_dt: None,
+            record_from: 0.0,
+            displacement_limit: 1.0,
+            control: Control::default(),
+        }
+    }
 }
 
 const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
@@ -106,7 +123,20 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// Dense-output coefficients d_i of DOPRI5 (d2 = 0).
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
 struct Stages {
+    /// Stage powers (load, elements, dissipation, circulatory); [0] is set by the caller.
+    p: [Powers; 7],
     ku: Vec<Vec<f64>>,
     kv: Vec<Vec<f64>>,
     us: Vec<f64>,
@@ -144,7 +174,7 @@ fn step(
         }
         st.ku[s].copy_from_slice(&st.vs);
         let (us, vs) = (std::mem::take(&mut st.us), std::mem::take(&mut st.vs));
-        rhs.eval(el, t + C[s] * h, &us, &vs, &mut st.kv[s]);
+        st.p[s] = rhs.eval(el, t + C[s] * h, &us, &vs, &mut st.kv[s]);
         st.us = us;
         st.vs = vs;
     }
@@ -165,13 +195,50 @@ fn step(
     (acc / (2 * n) as f64).sqrt()
 }
 
+/// Energy increments of the step just taken: h Σ b_l p_l (5th-order weights).
+fn step_work(st: &Stages, h: f64, work: &mut Powers) {
+    for (q, w) in work.iter_mut().enumerate() {
+        let acc: f64 = A[6][..6].iter().zip(&st.p).map(|(b, p)| b * p[q]).sum();
+        *w += h * acc;
+    }
+}
+
+/// Dense output at θ ∈ [0, 1] of the step of size h from (u, v) to
+/// (st.u1, st.v1): writes (u(t + θh), v(t + θh)).
+#[allow(clippy::needless_range_loop)] // tableau index form
+fn interpolate(
+    st: &Stages,
+    h: f64,
+    theta: f64,
+    u: &[f64],
+    v: &[f64],
+    ui: &mut [f64],
+    vi: &mut [f64],
+) {
+    let t1 = 1.0 - theta;
+    let one = |y0: f64, y1: f64, k: &[Vec<f64>], i: usize| -> f64 {
+        let r2 = y1 - y0;
+        let r3 = h * k[0][i] - r2;
+        let r4 = r2 - h * k[6][i] - r3;
+        let mut r5 = 0.0;
+        for l in 0..7 {
+            r5 += D[l] * k[l][i];
+        }
+        y0 + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)))
+    };
+    for i in 0..u.len() {
+        ui[i] = one(u[i], st.u1[i], &st.ku, i);
+        vi[i] = one(v[i], st.v1[i], &st.kv, i);
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn switch_values(
     el: &[Box<dyn ForceElement>],
     u: &[f64],
     v: &[f64],
     t: f64,
-    w: f64,
+    speed: &SpeedProfile,
     buf: &mut Vec<f64>,
     q: &mut Vec<f64>,
     qv: &mut Vec<f64>,
@@ -184,10 +251,11 @@ fn switch_values(
         qv.extend(e.dofs().iter().map(|&d| v[d]));
         let start = buf.len();
         buf.resize(start + e.n_switches(), 0.0);
+        let (phi, w, _) = spin(speed, t);
         e.switches(
             &ElementState {
                 t,
-                phi: w * t,
+                phi,
                 omega: w,
                 q,
                 v: qv,
@@ -198,6 +266,9 @@ fn switch_values(
 }
 
 /// Integrate adaptively from (u0, v0) (zeros when `None`), locating events.
+/// Setup problems are errors; a run that diverges (step-size underflow,
+/// step limit, non-finite state) or is interrupted returns its partial
+/// result with the status set and a diagnosis.
 pub fn dopri5(
     sys: &System,
     o: &DopriOptions,
@@ -205,18 +276,22 @@ pub fn dopri5(
     elements: &mut [Box<dyn ForceElement>],
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
-) -> Result<DopriResult, SolveError> {
+) -> Result<TransientResult, SolveError> {
+    let clock = std::time::Instant::now();
     let n = sys.n();
-    if !(o.rtol > 0.0 && o.atol > 0.0 && o.t_end > 0.0 && o.h0 > 0.0 && o.h_max > 0.0) {
+    if !(o.rtol > 0.0 && o.atol > 0.0 && o.t_end > 0.0 && o.h0 > 0.0 && o.h_max > 0.0)
+        || o.output_dt.is_some_and(|d| !(d > 0.0 && d.is_finite()))
+    {
         return Err(SolveError::Argument {
             name: "dopri options".into(),
-            reason: "tolerances, t_end, h0, h_max must be > 0".into(),
+            reason: "tolerances, t_end, h0, h_max and output_dt must be > 0".into(),
         });
     }
-    let w = o.speed;
-    let (mut rhs, _k_sym) = Rhs::new(sys, loads, elements, w)?;
+    let speed = &o.speed;
+    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, speed)?;
     let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut st = Stages {
+        p: [[0.0; 4]; 7],
         ku: vec![vec![0.0; n]; 7],
         kv: vec![vec![0.0; n]; 7],
         us: vec![0.0; n],
@@ -225,10 +300,13 @@ pub fn dopri5(
         v1: vec![0.0; n],
     };
     let mut a = vec![0.0; n];
-    rhs.eval(elements, 0.0, &u, &v, &mut a);
+    let mut p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
+    let mut etmp = vec![0.0; n];
+    let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
+    let mut work: Powers = [0.0; 4];
     let (mut g0, mut g1) = (Vec::new(), Vec::new());
     let (mut qb, mut qvb) = (Vec::new(), Vec::new());
-    switch_values(elements, &u, &v, 0.0, w, &mut g0, &mut qb, &mut qvb);
+    switch_values(elements, &u, &v, 0.0, speed, &mut g0, &mut qb, &mut qvb);
     let names: Vec<(String, usize)> = elements
         .iter()
         .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
@@ -239,14 +317,35 @@ pub fn dopri5(
     let mut h = o.h0.min(o.h_max);
     let (mut steps, mut rejected) = (0usize, 0usize);
     let mut events = Vec::new();
-    let mut rec = super::Recorder::new(probes, 0.0, 1024);
-    rec.push(0.0, 0.0, &u, &v, &a);
+    let capacity = o.output_dt.map_or(1024, |d| {
+        ((o.t_end - o.record_from).max(0.0) / d) as usize + 2
+    });
+    let mut rec = super::Recorder::new(probes, o.record_from, capacity, n, elements)?;
+    let sp = |t: f64| (speed.angle(t), speed.omega(t));
+    rec.push(0.0, 0.0, &u, &v, &a, sp(0.0), elements);
+    let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
+    let (mut ui, mut vi, mut ai) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut next_out = 1usize; // index of the next grid output time
+    let mut ticker = Ticker::new(&o.control, o.t_end);
+    let (mut status, mut diagnosis) = (RunStatus::Completed, None);
+    let mut last_h = h;
     while t < o.t_end * (1.0 - 1e-15) {
+        if ticker.tick(t) {
+            status = RunStatus::Interrupted;
+            diagnosis = Some(format!("interrupted at t = {t:.6e} s"));
+            break;
+        }
         if steps + rejected >= o.max_steps {
-            return Err(SolveError::NoConvergence {
-                what: "Dormand–Prince".into(),
-                detail: format!("step limit {} reached at t = {t:.6e} s", o.max_steps),
-            });
+            status = RunStatus::Diverged;
+            diagnosis = Some(diagnose(
+                sys,
+                elements,
+                Method::Dopri,
+                last_h,
+                t,
+                &format!("step limit {} reached", o.max_steps),
+            ));
+            break;
         }
         while next_break < breaks.len() && breaks[next_break] <= t * (1.0 + 1e-15) {
             next_break += 1;
@@ -258,15 +357,22 @@ pub fn dopri5(
                 hh = b - t;
             }
         }
+        st.p[0] = p0;
         let err = step(&mut rhs, elements, &mut st, t, hh, &u, &v, &a, o);
         if !err.is_finite() || err > 1.0 {
             rejected += 1;
             h = hh * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
             if h.is_nan() || h <= 1e-14 * t.max(1e-9) {
-                return Err(SolveError::NoConvergence {
-                    what: "Dormand–Prince".into(),
-                    detail: format!("step size underflow at t = {t:.6e} s"),
-                });
+                status = RunStatus::Diverged;
+                diagnosis = Some(diagnose(
+                    sys,
+                    elements,
+                    Method::Dopri,
+                    hh,
+                    t,
+                    "step size underflow",
+                ));
+                break;
             }
             continue;
         }
@@ -276,7 +382,7 @@ pub fn dopri5(
             &st.u1,
             &st.v1,
             t + hh,
-            w,
+            speed,
             &mut g1,
             &mut qb,
             &mut qvb,
@@ -303,7 +409,7 @@ pub fn dopri5(
                     &st.u1,
                     &st.v1,
                     t + tau,
-                    w,
+                    speed,
                     &mut g1,
                     &mut qb,
                     &mut qvb,
@@ -334,7 +440,7 @@ pub fn dopri5(
                 &st.u1,
                 &st.v1,
                 t + taken,
-                w,
+                speed,
                 &mut g1,
                 &mut qb,
                 &mut qvb,
@@ -346,46 +452,86 @@ pub fn dopri5(
                 direction: if g1[k] > 0.0 { 1 } else { -1 },
             });
         }
+        if let Some(dof) = bad_dof(&st.u1, o.displacement_limit) {
+            status = RunStatus::Diverged;
+            diagnosis = Some(diagnose(
+                sys,
+                elements,
+                Method::Dopri,
+                taken,
+                t + taken,
+                &format!(
+                    "displacement {:.3e} at {} (non-finite or beyond the limit {:.3e})",
+                    st.u1[dof],
+                    sys.dofs.label(dof),
+                    o.displacement_limit
+                ),
+            ));
+            break;
+        }
+        step_work(&st, taken, &mut work);
+        // dense output on the grid points inside (t, t + taken]
+        if let Some(dt_out) = o.output_dt {
+            loop {
+                let t_out = next_out as f64 * dt_out;
+                if t_out > t + taken * (1.0 + 1e-12) || t_out > o.t_end * (1.0 + 1e-12) {
+                    break;
+                }
+                let theta = ((t_out - t) / taken).clamp(0.0, 1.0);
+                interpolate(&st, taken, theta, &u, &v, &mut ui, &mut vi);
+                if want_acc && t_out + 1e-12 * dt_out >= o.record_from {
+                    rhs.eval(elements, t_out, &ui, &vi, &mut ai);
+                }
+                rec.push(t_out, 1e-12 * dt_out, &ui, &vi, &ai, sp(t_out), elements);
+                next_out += 1;
+            }
+        }
         t += taken;
+        last_h = taken;
         u.copy_from_slice(&st.u1);
         v.copy_from_slice(&st.v1);
-        rhs.eval(elements, t, &u, &v, &mut a);
+        p0 = rhs.eval(elements, t, &u, &v, &mut a);
         std::mem::swap(&mut g0, &mut g1);
         for el in elements.iter_mut() {
-            qb.clear();
-            qvb.clear();
-            qb.extend(el.dofs().iter().map(|&d| u[d]));
-            qvb.extend(el.dofs().iter().map(|&d| v[d]));
-            el.commit(&ElementState {
-                t,
-                phi: w * t,
-                omega: w,
-                q: &qb,
-                v: &qvb,
-            });
+            commit_element(el.as_mut(), &u, &v, t, sp(t), &mut rhs);
         }
         steps += 1;
-        rec.push(t, 0.0, &u, &v, &a);
+        if o.output_dt.is_none() {
+            rec.push(t, 0.0, &u, &v, &a, sp(t), elements);
+        }
         if crossing.is_none() {
             h = (hh * (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0)).min(o.h_max);
         }
     }
+    let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
+    let [w_in, w_el, w_diss, w_circ] = work;
+    let (dk, dp) = (e1.0 - e0.0, e1.1 - e0.1);
+    let scale = [w_in, w_el, w_diss, w_circ, e0.0 + e0.1, e1.0 + e1.1]
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    let resid = (w_in + w_el - w_diss - w_circ - dk - dp).abs();
     let (times, channels) = rec.finish();
-    Ok(DopriResult {
-        run: TransientResult {
-            t: times,
-            channels,
-            steps,
-            factorizations: 1,
-            newton_iterations_max: 0,
-            newton_iterations_mean: 0.0,
-            energy: EnergyBalance {
-                relative_residual: f64::NAN,
-                ..Default::default()
-            },
-            final_state: (u, v, a),
-        },
+    Ok(TransientResult {
+        t: times,
+        channels,
+        status,
+        diagnosis,
+        steps,
+        rejected_steps: rejected,
         events,
-        rejected,
+        wall_time: clock.elapsed().as_secs_f64(),
+        factorizations: 1,
+        newton_iterations_max: 0,
+        newton_iterations_mean: 0.0,
+        energy: EnergyBalance {
+            input_work: w_in,
+            element_work: w_el,
+            delta_kinetic: dk,
+            delta_potential: dp,
+            dissipated: w_diss,
+            circulatory: w_circ,
+            relative_residual: if scale > 0.0 { resid / scale } else { 0.0 },
+        },
+        final_state: (u, v, a),
     })
 }

@@ -1,18 +1,26 @@
-//! Time integration of the assembled system (issue 3, in progress).
+//! Time integration of the assembled system with nonlinear force elements.
 //!
-//! So far: the linear average-acceleration Newmark integrator at constant
-//! speed ([`newmark`]), with unbalance, half-sine and gravity loads, probes,
-//! and an exact discrete energy balance. Force elements (contact, bearings,
-//! drives), Newton iterations with condensation on the nonlinear DOFs,
-//! HHT-α, adaptive Dormand–Prince with events, RK4, speed ramps in the
-//! implicit integrator and the `whirl simulate` command follow.
+//! Three integrators share the probes, loads, run control and result type
+//! defined here: the implicit generalized-α family ([`newmark`]: average
+//! acceleration Newmark, HHT-α, Chung–Hulbert generalized-α) with Newton on
+//! the condensed nonlinear DOFs; classic fixed-step RK4 ([`rk4`]); adaptive
+//! Dormand–Prince 5(4) with event location and dense output ([`dopri`]).
+//! All take an imposed [`SpeedProfile`] (constant, ramp, table). A run that
+//! diverges or is interrupted returns what it computed so far with a
+//! [`RunStatus`] and a diagnosis instead of an error.
 
 pub mod dopri;
 pub mod newmark;
 pub mod rk4;
 
-use crate::linalg::Sparse;
-use crate::system::excitation::{HalfSine, UnbalanceForce};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use crate::forces::{ElementState, ForceElement};
+use crate::linalg::banded::Pencil;
+use crate::linalg::{BandedLu, Sparse};
+use crate::system::excitation::{HalfSine, Harmonic, UnbalanceForce};
+use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
@@ -25,6 +33,18 @@ pub enum ProbeKind {
     Velocity,
     /// Acceleration.
     Acceleration,
+    /// Spin speed Ω of the reference rotor, rad/s (`dof` unused).
+    Speed,
+    /// Spin angle φ, rad (`dof` unused).
+    Angle,
+    /// Scalar output `output` of force element `element` (see
+    /// [`ForceElement::output_names`]; `dof` unused).
+    Element {
+        /// Index of the element in the run's element list.
+        element: usize,
+        /// Index of the output.
+        output: usize,
+    },
 }
 
 /// A recorded channel.
@@ -56,6 +76,8 @@ pub struct Loads {
     pub unbalances: Vec<UnbalanceForce>,
     /// Half-sine impulses.
     pub impulses: Vec<HalfSine>,
+    /// Harmonic forces.
+    pub harmonics: Vec<Harmonic>,
     /// Constant load vector (gravity, constant forces), N; empty = none.
     pub constant: Vec<f64>,
 }
@@ -77,6 +99,7 @@ impl Loads {
                 })
                 .collect(),
             impulses: Vec::new(),
+            harmonics: Vec::new(),
             constant: if sys.gravity.iter().any(|&g| g != 0.0) {
                 sys.gravity.clone()
             } else {
@@ -94,6 +117,7 @@ impl Loads {
             .iter()
             .flat_map(|p| [p.start, p.start + p.duration])
             .chain(self.unbalances.iter().filter_map(|u| u.change.map(|c| c.0)))
+            .chain(self.harmonics.iter().map(|h| h.start))
             .filter(|t| t.is_finite() && *t > 0.0)
             .collect();
         b.sort_by(f64::total_cmp);
@@ -118,11 +142,40 @@ impl Loads {
             f[p.y] += fy;
             f[p.z] += fz;
         }
+        for h in &self.harmonics {
+            f[h.dof] += h.force(t);
+        }
+    }
+
+    /// Check that every load acts on a DOF of an n-DOF system.
+    pub(crate) fn check(&self, n: usize) -> Result<(), SolveError> {
+        let dofs = self
+            .unbalances
+            .iter()
+            .flat_map(|u| [u.y, u.z])
+            .chain(self.impulses.iter().flat_map(|p| [p.y, p.z]))
+            .chain(self.harmonics.iter().map(|h| h.dof));
+        let bad_len = !self.constant.is_empty() && self.constant.len() != n;
+        match dofs.into_iter().find(|&d| d >= n) {
+            Some(d) => Err(SolveError::Argument {
+                name: "loads".into(),
+                reason: format!("a load acts on DOF {d}, the system has {n}"),
+            }),
+            None if bad_len => Err(SolveError::Argument {
+                name: "loads".into(),
+                reason: format!(
+                    "constant load has {} entries, the system has {n}",
+                    self.constant.len()
+                ),
+            }),
+            None => Ok(()),
+        }
     }
 }
 
-/// Collects probe samples during a run (capacity reserved up front, so
-/// recording does not allocate inside the step loop).
+/// Collects probe samples during a run (capacity reserved up front, and
+/// element-output scratch allocated once, so recording does not allocate
+/// inside the step loop except when a reserved buffer must grow).
 #[derive(Debug)]
 pub(crate) struct Recorder<'a> {
     probes: &'a [Probe],
@@ -131,12 +184,46 @@ pub(crate) struct Recorder<'a> {
     pub times: Vec<f64>,
     /// One column per probe.
     pub cols: Vec<Vec<f64>>,
+    eq: Vec<Vec<f64>>,
+    ev: Vec<Vec<f64>>,
+    eout: Vec<Vec<f64>>,
 }
 
 impl<'a> Recorder<'a> {
-    /// Recorder for `probes`, keeping samples at t ≥ `from`, with room for `capacity` samples.
-    pub(crate) fn new(probes: &'a [Probe], from: f64, capacity: usize) -> Self {
-        Recorder {
+    /// Recorder for `probes`, keeping samples at t ≥ `from`, with room for
+    /// `capacity` samples. Errors when a probe names a DOF, element or
+    /// output that does not exist.
+    pub(crate) fn new(
+        probes: &'a [Probe],
+        from: f64,
+        capacity: usize,
+        n: usize,
+        elements: &[Box<dyn ForceElement>],
+    ) -> Result<Self, SolveError> {
+        for p in probes {
+            let bad = match p.kind {
+                ProbeKind::Displacement | ProbeKind::Velocity | ProbeKind::Acceleration => {
+                    (p.dof >= n).then(|| format!("DOF {} out of range ({n} DOFs)", p.dof))
+                }
+                ProbeKind::Speed | ProbeKind::Angle => None,
+                ProbeKind::Element { element, output } => match elements.get(element) {
+                    None => Some(format!("element {element} does not exist")),
+                    Some(e) if output >= e.output_names().len() => Some(format!(
+                        "element `{}` has {} outputs",
+                        e.name(),
+                        e.output_names().len()
+                    )),
+                    _ => None,
+                },
+            };
+            if let Some(reason) = bad {
+                return Err(SolveError::Argument {
+                    name: format!("probe `{}`", p.name),
+                    reason,
+                });
+            }
+        }
+        Ok(Recorder {
             probes,
             from,
             times: Vec::with_capacity(capacity),
@@ -144,20 +231,63 @@ impl<'a> Recorder<'a> {
                 .iter()
                 .map(|_| Vec::with_capacity(capacity))
                 .collect(),
-        }
+            eq: elements.iter().map(|e| vec![0.0; e.dofs().len()]).collect(),
+            ev: elements.iter().map(|e| vec![0.0; e.dofs().len()]).collect(),
+            eout: elements
+                .iter()
+                .map(|e| vec![0.0; e.output_names().len()])
+                .collect(),
+        })
     }
 
-    /// Record the state at time t (`slack` absorbs round-off in t).
-    pub(crate) fn push(&mut self, t: f64, slack: f64, u: &[f64], v: &[f64], a: &[f64]) {
+    /// Record the state at time t (`slack` absorbs round-off in t); `spin`
+    /// is (φ, Ω).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn push(
+        &mut self,
+        t: f64,
+        slack: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        spin: (f64, f64),
+        elements: &[Box<dyn ForceElement>],
+    ) {
         if t + slack < self.from {
             return;
         }
         self.times.push(t);
+        let mut evaluated = 0usize; // bit set of elements evaluated (first 64)
         for (p, c) in self.probes.iter().zip(self.cols.iter_mut()) {
             c.push(match p.kind {
                 ProbeKind::Displacement => u[p.dof],
                 ProbeKind::Velocity => v[p.dof],
                 ProbeKind::Acceleration => a[p.dof],
+                ProbeKind::Speed => spin.1,
+                ProbeKind::Angle => spin.0,
+                ProbeKind::Element { element, output } => {
+                    if element >= 64 || evaluated & (1 << element) == 0 {
+                        let el = &elements[element];
+                        for (l, &d) in el.dofs().iter().enumerate() {
+                            self.eq[element][l] = u[d];
+                            self.ev[element][l] = v[d];
+                        }
+                        el.outputs(
+                            &ElementState {
+                                t,
+                                phi: spin.0,
+                                omega: spin.1,
+                                q: &self.eq[element],
+                                v: &self.ev[element],
+                            },
+                            &mut self.eout[element],
+                        );
+                        if element < 64 {
+                            evaluated |= 1 << element;
+                        }
+                    }
+                    self.eout[element][output]
+                }
             });
         }
     }
@@ -169,6 +299,237 @@ impl<'a> Recorder<'a> {
             self.probes.iter().cloned().zip(self.cols).collect(),
         )
     }
+}
+
+/// Outcome of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RunStatus {
+    /// Reached t_end.
+    #[default]
+    Completed,
+    /// Stopped early: non-finite state, a response beyond the displacement
+    /// limit, Newton not converging, or step-size underflow. The result
+    /// holds everything up to the last good step; see the diagnosis.
+    Diverged,
+    /// Stopped by the caller (Ctrl-C) through [`Control::cancel`].
+    Interrupted,
+}
+
+impl RunStatus {
+    /// `completed`, `diverged` or `interrupted` (the summary.json spelling).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunStatus::Completed => "completed",
+            RunStatus::Diverged => "diverged",
+            RunStatus::Interrupted => "interrupted",
+        }
+    }
+}
+
+/// Progress reporting and cancellation of a run, shared with the caller.
+#[derive(Clone, Default)]
+pub struct Control {
+    /// When set to true, the integrator stops after the current step with
+    /// [`RunStatus::Interrupted`].
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Called with the current time about 200 times per run.
+    pub progress: Option<Arc<dyn Fn(f64) + Send + Sync>>,
+}
+
+impl std::fmt::Debug for Control {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Control")
+            .field("cancel", &self.cancel.is_some())
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+impl PartialEq for Control {
+    /// Controls carry no settings: any two compare equal.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Per-run helper around [`Control`]: throttled progress, cancellation.
+pub(crate) struct Ticker<'a> {
+    ctl: &'a Control,
+    next: f64,
+    every: f64,
+}
+
+impl<'a> Ticker<'a> {
+    pub(crate) fn new(ctl: &'a Control, t_end: f64) -> Self {
+        Ticker {
+            ctl,
+            next: 0.0,
+            every: t_end / 200.0,
+        }
+    }
+
+    /// Report progress at time t; true when the run must stop.
+    #[inline]
+    pub(crate) fn tick(&mut self, t: f64) -> bool {
+        if t >= self.next {
+            self.next = t + self.every;
+            if let Some(p) = &self.ctl.progress {
+                p(t);
+            }
+        }
+        self.ctl
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+}
+
+/// Index of the first DOF whose displacement is non-finite or beyond
+/// `limit` in magnitude, if any.
+#[inline]
+pub(crate) fn bad_dof(u: &[f64], limit: f64) -> Option<usize> {
+    // one pass; NaN fails the comparison
+    u.iter().position(|x| x.is_nan() || x.abs() > limit)
+}
+
+/// Which integrator a diagnosis is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Method {
+    Implicit,
+    Rk4,
+    Dopri,
+}
+
+/// A diagnosis for a run that failed at time t: what happened, where, the
+/// highest natural frequency with the force elements' stiffness added
+/// (power iteration on M⁻¹K), and the step that frequency calls for.
+pub(crate) fn diagnose(
+    sys: &System,
+    elements: &[Box<dyn ForceElement>],
+    method: Method,
+    h: f64,
+    t: f64,
+    what: &str,
+) -> String {
+    let n = sys.n();
+    let mut out = format!("t = {t:.6e} s: {what}");
+    // stiffness with the elements' largest stiffness on their translation DOFs
+    let mut kdiag = vec![0.0; n];
+    let mut stiff: Option<(&str, f64)> = None;
+    for e in elements {
+        let k = e.max_stiffness();
+        if k > 0.0 {
+            for &d in e.dofs() {
+                if sys.dofs.is_translation(d) {
+                    kdiag[d] += k;
+                }
+            }
+            if stiff.is_none_or(|(_, ks)| k > ks) {
+                stiff = Some((e.name(), k));
+            }
+        }
+    }
+    // largest eigenvalue of M⁻¹A by power iteration (A symmetric positive
+    // semi-definite, so M⁻¹A has real non-negative eigenvalues)
+    let pencil = Pencil::new(&[&sys.m], &[]);
+    let mut mlu = BandedLu::<f64>::new(&pencil.layout);
+    pencil.fill(&mut mlu, &[1.0]);
+    let m_ok = mlu.factor().is_ok();
+    let lam = |a: &Sparse, extra: &[f64]| -> Option<f64> {
+        if !m_ok {
+            return None;
+        }
+        let mut x: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * (i % 7) as f64).collect();
+        let (mut y, mut s) = (vec![0.0; n], vec![0.0; n]);
+        let mut lam = 0.0;
+        for _ in 0..200 {
+            a.matvec(&x, &mut y);
+            for i in 0..n {
+                y[i] += extra[i] * x[i];
+            }
+            pencil.layout.to_solver(&y, &mut s);
+            mlu.solve_in_place(&mut s);
+            pencil.layout.from_solver(&s, &mut y);
+            let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !norm.is_finite() {
+                return None;
+            }
+            if norm == 0.0 {
+                return Some(0.0);
+            }
+            lam = norm / x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            for i in 0..n {
+                x[i] = y[i] / norm;
+            }
+        }
+        Some(lam)
+    };
+    let (k_sym, _) = sys.k.sym_skew();
+    let (c_sym, _) = sys.c.sym_skew();
+    let w_max = lam(&k_sym, &kdiag).map(f64::sqrt);
+    let c_max = lam(&c_sym, &vec![0.0; n]).unwrap_or(0.0);
+    // the fastest eigenvalue of the first-order system, |λ| for a mode with
+    // ω² and damping rate c: ω when c ≤ 2ω, c/2 + √(c²/4 − ω²) ≈ c when
+    // overdamped (stiffness-proportional damping makes high modes so)
+    let lam_fast = w_max.map(|w| {
+        if c_max > 2.0 * w {
+            0.5 * c_max + (0.25 * c_max * c_max - w * w).sqrt()
+        } else {
+            w
+        }
+    });
+    if let Some((name, k)) = stiff {
+        out += &format!("; stiffest element `{name}` ({k:.3e} N/m)");
+    }
+    if let Some(w) = w_max.filter(|w| *w > 0.0) {
+        let period = std::f64::consts::TAU / w;
+        out += &format!(
+            "; highest natural frequency {:.4e} Hz (period {period:.3e} s)",
+            w / std::f64::consts::TAU
+        );
+        let lf = lam_fast.unwrap_or(w);
+        if lf > 1.5 * w {
+            out += &format!(
+                "; damping makes the fastest mode decay at {lf:.3e} 1/s (stiffness-proportional damping β·K?)"
+            );
+        }
+        match method {
+            Method::Rk4 => {
+                let crit = 2.785 / lf;
+                out += &format!(
+                    "; RK4 is stable for dt < 2.785/|λ| = {crit:.3e} s (dt = {h:.3e} s){}",
+                    if h > crit {
+                        ": step too large, reduce dt or use the implicit integrator"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            Method::Implicit => {
+                out += &format!(
+                    "; to resolve it use dt ≤ period/20 = {:.3e} s (dt = {h:.3e} s){}",
+                    period / 20.0,
+                    if h > period / 20.0 {
+                        ": step too large for the stiffness"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            Method::Dopri => {
+                let crit = 3.3 / lf;
+                out += &format!(
+                    "; an explicit method needs steps below ≈ 3.3/|λ| = {crit:.3e} s (last step {h:.3e} s){}",
+                    if h < crit * 1e-3 {
+                        ": the step collapsed far below it — a discontinuous force or an unbounded response"
+                    } else {
+                        "; a stiff model is better run with the implicit integrator"
+                    }
+                );
+            }
+        }
+    }
+    out
 }
 
 /// Kinetic and potential energy ½vᵀMv, ½uᵀK_s u (K_s the symmetric part
@@ -235,8 +596,18 @@ pub struct TransientResult {
     pub t: Vec<f64>,
     /// One column per probe.
     pub channels: Vec<(Probe, Vec<f64>)>,
-    /// Steps taken.
+    /// How the run ended.
+    pub status: RunStatus,
+    /// For a run that did not complete: when, where and why, with advice.
+    pub diagnosis: Option<String>,
+    /// Steps taken (accepted).
     pub steps: usize,
+    /// Rejected steps (adaptive integrator).
+    pub rejected_steps: usize,
+    /// Located events (adaptive integrator), in time order.
+    pub events: Vec<Event>,
+    /// Wall-clock time of the integration, s.
+    pub wall_time: f64,
     /// Banded factorisations done.
     pub factorizations: usize,
     /// Largest Newton iteration count of a step (0 without force elements).
@@ -247,4 +618,23 @@ pub struct TransientResult {
     pub energy: EnergyBalance,
     /// Final displacement, velocity, acceleration (all DOFs).
     pub final_state: (Vec<f64>, Vec<f64>, Vec<f64>),
+}
+
+/// A located event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Time, s.
+    pub t: f64,
+    /// Element name.
+    pub element: String,
+    /// Switch index within the element.
+    pub index: usize,
+    /// +1 when the switching function became positive (e.g. contact closes), −1 otherwise.
+    pub direction: i8,
+}
+
+/// Spin state at time t: (φ, Ω, Ω̇).
+#[inline]
+pub(crate) fn spin(speed: &SpeedProfile, t: f64) -> (f64, f64, f64) {
+    (speed.angle(t), speed.omega(t), speed.omega_dot(t))
 }

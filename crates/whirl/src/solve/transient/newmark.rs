@@ -1,40 +1,96 @@
-//! Average-acceleration Newmark (β = 1/4, γ = 1/2) for
-//! M a + (C + ΩG) v + K u = f(t) + f_nl(u, v, t) at constant spin speed Ω,
-//! f_nl from [`ForceElement`]s.
+//! The implicit generalized-α family for
+//! M a + (C + Ω(t)G) v + K u = f(t) + f_nl(u, v, t), f_nl from
+//! [`ForceElement`]s: average-acceleration Newmark (β = 1/4, γ = 1/2), HHT-α
+//! (Hilber–Hughes–Taylor 1977) and generalized-α (Chung & Hulbert 1993).
 //!
-//! The effective matrix K_eff = K + γ/(βh)·D + 1/(βh²)·M is factored once
-//! (banded LU). Nonlinear elements touch a small DOF set N (m DOFs); the
-//! influence matrix S = K_eff⁻¹ E_N (m banded solves, once) condenses each
-//! step to: one banded solve for the linear part u_L, then Newton on the
-//! m-dimensional equation g(x) = x − u_L,N − S_NN f_N(x, v(x)) = 0 with the
-//! elements' exact Jacobians (J = I − S_NN(∂f/∂q + γ/(βh)·∂f/∂q̇)), then
-//! u = u_L + S f_N. So a step costs one banded solve plus a tiny dense
-//! Newton, and converges to the stated tolerance (not a lagged force). All
-//! work vectors are allocated before the step loop.
+//! In the Chung–Hulbert form the balance is enforced at
+//! M a_{n+1−αm} + D v_{n+1−αf} + K u_{n+1−αf} = f_{n+1−αf} + f_nl,{n+1−αf},
+//! x_{n+1−α} = (1−α)x_{n+1} + αx_n, with the Newmark updates in β, γ.
+//! Newmark: αm = αf = 0. HHT with α ∈ [−1/3, 0]: αm = 0, αf = −α,
+//! γ = ½ − α, β = ¼(1 − α)². Generalized-α with spectral radius ρ∞ ∈ [0, 1]:
+//! αm = (2ρ∞ − 1)/(ρ∞ + 1), αf = ρ∞/(ρ∞ + 1), γ = ½ − αm + αf,
+//! β = ¼(1 − αm + αf)². All are second-order accurate and unconditionally
+//! stable for linear problems; HHT and generalized-α damp the highest
+//! frequencies (ρ∞ < 1), which Newmark does not.
 //!
-//! Energy: with β = 1/4, γ = 1/2, Δu = h·v̄ and M ā = f̄ − D v̄ − K ū hold
-//! exactly (bars: averages of steps n and n+1), so per step
-//! ΔT + ΔV = h v̄ᵀ (f̄ + f̄_nl) − h v̄ᵀ C_s v̄ − h v̄ᵀ K_a ū exactly (C_s
-//! symmetric part of C, K_a skew part of K; ΩG does no work). The reported
-//! residual is therefore round-off (plus the Newton tolerance) — a strong
-//! check of the implementation; the force elements' work is reported apart.
+//! The effective matrix K_eff = (1−αm)/(βh²)·M + (1−αf)γ/(βh)·D + (1−αf)·K
+//! is factored once (banded LU) — again only when Ω changes (run-up), since
+//! D = C + ΩG. Nonlinear elements touch a small DOF set N (m DOFs); the
+//! influence matrix S = (1−αf)·K_eff⁻¹ E_N (m banded solves per
+//! factorisation) condenses each step to: one banded solve for the linear
+//! part u_L, then Newton on the m-dimensional equation
+//! g(x) = x − u_L,N − S_NN f_N(x, v(x)) = 0 with the elements' exact
+//! Jacobians (J = I − S_NN(∂f/∂q + γ/(βh)·∂f/∂q̇)), then u = u_L + S f_N.
+//! So a step costs one banded solve plus a tiny dense Newton and converges
+//! to the stated tolerance (not a lagged force). All work vectors are
+//! allocated before the step loop.
+//!
+//! Energy: for Newmark (αm = αf = 0), Δu = h·v̄ and M ā = f̄ − (Dv)‾ − K ū
+//! hold exactly (bars: averages of steps n and n+1), so per step
+//! ΔT + ΔV = h v̄ᵀ(f̄ + f̄_nl) − h v̄ᵀ C v̄ − h v̄ᵀ K_a ū − h v̄ᵀ(ΩGv)‾ exactly
+//! (K_a skew part of K; the gyroscopic term vanishes at constant Ω). The
+//! reported residual is then round-off plus the Newton tolerance — a strong
+//! check of the implementation. For HHT/generalized-α the same sums are
+//! reported and the residual is the algorithmic dissipation of the method.
 
-use super::{EnergyBalance, Loads, Probe, TransientResult};
+use super::{
+    bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, RunStatus, Ticker,
+    TransientResult,
+};
 use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
+use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
-/// Options of a Newmark run.
+/// Member of the generalized-α family.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scheme {
+    /// Average-acceleration Newmark (trapezoidal rule): no numerical damping.
+    Newmark,
+    /// Hilber–Hughes–Taylor with α ∈ [−1/3, 0] (0 = Newmark).
+    Hht {
+        /// α, −1/3 ≤ α ≤ 0.
+        alpha: f64,
+    },
+    /// Chung–Hulbert generalized-α with high-frequency spectral radius ρ∞ ∈ [0, 1].
+    GeneralizedAlpha {
+        /// ρ∞ (1 = no numerical damping).
+        rho_inf: f64,
+    },
+}
+
+impl Scheme {
+    /// (αm, αf, β, γ), or why the parameter is out of range.
+    pub fn parameters(self) -> Result<(f64, f64, f64, f64), String> {
+        match self {
+            Scheme::Newmark => Ok((0.0, 0.0, 0.25, 0.5)),
+            Scheme::Hht { alpha } if (-1.0 / 3.0..=0.0).contains(&alpha) => {
+                Ok((0.0, -alpha, 0.25 * (1.0 - alpha).powi(2), 0.5 - alpha))
+            }
+            Scheme::Hht { alpha } => Err(format!("HHT α = {alpha} is outside [−1/3, 0]")),
+            Scheme::GeneralizedAlpha { rho_inf } if (0.0..=1.0).contains(&rho_inf) => {
+                let am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
+                let af = rho_inf / (rho_inf + 1.0);
+                Ok((am, af, 0.25 * (1.0 - am + af).powi(2), 0.5 - am + af))
+            }
+            Scheme::GeneralizedAlpha { rho_inf } => {
+                Err(format!("generalized-α ρ∞ = {rho_inf} is outside [0, 1]"))
+            }
+        }
+    }
+}
+
+/// Options of an implicit run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NewmarkOptions {
     /// Time step, s.
     pub dt: f64,
     /// End time, s.
     pub t_end: f64,
-    /// Constant spin speed, rad/s.
-    pub speed: f64,
+    /// Imposed spin speed.
+    pub speed: SpeedProfile,
     /// Record every k-th step.
     pub record_every: usize,
     /// Record only from this time on, s.
@@ -43,19 +99,29 @@ pub struct NewmarkOptions {
     pub newton_tol: f64,
     /// Newton iteration limit per step.
     pub max_newton: usize,
+    /// Member of the family.
+    pub scheme: Scheme,
+    /// A displacement beyond this magnitude (m, rad) is divergence.
+    pub displacement_limit: f64,
+    /// Progress and cancellation.
+    pub control: Control,
 }
 
 impl NewmarkOptions {
-    /// Options with default Newton settings (tolerance 1e-10, 30 iterations).
-    pub fn new(dt: f64, t_end: f64, speed: f64) -> Self {
+    /// Average-acceleration Newmark with default Newton settings (tolerance
+    /// 1e-10, 30 iterations) and a 1 m displacement limit.
+    pub fn new(dt: f64, t_end: f64, speed: impl Into<SpeedProfile>) -> Self {
         NewmarkOptions {
             dt,
             t_end,
-            speed,
+            speed: speed.into(),
             record_every: 1,
             record_from: 0.0,
             newton_tol: 1e-10,
             max_newton: 30,
+            scheme: Scheme::Newmark,
+            displacement_limit: 1.0,
+            control: Control::default(),
         }
     }
 }
@@ -137,7 +203,9 @@ fn singular(
 }
 
 /// Integrate from the initial state (u0, v0) (zeros when `None`) with the
-/// nonlinear `elements` (may be empty).
+/// nonlinear `elements` (may be empty). Setup problems are errors; a run
+/// that diverges or is interrupted returns its partial result with
+/// [`TransientResult::status`] set and a diagnosis.
 pub fn newmark(
     sys: &System,
     opts: &NewmarkOptions,
@@ -146,6 +214,7 @@ pub fn newmark(
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
+    let clock = std::time::Instant::now();
     let n = sys.n();
     let h = opts.dt;
     if !(h > 0.0 && h.is_finite() && opts.t_end > 0.0 && opts.t_end.is_finite()) {
@@ -160,47 +229,56 @@ pub fn newmark(
             reason: "must be ≥ 1".into(),
         });
     }
+    let (am, af, beta, gamma) =
+        opts.scheme
+            .parameters()
+            .map_err(|reason| SolveError::Argument {
+                name: "scheme".into(),
+                reason,
+            })?;
     if sys.has_speed_dependence() {
         return Err(SolveError::Argument {
             name: "bearing table".into(),
             reason: "speed-tabulated connections are not yet supported in transient runs".into(),
         });
     }
-    for e in elements.iter() {
-        if let Some(&d) = e.dofs().iter().find(|&&d| d >= n) {
-            return Err(SolveError::Argument {
-                name: e.name().into(),
-                reason: format!("DOF {d} out of range"),
-            });
-        }
-    }
-    let w = opts.speed;
-    let (beta, gamma) = (0.25, 0.5);
+    check_elements(elements, n)?;
+    loads.check(n)?;
+    let speed = &opts.speed;
     let a0 = 1.0 / (beta * h * h);
     let a1 = gamma / (beta * h);
     let a2 = 1.0 / (beta * h);
     let a3 = 1.0 / (2.0 * beta) - 1.0;
     let a4 = gamma / beta - 1.0;
     let a5 = h * (gamma / (2.0 * beta) - 1.0);
-    let d = Sparse::combine(1.0, &sys.c, w, &sys.g);
-    // symmetric damping and skew stiffness for the energy balance
-    // (v̄ᵀ C v̄ only sees the symmetric part of C, so C itself is used)
+    // D at the reference speed; other speeds add (Ω − Ω_ref)·G
+    let w_ref = speed.omega(0.0);
+    let d = Sparse::combine(1.0, &sys.c, w_ref, &sys.g);
     let (k_sym, k_skew) = sys.k.sym_skew();
-
     let md = crate::linalg::SparsePair::new(&sys.m, &d);
     let skew_free = k_skew.entries.is_empty();
-    let pencil = Pencil::new(&[&sys.m, &d, &sys.k], &[]);
+    let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &[]);
+    let coeffs = |w: f64| {
+        [
+            (1.0 - am) * a0,
+            (1.0 - af) * a1,
+            (1.0 - af) * a1 * w,
+            1.0 - af,
+        ]
+    };
     let mut keff = BandedLu::<f64>::new(&pencil.layout);
-    pencil.fill(&mut keff, &[a0, a1, 1.0]);
+    pencil.fill(&mut keff, &coeffs(w_ref));
     keff.factor()
         .map_err(|p| singular("Newmark effective matrix", sys, &pencil.layout, p.row))?;
     let mut mlu = BandedLu::<f64>::new(&pencil.layout);
-    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0]);
+    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0]);
     mlu.factor()
         .map_err(|p| singular("mass matrix", sys, &pencil.layout, p.row))?;
+    let mut factorizations = 2usize;
+    let mut w_fact = w_ref;
 
     let mut sol = vec![0.0; n];
-    let mut cond = condense(sys, elements, &pencil, &keff, &mut sol);
+    let mut cond = condense(sys, elements, &pencil, &keff, 1.0 - af, &mut sol);
     let m = cond.dofs.len();
 
     let (mut u, mut v) = super::initial_state(n, initial)?;
@@ -217,13 +295,14 @@ pub fn newmark(
     let mut a_new = vec![0.0; n];
 
     // initial acceleration: M a = f + f_nl − D v − K u
-    loads.eval(0.0, 0.0, w, 0.0, &mut f);
+    let (mut phi, mut w, wd0) = spin(speed, 0.0);
+    loads.eval(0.0, phi, w, wd0, &mut f);
     if m > 0 {
         for (j, &dof) in cond.dofs.iter().enumerate() {
             cond.x[j] = u[dof];
             cond.vx[j] = v[dof];
         }
-        eval_elements(elements, &mut cond, 0.0, 0.0, w);
+        eval_elements(elements, &mut cond, 0.0, phi, w);
         fnl.copy_from_slice(&cond.fx);
     }
     tmp.copy_from_slice(&f);
@@ -241,24 +320,73 @@ pub fn newmark(
     let (mut newton_total, mut newton_max) = (0usize, 0usize);
 
     let steps = (opts.t_end / h).round() as usize;
-    let mut rec = super::Recorder::new(probes, opts.record_from, steps / opts.record_every + 2);
-    rec.push(0.0, 1e-12 * h, &u, &v, &acc);
+    let mut rec = super::Recorder::new(
+        probes,
+        opts.record_from,
+        steps / opts.record_every + 2,
+        n,
+        elements,
+    )?;
+    rec.push(0.0, 1e-12 * h, &u, &v, &acc, (phi, w), elements);
+    let mut ticker = Ticker::new(&opts.control, opts.t_end);
+    let mut status = RunStatus::Completed;
+    let mut diagnosis = None;
+    let mut done = 0usize;
 
     for k in 1..=steps {
         let t = k as f64 * h;
-        loads.eval(t, w * t, w, 0.0, &mut f_new);
-        // rhs = f + M(a0 u + a2 v + a3 a) + D(a1 u + a4 v + a5 a)
-        for i in 0..n {
-            tmp[i] = a0 * u[i] + a2 * v[i] + a3 * acc[i];
-            tmp2[i] = a1 * u[i] + a4 * v[i] + a5 * acc[i];
+        if ticker.tick(t - h) {
+            status = RunStatus::Interrupted;
+            diagnosis = Some(format!("interrupted at t = {:.6e} s", t - h));
+            break;
         }
-        rhs.copy_from_slice(&f_new);
+        let (phi1, w1, wd1) = spin(speed, t);
+        if w1 != w_fact {
+            // run-up: D = C + ΩG changed, so K_eff and S change
+            pencil.fill(&mut keff, &coeffs(w1));
+            if let Err(p) = keff.factor() {
+                return Err(singular(
+                    "Newmark effective matrix",
+                    sys,
+                    &pencil.layout,
+                    p.row,
+                ));
+            }
+            factorizations += 1;
+            w_fact = w1;
+            update_influence(&mut cond, &pencil, &keff, 1.0 - af, &mut sol, &mut tmp);
+        }
+        loads.eval(t, phi1, w1, wd1, &mut f_new);
+        // rhs = f_α + αf f_nl,n + M[(1−αm)(a0 u + a2 v + a3 a) − αm a]
+        //       + D_{n+1}(1−αf)(a1 u + a4 v + a5 a) − αf(D_n v + K u)
+        for i in 0..n {
+            tmp[i] = (1.0 - am) * (a0 * u[i] + a2 * v[i] + a3 * acc[i]) - am * acc[i];
+            tmp2[i] = (1.0 - af) * (a1 * u[i] + a4 * v[i] + a5 * acc[i]);
+        }
+        if af == 0.0 {
+            rhs.copy_from_slice(&f_new);
+        } else {
+            for i in 0..n {
+                rhs[i] = (1.0 - af) * f_new[i] + af * f[i];
+            }
+            for (j, &dof) in cond.dofs.iter().enumerate() {
+                rhs[dof] += af * fnl[j];
+            }
+            d.matvec_add(-af, &v, &mut rhs);
+            if w != w_ref {
+                sys.g.matvec_add(-af * (w - w_ref), &v, &mut rhs);
+            }
+            sys.k.matvec_add(-af, &u, &mut rhs);
+        }
         md.apply_add(&tmp, &tmp2, &mut rhs);
+        if w1 != w_ref {
+            sys.g.matvec_add(w1 - w_ref, &tmp2, &mut rhs);
+        }
         pencil.layout.to_solver(&rhs, &mut sol);
         keff.solve_in_place(&mut sol);
         pencil.layout.from_solver(&sol, &mut u_new); // linear part u_L
         if m > 0 {
-            let iters = newton(
+            match newton(
                 elements,
                 &mut cond,
                 &u_new,
@@ -266,15 +394,26 @@ pub fn newmark(
                 &v,
                 &acc,
                 (a1, a4, a5),
-                (t, w * t, w),
+                (t, phi1, w1),
                 opts,
-            )
-            .map_err(|detail| SolveError::NoConvergence {
-                what: "Newmark Newton iteration".into(),
-                detail: format!("t = {t:.6e} s: {detail}"),
-            })?;
-            newton_total += iters;
-            newton_max = newton_max.max(iters);
+            ) {
+                Ok(iters) => {
+                    newton_total += iters;
+                    newton_max = newton_max.max(iters);
+                }
+                Err(detail) => {
+                    status = RunStatus::Diverged;
+                    diagnosis = Some(diagnose(
+                        sys,
+                        elements,
+                        Method::Implicit,
+                        h,
+                        t,
+                        &format!("Newton on the nonlinear DOFs failed: {detail}"),
+                    ));
+                    break;
+                }
+            }
             fnl_new.copy_from_slice(&cond.fx);
             // u = u_L + S f_N
             for (j, &fj) in fnl_new.iter().enumerate() {
@@ -286,17 +425,32 @@ pub fn newmark(
                 }
             }
         }
+        if let Some(dof) = bad_dof(&u_new, opts.displacement_limit) {
+            status = RunStatus::Diverged;
+            let x = u_new[dof];
+            diagnosis = Some(diagnose(
+                sys,
+                elements,
+                Method::Implicit,
+                h,
+                t,
+                &if x.is_finite() {
+                    format!(
+                        "displacement {x:.3e} at {} beyond the limit {:.3e}",
+                        sys.dofs.label(dof),
+                        opts.displacement_limit
+                    )
+                } else {
+                    format!("non-finite displacement at {}", sys.dofs.label(dof))
+                },
+            ));
+            break;
+        }
         for i in 0..n {
             a_new[i] = a0 * (u_new[i] - u[i]) - a2 * v[i] - a3 * acc[i];
             v_new[i] = v[i] + h * ((1.0 - gamma) * acc[i] + gamma * a_new[i]);
         }
-        if !u_new.iter().all(|x| x.is_finite()) {
-            return Err(SolveError::NoConvergence {
-                what: "Newmark".into(),
-                detail: format!("non-finite displacement at t = {t:.6e} s"),
-            });
-        }
-        // exact discrete energy increments (see module docs)
+        // discrete energy increments (exact for Newmark, see module docs)
         for i in 0..n {
             tmp[i] = 0.5 * (v[i] + v_new[i]);
             tmp2[i] = 0.5 * (u[i] + u_new[i]);
@@ -312,10 +466,18 @@ pub fn newmark(
         rhs.iter_mut().for_each(|x| *x = 0.0);
         sys.c.matvec_add(1.0, &tmp, &mut rhs);
         w_diss += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
-        if !skew_free {
-            rhs.iter_mut().for_each(|x| *x = 0.0);
-            k_skew.matvec_add(1.0, &tmp2, &mut rhs);
-            w_circ += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
+        if !skew_free || w1 != w {
+            // circulatory work: skew stiffness, and the gyroscopic term when
+            // Ω varies ((ΩGv)‾ ≠ Ω̄Gv̄); `sol` is free scratch here
+            sol.iter_mut().for_each(|x| *x = 0.0);
+            if !skew_free {
+                k_skew.matvec_add(1.0, &tmp2, &mut sol);
+            }
+            if w1 != w {
+                sys.g.matvec_add(0.5 * w, &v, &mut sol);
+                sys.g.matvec_add(0.5 * w1, &v_new, &mut sol);
+            }
+            w_circ += h * tmp.iter().zip(sol.iter()).map(|(a, b)| a * b).sum::<f64>();
         }
 
         std::mem::swap(&mut u, &mut u_new);
@@ -323,11 +485,13 @@ pub fn newmark(
         std::mem::swap(&mut acc, &mut a_new);
         std::mem::swap(&mut f, &mut f_new);
         std::mem::swap(&mut fnl, &mut fnl_new);
+        (phi, w) = (phi1, w1);
+        done = k;
         if m > 0 {
-            commit(elements, &mut cond, &u, &v, t, w * t, w);
+            commit(elements, &mut cond, &u, &v, t, phi, w);
         }
         if k % opts.record_every == 0 {
-            rec.push(t, 1e-12 * h, &u, &v, &acc);
+            rec.push(t, 1e-12 * h, &u, &v, &acc, (phi, w), elements);
         }
     }
     let (t1_kin, t1_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut tmp);
@@ -349,11 +513,16 @@ pub fn newmark(
     Ok(TransientResult {
         t: times,
         channels,
-        steps,
-        factorizations: 2,
+        status,
+        diagnosis,
+        steps: done,
+        rejected_steps: 0,
+        events: Vec::new(),
+        wall_time: clock.elapsed().as_secs_f64(),
+        factorizations,
         newton_iterations_max: newton_max,
-        newton_iterations_mean: if steps > 0 {
-            newton_total as f64 / steps as f64
+        newton_iterations_mean: if done > 0 {
+            newton_total as f64 / done as f64
         } else {
             0.0
         },
@@ -370,12 +539,30 @@ pub fn newmark(
     })
 }
 
-/// Build the nonlinear DOF set, the element maps and the influence matrix.
+/// Every element's DOFs exist.
+pub(super) fn check_elements(
+    elements: &[Box<dyn ForceElement>],
+    n: usize,
+) -> Result<(), SolveError> {
+    for e in elements.iter() {
+        if let Some(&d) = e.dofs().iter().find(|&&d| d >= n) {
+            return Err(SolveError::Argument {
+                name: e.name().into(),
+                reason: format!("DOF {d} out of range ({n} DOFs)"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Build the nonlinear DOF set, the element maps and the influence matrix
+/// S = scale·K_eff⁻¹ E_N.
 fn condense(
     sys: &System,
     elements: &[Box<dyn ForceElement>],
     pencil: &Pencil,
     keff: &BandedLu<f64>,
+    scale: f64,
     work: &mut [f64],
 ) -> Condensed {
     let n = sys.n();
@@ -395,29 +582,12 @@ fn condense(
                 .collect()
         })
         .collect();
-    let mut s_full = vec![0.0; n * m];
-    let mut unit = vec![0.0; n];
-    for (j, &dof) in dofs.iter().enumerate() {
-        unit.iter_mut().for_each(|x| *x = 0.0);
-        unit[dof] = 1.0;
-        pencil.layout.to_solver(&unit, work);
-        keff.solve_in_place(work);
-        pencil
-            .layout
-            .from_solver(work, &mut s_full[j * n..(j + 1) * n]);
-    }
-    let mut s_nn = vec![0.0; m * m];
-    for r in 0..m {
-        for c in 0..m {
-            s_nn[r * m + c] = s_full[c * n + dofs[r]];
-        }
-    }
     let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
-    Condensed {
+    let mut cond = Condensed {
         dofs,
         map,
-        s_nn,
-        s_full,
+        s_nn: vec![0.0; m * m],
+        s_full: vec![0.0; n * m],
         x: vec![0.0; m],
         vx: vec![0.0; m],
         fx: vec![0.0; m],
@@ -430,6 +600,37 @@ fn condense(
         ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
         ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
         ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+    };
+    let mut unit = vec![0.0; n];
+    update_influence(&mut cond, pencil, keff, scale, work, &mut unit);
+    cond
+}
+
+/// Recompute S = scale·K_eff⁻¹ E_N and S_NN after a factorisation, in
+/// place (`work`, `unit`: scratch of length n).
+fn update_influence(
+    cond: &mut Condensed,
+    pencil: &Pencil,
+    keff: &BandedLu<f64>,
+    scale: f64,
+    work: &mut [f64],
+    unit: &mut [f64],
+) {
+    let n = unit.len();
+    let m = cond.dofs.len();
+    for (j, &dof) in cond.dofs.iter().enumerate() {
+        unit.iter_mut().for_each(|x| *x = 0.0);
+        unit[dof] = scale;
+        pencil.layout.to_solver(unit, work);
+        keff.solve_in_place(work);
+        pencil
+            .layout
+            .from_solver(work, &mut cond.s_full[j * n..(j + 1) * n]);
+    }
+    for r in 0..m {
+        for c in 0..m {
+            cond.s_nn[r * m + c] = cond.s_full[c * n + cond.dofs[r]];
+        }
     }
 }
 

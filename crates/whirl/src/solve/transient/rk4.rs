@@ -1,16 +1,21 @@
 //! Classic fixed-step fourth-order Runge–Kutta on the first-order form
-//! u̇ = v, M v̇ = f(t) + f_nl(u, v, t) − (C + ΩG) v − K u at constant speed
-//! (paper 002 integrates its models this way with step 2π/(1000 ω)).
+//! u̇ = v, M v̇ = f(t) + f_nl(u, v, t) − (C + Ω(t)G) v − K u under an imposed
+//! speed profile (paper 002 integrates its models this way with step
+//! 2π/(1000 ω)).
 //!
 //! M is factored once (banded LU); each stage is two sparse products, one
 //! banded solve and one evaluation of the force elements. The energy terms
 //! (load work, element work, dissipation, circulatory work) are integrated
 //! with the same RK4 weights, so the balance closes to the method's order.
 
-use super::{EnergyBalance, Loads, Probe, ProbeKind, TransientResult};
+use super::{
+    bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, ProbeKind, RunStatus,
+    Ticker, TransientResult,
+};
 use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
+use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
@@ -21,12 +26,31 @@ pub struct Rk4Options {
     pub dt: f64,
     /// End time, s.
     pub t_end: f64,
-    /// Constant spin speed, rad/s.
-    pub speed: f64,
+    /// Imposed spin speed.
+    pub speed: SpeedProfile,
     /// Record every k-th step.
     pub record_every: usize,
     /// Record from this time on, s.
     pub record_from: f64,
+    /// A displacement beyond this magnitude (m, rad) is divergence.
+    pub displacement_limit: f64,
+    /// Progress and cancellation.
+    pub control: Control,
+}
+
+impl Rk4Options {
+    /// Options recording every step from t = 0, with a 1 m displacement limit.
+    pub fn new(dt: f64, t_end: f64, speed: impl Into<SpeedProfile>) -> Self {
+        Rk4Options {
+            dt,
+            t_end,
+            speed: speed.into(),
+            record_every: 1,
+            record_from: 0.0,
+            displacement_limit: 1.0,
+            control: Control::default(),
+        }
+    }
 }
 
 /// The first-order right-hand side shared by the explicit integrators.
@@ -37,7 +61,8 @@ pub(super) struct Rhs<'a> {
     pencil: Pencil,
     mlu: BandedLu<f64>,
     loads: &'a Loads,
-    w: f64,
+    speed: &'a SpeedProfile,
+    w_ref: f64,
     f: Vec<f64>,
     r: Vec<f64>,
     s: Vec<f64>,
@@ -63,7 +88,8 @@ impl Rhs<'_> {
         a: &mut [f64],
     ) -> Powers {
         let n = u.len();
-        self.loads.eval(t, self.w * t, self.w, 0.0, &mut self.f);
+        let (phi, w, wd) = spin(self.speed, t);
+        self.loads.eval(t, phi, w, wd, &mut self.f);
         let p_load: f64 = self.f.iter().zip(v).map(|(f, v)| f * v).sum();
         self.r.copy_from_slice(&self.f);
         let mut p_el = 0.0;
@@ -75,8 +101,8 @@ impl Rhs<'_> {
             self.ef[e].iter_mut().for_each(|x| *x = 0.0);
             let state = ElementState {
                 t,
-                phi: self.w * t,
-                omega: self.w,
+                phi,
+                omega: w,
                 q: &self.eq[e],
                 v: &self.ev[e],
             };
@@ -94,6 +120,9 @@ impl Rhs<'_> {
             }
         }
         self.d.matvec_add(-1.0, v, &mut self.r);
+        if w != self.w_ref {
+            self.sys.g.matvec_add(self.w_ref - w, v, &mut self.r);
+        }
         self.sys.k.matvec_add(-1.0, u, &mut self.r);
         self.tmp.iter_mut().for_each(|x| *x = 0.0);
         self.sys.c.matvec_add(1.0, v, &mut self.tmp);
@@ -119,9 +148,12 @@ impl<'a> Rhs<'a> {
         sys: &'a System,
         loads: &'a Loads,
         elements: &[Box<dyn ForceElement>],
-        w: f64,
+        speed: &'a SpeedProfile,
     ) -> Result<(Self, Sparse), SolveError> {
         let n = sys.n();
+        super::newmark::check_elements(elements, n)?;
+        loads.check(n)?;
+        let w = speed.omega(0.0);
         let pencil = Pencil::new(&[&sys.m], &[]);
         let mut mlu = BandedLu::<f64>::new(&pencil.layout);
         pencil.fill(&mut mlu, &[1.0]);
@@ -138,7 +170,8 @@ impl<'a> Rhs<'a> {
             pencil,
             mlu,
             loads,
-            w,
+            speed,
+            w_ref: w,
             f: vec![0.0; n],
             r: vec![0.0; n],
             s: vec![0.0; n],
@@ -178,8 +211,8 @@ pub fn rk4(
             reason: "speed-tabulated connections are not yet supported in transient runs".into(),
         });
     }
-    let w = opts.speed;
-    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, w)?;
+    let clock = std::time::Instant::now();
+    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, &opts.speed)?;
     let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut etmp = vec![0.0; n];
     let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
@@ -188,12 +221,26 @@ pub fn rk4(
     let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
     let (mut v2, mut v3, mut v4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let steps = (opts.t_end / h).round() as usize;
-    let mut rec = super::Recorder::new(probes, opts.record_from, steps / opts.record_every + 2);
+    let mut rec = super::Recorder::new(
+        probes,
+        opts.record_from,
+        steps / opts.record_every + 2,
+        n,
+        elements,
+    )?;
     let mut acc = vec![0.0; n];
     rhs.eval(elements, 0.0, &u, &v, &mut acc);
-    rec.push(0.0, 1e-12 * h, &u, &v, &acc);
+    let sp = |t: f64| (opts.speed.angle(t), opts.speed.omega(t));
+    rec.push(0.0, 1e-12 * h, &u, &v, &acc, sp(0.0), elements);
+    let mut ticker = Ticker::new(&opts.control, opts.t_end);
+    let (mut status, mut diagnosis, mut done) = (RunStatus::Completed, None, 0usize);
     for k in 0..steps {
         let t = k as f64 * h;
+        if ticker.tick(t) {
+            status = RunStatus::Interrupted;
+            diagnosis = Some(format!("interrupted at t = {t:.6e} s"));
+            break;
+        }
         let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
         for i in 0..n {
             us[i] = u[i] + 0.5 * h * v[i];
@@ -211,24 +258,42 @@ pub fn rk4(
         }
         let p4 = rhs.eval(elements, t + h, &us, &v4, &mut a4);
         for i in 0..n {
-            u[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            us[i] = u[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        }
+        if let Some(dof) = bad_dof(&us, opts.displacement_limit) {
+            status = RunStatus::Diverged;
+            diagnosis = Some(diagnose(
+                sys,
+                elements,
+                Method::Rk4,
+                h,
+                t + h,
+                &format!(
+                    "displacement {:.3e} at {} (non-finite or beyond the limit {:.3e})",
+                    us[dof],
+                    sys.dofs.label(dof),
+                    opts.displacement_limit
+                ),
+            ));
+            break;
+        }
+        std::mem::swap(&mut u, &mut us);
+        for i in 0..n {
             vs[i] = v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
         }
         std::mem::swap(&mut v, &mut vs);
         for q in 0..4 {
             work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
         }
-        if !u.iter().all(|x| x.is_finite()) {
-            return Err(SolveError::NoConvergence {
-                what: "RK4".into(),
-                detail: format!("non-finite state at t = {:.6e} s (step too large?)", t + h),
-            });
+        done = k + 1;
+        for el in elements.iter_mut() {
+            commit_element(el.as_mut(), &u, &v, t + h, sp(t + h), &mut rhs);
         }
         if (k + 1) % opts.record_every == 0 {
             if probes.iter().any(|p| p.kind == ProbeKind::Acceleration) {
                 rhs.eval(elements, t + h, &u, &v, &mut acc);
             }
-            rec.push(t + h, 1e-12 * h, &u, &v, &acc);
+            rec.push(t + h, 1e-12 * h, &u, &v, &acc, sp(t + h), elements);
         }
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
@@ -239,12 +304,17 @@ pub fn rk4(
         .iter()
         .fold(0.0f64, |m, x| m.max(x.abs()));
     let resid = (w_in + w_el - w_diss - w_circ - de).abs();
-    rhs.eval(elements, steps as f64 * h, &u, &v, &mut acc);
+    rhs.eval(elements, done as f64 * h, &u, &v, &mut acc);
     let (times, channels) = rec.finish();
     Ok(TransientResult {
         t: times,
         channels,
-        steps,
+        status,
+        diagnosis,
+        steps: done,
+        rejected_steps: 0,
+        events: Vec::new(),
+        wall_time: clock.elapsed().as_secs_f64(),
         factorizations: 1,
         newton_iterations_max: 0,
         newton_iterations_mean: 0.0,
@@ -259,4 +329,29 @@ pub fn rk4(
         },
         final_state: (u, v, acc),
     })
+}
+
+/// Commit one element's history at an accepted state, through the Rhs
+/// scratch buffers (no allocation).
+pub(super) fn commit_element(
+    el: &mut dyn ForceElement,
+    u: &[f64],
+    v: &[f64],
+    t: f64,
+    (phi, w): (f64, f64),
+    rhs: &mut Rhs<'_>,
+) {
+    let k = el.dofs().len();
+    let (q, qv) = (&mut rhs.s[..k], &mut rhs.tmp[..k]);
+    for (l, &d) in el.dofs().iter().enumerate() {
+        q[l] = u[d];
+        qv[l] = v[d];
+    }
+    el.commit(&ElementState {
+        t,
+        phi,
+        omega: w,
+        q,
+        v: qv,
+    });
 }

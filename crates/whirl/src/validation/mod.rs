@@ -1,0 +1,120 @@
+//! Validation cases shipped with whirl: each compares a computed quantity
+//! with an independent value (closed form, a paper's number, a second
+//! method) under a stated tolerance. `whirl validate` runs them and prints
+//! the table; the integration tests assert that every row passes;
+//! `docs/validation.md` lists them with their sources.
+
+mod transient;
+
+use serde::Serialize;
+
+/// How a row's computed value is judged against the expected one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Criterion {
+    /// |computed − expected| ≤ tolerance·|expected|.
+    Relative,
+    /// |computed − expected| ≤ tolerance.
+    Absolute,
+    /// computed > expected (tolerance unused).
+    Above,
+    /// computed < expected (tolerance unused).
+    Below,
+}
+
+/// One line of the validation table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// Case name.
+    pub case: String,
+    /// What is compared.
+    pub quantity: String,
+    /// Independent value.
+    pub expected: f64,
+    /// whirl's value.
+    pub computed: f64,
+    /// Tolerance (meaning set by the criterion).
+    pub tolerance: f64,
+    /// Criterion.
+    pub criterion: Criterion,
+    /// Whether the row passes.
+    pub pass: bool,
+}
+
+impl Row {
+    /// A row judged by `criterion` (a NaN never passes).
+    pub fn new(
+        case: &str,
+        quantity: impl Into<String>,
+        expected: f64,
+        computed: f64,
+        tolerance: f64,
+        criterion: Criterion,
+    ) -> Row {
+        let pass = match criterion {
+            Criterion::Relative => (computed - expected).abs() <= tolerance * expected.abs(),
+            Criterion::Absolute => (computed - expected).abs() <= tolerance,
+            Criterion::Above => computed > expected,
+            Criterion::Below => computed < expected,
+        };
+        Row {
+            case: case.into(),
+            quantity: quantity.into(),
+            expected,
+            computed,
+            tolerance,
+            criterion,
+            pass,
+        }
+    }
+
+    /// The criterion as text, e.g. `rel ≤ 5e-3`, `> expected`.
+    pub fn criterion_text(&self) -> String {
+        match self.criterion {
+            Criterion::Relative => format!("rel ≤ {:.0e}", self.tolerance),
+            Criterion::Absolute => format!("abs ≤ {:.0e}", self.tolerance),
+            Criterion::Above => "> expected".into(),
+            Criterion::Below => "< expected".into(),
+        }
+    }
+}
+
+/// A validation case.
+#[derive(Debug, Clone, Copy)]
+pub struct Case {
+    /// Unique name.
+    pub name: &'static str,
+    /// One-line description with its source.
+    pub description: &'static str,
+    /// Runs the case; an error means it could not be computed (a failure).
+    pub run: fn() -> Result<Vec<Row>, String>,
+}
+
+/// All shipped cases, in table order.
+pub fn cases() -> Vec<Case> {
+    transient::cases()
+}
+
+/// Run one case by name: its rows, or an error when it is unknown or failed
+/// to compute.
+pub fn run_case(name: &str) -> Result<Vec<Row>, String> {
+    let case = cases()
+        .into_iter()
+        .find(|c| c.name == name)
+        .ok_or_else(|| format!("no validation case `{name}`"))?;
+    (case.run)()
+}
+
+/// The two-disk rotor of paper 001 shipped in `examples/`.
+pub(crate) fn two_disk_rotor() -> Result<crate::system::System, String> {
+    let src = include_str!("../../../../examples/two_disk_rotor.toml");
+    let m = crate::model::Model::from_toml_str(src, "examples/two_disk_rotor.toml")
+        .map_err(|e| e.to_string())?;
+    crate::build_system(&m).map_err(|e| e.to_string())
+}
+
+/// Build a system from model text.
+pub(crate) fn system_from_str(src: &str) -> Result<crate::system::System, String> {
+    let m = crate::model::Model::from_toml_str(src, "<validation>").map_err(|e| e.to_string())?;
+    crate::build_system(&m).map_err(|e| e.to_string())
+}
