@@ -14,7 +14,9 @@ macro_rules! say {
 
 mod commands;
 mod figures;
+mod simulate;
 mod speeds;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::io::Write;
@@ -102,6 +104,36 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Transient run of a model with a [solver] section (time integration).
+    #[command(
+        after_help = "Writes DIR/timeseries.parquet (t and one column per probe; model hash, whirl version\nand solver settings in the file metadata), DIR/summary.json, DIR/events.csv (adaptive runs\nwith events) and, with --csv, DIR/timeseries.csv. Ctrl-C stops cleanly with status\n\"interrupted\"; a diverging run stops with a diagnosis and status \"diverged\".\nExit codes: 0 completed, 1 diverged or failed, 2 bad input, 130 interrupted.\n\nExample:\n  whirl simulate examples/two_disk_transient.toml --out out/transient --csv"
+    )]
+    Simulate {
+        /// Model file (TOML) with [solver] (and [speed], [[probe]], [[excitation]]…).
+        model: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Also write timeseries.csv.
+        #[arg(long)]
+        csv: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run the shipped validation cases; prints case / quantity / expected /
+    /// computed / tolerance / pass and exits non-zero on any failure.
+    #[command(
+        after_help = "Example:\n  whirl validate --json out/validation.json\n  whirl validate --case run_up_peak_shift"
+    )]
+    Validate {
+        /// Run only this case (repeatable).
+        #[arg(long = "case")]
+        cases: Vec<String>,
+        /// Also write the table as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
 }
 
 /// An error with its exit code.
@@ -110,6 +142,8 @@ pub enum Failure {
     Input(String),
     /// Analysis or output failure (exit 1).
     Failed(String),
+    /// Stopped by Ctrl-C after writing what was computed (exit 130).
+    Interrupted(String),
 }
 
 impl From<whirl::InputError> for Failure {
@@ -165,6 +199,13 @@ fn main() -> ExitCode {
             nodes,
             out,
         } => commands::unbalance(&model, &speeds_rpm, &nodes, &out),
+        Command::Simulate {
+            model,
+            out,
+            csv,
+            quiet,
+        } => simulate::simulate(&model, &out, csv, quiet),
+        Command::Validate { cases, json } => validate::validate(&cases, json.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -175,6 +216,10 @@ fn main() -> ExitCode {
         Err(Failure::Failed(msg)) => {
             let _ = writeln!(std::io::stderr(), "error: {msg}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(msg)) => {
+            let _ = writeln!(std::io::stderr(), "interrupted: {msg}");
+            ExitCode::from(130)
         }
     }
 }

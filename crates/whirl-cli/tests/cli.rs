@@ -8,6 +8,8 @@
 //!   reference numbers of the paper-001 two-disk rotor.
 //! - [`help`]: every subcommand's `--help`.
 //! - [`robustness`]: closed stdout, fast vs dense eigen-solver.
+//! - [`simulate`]: transient runs (outputs, divergence, Ctrl-C, setup
+//!   errors) and `whirl validate`.
 //!
 //! The crate root of a test target resolves `mod x;` next to itself, hence
 //! the `#[path]` attributes pointing into `tests/cli/`.
@@ -24,3 +26,5 @@ mod contract;
 mod help;
 #[path = "cli/robustness.rs"]
 mod robustness;
+#[path = "cli/simulate.rs"]
+mod simulate;

@@ -48,7 +48,7 @@ bad_input_cases! {
     // passed through and misleads (no string was written).
     syntax_missing_value => ("rotor[0].section[0].length", "missing value"),
     // Unknown fields are rejected, at the top level and in a nested table.
-    unknown_field_top => ("solver", "unknown field `solver`"),
+    unknown_field_top => ("solver_kind", "unknown field `solver_kind`"),
     unknown_field_section => ("rotor[0].section[1].diameter", "unknown field `diameter`"),
     // A required field is missing.
     missing_field => ("rotor[0].section[1]", "missing field `outer_diameter`"),
@@ -81,6 +81,18 @@ bad_input_cases! {
     // Damping.
     damping_both => ("damping", "not both"),
     zeta_ge_1 => ("damping.modal.zeta[1]", "must be < 1"),
+    // Transient-run sections.
+    solver_missing_dt => ("solver.dt", "needs a time step"),
+    solver_rtol_for_newmark => ("solver.rtol", "only used by `dopri5`"),
+    hht_alpha_out_of_range => ("solver.alpha", "[−1/3, 0]"),
+    solver_unknown_method => ("solver.method", "unknown variant `euler`"),
+    record_from_after_end => ("solver.record_from", "must be before t_end"),
+    speed_two_kinds => ("speed", "exactly one of"),
+    ramp_end_before_start => ("speed.ramp.end", "must be after `start`"),
+    impulse_without_duration => ("excitation[0].duration", "exactly one of `duration` or `frequency_hz`"),
+    probe_without_direction => ("probe[0].direction", "missing `direction`"),
+    probe_node_missing => ("probe[0].node", "node 12 does not exist"),
+    initial_not_finite => ("initial[0].velocity", "finite"),
 }
 
 /// 1-based line of the `# <- defect` marker, if any.

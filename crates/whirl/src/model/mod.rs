@@ -12,7 +12,13 @@
 
 mod locate;
 mod parse;
+mod run;
 mod validate;
+
+pub use run::{
+    Direction, Excitation, ExcitationKind, Initial, Method, ProbeSpec, Quantity, Ramp, Solver,
+    Speed, SpeedTable,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +59,21 @@ pub struct Model {
     /// Gravity (lateral components).
     #[serde(default)]
     pub gravity: Option<Gravity>,
+    /// Imposed speed of transient runs.
+    #[serde(default)]
+    pub speed: Option<Speed>,
+    /// Integrator and settings of transient runs.
+    #[serde(default)]
+    pub solver: Option<Solver>,
+    /// External forces of transient runs (impulse, harmonic, constant).
+    #[serde(default, rename = "excitation")]
+    pub excitations: Vec<Excitation>,
+    /// Recorded channels of transient runs.
+    #[serde(default, rename = "probe")]
+    pub probes: Vec<ProbeSpec>,
+    /// Initial displacements/velocities of transient runs.
+    #[serde(default, rename = "initial")]
+    pub initial: Vec<Initial>,
 }
 
 /// Descriptive metadata.
@@ -325,6 +346,18 @@ pub struct Unbalance {
     /// Angular position of the unbalance at spin angle 0, degrees, measured from +y towards +z.
     #[serde(default)]
     pub phase_deg: f64,
+    /// Transient runs: time of a sudden change of this unbalance, s (or `change_rev`).
+    #[serde(default)]
+    pub change_time: Option<f64>,
+    /// Transient runs: the change after this many revolutions of the reference rotor.
+    #[serde(default)]
+    pub change_rev: Option<f64>,
+    /// Magnitude after the change as a multiple of `magnitude` (default 1).
+    #[serde(default)]
+    pub change_factor: Option<f64>,
+    /// Phase after the change, degrees (default: unchanged).
+    #[serde(default)]
+    pub change_phase_deg: Option<f64>,
 }
 
 /// Rayleigh coefficients C = α M + β K.
@@ -409,6 +442,16 @@ impl Model {
             reason: format!("cannot read file: {e}"),
         })?;
         Self::from_toml_str(&src, &file)
+    }
+
+    /// Fill in the file name and line/column of an error found after
+    /// parsing (e.g. while setting up a run), by re-reading the file.
+    pub fn place_error(path: &std::path::Path, mut e: crate::InputError) -> crate::InputError {
+        e.file = path.display().to_string();
+        if let Ok(src) = std::fs::read_to_string(path) {
+            e.position = locate::locate(&src, &e.field);
+        }
+        e
     }
 
     /// Check references and numbers. Errors carry the field path; the file

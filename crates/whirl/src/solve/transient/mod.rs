@@ -12,6 +12,7 @@
 pub mod dopri;
 pub mod newmark;
 pub mod rk4;
+pub mod setup;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

@@ -1,0 +1,242 @@
+//! `whirl simulate`: a transient run of a model file, written as
+//! `timeseries.parquet` (+ optional CSV), `events.csv` and `summary.json`.
+
+use crate::Failure;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+use sha2::{Digest, Sha256};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+use whirl::model::Model;
+use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::transient::{Control, ProbeKind, RunStatus, TransientResult};
+use whirl_io::{ensure_dir, num, write_json, Csv};
+use whirl_io::{write_parquet, ColumnRef};
+
+/// Unit of a channel.
+fn unit(sys: &whirl::system::System, p: &whirl::solve::transient::Probe) -> &'static str {
+    let rot = !sys.dofs.is_translation(p.dof);
+    match (p.kind, rot) {
+        (ProbeKind::Displacement, false) => "m",
+        (ProbeKind::Displacement, true) => "rad",
+        (ProbeKind::Velocity, false) => "m/s",
+        (ProbeKind::Velocity, true) => "rad/s",
+        (ProbeKind::Acceleration, false) => "m/s^2",
+        (ProbeKind::Acceleration, true) => "rad/s^2",
+        (ProbeKind::Speed, _) => "rad/s",
+        (ProbeKind::Angle, _) => "rad",
+        (ProbeKind::Element { .. }, _) => "",
+    }
+}
+
+/// The progress bar: hidden until the run has taken a second, and only on
+/// a terminal.
+fn progress(t_end: f64) -> (ProgressBar, Arc<dyn Fn(f64) + Send + Sync>) {
+    let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
+    if let Ok(style) = ProgressStyle::with_template(
+        "{bar:40} {percent:>3}%  t = {msg} s  elapsed {elapsed}  ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    let shown = AtomicBool::new(false);
+    let start = Instant::now();
+    let b = bar.clone();
+    let cb = Arc::new(move |t: f64| {
+        if !shown.load(Ordering::Relaxed) && start.elapsed().as_secs_f64() > 1.0 {
+            shown.store(true, Ordering::Relaxed);
+            b.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        b.set_position((1000.0 * t / t_end).clamp(0.0, 1000.0) as u64);
+        b.set_message(format!("{t:.4}"));
+    });
+    (bar, cb)
+}
+
+/// `whirl simulate`.
+pub fn simulate(path: &Path, out: &Path, csv: bool, quiet: bool) -> Result<(), Failure> {
+    let model = Model::from_file(path)?;
+    let sys = whirl::build_system(&model)?;
+    let mut run =
+        TransientRun::from_model(&model, &sys).map_err(|e| Model::place_error(path, e))?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let c = cancel.clone();
+        // a second handler cannot be installed in one process; then Ctrl-C
+        // simply kills the run (outputs are atomic either way)
+        let _ = ctrlc::set_handler(move || c.store(true, Ordering::Relaxed));
+    }
+    let (bar, cb) = progress(run.t_end());
+    run.set_control(Control {
+        cancel: Some(cancel),
+        progress: if quiet { None } else { Some(cb) },
+    });
+    let r = run.run(&sys)?;
+    bar.finish_and_clear();
+    ensure_dir(out)?;
+    let src = std::fs::read(path).unwrap_or_default();
+    let hash = format!("{:x}", Sha256::digest(&src));
+    write_outputs(path, out, &sys, &run, &r, &hash, csv)?;
+    say!(
+        "{}: {} at t = {:.6} s of {} s; {} steps{}, Newton max {}, energy residual {:.2e}, {:.3} s",
+        path.display(),
+        r.status.as_str(),
+        r.t.last().copied().unwrap_or(0.0),
+        run.t_end(),
+        r.steps,
+        if r.rejected_steps > 0 || !r.events.is_empty() {
+            format!(
+                " ({} rejected, {} events)",
+                r.rejected_steps,
+                r.events.len()
+            )
+        } else {
+            String::new()
+        },
+        r.newton_iterations_max,
+        r.energy.relative_residual,
+        r.wall_time
+    );
+    say!(
+        "wrote {}/timeseries.parquet{}, summary.json",
+        out.display(),
+        if csv { ", timeseries.csv" } else { "" }
+    );
+    match r.status {
+        RunStatus::Completed => Ok(()),
+        RunStatus::Diverged => Err(Failure::Failed(format!(
+            "run diverged: {}; the results up to the last good step are in {} (status \"diverged\")",
+            r.diagnosis.unwrap_or_default(),
+            out.display()
+        ))),
+        RunStatus::Interrupted => Err(Failure::Interrupted(format!(
+            "{}; the results so far are in {} (status \"interrupted\")",
+            r.diagnosis.unwrap_or_default(),
+            out.display()
+        ))),
+    }
+}
+
+fn write_outputs(
+    path: &Path,
+    out: &Path,
+    sys: &whirl::system::System,
+    run: &TransientRun,
+    r: &TransientResult,
+    hash: &str,
+    csv: bool,
+) -> Result<(), Failure> {
+    let settings = run.settings();
+    let units: serde_json::Map<String, serde_json::Value> = r
+        .channels
+        .iter()
+        .map(|(p, _)| (p.name.clone(), json!(unit(sys, p))))
+        .chain(std::iter::once(("t".to_string(), json!("s"))))
+        .collect();
+    let mut meta: Vec<(String, String)> = vec![
+        ("whirl_version".into(), env!("CARGO_PKG_VERSION").into()),
+        ("model".into(), path.display().to_string()),
+        ("model_sha256".into(), hash.into()),
+        ("status".into(), r.status.as_str().into()),
+        (
+            "units".into(),
+            serde_json::Value::Object(units.clone()).to_string(),
+        ),
+    ];
+    meta.extend(
+        settings
+            .iter()
+            .map(|(k, v)| (format!("solver.{k}"), v.clone())),
+    );
+    let meta_ref: Vec<(&str, &str)> = meta.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+    let mut cols: Vec<(&str, ColumnRef<'_>)> = vec![("t", ColumnRef::F64(&r.t))];
+    for (p, c) in &r.channels {
+        cols.push((p.name.as_str(), ColumnRef::F64(c)));
+    }
+    write_parquet(&out.join("timeseries.parquet"), &cols, &meta_ref)?;
+    if csv {
+        let mut header = vec!["t".to_string()];
+        header.extend(r.channels.iter().map(|(p, _)| p.name.clone()));
+        let h: Vec<&str> = header.iter().map(String::as_str).collect();
+        let mut table = Csv::new(&h);
+        for (i, t) in r.t.iter().enumerate() {
+            let mut row = vec![num(*t)];
+            row.extend(r.channels.iter().map(|(_, c)| num(c[i])));
+            table.row(row);
+        }
+        table.write(&out.join("timeseries.csv"))?;
+    }
+    if !r.events.is_empty() {
+        let mut table = Csv::new(&["t", "element", "switch", "direction"]);
+        for e in &r.events {
+            table.row(vec![
+                num(e.t),
+                e.element.clone(),
+                e.index.to_string(),
+                e.direction.to_string(),
+            ]);
+        }
+        table.write(&out.join("events.csv"))?;
+    }
+    let probes: serde_json::Map<String, serde_json::Value> = r
+        .channels
+        .iter()
+        .map(|(p, c)| {
+            let (mut lo, mut hi, mut sq) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+            for &x in c {
+                lo = lo.min(x);
+                hi = hi.max(x);
+                sq += x * x;
+            }
+            let rms = if c.is_empty() { f64::NAN } else { (sq / c.len() as f64).sqrt() };
+            (
+                p.name.clone(),
+                json!({"max": finite(hi), "min": finite(lo), "rms": finite(rms), "unit": unit(sys, p)}),
+            )
+        })
+        .collect();
+    let e = &r.energy;
+    let summary = json!({
+        "model": path.display().to_string(),
+        "model_sha256": hash,
+        "whirl_version": env!("CARGO_PKG_VERSION"),
+        "status": r.status.as_str(),
+        "diagnosis": r.diagnosis,
+        "t_end": r.t.last().copied().unwrap_or(0.0),
+        "t_end_requested": run.t_end(),
+        "steps": r.steps,
+        "rejected_steps": r.rejected_steps,
+        "events": r.events.len(),
+        "newton_iterations_max": r.newton_iterations_max,
+        "newton_iterations_mean": r.newton_iterations_mean,
+        "factorizations": r.factorizations,
+        "wall_time_s": r.wall_time,
+        "energy_residual": finite(e.relative_residual),
+        "energy": {
+            "input_work_j": e.input_work,
+            "element_work_j": e.element_work,
+            "delta_kinetic_j": e.delta_kinetic,
+            "delta_potential_j": e.delta_potential,
+            "dissipated_j": e.dissipated,
+            "circulatory_j": e.circulatory,
+        },
+        "samples": r.t.len(),
+        "solver": settings
+            .iter()
+            .map(|(k, v)| (k.clone(), json!(v)))
+            .collect::<serde_json::Map<_, _>>(),
+        "probes": probes,
+    });
+    write_json(&out.join("summary.json"), &summary)?;
+    Ok(())
+}
+
+/// JSON has no NaN/inf: write null.
+fn finite(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}

@@ -1,0 +1,232 @@
+//! `whirl simulate` and `whirl validate`: output contract (summary.json,
+//! Parquet with metadata, CSV), honest failure (diverged, interrupted),
+//! run-setup errors with file/line/field, and the validation table.
+
+use crate::common::{fixture, read_json, two_disk, whirl, TempDir};
+use serde_json::Value;
+
+#[test]
+fn simulate_writes_parquet_csv_and_summary() {
+    let dir = TempDir::new("simulate");
+    let out = dir.path().display().to_string();
+    let model = two_disk().display().to_string();
+    let run = whirl(["simulate", &model, "--out", &out, "--csv", "--quiet"]);
+    run.expect_ok();
+    let s = read_json(&dir.join("summary.json"));
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["t_end"].as_f64(), Some(2.0));
+    assert_eq!(s["steps"].as_u64(), Some(20000));
+    assert_eq!(s["rejected_steps"].as_u64(), Some(0));
+    assert_eq!(s["newton_iterations_max"].as_u64(), Some(0));
+    assert!(s["energy_residual"].as_f64().unwrap() < 1e-9, "{s}");
+    assert_eq!(s["solver"]["method"], "newmark");
+    let probes = s["probes"].as_object().unwrap();
+    for name in [
+        "rotor.n10.y",
+        "rotor.n10.z",
+        "rotor.n16.y",
+        "rotor.n16.z",
+        "speed",
+    ] {
+        let p = &probes[name];
+        let (mx, mn, rms) = (
+            p["max"].as_f64().unwrap(),
+            p["min"].as_f64().unwrap(),
+            p["rms"].as_f64().unwrap(),
+        );
+        // rms lies within the range of |x| (1e-12: summation round-off)
+        let top = mx.abs().max(mn.abs()) * (1.0 + 1e-12);
+        assert!(mn <= mx && rms <= top && rms >= 0.0, "{name}: {p}");
+    }
+    // 3000 rpm recorded as rad/s
+    assert!((probes["speed"]["max"].as_f64().unwrap() - 100.0 * std::f64::consts::PI).abs() < 1e-9);
+    // the Parquet file: t + 5 channels, 20001 rows, metadata
+    let t = whirl_io::read_parquet(&dir.join("timeseries.parquet")).unwrap();
+    assert_eq!(t.num_rows(), 20001);
+    let names: Vec<&str> = t.columns.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "t",
+            "rotor.n10.y",
+            "rotor.n10.z",
+            "rotor.n16.y",
+            "rotor.n16.z",
+            "speed"
+        ]
+    );
+    assert_eq!(t.meta("status"), Some("completed"));
+    assert_eq!(t.meta("solver.method"), Some("newmark"));
+    assert_eq!(t.meta("whirl_version"), Some(env!("CARGO_PKG_VERSION")));
+    assert_eq!(t.meta("model_sha256").map(str::len), Some(64));
+    let units: Value = serde_json::from_str(t.meta("units").unwrap()).unwrap();
+    assert_eq!(units["rotor.n10.y"], "m");
+    // CSV carries the same numbers
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,rotor.n10.y,rotor.n10.z,rotor.n16.y,rotor.n16.z,speed"
+    );
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let y = t.column("rotor.n16.z").unwrap().as_f64().unwrap();
+    assert!((last[4] - y[20000]).abs() <= 1e-9 * y[20000].abs());
+    // the impulse at 61.5 revolutions (1.23 s) kicks the rotor: the
+    // response right after it exceeds anything before the sudden unbalance
+    let tt = t.column("t").unwrap().as_f64().unwrap();
+    let amp = |a: f64, b: f64| {
+        tt.iter()
+            .zip(y)
+            .filter(|(t, _)| **t >= a && **t < b)
+            .map(|(_, v)| v.abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        amp(1.23, 1.3) > 1.2 * amp(1.0, 1.2),
+        "{} vs {}",
+        amp(1.23, 1.3),
+        amp(1.0, 1.2)
+    );
+}
+
+#[test]
+fn a_diverging_run_stops_with_a_diagnosis_and_keeps_its_results() {
+    let dir = TempDir::new("diverge");
+    let out = dir.path().display().to_string();
+    let model = fixture("simulate_input/rk4_too_large_step.toml")
+        .display()
+        .to_string();
+    let run = whirl(["simulate", &model, "--out", &out, "--quiet"]);
+    run.expect_code(1);
+    assert!(
+        run.stderr.contains("run diverged") && run.stderr.contains("RK4 is stable for dt <"),
+        "{}",
+        run.stderr
+    );
+    let s = read_json(&dir.join("summary.json"));
+    assert_eq!(s["status"], "diverged");
+    assert!(s["diagnosis"].as_str().unwrap().contains("step too large"));
+    let t = whirl_io::read_parquet(&dir.join("timeseries.parquet")).unwrap();
+    assert_eq!(t.meta("status"), Some("diverged"));
+    assert!(t.num_rows() >= 1 && (t.num_rows() as u64) == s["steps"].as_u64().unwrap() + 1);
+    assert!(s["t_end"].as_f64().unwrap() < 0.1);
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_cleanly_as_interrupted() {
+    use std::process::{Command, Stdio};
+    let dir = TempDir::new("interrupt");
+    let model = fixture("simulate_input/long_run.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .args([
+            "simulate".as_ref(),
+            model.as_os_str(),
+            "--out".as_ref(),
+            dir.path().as_os_str(),
+            "--quiet".as_ref(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -INT failed");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let s = read_json(&dir.join("summary.json"));
+    assert_eq!(s["status"], "interrupted");
+    let t_reached = s["t_end"].as_f64().unwrap();
+    assert!(t_reached > 0.0 && t_reached < 100.0, "{t_reached}");
+    let t = whirl_io::read_parquet(&dir.join("timeseries.parquet")).unwrap();
+    assert_eq!(t.meta("status"), Some("interrupted"));
+    // no temporary files left behind
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            ["summary.json", "timeseries.parquet"].contains(&name.as_str()),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn run_setup_errors_name_file_line_and_field() {
+    let dir = TempDir::new("setup");
+    let out = dir.path().display().to_string();
+    let path = fixture("simulate_input/start_rev_not_reached.toml");
+    let src = std::fs::read_to_string(&path).unwrap();
+    let line = src.lines().position(|l| l.contains("# <- defect")).unwrap() + 1;
+    let shown = path.display().to_string();
+    let run = whirl(["simulate", &shown, "--out", &out]);
+    let msg = run.expect_bad_input();
+    assert!(
+        msg.starts_with(&format!("error: {shown}:{line}:"))
+            && msg.contains("field `excitation[0].start_rev`")
+            && msg.contains("not reached by t_end"),
+        "{msg}"
+    );
+    assert!(!dir.join("summary.json").exists());
+    // a model without [solver]
+    let small = fixture("good_input/small_rotor.toml").display().to_string();
+    let msg = whirl(["simulate", &small, "--out", &out])
+        .expect_bad_input()
+        .to_string();
+    assert!(
+        msg.contains("field `solver`") && msg.contains("[solver] section"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn validate_prints_the_table_and_writes_json() {
+    let dir = TempDir::new("validate");
+    let json = dir.join("v.json").display().to_string();
+    let run = whirl([
+        "validate",
+        "--case",
+        "energy_conservation",
+        "--case",
+        "half_sine_impulse",
+        "--json",
+        &json,
+    ]);
+    let out = run.expect_ok();
+    assert!(out.contains("case") && out.contains("expected") && out.contains("tolerance"));
+    assert!(out.contains("0 failed"), "{out}");
+    let v = read_json(&dir.join("v.json"));
+    assert_eq!(v["passed"], true);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    for r in rows {
+        for k in [
+            "case",
+            "quantity",
+            "expected",
+            "computed",
+            "tolerance",
+            "pass",
+        ] {
+            assert!(r.get(k).is_some(), "{k} missing in {r}");
+        }
+    }
+    let bad = whirl(["validate", "--case", "nope"]);
+    let msg = bad.expect_bad_input();
+    assert!(
+        msg.contains("no validation case `nope`") && msg.contains("run_up_peak_shift"),
+        "{msg}"
+    );
+}

@@ -1,0 +1,431 @@
+//! From a model file's run sections (`[speed]`, `[solver]`,
+//! `[[excitation]]`, `[[probe]]`, `[[initial]]`, unbalance changes) to the
+//! integrator inputs, with the documented defaults. Errors name the field.
+
+use super::dopri::{dopri5, DopriOptions};
+use super::newmark::{newmark, NewmarkOptions, Scheme};
+use super::rk4::{rk4, Rk4Options};
+use super::{Control, Loads, Probe, ProbeKind, TransientResult};
+use crate::forces::ForceElement;
+use crate::model::{Direction, ExcitationKind, Method, Model, Quantity};
+use crate::system::excitation::{HalfSine, Harmonic};
+use crate::system::speed::SpeedProfile;
+use crate::system::System;
+use crate::{InputError, SolveError};
+
+/// The integrator with its options.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Integrator {
+    /// Newmark / HHT-α / generalized-α.
+    Implicit(NewmarkOptions),
+    /// Fixed-step RK4.
+    Rk4(Rk4Options),
+    /// Adaptive DOPRI5.
+    Dopri(DopriOptions),
+}
+
+/// Everything a transient run of a model needs.
+#[derive(Debug)]
+pub struct TransientRun {
+    /// Integrator and options.
+    pub integrator: Integrator,
+    /// External loads.
+    pub loads: Loads,
+    /// Recorded channels.
+    pub probes: Vec<Probe>,
+    /// Initial displacement and velocity (None = at rest, undeformed).
+    pub initial: Option<(Vec<f64>, Vec<f64>)>,
+    /// Nonlinear force elements (contacts etc.; none are in model files yet).
+    pub elements: Vec<Box<dyn ForceElement>>,
+}
+
+fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
+    InputError {
+        file: String::new(),
+        field: field.into(),
+        position: None,
+        reason: reason.into(),
+    }
+}
+
+/// The global DOF of a validated point + direction.
+fn dof(
+    model: &Model,
+    sys: &System,
+    rotor: &Option<String>,
+    node: Option<usize>,
+    body: &Option<String>,
+    dir: usize,
+) -> usize {
+    match (node, body) {
+        (Some(n), _) => {
+            let r = model.rotor_index(rotor.as_deref()).unwrap_or(0);
+            sys.dofs.rotor_dof(r, n, dir)
+        }
+        (None, Some(b)) => {
+            let k = model.bodies.iter().position(|x| &x.name == b).unwrap_or(0);
+            sys.dofs.body_dof(k, dir)
+        }
+        (None, None) => unreachable!("validated: a point has a node or a body"),
+    }
+}
+
+/// The speed profile of `[speed]` (0 rpm when absent), rad/s.
+pub fn speed_profile(model: &Model) -> SpeedProfile {
+    let rad = crate::rpm_to_rad_s;
+    match &model.speed {
+        None => SpeedProfile::Constant(0.0),
+        Some(s) => match (s.rpm, &s.ramp, &s.table) {
+            (Some(r), _, _) => SpeedProfile::Constant(rad(r)),
+            (_, Some(r), _) => SpeedProfile::Ramp {
+                t0: r.start,
+                t1: r.end,
+                w0: rad(r.from_rpm),
+                w1: rad(r.to_rpm),
+            },
+            (_, _, Some(t)) => SpeedProfile::Table {
+                t: t.time.clone(),
+                w: t.rpm.iter().map(|&x| rad(x)).collect(),
+            },
+            _ => SpeedProfile::Constant(0.0),
+        },
+    }
+}
+
+/// Time at which the reference rotor has turned `rev` revolutions, or an
+/// error naming `field` when it does not within t_end.
+fn time_of_rev(sp: &SpeedProfile, rev: f64, t_end: f64, field: &str) -> Result<f64, InputError> {
+    let target = std::f64::consts::TAU * rev;
+    if target == 0.0 {
+        return Ok(0.0);
+    }
+    if sp.angle(t_end).abs() < target {
+        return Err(err(
+            field,
+            format!(
+                "{rev} revolutions are not reached by t_end = {t_end} s ({:.3} turned)",
+                sp.angle(t_end).abs() / std::f64::consts::TAU
+            ),
+        ));
+    }
+    // φ is non-decreasing for non-negative speeds: bisection
+    let (mut lo, mut hi) = (0.0, t_end);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if sp.angle(mid).abs() < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(hi)
+}
+
+impl TransientRun {
+    /// Build the run of a validated model on its assembled system. Errors
+    /// name the field (the caller adds file and position).
+    pub fn from_model(model: &Model, sys: &System) -> Result<TransientRun, InputError> {
+        let s = model.solver.as_ref().ok_or_else(|| {
+            err(
+                "solver",
+                "a transient run needs a [solver] section (at least `t_end`, and `dt` for the fixed-step methods)",
+            )
+        })?;
+        let speed = speed_profile(model);
+        let t_end = s.t_end;
+        let limit = s.displacement_limit.unwrap_or(1.0);
+        let integrator = match s.method {
+            Method::Newmark | Method::Hht | Method::GeneralizedAlpha => {
+                let mut o = NewmarkOptions::new(s.dt.unwrap_or(f64::NAN), t_end, speed.clone());
+                o.scheme = match s.method {
+                    Method::Hht => Scheme::Hht {
+                        alpha: s.alpha.unwrap_or(-0.05),
+                    },
+                    Method::GeneralizedAlpha => Scheme::GeneralizedAlpha {
+                        rho_inf: s.rho_inf.unwrap_or(0.9),
+                    },
+                    _ => Scheme::Newmark,
+                };
+                o.record_every = s.record_every.unwrap_or(1);
+                o.record_from = s.record_from;
+                o.newton_tol = s.newton_tol.unwrap_or(o.newton_tol);
+                o.max_newton = s.max_newton.unwrap_or(o.max_newton);
+                o.displacement_limit = limit;
+                Integrator::Implicit(o)
+            }
+            Method::Rk4 => {
+                let mut o = Rk4Options::new(s.dt.unwrap_or(f64::NAN), t_end, speed.clone());
+                o.record_every = s.record_every.unwrap_or(1);
+                o.record_from = s.record_from;
+                o.displacement_limit = limit;
+                Integrator::Rk4(o)
+            }
+            Method::Dopri5 => {
+                let mut o = DopriOptions::new(t_end, speed.clone());
+                o.rtol = s.rtol.unwrap_or(o.rtol);
+                o.atol = s.atol.unwrap_or(o.atol);
+                o.h0 = s.h0.unwrap_or(o.h0);
+                o.h_max = s.h_max.unwrap_or(o.h_max);
+                o.max_steps = s.max_steps.unwrap_or(o.max_steps);
+                o.event_tol = s.event_tol.unwrap_or(o.event_tol);
+                o.output_dt = s.output_dt;
+                o.record_from = s.record_from;
+                o.displacement_limit = limit;
+                Integrator::Dopri(o)
+            }
+        };
+        if let Integrator::Implicit(o) = &integrator {
+            if o.dt > t_end {
+                return Err(err(
+                    "solver.dt",
+                    format!("is longer than t_end = {t_end} s"),
+                ));
+            }
+        }
+
+        let mut loads = Loads::from_system(sys);
+        for (i, (u, lu)) in model
+            .unbalances
+            .iter()
+            .zip(loads.unbalances.iter_mut())
+            .enumerate()
+        {
+            let t = match (u.change_time, u.change_rev) {
+                (Some(t), _) => Some(t),
+                (None, Some(r)) => Some(time_of_rev(
+                    &speed,
+                    r,
+                    t_end,
+                    &format!("unbalance[{i}].change_rev"),
+                )?),
+                _ => None,
+            };
+            if let Some(t) = t {
+                lu.change = Some((
+                    t,
+                    u.magnitude * u.change_factor.unwrap_or(1.0),
+                    u.change_phase_deg.unwrap_or(u.phase_deg).to_radians(),
+                ));
+            }
+        }
+        for (i, x) in model.excitations.iter().enumerate() {
+            let f = format!("excitation[{i}]");
+            let (y, z) = (
+                dof(model, sys, &x.rotor, x.node, &x.body, 0),
+                dof(model, sys, &x.rotor, x.node, &x.body, 1),
+            );
+            let start = match (x.start, x.start_rev) {
+                (_, Some(r)) => time_of_rev(&speed, r, t_end, &format!("{f}.start_rev"))?,
+                (Some(t), None) => t,
+                (None, None) => 0.0,
+            };
+            let ang = x.angle_deg.to_radians();
+            match x.kind {
+                ExcitationKind::Impulse => loads.impulses.push(HalfSine {
+                    y,
+                    z,
+                    amplitude: x.amplitude,
+                    start,
+                    duration: x
+                        .duration
+                        .unwrap_or_else(|| 0.5 / x.frequency_hz.unwrap_or(f64::NAN)),
+                    angle: ang,
+                }),
+                ExcitationKind::Harmonic => {
+                    for (d, c) in [(y, ang.cos()), (z, ang.sin())] {
+                        if c != 0.0 {
+                            loads.harmonics.push(Harmonic {
+                                dof: d,
+                                amplitude: x.amplitude * c,
+                                frequency: x.frequency_hz.unwrap_or(0.0),
+                                phase: x.phase_deg.to_radians(),
+                                start,
+                            });
+                        }
+                    }
+                }
+                ExcitationKind::Constant => {
+                    if loads.constant.is_empty() {
+                        loads.constant = vec![0.0; sys.n()];
+                    }
+                    loads.constant[y] += x.amplitude * ang.cos();
+                    loads.constant[z] += x.amplitude * ang.sin();
+                }
+            }
+        }
+
+        let mut probes = Vec::new();
+        for p in &model.probes {
+            let probe = match p.quantity {
+                Quantity::Speed => Probe {
+                    name: "speed".into(),
+                    dof: 0,
+                    kind: ProbeKind::Speed,
+                },
+                Quantity::Angle => Probe {
+                    name: "angle".into(),
+                    dof: 0,
+                    kind: ProbeKind::Angle,
+                },
+                q => {
+                    let d = dof(
+                        model,
+                        sys,
+                        &p.rotor,
+                        p.node,
+                        &p.body,
+                        p.direction.map_or(0, Direction::index),
+                    );
+                    let (kind, suffix) = match q {
+                        Quantity::Velocity => (ProbeKind::Velocity, ".vel"),
+                        Quantity::Acceleration => (ProbeKind::Acceleration, ".acc"),
+                        _ => (ProbeKind::Displacement, ""),
+                    };
+                    Probe {
+                        name: format!("{}{suffix}", sys.dofs.label(d)),
+                        dof: d,
+                        kind,
+                    }
+                }
+            };
+            probes.push(Probe {
+                name: p.name.clone().unwrap_or(probe.name.clone()),
+                ..probe
+            });
+        }
+        if probes.is_empty() {
+            // default: y and z at every disk and unbalance node, and the speed
+            let mut dofs: Vec<usize> = sys
+                .disks
+                .iter()
+                .map(|d| sys.dofs.rotor_dof(d.rotor, d.node, 0))
+                .chain(sys.unbalances.iter().map(|u| u.y))
+                .collect();
+            dofs.sort_unstable();
+            dofs.dedup();
+            for d in dofs {
+                probes.push(Probe::displacement(sys, d));
+                probes.push(Probe::displacement(sys, d + 1));
+            }
+            probes.push(Probe {
+                name: "speed".into(),
+                dof: 0,
+                kind: ProbeKind::Speed,
+            });
+        }
+        for (i, p) in probes.iter().enumerate() {
+            if probes[..i].iter().any(|q| q.name == p.name) {
+                return Err(err(
+                    format!("probe[{i}]"),
+                    format!(
+                        "records the same channel `{}` as an earlier probe; give it a `name`",
+                        p.name
+                    ),
+                ));
+            }
+        }
+
+        let initial = if model.initial.is_empty() {
+            None
+        } else {
+            let (mut u0, mut v0) = (vec![0.0; sys.n()], vec![0.0; sys.n()]);
+            for x in &model.initial {
+                let d = dof(model, sys, &x.rotor, x.node, &x.body, x.direction.index());
+                u0[d] += x.displacement;
+                v0[d] += x.velocity;
+            }
+            Some((u0, v0))
+        };
+        Ok(TransientRun {
+            integrator,
+            loads,
+            probes,
+            initial,
+            elements: Vec::new(),
+        })
+    }
+
+    /// The options' control (progress, cancellation).
+    pub fn set_control(&mut self, c: Control) {
+        match &mut self.integrator {
+            Integrator::Implicit(o) => o.control = c,
+            Integrator::Rk4(o) => o.control = c,
+            Integrator::Dopri(o) => o.control = c,
+        }
+    }
+
+    /// Requested end time, s.
+    pub fn t_end(&self) -> f64 {
+        match &self.integrator {
+            Integrator::Implicit(o) => o.t_end,
+            Integrator::Rk4(o) => o.t_end,
+            Integrator::Dopri(o) => o.t_end,
+        }
+    }
+
+    /// Integrate.
+    pub fn run(&mut self, sys: &System) -> Result<TransientResult, SolveError> {
+        let init = self
+            .initial
+            .as_ref()
+            .map(|(u, v)| (u.as_slice(), v.as_slice()));
+        match &self.integrator {
+            Integrator::Implicit(o) => {
+                newmark(sys, o, &self.loads, &mut self.elements, &self.probes, init)
+            }
+            Integrator::Rk4(o) => rk4(sys, o, &self.loads, &mut self.elements, &self.probes, init),
+            Integrator::Dopri(o) => {
+                dopri5(sys, o, &self.loads, &mut self.elements, &self.probes, init)
+            }
+        }
+    }
+
+    /// Solver settings as (key, value) text pairs, for file metadata and summaries.
+    pub fn settings(&self) -> Vec<(String, String)> {
+        let mut v = Vec::new();
+        let mut put = |k: &str, x: String| v.push((k.to_string(), x));
+        match &self.integrator {
+            Integrator::Implicit(o) => {
+                put(
+                    "method",
+                    match o.scheme {
+                        Scheme::Newmark => "newmark".into(),
+                        Scheme::Hht { alpha } => format!("hht(alpha={alpha})"),
+                        Scheme::GeneralizedAlpha { rho_inf } => {
+                            format!("generalized_alpha(rho_inf={rho_inf})")
+                        }
+                    },
+                );
+                put("dt", format!("{:e}", o.dt));
+                put("t_end", format!("{}", o.t_end));
+                put("newton_tol", format!("{:e}", o.newton_tol));
+                put("max_newton", format!("{}", o.max_newton));
+                put("record_every", format!("{}", o.record_every));
+                put("record_from", format!("{}", o.record_from));
+            }
+            Integrator::Rk4(o) => {
+                put("method", "rk4".into());
+                put("dt", format!("{:e}", o.dt));
+                put("t_end", format!("{}", o.t_end));
+                put("record_every", format!("{}", o.record_every));
+                put("record_from", format!("{}", o.record_from));
+            }
+            Integrator::Dopri(o) => {
+                put("method", "dopri5".into());
+                put("rtol", format!("{:e}", o.rtol));
+                put("atol", format!("{:e}", o.atol));
+                put("t_end", format!("{}", o.t_end));
+                put("h0", format!("{:e}", o.h0));
+                put("h_max", format!("{:e}", o.h_max));
+                put("event_tol", format!("{:e}", o.event_tol));
+                put(
+                    "output_dt",
+                    o.output_dt
+                        .map_or("every step".into(), |d| format!("{d:e}")),
+                );
+                put("record_from", format!("{}", o.record_from));
+            }
+        }
+        v
+    }
+}
