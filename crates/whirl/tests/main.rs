@@ -2,6 +2,7 @@
 
 mod alloc;
 mod common;
+mod contact;
 mod conventions;
 mod elements;
 mod input_errors;

@@ -9,6 +9,7 @@
 //! a pure function of its arguments and the committed state, so that Newton
 //! iterations and rejected steps are safe.
 
+pub mod contact;
 pub mod ring;
 
 /// What an element sees: time, spin, and its local DOF values (in the order

@@ -10,11 +10,13 @@
 //! section with `n_elements = n` adds n nodes. A rotor of E elements has E + 1
 //! nodes.
 
+mod contact;
 mod locate;
 mod parse;
 mod run;
 mod validate;
 
+pub use contact::{ContactSpec, FrictionModel, GeometryKind, LawKind, Stop};
 pub use run::{
     Direction, Excitation, ExcitationKind, Initial, Method, ProbeSpec, Quantity, Ramp, Solver,
     Speed, SpeedTable,
@@ -74,6 +76,9 @@ pub struct Model {
     /// Initial displacements/velocities of transient runs.
     #[serde(default, rename = "initial")]
     pub initial: Vec<Initial>,
+    /// Rotor–stator contacts of transient runs.
+    #[serde(default, rename = "contact")]
+    pub contacts: Vec<ContactSpec>,
 }
 
 /// Descriptive metadata.
@@ -458,6 +463,15 @@ impl Model {
     /// and position are filled in by the parser entry points.
     pub fn validate(&self) -> Result<(), crate::InputError> {
         validate::validate(self)
+    }
+
+    /// Name of contact `i` (given, or `contact` / `contact2`… by position).
+    pub fn contact_name(&self, i: usize) -> String {
+        match &self.contacts[i].name {
+            Some(n) => n.clone(),
+            None if i == 0 => "contact".to_string(),
+            None => format!("contact{}", i + 1),
+        }
     }
 
     /// Name of rotor `i` (given, or `rotor` / `rotor2`… by position).

@@ -186,6 +186,8 @@ pub enum Quantity {
     Speed,
     /// Spin angle of the reference rotor, rad (no point).
     Angle,
+    /// An output of a `[[contact]]` (`contact` and `output` name it).
+    Contact,
 }
 
 /// Lateral direction of a DOF.
@@ -245,6 +247,13 @@ pub struct ProbeSpec {
     /// Direction (required for point quantities).
     #[serde(default)]
     pub direction: Option<Direction>,
+    /// Contact name (quantity `contact`).
+    #[serde(default)]
+    pub contact: Option<String>,
+    /// Contact output: `normal_force`, `tangential_force`, `penetration`,
+    /// `in_contact`, `friction_torque` (quantity `contact`).
+    #[serde(default)]
+    pub output: Option<String>,
 }
 
 /// `[[initial]]`: initial displacement and velocity of one DOF (others 0).

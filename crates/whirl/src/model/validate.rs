@@ -765,12 +765,62 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
     let mut names: Vec<String> = Vec::new();
     for (i, p) in m.probes.iter().enumerate() {
         let f = format!("probe[{i}]");
-        let pointless = matches!(p.quantity, Quantity::Speed | Quantity::Angle);
+        let pointless = matches!(
+            p.quantity,
+            Quantity::Speed | Quantity::Angle | Quantity::Contact
+        );
+        if p.quantity == Quantity::Contact {
+            let Some(c) = &p.contact else {
+                return Err(err(
+                    format!("{f}.contact"),
+                    "a contact probe needs `contact` (a [[contact]] name)",
+                ));
+            };
+            if !(0..m.contacts.len()).any(|i| &m.contact_name(i) == c) {
+                return Err(err(
+                    format!("{f}.contact"),
+                    format!("no contact named `{c}`"),
+                ));
+            }
+            const OUTPUTS: [&str; 5] = [
+                "normal_force",
+                "tangential_force",
+                "penetration",
+                "in_contact",
+                "friction_torque",
+            ];
+            match &p.output {
+                Some(o) if OUTPUTS.contains(&o.as_str()) => {}
+                Some(o) => {
+                    return Err(err(
+                        format!("{f}.output"),
+                        format!(
+                            "unknown contact output `{o}`; one of {}",
+                            OUTPUTS.join(", ")
+                        ),
+                    ))
+                }
+                None => {
+                    return Err(err(
+                        format!("{f}.output"),
+                        format!(
+                            "a contact probe needs `output`: one of {}",
+                            OUTPUTS.join(", ")
+                        ),
+                    ))
+                }
+            }
+        } else if p.contact.is_some() || p.output.is_some() {
+            return Err(err(
+                format!("{f}.contact"),
+                "`contact` and `output` belong to probes with quantity = \"contact\"",
+            ));
+        }
         if pointless {
             if p.node.is_some() || p.body.is_some() || p.rotor.is_some() || p.direction.is_some() {
                 return Err(err(
                     format!("{f}.quantity"),
-                    "speed and angle probes take no rotor, node, body or direction",
+                    "speed, angle and contact probes take no rotor, node, body or direction",
                 ));
             }
         } else {
@@ -790,6 +840,7 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
             names.push(n.clone());
         }
     }
+    contacts(m)?;
     for (i, x) in m.initial.iter().enumerate() {
         let f = format!("initial[{i}]");
         located(m, &f, &x.rotor, x.node, &x.body)?;
@@ -831,4 +882,135 @@ fn direction(f: &str, on_body: bool, d: Option<super::Direction>) -> Result<(), 
         )),
         Some(_) => Ok(()),
     }
+}
+
+/// `[[contact]]`.
+fn contacts(m: &Model) -> Result<(), InputError> {
+    use super::{GeometryKind, LawKind};
+    for (i, c) in m.contacts.iter().enumerate() {
+        let f = format!("contact[{i}]");
+        let name = m.contact_name(i);
+        if name.trim().is_empty() {
+            return Err(err(format!("{f}.name"), "must not be empty"));
+        }
+        if (0..i).any(|j| m.contact_name(j) == name) {
+            return Err(err(
+                format!("{f}.name"),
+                format!("duplicate contact name `{name}`"),
+            ));
+        }
+        rotor_node(m, &f, c.rotor.as_deref(), c.node)?;
+        if let Some(b) = &c.stator {
+            if !m.bodies.iter().any(|x| &x.name == b) {
+                return Err(err(format!("{f}.stator"), format!("no body named `{b}`")));
+            }
+        }
+        finite(&format!("{f}.offset[0]"), c.offset[0])?;
+        finite(&format!("{f}.offset[1]"), c.offset[1])?;
+        match c.geometry {
+            GeometryKind::Annular => {
+                match c.clearance {
+                    Some(x) => non_negative(&format!("{f}.clearance"), x)?,
+                    None => {
+                        return Err(err(
+                            format!("{f}.clearance"),
+                            "an annular contact needs `clearance`",
+                        ))
+                    }
+                }
+                if !c.stops.is_empty() {
+                    return Err(err(format!("{f}.stops"), "an annular contact has no stops"));
+                }
+            }
+            GeometryKind::Stops | GeometryKind::Pins => {
+                if c.clearance.is_some() {
+                    return Err(err(
+                        format!("{f}.clearance"),
+                        "stops and pins give a clearance each, in `stops`",
+                    ));
+                }
+                if c.stops.is_empty() {
+                    return Err(err(
+                        format!("{f}.stops"),
+                        "needs at least one `{ angle_deg, clearance }`",
+                    ));
+                }
+                for (k, s) in c.stops.iter().enumerate() {
+                    finite(&format!("{f}.stops[{k}].angle_deg"), s.angle_deg)?;
+                    non_negative(&format!("{f}.stops[{k}].clearance"), s.clearance)?;
+                }
+            }
+        }
+        if let Some(r) = c.radius {
+            non_negative(&format!("{f}.radius"), r)?;
+        }
+        if c.geometry == GeometryKind::Pins {
+            match c.radius {
+                Some(r) if r > 0.0 => {}
+                _ => {
+                    return Err(err(
+                        format!("{f}.radius"),
+                        "pins need the rotor radius `radius` > 0",
+                    ))
+                }
+            }
+        }
+        positive(&format!("{f}.stiffness"), c.stiffness)?;
+        let hertzian = c.law != LawKind::Penalty;
+        let hysteresis = matches!(
+            c.law,
+            LawKind::HuntCrossley | LawKind::LankaraniNikravesh | LawKind::Flores
+        );
+        if let Some(n) = c.exponent {
+            if !hertzian {
+                return Err(err(
+                    format!("{f}.exponent"),
+                    "the penalty law is linear: no exponent",
+                ));
+            }
+            positive(&format!("{f}.exponent"), n)?;
+        }
+        if !matches!(c.law, LawKind::Penalty) && (c.damping.is_some() || c.damping_mode.is_some()) {
+            return Err(err(
+                format!("{f}.damping"),
+                "`damping` and `damping_mode` belong to the penalty law; the Hertz-type laws dissipate through `restitution`",
+            ));
+        }
+        if let Some(x) = c.damping {
+            non_negative(&format!("{f}.damping"), x)?;
+        }
+        match (hysteresis, c.restitution) {
+            (true, Some(e)) => {
+                finite(&format!("{f}.restitution"), e)?;
+                if !(e > 0.0 && e <= 1.0) {
+                    return Err(err(
+                        format!("{f}.restitution"),
+                        format!("must lie in (0, 1], got {e}"),
+                    ));
+                }
+            }
+            (true, None) => {
+                return Err(err(
+                    format!("{f}.restitution"),
+                    "this law needs the coefficient of restitution `restitution`",
+                ))
+            }
+            (false, Some(_)) => return Err(err(
+                format!("{f}.restitution"),
+                "only the hunt_crossley, lankarani_nikravesh and flores laws take `restitution`",
+            )),
+            (false, None) => {}
+        }
+        non_negative(&format!("{f}.friction"), c.friction)?;
+        if c.friction > 0.0 && c.radius.is_none() {
+            return Err(err(
+                format!("{f}.radius"),
+                "friction needs the rotor radius at the contact `radius` (the arm of the sliding velocity Ω·R)",
+            ));
+        }
+        if let Some(v) = c.slip_velocity {
+            positive(&format!("{f}.slip_velocity"), v)?;
+        }
+    }
+    Ok(())
 }

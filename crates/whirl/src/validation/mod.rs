@@ -4,6 +4,7 @@
 //! the table; the integration tests assert that every row passes;
 //! `docs/validation.md` lists them with their sources.
 
+pub mod contact;
 mod transient;
 
 use serde::Serialize;
@@ -20,6 +21,9 @@ pub enum Criterion {
     Above,
     /// computed < expected (tolerance unused).
     Below,
+    /// A reported value without a pass criterion (always passes; the
+    /// expected column holds the nominal value it is compared with in prose).
+    Report,
 }
 
 /// One line of the validation table.
@@ -56,6 +60,7 @@ impl Row {
             Criterion::Absolute => (computed - expected).abs() <= tolerance,
             Criterion::Above => computed > expected,
             Criterion::Below => computed < expected,
+            Criterion::Report => computed.is_finite(),
         };
         Row {
             case: case.into(),
@@ -75,6 +80,7 @@ impl Row {
             Criterion::Absolute => format!("abs ≤ {:.0e}", self.tolerance),
             Criterion::Above => "> expected".into(),
             Criterion::Below => "< expected".into(),
+            Criterion::Report => "reported".into(),
         }
     }
 }
@@ -92,7 +98,9 @@ pub struct Case {
 
 /// All shipped cases, in table order.
 pub fn cases() -> Vec<Case> {
-    transient::cases()
+    let mut c = transient::cases();
+    c.extend(contact::cases());
+    c
 }
 
 /// Run one case by name: its rows, or an error when it is unknown or failed

@@ -67,13 +67,13 @@ pub(super) fn cases() -> Vec<Case> {
 /// A lumped body (mass m, springs k and dampers c to ground in y and z)
 /// beside an uncoupled short rotor (a model needs one): exactly a damped
 /// oscillator per direction.
-fn body_model(name: &str, m: f64, k: f64, c: f64) -> String {
+pub(super) fn body_model(name: &str, m: f64, k: f64, c: f64) -> String {
     format!(
         "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='{name}'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
     )
 }
 
-fn completed(r: TransientResult, what: &str) -> Result<TransientResult, String> {
+pub(super) fn completed(r: TransientResult, what: &str) -> Result<TransientResult, String> {
     match r.status {
         RunStatus::Completed => Ok(r),
         s => Err(format!(
@@ -575,100 +575,8 @@ fn sudden_unbalance() -> Result<Vec<Row>, String> {
     ])
 }
 
-/// Closed-form synchronous full annular rub of a Jeffcott rotor in a
-/// frictionless elastic ring (issue 4's formula with μ = 0):
-/// R²[(1 − η² + κ(1 − 1/R))² + (2ζη)²] = (εη²)², κ = k_s/k, ε = e/c, R = r/c.
-fn full_rub_radius(eta: f64, zeta: f64, kappa: f64, eps: f64) -> f64 {
-    let f = |r: f64| {
-        r * r * ((1.0 - eta * eta + kappa * (1.0 - 1.0 / r)).powi(2) + (2.0 * zeta * eta).powi(2))
-            - (eps * eta * eta).powi(2)
-    };
-    let (mut lo, mut hi) = (1.0, 10.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) < 0.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 fn full_rub() -> Result<Vec<Row>, String> {
-    const CASE: &str = "jeffcott_full_rub";
-    // disk 5 kg at mid-span of a light EB shaft, k = 48EI/L³; viscous damper ζ
-    let (l, d, e_mod, m): (f64, f64, f64, f64) = (0.6, 0.012, 2.1e11, 5.0);
-    let k = 48.0 * e_mod * (PI * d.powi(4) / 64.0) / l.powi(3);
-    let wn = (k / m).sqrt();
-    let (zeta, eta, kappa, eps) = (0.05, 0.8, 5.0, 1.0);
-    let c = 2.0 * zeta * (k * m).sqrt();
-    let clearance = 1e-4;
-    let me = eps * clearance * m;
-    let src = format!(
-        "[[material]]\nname='light'\ndensity=1.0\nyoungs_modulus={e_mod}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='light'\nshear_deformation=false\n[[rotor.section]]\nlength={l}\nouter_diameter={d}\nn_elements=8\n[[disk]]\nnode=5\nmass={m}\ndiametral_inertia=0.02\npolar_inertia=0.04\n[[bearing]]\nnode=1\nkyy=1e13\nkzz=1e13\n[[bearing]]\nnode=9\nkyy=1e13\nkzz=1e13\n[[link]]\nnode=5\ncyy={c}\nczz={c}\n[[unbalance]]\nnode=5\nmagnitude={me}\n"
-    );
-    let sys = system_from_str(&src)?;
-    let (dy, dz) = (sys.dofs.rotor_dof(0, 5, 0), sys.dofs.rotor_dof(0, 5, 1));
-    let mut elements: Vec<Box<dyn ForceElement>> = vec![Box::new(PenaltyRing::fixed(
-        "ring",
-        [dy, dz],
-        clearance,
-        kappa * k,
-    ))];
-    let w = eta * wn;
-    // transients decay like e^{−ζ ω t}; 40/(ζ ωn) s leaves < 1e-8 of them
-    let t_end = 40.0 / (zeta * wn);
-    let period = 2.0 * PI / w;
-    let mut opts = NewmarkOptions::new(period / 400.0, t_end, w);
-    opts.record_from = t_end - 5.0 * period;
-    let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
-    let r = newmark(
-        &sys,
-        &opts,
-        &Loads::from_system(&sys),
-        &mut elements,
-        &probes,
-        None,
-    )
-    .map_err(|e| e.to_string())?;
-    let r = completed(r, CASE)?;
-    let radii: Vec<f64> = r.channels[0]
-        .1
-        .iter()
-        .zip(&r.channels[1].1)
-        .map(|(y, z)| (y * y + z * z).sqrt() / clearance)
-        .collect();
-    let rmin = radii.iter().cloned().fold(f64::INFINITY, f64::min);
-    let rmax = radii.iter().cloned().fold(0.0, f64::max);
-    let exact = full_rub_radius(eta, zeta, kappa, eps);
-    // 1e-4: Newmark's phase error at 400 steps per revolution is ~2e-5
-    Ok(vec![
-        Row::new(
-            CASE,
-            "smallest whirl radius / clearance",
-            exact,
-            rmin,
-            1e-4,
-            Criterion::Relative,
-        ),
-        Row::new(
-            CASE,
-            "largest whirl radius / clearance",
-            exact,
-            rmax,
-            1e-4,
-            Criterion::Relative,
-        ),
-        Row::new(
-            CASE,
-            "energy balance residual with the contact's work",
-            0.0,
-            r.energy.relative_residual,
-            1e-8,
-            Criterion::Absolute,
-        ),
-    ])
+    super::contact::frictionless_rub("jeffcott_full_rub")
 }
 
 fn run_up() -> Result<Vec<Row>, String> {

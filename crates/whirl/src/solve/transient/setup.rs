@@ -6,8 +6,11 @@ use super::dopri::{dopri5, DopriOptions};
 use super::newmark::{newmark, NewmarkOptions, Scheme};
 use super::rk4::{rk4, Rk4Options};
 use super::{Control, Loads, Probe, ProbeKind, TransientResult};
+use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
 use crate::forces::ForceElement;
-use crate::model::{Direction, ExcitationKind, Method, Model, Quantity};
+use crate::model::{
+    Direction, ExcitationKind, FrictionModel, GeometryKind, LawKind, Method, Model, Quantity,
+};
 use crate::system::excitation::{HalfSine, Harmonic};
 use crate::system::speed::SpeedProfile;
 use crate::system::System;
@@ -35,8 +38,78 @@ pub struct TransientRun {
     pub probes: Vec<Probe>,
     /// Initial displacement and velocity (None = at rest, undeformed).
     pub initial: Option<(Vec<f64>, Vec<f64>)>,
-    /// Nonlinear force elements (contacts etc.; none are in model files yet).
+    /// Nonlinear force elements: the model's contacts, in file order.
     pub elements: Vec<Box<dyn ForceElement>>,
+}
+
+/// The contact element of `[[contact]]` number i (validated).
+fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
+    let c = &model.contacts[i];
+    let r = model.rotor_index(c.rotor.as_deref()).unwrap_or(0);
+    let rotor = [
+        sys.dofs.rotor_dof(r, c.node, 0),
+        sys.dofs.rotor_dof(r, c.node, 1),
+    ];
+    let stator = c.stator.as_ref().map(|b| {
+        let k = model.bodies.iter().position(|x| &x.name == b).unwrap_or(0);
+        [sys.dofs.body_dof(k, 0), sys.dofs.body_dof(k, 1)]
+    });
+    let stops: Vec<(f64, f64)> = c
+        .stops
+        .iter()
+        .map(|s| (s.angle_deg.to_radians(), s.clearance))
+        .collect();
+    let radius = c.radius.unwrap_or(0.0);
+    let geometry = match c.geometry {
+        GeometryKind::Annular => Geometry::Annular {
+            clearance: c.clearance.unwrap_or(0.0),
+        },
+        GeometryKind::Stops => Geometry::Stops { stops },
+        GeometryKind::Pins => Geometry::Pins {
+            pins: stops,
+            radius,
+        },
+    };
+    let (k, n, e) = (
+        c.stiffness,
+        c.exponent.unwrap_or(1.5),
+        c.restitution.unwrap_or(1.0),
+    );
+    let law = match c.law {
+        LawKind::Penalty => NormalLaw::Penalty {
+            k,
+            c: c.damping.unwrap_or(0.0),
+            mode: c.damping_mode.unwrap_or(DampingMode::Floor),
+        },
+        LawKind::Hertz => NormalLaw::Hertz { k, n },
+        LawKind::HuntCrossley => NormalLaw::HuntCrossley { k, n, e },
+        LawKind::LankaraniNikravesh => NormalLaw::LankaraniNikravesh { k, n, e },
+        LawKind::Flores => NormalLaw::Flores { k, n, e },
+    };
+    let velocity = c.slip_velocity.unwrap_or(1e-3);
+    let friction = match (c.friction > 0.0, c.friction_model) {
+        (false, _) => Friction::None,
+        (true, FrictionModel::Tanh) => Friction::Tanh {
+            mu: c.friction,
+            velocity,
+        },
+        (true, FrictionModel::Linear) => Friction::Linear {
+            mu: c.friction,
+            velocity,
+        },
+    };
+    let mut el = Contact::new(
+        &model.contact_name(i),
+        rotor,
+        stator,
+        geometry,
+        law,
+        friction,
+        radius,
+    );
+    el.speed_ratio = model.rotors[r].speed_ratio;
+    el.offset = c.offset;
+    el
 }
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
@@ -254,9 +327,34 @@ impl TransientRun {
             }
         }
 
+        let elements: Vec<Box<dyn ForceElement>> = (0..model.contacts.len())
+            .map(|i| Box::new(contact_element(model, sys, i)) as Box<dyn ForceElement>)
+            .collect();
+        let element_probe = |e: usize, output: &str| {
+            let names = elements[e].output_names();
+            let o = names
+                .iter()
+                .position(|n| n.ends_with(&format!(".{output}")))
+                .unwrap_or(0);
+            Probe {
+                name: names[o].clone(),
+                dof: 0,
+                kind: ProbeKind::Element {
+                    element: e,
+                    output: o,
+                },
+            }
+        };
         let mut probes = Vec::new();
         for p in &model.probes {
             let probe = match p.quantity {
+                Quantity::Contact => {
+                    let name = p.contact.clone().unwrap_or_default();
+                    let e = (0..model.contacts.len())
+                        .position(|i| model.contact_name(i) == name)
+                        .unwrap_or(0);
+                    element_probe(e, p.output.as_deref().unwrap_or("normal_force"))
+                }
                 Quantity::Speed => Probe {
                     name: "speed".into(),
                     dof: 0,
@@ -312,6 +410,25 @@ impl TransientRun {
                 dof: 0,
                 kind: ProbeKind::Speed,
             });
+            // contacts: normal force and penetration; a moving stator's acceleration
+            for (i, c) in model.contacts.iter().enumerate() {
+                probes.push(element_probe(i, "normal_force"));
+                probes.push(element_probe(i, "penetration"));
+                if let Some(b) = &c.stator {
+                    let k = model.bodies.iter().position(|x| &x.name == b).unwrap_or(0);
+                    for dir in 0..2 {
+                        let d = sys.dofs.body_dof(k, dir);
+                        let name = format!("{}.acc", sys.dofs.label(d));
+                        if !probes.iter().any(|p| p.name == name) {
+                            probes.push(Probe {
+                                name,
+                                dof: d,
+                                kind: ProbeKind::Acceleration,
+                            });
+                        }
+                    }
+                }
+            }
         }
         for (i, p) in probes.iter().enumerate() {
             if probes[..i].iter().any(|q| q.name == p.name) {
@@ -341,7 +458,7 @@ impl TransientRun {
             loads,
             probes,
             initial,
-            elements: Vec::new(),
+            elements,
         })
     }
 

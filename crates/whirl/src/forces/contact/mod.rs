@@ -1,0 +1,571 @@
+//! Rotor–stator contact: a geometry (annular clearance, point stops, pins
+//! touched by a rotor of finite radius) × a normal law ([`law`]) ×
+//! Coulomb friction at the contact point, between a rotor node and a
+//! stator that is rigid (ground) or a moving body.
+//!
+//! Kinematics (d = u_rotor − u_stator − offset, ḋ its rate, all lateral
+//! (y, z)): each contact point i has a penetration δ_i(d) and a unit
+//! normal n_i pointing from the rotor centre towards the stator surface,
+//! with ∂δ_i/∂d = n_iᵀ and ∂n_i/∂d = κ_i(I − n_i n_iᵀ):
+//!
+//! - annular (radial clearance c): δ = |d| − c, n = d/|d|, κ = 1/|d|;
+//! - flat stop at angle θ (clearance c): δ = d·e − c, n = e = (cos θ, sin θ), κ = 0;
+//! - pin at angle θ touched by a rotor of radius R: pin point P = (R + c)e,
+//!   δ = R − |P − d|, n = (P − d)/|P − d|, κ = −1/|P − d|.
+//!
+//! The penetration rate is δ̇ = nᵀḋ. The tangent t = (−n_z, n_y) is the
+//! direction of the rotor's surface velocity from its spin (+x, right-hand
+//! rule), so the sliding velocity of the rotor surface relative to the
+//! stator at the contact point is v_rel = Ω_r R + tᵀḋ (Ω_r the rotor's own
+//! spin, R the contact radius). Forces on the rotor: normal −N n, friction
+//! −μ N s(v_rel) t with s a regularised sign (tanh(v/v_s) or a linear
+//! band of half-width v_s); the stator gets the opposite; the friction
+//! torque on the rotor's spin is −μ N s R. All Jacobians are exact (checked
+//! against finite differences in the tests).
+
+pub mod law;
+
+use super::{ElementOutput, ElementState, ForceElement};
+pub use law::{DampingMode, NormalLaw};
+
+/// Contact geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Geometry {
+    /// Circular stator with radial clearance c.
+    Annular {
+        /// Radial clearance, m.
+        clearance: f64,
+    },
+    /// Flat stops facing the rotor at angles θ_i (from +y towards +z), each
+    /// with its own clearance.
+    Stops {
+        /// (angle rad, clearance m) per stop.
+        stops: Vec<(f64, f64)>,
+    },
+    /// Point pins at angles θ_i with clearances c_i, touched by a rotor of
+    /// radius R (exact circle–point geometry).
+    Pins {
+        /// (angle rad, clearance m) per pin.
+        pins: Vec<(f64, f64)>,
+        /// Rotor radius at the contact, m.
+        radius: f64,
+    },
+}
+
+impl Geometry {
+    /// Number of contact points.
+    pub fn points(&self) -> usize {
+        match self {
+            Geometry::Annular { .. } => 1,
+            Geometry::Stops { stops } => stops.len(),
+            Geometry::Pins { pins, .. } => pins.len(),
+        }
+    }
+
+    /// (δ, n, κ) of point i at relative displacement d.
+    fn point(&self, i: usize, d: [f64; 2]) -> (f64, [f64; 2], f64) {
+        match self {
+            Geometry::Annular { clearance } => {
+                let r = d[0].hypot(d[1]);
+                if r == 0.0 {
+                    return (-clearance, [1.0, 0.0], 0.0);
+                }
+                (r - clearance, [d[0] / r, d[1] / r], 1.0 / r)
+            }
+            Geometry::Stops { stops } => {
+                let (th, c) = stops[i];
+                let e = [th.cos(), th.sin()];
+                (d[0] * e[0] + d[1] * e[1] - c, e, 0.0)
+            }
+            Geometry::Pins { pins, radius } => {
+                let (th, c) = pins[i];
+                let p = [(radius + c) * th.cos(), (radius + c) * th.sin()];
+                let w = [p[0] - d[0], p[1] - d[1]];
+                let rho = w[0].hypot(w[1]);
+                (radius - rho, [w[0] / rho, w[1] / rho], -1.0 / rho)
+            }
+        }
+    }
+}
+
+/// Regularised Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Friction {
+    /// No friction.
+    None,
+    /// μ tanh(v/v_s).
+    Tanh {
+        /// Friction coefficient μ.
+        mu: f64,
+        /// Regularisation velocity v_s, m/s.
+        velocity: f64,
+    },
+    /// μ clamp(v/v_s, −1, 1).
+    Linear {
+        /// Friction coefficient μ.
+        mu: f64,
+        /// Half-width of the linear band, m/s.
+        velocity: f64,
+    },
+}
+
+impl Friction {
+    /// (μ s(v), μ s'(v)).
+    fn coefficient(&self, v: f64) -> (f64, f64) {
+        match *self {
+            Friction::None => (0.0, 0.0),
+            Friction::Tanh { mu, velocity } => {
+                let th = (v / velocity).tanh();
+                (mu * th, mu * (1.0 - th * th) / velocity)
+            }
+            Friction::Linear { mu, velocity } => {
+                let x = v / velocity;
+                if x.abs() < 1.0 {
+                    (mu * x, mu / velocity)
+                } else {
+                    (mu * x.signum(), 0.0)
+                }
+            }
+        }
+    }
+}
+
+/// A contact element between a rotor node and a stator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    name: String,
+    dofs: Vec<usize>,
+    /// Geometry.
+    pub geometry: Geometry,
+    /// Normal law.
+    pub law: NormalLaw,
+    /// Friction.
+    pub friction: Friction,
+    /// Contact radius for the sliding velocity and the friction torque, m.
+    pub radius: f64,
+    /// Spin of the contacting rotor relative to the reference speed.
+    pub speed_ratio: f64,
+    /// Stator centre offset from the bearing axis (y, z), m.
+    pub offset: [f64; 2],
+    /// Per point: latched impact velocity δ̇⁻ (> 0) while in contact, else 0.
+    impact: Vec<f64>,
+}
+
+/// Per-point state of an evaluation.
+struct PointForce {
+    n: [f64; 2],
+    t: [f64; 2],
+    normal: f64,
+    mu_s: f64,
+}
+
+impl Contact {
+    /// Contact of rotor DOFs (y, z) with a rigid stator (`stator = None`) or
+    /// a stator body with DOFs (y, z).
+    pub fn new(
+        name: &str,
+        rotor: [usize; 2],
+        stator: Option<[usize; 2]>,
+        geometry: Geometry,
+        law: NormalLaw,
+        friction: Friction,
+        radius: f64,
+    ) -> Contact {
+        let mut dofs = rotor.to_vec();
+        if let Some(s) = stator {
+            dofs.extend_from_slice(&s);
+        }
+        let points = geometry.points();
+        Contact {
+            name: name.into(),
+            dofs,
+            geometry,
+            law,
+            friction,
+            radius,
+            speed_ratio: 1.0,
+            offset: [0.0; 2],
+            impact: vec![0.0; points],
+        }
+    }
+
+    fn relative(&self, q: &[f64]) -> [f64; 2] {
+        let mut d = [q[0] - self.offset[0], q[1] - self.offset[1]];
+        if q.len() == 4 {
+            d[0] -= q[2];
+            d[1] -= q[3];
+        }
+        d
+    }
+
+    fn relative_rate(v: &[f64]) -> [f64; 2] {
+        if v.len() == 4 {
+            [v[0] - v[2], v[1] - v[3]]
+        } else {
+            [v[0], v[1]]
+        }
+    }
+
+    /// Normal-law impact velocity for point i at rate `rate`.
+    fn impact_velocity(&self, i: usize, rate: f64) -> f64 {
+        if self.impact[i] > 0.0 {
+            self.impact[i]
+        } else {
+            // first step of a contact: δ̇⁻ is this very rate (the bracket
+            // 1 + χ δ̇/δ̇⁻ is then 1 + χ, independent of δ̇)
+            f64::NAN
+        }
+        .max(if rate > 0.0 { rate } else { f64::MIN_POSITIVE })
+    }
+
+    /// Evaluate point i; None when it is open.
+    fn point_force(
+        &self,
+        i: usize,
+        d: [f64; 2],
+        dd: [f64; 2],
+        omega: f64,
+    ) -> Option<(PointForce, [f64; 6])> {
+        let (delta, n, kappa) = self.geometry.point(i, d);
+        if delta <= 0.0 {
+            return None;
+        }
+        let rate = n[0] * dd[0] + n[1] * dd[1];
+        let latched = self.impact[i] > 0.0;
+        let imp = self.impact_velocity(i, rate);
+        let (nf, n_d, mut n_r) = self.law.force(delta, rate, imp);
+        if !latched && self.law.uses_impact_velocity() {
+            n_r = 0.0;
+        }
+        let t = [-n[1], n[0]];
+        let v_rel = self.speed_ratio * omega * self.radius + t[0] * dd[0] + t[1] * dd[1];
+        let (mu_s, mu_ds) = self.friction.coefficient(v_rel);
+        Some((
+            PointForce {
+                n,
+                t,
+                normal: nf,
+                mu_s,
+            },
+            [n_d, n_r, kappa, mu_ds, rate, v_rel],
+        ))
+    }
+}
+
+impl ForceElement for Contact {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn dofs(&self) -> &[usize] {
+        &self.dofs
+    }
+    #[allow(clippy::needless_range_loop)] // 2×2 blocks in index form
+    fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
+        let d = self.relative(s.q);
+        let dd = Self::relative_rate(s.v);
+        let m = self.dofs.len();
+        let mut f = [0.0; 2];
+        let mut jd = [[0.0; 2]; 2];
+        let mut jv = [[0.0; 2]; 2];
+        for i in 0..self.geometry.points() {
+            let Some((p, [n_d, n_r, kappa, mu_ds, _rate, _v])) =
+                self.point_force(i, d, dd, s.omega)
+            else {
+                continue;
+            };
+            let (n, t, nf, mu_s) = (p.n, p.t, p.normal, p.mu_s);
+            // P = I − n nᵀ; ∂n/∂d = κP, ∂t/∂d = R90 κP (R90 = [[0,−1],[1,0]])
+            let pm = [
+                [1.0 - n[0] * n[0], -n[0] * n[1]],
+                [-n[1] * n[0], 1.0 - n[1] * n[1]],
+            ];
+            let dn = [
+                [kappa * pm[0][0], kappa * pm[0][1]],
+                [kappa * pm[1][0], kappa * pm[1][1]],
+            ];
+            let dt = [[-dn[1][0], -dn[1][1]], [dn[0][0], dn[0][1]]];
+            // ∂δ̇/∂d = ḋᵀ ∂n/∂d ; ∂v_rel/∂d = ḋᵀ ∂t/∂d
+            let drate = [
+                dd[0] * dn[0][0] + dd[1] * dn[1][0],
+                dd[0] * dn[0][1] + dd[1] * dn[1][1],
+            ];
+            let dvrel = [
+                dd[0] * dt[0][0] + dd[1] * dt[1][0],
+                dd[0] * dt[0][1] + dd[1] * dt[1][1],
+            ];
+            let g = [n[0] + mu_s * t[0], n[1] + mu_s * t[1]];
+            let dnf = [n_d * n[0] + n_r * drate[0], n_d * n[1] + n_r * drate[1]];
+            for a in 0..2 {
+                f[a] -= nf * g[a];
+                for b in 0..2 {
+                    let dg = dn[a][b] + mu_ds * t[a] * dvrel[b] + mu_s * dt[a][b];
+                    jd[a][b] -= g[a] * dnf[b] + nf * dg;
+                    jv[a][b] -= g[a] * n_r * n[b] + nf * mu_ds * t[a] * t[b];
+                }
+            }
+        }
+        out.f[0] = f[0];
+        out.f[1] = f[1];
+        for a in 0..2 {
+            for b in 0..2 {
+                out.dfdq[a * m + b] = jd[a][b];
+                out.dfdv[a * m + b] = jv[a][b];
+            }
+        }
+        if m == 4 {
+            out.f[2] = -f[0];
+            out.f[3] = -f[1];
+            for a in 0..2 {
+                for b in 0..2 {
+                    for (blk, sign) in [((0, 2), -1.0), ((2, 0), -1.0), ((2, 2), 1.0)] {
+                        out.dfdq[(blk.0 + a) * m + blk.1 + b] = sign * jd[a][b];
+                        out.dfdv[(blk.0 + a) * m + blk.1 + b] = sign * jv[a][b];
+                    }
+                }
+            }
+        }
+    }
+
+    fn commit(&mut self, s: &ElementState<'_>) {
+        let d = self.relative(s.q);
+        let dd = Self::relative_rate(s.v);
+        for i in 0..self.geometry.points() {
+            let (delta, n, _) = self.geometry.point(i, d);
+            if delta <= 0.0 {
+                self.impact[i] = 0.0;
+            } else if self.impact[i] == 0.0 {
+                let rate = n[0] * dd[0] + n[1] * dd[1];
+                self.impact[i] = if rate > 0.0 { rate } else { f64::MIN_POSITIVE };
+            }
+        }
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        [
+            "normal_force",
+            "tangential_force",
+            "penetration",
+            "in_contact",
+            "friction_torque",
+        ]
+        .iter()
+        .map(|o| format!("{}.{o}", self.name))
+        .collect()
+    }
+
+    /// Normal force N (sum over points), tangential (friction) force μN s
+    /// (sum), largest penetration (negative: the smallest gap), contact
+    /// flag (1/0), friction torque on the rotor's spin (N·m).
+    fn outputs(&self, s: &ElementState<'_>, out: &mut [f64]) {
+        let d = self.relative(s.q);
+        let dd = Self::relative_rate(s.v);
+        let (mut nsum, mut tsum, mut torque) = (0.0, 0.0, 0.0);
+        let mut pen = f64::NEG_INFINITY;
+        for i in 0..self.geometry.points() {
+            pen = pen.max(self.geometry.point(i, d).0);
+            if let Some((p, _)) = self.point_force(i, d, dd, s.omega) {
+                nsum += p.normal;
+                tsum += p.mu_s * p.normal;
+                torque -= p.mu_s * p.normal * self.radius;
+            }
+        }
+        out[0] = nsum;
+        out[1] = tsum;
+        out[2] = pen;
+        out[3] = if nsum > 0.0 { 1.0 } else { 0.0 };
+        out[4] = torque;
+    }
+
+    fn n_switches(&self) -> usize {
+        self.geometry.points()
+    }
+
+    /// δ_i: positive in contact.
+    fn switches(&self, s: &ElementState<'_>, out: &mut [f64]) {
+        let d = self.relative(s.q);
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.geometry.point(i, d).0;
+        }
+    }
+
+    fn max_stiffness(&self) -> f64 {
+        // linear laws: k; Hertz-type: the stiffness at 1 % of a typical clearance
+        let c = match &self.geometry {
+            Geometry::Annular { clearance } => *clearance,
+            Geometry::Stops { stops } => stops.iter().map(|s| s.1).fold(0.0, f64::max),
+            Geometry::Pins { pins, .. } => pins.iter().map(|s| s.1).fold(0.0, f64::max),
+        };
+        self.law.stiffness((0.01 * c).max(1e-7))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fd_check(c: &Contact, q: &[f64], v: &[f64], omega: f64) {
+        let m = q.len();
+        let eval = |q: &[f64], v: &[f64]| {
+            let (mut f, mut jq, mut jv) = (vec![0.0; m], vec![0.0; m * m], vec![0.0; m * m]);
+            c.eval(
+                &ElementState {
+                    t: 0.0,
+                    phi: 0.0,
+                    omega,
+                    q,
+                    v,
+                },
+                &mut ElementOutput {
+                    f: &mut f,
+                    dfdq: &mut jq,
+                    dfdv: &mut jv,
+                },
+            );
+            (f, jq, jv)
+        };
+        let (f0, jq, jv) = eval(q, v);
+        assert!(f0.iter().any(|x| *x != 0.0), "must be in contact");
+        let jq_max = jq.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let jv_max = jv.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for k in 0..m {
+            let h = 1e-9;
+            let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+            qp[k] += h;
+            qm[k] -= h;
+            let (fp, fm) = (eval(&qp, v).0, eval(&qm, v).0);
+            let hv = 1e-6;
+            let (mut vp, mut vm) = (v.to_vec(), v.to_vec());
+            vp[k] += hv;
+            vm[k] -= hv;
+            let (gp, gm) = (eval(q, &vp).0, eval(q, &vm).0);
+            for i in 0..m {
+                let nq = (fp[i] - fm[i]) / (2.0 * h);
+                let nv = (gp[i] - gm[i]) / (2.0 * hv);
+                // central differences: truncation ~ (h/δ)² ≈ 1e-8 and
+                // round-off ε|f|/h ≈ 2e-4 N/m, far below 1e-6 of the largest entry
+                assert!(
+                    (jq[i * m + k] - nq).abs() <= 1e-6 * jq_max,
+                    "{:?} ∂f{i}/∂q{k}: {} vs {nq}",
+                    c.geometry,
+                    jq[i * m + k]
+                );
+                assert!(
+                    (jv[i * m + k] - nv).abs() <= 1e-6 * jv_max.max(1e-3),
+                    "{:?} ∂f{i}/∂v{k}: {} vs {nv}",
+                    c.geometry,
+                    jv[i * m + k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn jacobians_match_finite_differences() {
+        let laws = [
+            NormalLaw::Penalty {
+                k: 8e7,
+                c: 200.0,
+                mode: DampingMode::Floor,
+            },
+            NormalLaw::Hertz { k: 5e9, n: 1.5 },
+        ];
+        let geoms = [
+            Geometry::Annular { clearance: 1e-4 },
+            Geometry::Stops {
+                stops: vec![(0.3, 1e-4), (2.0, 1.2e-4)],
+            },
+            Geometry::Pins {
+                pins: vec![(0.5, 1e-4)],
+                radius: 0.02,
+            },
+        ];
+        for law in laws {
+            for geom in geoms.clone() {
+                for stator in [None, Some([2, 3])] {
+                    for fr in [
+                        Friction::Tanh {
+                            mu: 0.3,
+                            velocity: 0.05,
+                        },
+                        Friction::Linear {
+                            mu: 0.2,
+                            velocity: 10.0,
+                        },
+                    ] {
+                        let mut c = Contact::new("c", [0, 1], stator, geom.clone(), law, fr, 0.02);
+                        c.speed_ratio = 1.0;
+                        c.impact = vec![0.2; c.geometry.points()];
+                        // rotor pushed into the first point's direction
+                        let th: f64 = match &geom {
+                            Geometry::Annular { .. } => 0.7,
+                            Geometry::Stops { stops } => stops[0].0,
+                            Geometry::Pins { pins, .. } => pins[0].0,
+                        };
+                        let r = 1.1e-4;
+                        let mut q = vec![r * th.cos(), r * th.sin()];
+                        let mut v = vec![0.03, -0.02];
+                        if stator.is_some() {
+                            q.extend([1e-6, -2e-6]);
+                            v.extend([0.01, 0.004]);
+                        }
+                        fd_check(&c, &q, &v, 3.0);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn friction_opposes_the_surface_velocity_in_all_quadrants_and_both_spins() {
+        // a rotor held in contact at angle θ, not moving laterally, spinning
+        // at ±Ω: friction tangent to the stator, opposite to the surface
+        // velocity Ω R t, of magnitude μN (tanh saturated)
+        let (mu, k, c) = (0.3, 1e7, 1e-4);
+        for th_deg in [20.0f64, 110.0, 200.0, 290.0] {
+            for w in [100.0, -100.0] {
+                let th = th_deg.to_radians();
+                let el = Contact::new(
+                    "c",
+                    [0, 1],
+                    None,
+                    Geometry::Annular { clearance: c },
+                    NormalLaw::Penalty {
+                        k,
+                        c: 0.0,
+                        mode: DampingMode::Floor,
+                    },
+                    Friction::Tanh { mu, velocity: 1e-6 },
+                    0.05,
+                );
+                let r = c + 1e-5;
+                let q = [r * th.cos(), r * th.sin()];
+                let (mut f, mut jq, mut jv) = ([0.0; 2], [0.0; 4], [0.0; 4]);
+                el.eval(
+                    &ElementState {
+                        t: 0.0,
+                        phi: 0.0,
+                        omega: w,
+                        q: &q,
+                        v: &[0.0, 0.0],
+                    },
+                    &mut ElementOutput {
+                        f: &mut f,
+                        dfdq: &mut jq,
+                        dfdv: &mut jv,
+                    },
+                );
+                let n = [th.cos(), th.sin()];
+                let t = [-n[1], n[0]];
+                let normal = k * 1e-5;
+                let fn_ = f[0] * n[0] + f[1] * n[1];
+                let ft = f[0] * t[0] + f[1] * t[1];
+                assert!((fn_ + normal).abs() < 1e-9 * normal, "normal {fn_}");
+                // surface velocity w R t: friction along −sign(w) t, |μN|
+                assert!(
+                    (ft + w.signum() * mu * normal).abs() < 1e-9 * normal,
+                    "θ {th_deg} Ω {w}: {ft}"
+                );
+            }
+        }
+    }
+}

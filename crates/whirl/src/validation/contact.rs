@@ -1,0 +1,380 @@
+//! Contact validation (issue 4): impacts against closed forms (Hertz
+//! duration, linear spring–dashpot restitution), the effective restitution
+//! of the hysteresis laws with an exact energy check, and the synchronous
+//! full annular rub of a Jeffcott rotor with friction.
+
+use std::f64::consts::PI;
+
+use super::transient::{body_model, completed};
+use super::{system_from_str, Case, Criterion, Row};
+use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
+use crate::forces::ForceElement;
+use crate::solve::transient::dopri::{dopri5, DopriOptions};
+use crate::solve::transient::newmark::{newmark, NewmarkOptions};
+use crate::solve::transient::{Loads, Probe, TransientResult};
+
+pub(super) fn cases() -> Vec<Case> {
+    vec![
+        Case {
+            name: "hertz_impact_duration",
+            description: "a free mass hitting a rigid stop with a Hertz law K·δ^1.5: contact duration 2.9432·δ_max/v0, δ_max = (5mv0²/(4K))^(2/5)",
+            run: hertz_impact,
+        },
+        Case {
+            name: "linear_impact_restitution",
+            description: "linear spring–dashpot impact (tensile force allowed): restitution exp(−πζ/√(1−ζ²))",
+            run: linear_impact,
+        },
+        Case {
+            name: "hysteresis_restitution",
+            description: "Lankarani–Nikravesh and Flores impacts: effective restitution for e = 0.3…0.9 (reported) and the energy lost = ½mv0²(1 − e_eff²) from the contact's integrated work",
+            run: hysteresis,
+        },
+        Case {
+            name: "jeffcott_rub_friction",
+            description: "synchronous full annular rub of a Jeffcott rotor in an elastic ring with friction μ = 0.1: closed-form whirl radius; full rub and the no-contact orbit coexist above the critical",
+            run: rub_with_friction,
+        },
+    ]
+}
+
+/// A free body of mass m moving at v0 (+y) towards a rigid flat stop at
+/// gap c under `law`; returns (run, contact onset, contact end).
+fn impact(
+    m: f64,
+    v0: f64,
+    law: NormalLaw,
+    t_end: f64,
+) -> Result<(TransientResult, f64, f64), String> {
+    let sys = system_from_str(&body_model("ball", m, 0.0, 0.0))?;
+    let (dy, dz) = (sys.dofs.body_dof(0, 0), sys.dofs.body_dof(0, 1));
+    let gap = 1e-4;
+    let mut el: Vec<Box<dyn ForceElement>> = vec![Box::new(Contact::new(
+        "stop",
+        [dy, dz],
+        None,
+        Geometry::Stops {
+            stops: vec![(0.0, gap)],
+        },
+        law,
+        Friction::None,
+        0.0,
+    ))];
+    let mut u0 = vec![0.0; sys.n()];
+    let mut v0v = vec![0.0; sys.n()];
+    u0[dy] = 0.0;
+    v0v[dy] = v0;
+    let mut o = DopriOptions::new(t_end, 0.0);
+    o.rtol = 1e-11;
+    o.atol = 1e-16;
+    o.h0 = 1e-8;
+    o.h_max = t_end / 200.0;
+    o.event_tol = 1e-13;
+    let r = dopri5(
+        &sys,
+        &o,
+        &Loads::default(),
+        &mut el,
+        &[Probe::displacement(&sys, dy)],
+        Some((&u0, &v0v)),
+    )
+    .map_err(|e| e.to_string())?;
+    let r = completed(r, "impact")?;
+    let on = r
+        .events
+        .iter()
+        .find(|e| e.direction == 1)
+        .ok_or("no contact onset")?
+        .t;
+    let off = r
+        .events
+        .iter()
+        .find(|e| e.direction == -1)
+        .ok_or("no separation")?
+        .t;
+    Ok((r, on, off))
+}
+
+fn hertz_impact() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hertz_impact_duration";
+    let (m, v0, k) = (0.5, 0.3, 2e10);
+    let (_, on, off) = impact(m, v0, NormalLaw::Hertz { k, n: 1.5 }, 2e-3)?;
+    let dmax = (5.0 * m * v0 * v0 / (4.0 * k)).powf(0.4);
+    // T = 2 δmax/v0 ∫₀¹ (1 − x^{5/2})^{−1/2} dx = 2 δmax/v0 · (2/5)B(2/5, 1/2)
+    //   = 2.94324 δmax/v0 (Γ(2/5) = 2.218160, Γ(1/2) = √π, Γ(9/10) = 1.068629)
+    let c = 2.0 * 0.4 * 2.218_159_543_757_688 * PI.sqrt() / 1.068_628_702_119_319_4;
+    Ok(vec![Row::new(
+        CASE,
+        "contact duration, s",
+        c * dmax / v0,
+        off - on,
+        1e-3,
+        Criterion::Relative,
+    )])
+}
+
+fn linear_impact() -> Result<Vec<Row>, String> {
+    const CASE: &str = "linear_impact_restitution";
+    let (m, v0, k): (f64, f64, f64) = (0.5, 0.3, 1e7);
+    let mut rows = Vec::new();
+    for zeta in [0.05, 0.2, 0.5] {
+        let c = 2.0 * zeta * (k * m).sqrt();
+        let law = NormalLaw::Penalty {
+            k,
+            c,
+            mode: DampingMode::Linear,
+        };
+        let (r, _, _) = impact(m, v0, law, 5e-3)?;
+        let dy = r.channels[0].0.dof;
+        let v_out = -r.final_state.1[dy];
+        let e = (-PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+        rows.push(Row::new(
+            CASE,
+            format!("ζ = {zeta}: restitution v_out/v0"),
+            e,
+            v_out / v0,
+            1e-3,
+            Criterion::Relative,
+        ));
+    }
+    Ok(rows)
+}
+
+fn hysteresis() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hysteresis_restitution";
+    let (m, v0, k) = (0.5, 0.3, 2e10);
+    let mut rows = Vec::new();
+    for e in [0.3, 0.5, 0.7, 0.9] {
+        for (name, law) in [
+            (
+                "Lankarani–Nikravesh",
+                NormalLaw::LankaraniNikravesh { k, n: 1.5, e },
+            ),
+            ("Flores", NormalLaw::Flores { k, n: 1.5, e }),
+        ] {
+            let (r, _, _) = impact(m, v0, law, 2e-3)?;
+            let dy = r.channels[0].0.dof;
+            let v_out = -r.final_state.1[dy];
+            let e_eff = v_out / v0;
+            rows.push(Row::new(
+                CASE,
+                format!("{name}, e = {e}: effective restitution (reported)"),
+                e,
+                e_eff,
+                0.0,
+                Criterion::Report,
+            ));
+            let lost = -r.energy.element_work;
+            rows.push(Row::new(
+                CASE,
+                format!("{name}, e = {e}: energy dissipated by the contact / ½mv0²(1 − e_eff²)"),
+                1.0,
+                lost / (0.5 * m * v0 * v0 * (1.0 - e_eff * e_eff)),
+                1e-6,
+                Criterion::Relative,
+            ));
+        }
+    }
+    Ok(rows)
+}
+
+/// Closed-form synchronous full annular rub of a Jeffcott rotor in an
+/// elastic ring with friction μ:
+/// R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)²,
+/// κ = k_s/k, ε = e/c, R = r/c (the largest root).
+fn full_rub_radius(eta: f64, zeta: f64, kappa: f64, eps: f64, mu: f64) -> f64 {
+    let f = |r: f64| {
+        let s = kappa * (1.0 - 1.0 / r);
+        r * r * ((1.0 - eta * eta + s).powi(2) + (2.0 * zeta * eta + mu * s).powi(2))
+            - (eps * eta * eta).powi(2)
+    };
+    let (mut lo, mut hi) = (1.0, 10.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// How a Jeffcott rub run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// At rest, undeformed.
+    Rest,
+    /// On the steady no-contact (linear) unbalance orbit: no transient.
+    FreeOrbit,
+}
+
+/// Outcome of a Jeffcott rub run: smallest and largest whirl radius / c
+/// over the last 5 revolutions, the closed-form full-rub radius, the
+/// closed-form free (no-contact) amplitude / c, the energy residual.
+#[derive(Debug, Clone, Copy)]
+pub struct RubRun {
+    /// Smallest r/c.
+    pub rmin: f64,
+    /// Largest r/c.
+    pub rmax: f64,
+    /// Closed-form full-rub R.
+    pub full_rub: f64,
+    /// Closed-form no-contact amplitude / c.
+    pub free: f64,
+    /// Energy balance residual.
+    pub residual: f64,
+}
+
+/// Jeffcott rotor (disk 5 kg at mid-span of a light Euler–Bernoulli shaft,
+/// k = 48EI/L³, viscous damper ζ) in a ring of stiffness κk with friction
+/// μ, unbalance ε·c, at η = Ω/ω_n; Newmark + condensed Newton, 400 steps
+/// per revolution, transients decayed by e^{−40}.
+pub fn jeffcott_rub(
+    zeta: f64,
+    eta: f64,
+    kappa: f64,
+    eps: f64,
+    mu: f64,
+    start: Start,
+) -> Result<RubRun, String> {
+    let (l, d, e_mod, m): (f64, f64, f64, f64) = (0.6, 0.012, 2.1e11, 5.0);
+    let k = 48.0 * e_mod * (PI * d.powi(4) / 64.0) / l.powi(3);
+    let wn = (k / m).sqrt();
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let clearance = 1e-4;
+    let me = eps * clearance * m;
+    let src = format!(
+        "[[material]]\nname='light'\ndensity=1.0\nyoungs_modulus={e_mod}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='light'\nshear_deformation=false\n[[rotor.section]]\nlength={l}\nouter_diameter={d}\nn_elements=8\n[[disk]]\nnode=5\nmass={m}\ndiametral_inertia=0.02\npolar_inertia=0.04\n[[bearing]]\nnode=1\nkyy=1e13\nkzz=1e13\n[[bearing]]\nnode=9\nkyy=1e13\nkzz=1e13\n[[link]]\nnode=5\ncyy={c}\nczz={c}\n[[unbalance]]\nnode=5\nmagnitude={me}\n"
+    );
+    let sys = system_from_str(&src)?;
+    let (dy, dz) = (sys.dofs.rotor_dof(0, 5, 0), sys.dofs.rotor_dof(0, 5, 1));
+    let friction = if mu > 0.0 {
+        // the surface slides at Ω·R ≈ 8 m/s: 1 mm/s regularisation is saturated
+        Friction::Tanh { mu, velocity: 1e-3 }
+    } else {
+        Friction::None
+    };
+    let mut elements: Vec<Box<dyn ForceElement>> = vec![Box::new(Contact::new(
+        "ring",
+        [dy, dz],
+        None,
+        Geometry::Annular { clearance },
+        NormalLaw::Penalty {
+            k: kappa * k,
+            c: 0.0,
+            mode: DampingMode::Floor,
+        },
+        friction,
+        0.05,
+    ))];
+    let w = eta * wn;
+    let t_end = 40.0 / (zeta * wn);
+    let period = 2.0 * PI / w;
+    let mut opts = NewmarkOptions::new(period / 400.0, t_end, w);
+    opts.record_from = t_end - 5.0 * period;
+    let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
+    // free synchronous orbit: amplitude εη²/√((1−η²)² + (2ζη)²)·c, lag φ
+    let free = eps * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt();
+    let lag = (2.0 * zeta * eta).atan2(1.0 - eta * eta);
+    let init = (start == Start::FreeOrbit).then(|| {
+        let (mut u0, mut v0) = (vec![0.0; sys.n()], vec![0.0; sys.n()]);
+        let a = free * clearance;
+        u0[dy] = a * (-lag).cos();
+        u0[dz] = a * (-lag).sin();
+        v0[dy] = -w * a * (-lag).sin();
+        v0[dz] = w * a * (-lag).cos();
+        (u0, v0)
+    });
+    let init_ref = init.as_ref().map(|(u, v)| (u.as_slice(), v.as_slice()));
+    let r = newmark(
+        &sys,
+        &opts,
+        &Loads::from_system(&sys),
+        &mut elements,
+        &probes,
+        init_ref,
+    )
+    .map_err(|e| e.to_string())?;
+    let r = completed(r, "jeffcott rub")?;
+    let radii: Vec<f64> = r.channels[0]
+        .1
+        .iter()
+        .zip(&r.channels[1].1)
+        .map(|(y, z)| (y * y + z * z).sqrt() / clearance)
+        .collect();
+    Ok(RubRun {
+        rmin: radii.iter().cloned().fold(f64::INFINITY, f64::min),
+        rmax: radii.iter().cloned().fold(0.0, f64::max),
+        full_rub: full_rub_radius(eta, zeta, kappa, eps, mu),
+        free,
+        residual: r.energy.relative_residual,
+    })
+}
+
+/// Rows of a full-rub run: whirl radius (1e-4: Newmark's phase error at
+/// 400 steps per revolution is ~2e-5) and the energy residual.
+fn rub_rows(case: &str, label: &str, r: &RubRun) -> Vec<Row> {
+    vec![
+        Row::new(
+            case,
+            format!("{label}smallest whirl radius / clearance"),
+            r.full_rub,
+            r.rmin,
+            1e-4,
+            Criterion::Relative,
+        ),
+        Row::new(
+            case,
+            format!("{label}largest whirl radius / clearance"),
+            r.full_rub,
+            r.rmax,
+            1e-4,
+            Criterion::Relative,
+        ),
+        Row::new(
+            case,
+            format!("{label}energy balance residual with the contact's work"),
+            0.0,
+            r.residual,
+            1e-8,
+            Criterion::Absolute,
+        ),
+    ]
+}
+
+/// The frictionless case of the transient engine's validation.
+pub(super) fn frictionless_rub(case: &str) -> Result<Vec<Row>, String> {
+    let r = jeffcott_rub(0.05, 0.8, 5.0, 1.0, 0.0, Start::Rest)?;
+    Ok(rub_rows(case, "", &r))
+}
+
+fn rub_with_friction() -> Result<Vec<Row>, String> {
+    const CASE: &str = "jeffcott_rub_friction";
+    // subcritical, ε = 1: only full rub exists (the free orbit would exceed c)
+    let sub = jeffcott_rub(0.1, 0.8, 5.0, 1.0, 0.1, Start::Rest)?;
+    let mut rows = rub_rows(CASE, "η = 0.8, ζ = 0.1: ", &sub);
+    // supercritical, ε = 0.5: the free orbit (0.875c) and full rub coexist;
+    // from rest the start-up transient touches the ring and is captured into
+    // full rub, from the free orbit the rotor never touches
+    let rub = jeffcott_rub(0.1, 1.5, 5.0, 0.5, 0.1, Start::Rest)?;
+    rows.extend(rub_rows(CASE, "η = 1.5, from rest: ", &rub));
+    let free = jeffcott_rub(0.1, 1.5, 5.0, 0.5, 0.1, Start::FreeOrbit)?;
+    rows.push(Row::new(
+        CASE,
+        "η = 1.5, from the free orbit: largest radius / clearance (no contact)",
+        1.0,
+        free.rmax,
+        0.0,
+        Criterion::Below,
+    ));
+    rows.push(Row::new(
+        CASE,
+        "η = 1.5, from the free orbit: radius = free amplitude εη²/√((1−η²)²+(2ζη)²)",
+        free.free,
+        free.rmax,
+        1e-4,
+        Criterion::Relative,
+    ));
+    Ok(rows)
+}

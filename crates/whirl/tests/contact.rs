@@ -1,0 +1,24 @@
+//! Contact library (issue 4): each test runs one shipped validation case
+//! (`whirl validate` runs the same) and asserts all its rows.
+
+use crate::common::assert_case;
+
+#[test]
+fn hertz_impact_lasts_2_9432_dmax_over_v0() {
+    assert_case("hertz_impact_duration");
+}
+
+#[test]
+fn linear_spring_dashpot_impact_restitution() {
+    assert_case("linear_impact_restitution");
+}
+
+#[test]
+fn hysteresis_laws_lose_exactly_the_energy_their_restitution_says() {
+    assert_case("hysteresis_restitution");
+}
+
+#[test]
+fn jeffcott_full_rub_with_friction_and_coexisting_attractors() {
+    assert_case("jeffcott_rub_friction");
+}
