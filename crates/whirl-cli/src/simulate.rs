@@ -196,6 +196,7 @@ fn write_outputs(
             )
         })
         .collect();
+    let contacts = contact_statistics(r);
     let e = &r.energy;
     let summary = json!({
         "model": path.display().to_string(),
@@ -227,6 +228,7 @@ fn write_outputs(
             .map(|(k, v)| (k.clone(), json!(v)))
             .collect::<serde_json::Map<_, _>>(),
         "probes": probes,
+        "contacts": contacts,
     });
     write_json(&out.join("summary.json"), &summary)?;
     Ok(())
@@ -239,4 +241,55 @@ fn finite(x: f64) -> serde_json::Value {
     } else {
         serde_json::Value::Null
     }
+}
+
+/// Per contact whose normal force is recorded: contact fraction (of the
+/// recorded time), impacts (contact onsets), longest contact, max and mean
+/// normal force while in contact — from the recorded samples, so as fine
+/// as the recording.
+fn contact_statistics(r: &TransientResult) -> serde_json::Map<String, serde_json::Value> {
+    let mut out = serde_json::Map::new();
+    for (p, c) in &r.channels {
+        let (ProbeKind::Element { .. }, Some(name)) =
+            (p.kind, p.name.strip_suffix(".normal_force"))
+        else {
+            continue;
+        };
+        let t = &r.t;
+        let (mut in_time, mut total, mut impacts) = (0.0, 0.0, 0usize);
+        let (mut longest, mut current, mut fmax, mut fsum, mut nin) =
+            (0.0f64, 0.0, 0.0f64, 0.0, 0usize);
+        for i in 0..c.len() {
+            let touching = c[i] > 0.0;
+            if touching {
+                if i == 0 || c[i - 1] <= 0.0 {
+                    impacts += 1;
+                    current = 0.0;
+                }
+                fmax = fmax.max(c[i]);
+                fsum += c[i];
+                nin += 1;
+            }
+            if i + 1 < c.len() {
+                let dt = t[i + 1] - t[i];
+                total += dt;
+                if touching && c[i + 1] > 0.0 {
+                    in_time += dt;
+                    current += dt;
+                    longest = longest.max(current);
+                }
+            }
+        }
+        out.insert(
+            name.to_string(),
+            json!({
+                "contact_fraction": if total > 0.0 { in_time / total } else { 0.0 },
+                "impacts": impacts,
+                "longest_contact_s": longest,
+                "max_normal_force_n": fmax,
+                "mean_normal_force_in_contact_n": if nin > 0 { fsum / nin as f64 } else { 0.0 },
+            }),
+        );
+    }
+    out
 }

@@ -93,6 +93,12 @@ bad_input_cases! {
     probe_without_direction => ("probe[0].direction", "missing `direction`"),
     probe_node_missing => ("probe[0].node", "node 12 does not exist"),
     initial_not_finite => ("initial[0].velocity", "finite"),
+    // Contacts and includes.
+    contact_negative_clearance => ("contact[0].clearance", "must be ≥ 0"),
+    contact_friction_without_radius => ("contact[0].radius", "friction needs the rotor radius"),
+    contact_unknown_stator => ("contact[0].stator", "no body named `ring`"),
+    contact_restitution_for_penalty => ("contact[0].restitution", "only the hunt_crossley"),
+    include_missing_file => ("include[0]", "no such file"),
 }
 
 /// 1-based line of the `# <- defect` marker, if any.

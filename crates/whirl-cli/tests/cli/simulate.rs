@@ -230,3 +230,46 @@ fn validate_prints_the_table_and_writes_json() {
         "{msg}"
     );
 }
+
+#[test]
+fn include_replaces_top_level_tables_and_places_errors_in_the_defining_file() {
+    let dir = TempDir::new("include");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let base = std::fs::read_to_string(fixture("good_input/small_rotor.toml")).unwrap();
+    // a base with a bad disk mass, and a file including it
+    let bad_base = base.replace("mass = 0.5", "mass = -0.5");
+    std::fs::write(dir.join("base.toml"), &bad_base).unwrap();
+    std::fs::write(
+        dir.join("case.toml"),
+        "include = [\"base.toml\"]\n[meta]\nname = \"case\"\n",
+    )
+    .unwrap();
+    let case = dir.join("case.toml").display().to_string();
+    let msg = whirl(["check", &case]).expect_bad_input().to_string();
+    let line = bad_base
+        .lines()
+        .position(|l| l.contains("mass = -0.5"))
+        .unwrap()
+        + 1;
+    let base_path = dir.join("base.toml").display().to_string();
+    assert!(
+        msg.starts_with(&format!("error: {base_path}:{line}:"))
+            && msg.contains("field `disk[0].mass`"),
+        "{msg}"
+    );
+    // the including file replaces the whole [[disk]] array: now valid, with its disk
+    std::fs::write(
+        dir.join("case.toml"),
+        "include = [\"base.toml\"]\n[[disk]]\nnode = 3\nmass = 1.5\ndiametral_inertia = 1e-3\npolar_inertia = 2e-3\n",
+    )
+    .unwrap();
+    let out = whirl(["check", &case, "--json"]);
+    let v: Value = serde_json::from_str(out.expect_ok()).unwrap();
+    assert_eq!(v["disks"].as_u64(), Some(1));
+    // a cycle is an error, not a stack overflow
+    std::fs::write(dir.join("a.toml"), "include = [\"b.toml\"]\n").unwrap();
+    std::fs::write(dir.join("b.toml"), "include = [\"a.toml\"]\n").unwrap();
+    let a = dir.join("a.toml").display().to_string();
+    let msg = whirl(["check", &a]).expect_bad_input().to_string();
+    assert!(msg.contains("include cycle"), "{msg}");
+}

@@ -11,6 +11,7 @@
 //! nodes.
 
 mod contact;
+mod include;
 mod locate;
 mod parse;
 mod run;
@@ -31,6 +32,10 @@ pub(crate) use validate::end_a as validate_end_a;
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Model {
+    /// Model files this one starts from (paths relative to this file); each
+    /// top-level table this file defines replaces theirs. See docs/model-file.md.
+    #[serde(default)]
+    pub include: Vec<String>,
     /// Free-form description.
     #[serde(default)]
     pub meta: Meta,
@@ -429,6 +434,14 @@ impl Model {
     pub fn from_toml_str(src: &str, file: &str) -> Result<Model, crate::InputError> {
         let model: Model =
             toml::from_str(src).map_err(|e| parse_error_to_input_error(&e, src, file))?;
+        if !model.include.is_empty() {
+            return Err(crate::InputError {
+                file: file.to_string(),
+                field: "include".into(),
+                position: locate::locate(src, "include"),
+                reason: "`include` needs a model file on disk (paths are relative to it)".into(),
+            });
+        }
         model.validate().map_err(|mut e| {
             e.file = file.to_string();
             e.position = locate::locate(src, &e.field);
@@ -437,26 +450,46 @@ impl Model {
         Ok(model)
     }
 
-    /// Read, parse and validate a model file.
+    /// Read, parse and validate a model file, with its `include`s.
     pub fn from_file(path: &std::path::Path) -> Result<Model, crate::InputError> {
-        let file = path.display().to_string();
-        let src = std::fs::read_to_string(path).map_err(|e| crate::InputError {
-            file: file.clone(),
-            field: String::new(),
-            position: None,
-            reason: format!("cannot read file: {e}"),
-        })?;
-        Self::from_toml_str(&src, &file)
+        let mut sources = Vec::new();
+        let model = include::load(path, 0, &mut Vec::new(), &mut sources)?;
+        model
+            .validate()
+            .map_err(|e| Self::place_in(&sources, path, e))?;
+        Ok(model)
+    }
+
+    /// Put file and line/column on an error of a merged model: the file
+    /// that defines the field's top-level table.
+    fn place_in(
+        sources: &[include::Source],
+        path: &std::path::Path,
+        mut e: crate::InputError,
+    ) -> crate::InputError {
+        match include::owner(sources, &e.field) {
+            Some(s) => {
+                e.file = s.path.display().to_string();
+                e.position = locate::locate(&s.src, &e.field);
+            }
+            None => e.file = path.display().to_string(),
+        }
+        e
     }
 
     /// Fill in the file name and line/column of an error found after
-    /// parsing (e.g. while setting up a run), by re-reading the file.
-    pub fn place_error(path: &std::path::Path, mut e: crate::InputError) -> crate::InputError {
-        e.file = path.display().to_string();
-        if let Ok(src) = std::fs::read_to_string(path) {
-            e.position = locate::locate(&src, &e.field);
+    /// parsing (e.g. while setting up a run), by re-reading the file (and
+    /// its includes).
+    pub fn place_error(path: &std::path::Path, e: crate::InputError) -> crate::InputError {
+        let mut sources = Vec::new();
+        match include::load(path, 0, &mut Vec::new(), &mut sources) {
+            Ok(_) => Self::place_in(&sources, path, e),
+            Err(_) => {
+                let mut e = e;
+                e.file = path.display().to_string();
+                e
+            }
         }
-        e
     }
 
     /// Check references and numbers. Errors carry the field path; the file
