@@ -73,6 +73,7 @@ pub fn validate(only: &[String], json_out: Option<&Path>) -> Result<(), Failure>
             "cases": selected.iter().zip(&timing).map(|(c, (_, secs))| json!({
                 "name": c.name,
                 "description": c.description,
+                "source": c.source,
                 "wall_time_s": secs,
                 "error": errors.iter().find(|(n, _)| n == c.name).map(|(_, e)| e),
             })).collect::<Vec<_>>(),

@@ -18,21 +18,25 @@ pub(super) fn cases() -> Vec<Case> {
         Case {
             name: "hertz_impact_duration",
             description: "a free mass hitting a rigid stop with a Hertz law K·δ^1.5: contact duration 2.9432·δ_max/v0, δ_max = (5mv0²/(4K))^(2/5)",
+            source: "T = 2δ_max/v0 ∫₀¹(1 − x^{5/2})^{−1/2}dx = 2.94324 δ_max/v0 (Beta-function value; Johnson, Contact Mechanics, §11.4)",
             run: hertz_impact,
         },
         Case {
             name: "linear_impact_restitution",
             description: "linear spring–dashpot impact (tensile force allowed): restitution exp(−πζ/√(1−ζ²))",
+            source: "closed form e = exp(−πζ/√(1−ζ²)) of the linear spring–dashpot",
             run: linear_impact,
         },
         Case {
             name: "hysteresis_restitution",
             description: "Lankarani–Nikravesh and Flores impacts: effective restitution for e = 0.3…0.9 (reported) and the energy lost = ½mv0²(1 − e_eff²) from the contact's integrated work",
+            source: "e_eff reported (Lankarani & Nikravesh 1990; Flores et al. 2011; both known to differ from e at low e); the energy check is exact: the contact's integrated work equals ½m(v0² − v_out²)",
             run: hysteresis,
         },
         Case {
             name: "jeffcott_rub_friction",
             description: "synchronous full annular rub of a Jeffcott rotor in an elastic ring with friction μ = 0.1: closed-form whirl radius; full rub and the no-contact orbit coexist above the critical",
+            source: "closed form R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)²; free amplitude εη²/√((1−η²)² + (2ζη)²)",
             run: rub_with_friction,
         },
     ]

@@ -90,8 +90,10 @@ impl Row {
 pub struct Case {
     /// Unique name.
     pub name: &'static str,
-    /// One-line description with its source.
+    /// One-line description.
     pub description: &'static str,
+    /// Where the independent values come from.
+    pub source: &'static str,
     /// Runs the case; an error means it could not be computed (a failure).
     pub run: fn() -> Result<Vec<Row>, String>,
 }

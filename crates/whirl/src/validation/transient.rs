@@ -24,41 +24,49 @@ pub(super) fn cases() -> Vec<Case> {
         Case {
             name: "settle_to_unbalance_response",
             description: "two-disk rotor at 3000 rpm: Newmark settles to the harmonic unbalance response (issue 3 acceptance)",
+            source: "harmonic unbalance response of the foundation (banded complex solve, `whirl unbalance`); DFT over the last 10 revolutions",
             run: settle,
         },
         Case {
             name: "energy_conservation",
             description: "undamped free vibration, 1000 periods of the first mode: average-acceleration Newmark conserves energy",
+            source: "exact conservation of ½vᵀMv + ½uᵀKu (no damping, no load)",
             run: energy_conservation,
         },
         Case {
             name: "convergence_orders",
             description: "damped oscillator with a closed form: Newmark/HHT/generalized-α order 2, RK4 order 4, DOPRI5 error within tolerance",
+            source: "closed-form free vibration of a damped oscillator x0·e^{−ζωt}(cos ω_d t + ζω/ω_d sin ω_d t)",
             run: convergence_orders,
         },
         Case {
             name: "dopri_contact_onset",
             description: "Jeffcott rotor started at resonance reaches r = c at a closed-form time; DOPRI5 event location",
+            source: "closed-form resonant growth y = (eω/2)t sin ωt, z = (e/2) sin ωt − (eω/2)t cos ωt; first t with r = c",
             run: contact_onset,
         },
         Case {
             name: "half_sine_impulse",
             description: "paper 001's pulse (80 N, 250 Hz, 225°) on a free body: momentum = 2Aτ/π along the pulse, position after",
+            source: "impulse 2Aτ/π along 225° (paper 001: 80 N, 250 Hz, 45° between −y and −z); x(t) = (I/m)(t − t0 − τ/2)",
             run: impulse,
         },
         Case {
             name: "sudden_unbalance",
             description: "paper 001's unbalance ×1.2 at t0: no effect before, response ×1.2 after",
+            source: "paper 001 (unbalance ×1.2); harmonic response × 1.2",
             run: sudden_unbalance,
         },
         Case {
             name: "jeffcott_full_rub",
             description: "synchronous full annular rub in a frictionless elastic ring: closed-form whirl radius",
+            source: "closed form R²[(1 − η² + κ(1 − 1/R))² + (2ζη)²] = (εη²)² (synchronous full rub, μ = 0; κ = 5, ε = 1, ζ = 0.05, η = 0.8)",
             run: full_rub,
         },
         Case {
             name: "run_up_peak_shift",
             description: "run-up through the first critical of the two-disk rotor: peak above the stationary critical, below the stationary amplitude, shift vanishing with the acceleration",
+            source: "the classical result for passage through a critical speed (F. M. Lewis, Trans. ASME 54, 1932): the peak moves above the stationary critical and drops below the stationary peak, more so at higher acceleration, vanishing as the acceleration goes to 0",
             run: run_up,
         },
     ]
