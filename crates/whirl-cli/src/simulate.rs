@@ -12,7 +12,7 @@ use std::time::Instant;
 use whirl::model::Model;
 use whirl::solve::transient::setup::TransientRun;
 use whirl::solve::transient::{Control, ProbeKind, RunStatus, TransientResult};
-use whirl_io::{ensure_dir, num, write_json, Csv};
+use whirl_io::{ensure_dir, json_number, num, write_json, Csv};
 use whirl_io::{write_parquet, ColumnRef};
 
 /// Unit of a channel.
@@ -192,7 +192,7 @@ fn write_outputs(
             let rms = if c.is_empty() { f64::NAN } else { (sq / c.len() as f64).sqrt() };
             (
                 p.name.clone(),
-                json!({"max": finite(hi), "min": finite(lo), "rms": finite(rms), "unit": unit(sys, p)}),
+                json!({"max": json_number(hi), "min": json_number(lo), "rms": json_number(rms), "unit": unit(sys, p)}),
             )
         })
         .collect();
@@ -213,7 +213,7 @@ fn write_outputs(
         "newton_iterations_mean": r.newton_iterations_mean,
         "factorizations": r.factorizations,
         "wall_time_s": r.wall_time,
-        "energy_residual": finite(e.relative_residual),
+        "energy_residual": json_number(e.relative_residual),
         "energy": {
             "input_work_j": e.input_work,
             "element_work_j": e.element_work,
@@ -232,15 +232,6 @@ fn write_outputs(
     });
     write_json(&out.join("summary.json"), &summary)?;
     Ok(())
-}
-
-/// JSON has no NaN/inf: write null.
-fn finite(x: f64) -> serde_json::Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        serde_json::Value::Null
-    }
 }
 
 /// Per contact whose normal force is recorded: contact fraction (of the

@@ -5,6 +5,7 @@ use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
 use whirl::validation::{cases, Row};
+use whirl_io::json_number;
 
 /// `whirl validate [--case NAME]… [--json FILE]`.
 pub fn validate(only: &[String], json_out: Option<&Path>) -> Result<(), Failure> {
@@ -40,15 +41,7 @@ pub fn validate(only: &[String], json_out: Option<&Path>) -> Result<(), Failure>
         match (c.run)() {
             Ok(rs) => {
                 for r in &rs {
-                    say!(
-                        "{:<30} {:<72} {:>14.7e} {:>14.7e} {:>12} {}",
-                        r.case,
-                        r.quantity,
-                        r.expected,
-                        r.computed,
-                        r.criterion_text(),
-                        if r.pass { "pass" } else { "FAIL" }
-                    );
+                    say!("{r}");
                 }
                 rows.extend(rs);
             }
@@ -80,8 +73,8 @@ pub fn validate(only: &[String], json_out: Option<&Path>) -> Result<(), Failure>
             "rows": rows.iter().map(|r| json!({
                 "case": r.case,
                 "quantity": r.quantity,
-                "expected": finite(r.expected),
-                "computed": finite(r.computed),
+                "expected": json_number(r.expected),
+                "computed": json_number(r.computed),
                 "tolerance": r.tolerance,
                 "criterion": r.criterion,
                 "criterion_text": r.criterion_text(),
@@ -98,12 +91,4 @@ pub fn validate(only: &[String], json_out: Option<&Path>) -> Result<(), Failure>
         return Err(Failure::Failed(format!("{failed} validation rows failed")));
     }
     Ok(())
-}
-
-fn finite(x: f64) -> serde_json::Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        serde_json::Value::Null
-    }
 }

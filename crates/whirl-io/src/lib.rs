@@ -13,6 +13,15 @@ mod parquet;
 
 pub use crate::parquet::{read_parquet, write_parquet, Column, ColumnRef, Table, ROW_GROUP_ROWS};
 
+/// A number for JSON output: JSON has no NaN or infinity, so those become `null`.
+pub fn json_number(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
 /// Failure to write an output file.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot write {path}: {reason}")]

@@ -34,6 +34,19 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
+impl InputError {
+    /// An error about `field` (dotted path) with its reason; the file and
+    /// position are filled in by whoever knows the source.
+    pub fn field(field: impl Into<String>, reason: impl Into<String>) -> InputError {
+        InputError {
+            file: String::new(),
+            field: field.into(),
+            position: None,
+            reason: reason.into(),
+        }
+    }
+}
+
 /// Failure of an analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {

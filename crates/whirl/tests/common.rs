@@ -28,15 +28,7 @@ pub fn assert_case(name: &str) {
     let rows = whirl::validation::run_case(name).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert!(!rows.is_empty(), "{name}: no rows");
     for r in &rows {
-        eprintln!(
-            "{:<28} {:<70} expected {:>14.7e} computed {:>14.7e} {:<12} {}",
-            r.case,
-            r.quantity,
-            r.expected,
-            r.computed,
-            r.criterion_text(),
-            if r.pass { "pass" } else { "FAIL" }
-        );
+        eprintln!("{r}");
     }
     let failed: Vec<_> = rows.iter().filter(|r| !r.pass).collect();
     assert!(failed.is_empty(), "{name}: failing rows {failed:#?}");

@@ -6,12 +6,7 @@ use super::{CoefficientTable, Connection, Model, Point};
 use crate::InputError;
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
-    InputError {
-        file: String::new(),
-        field: field.into(),
-        position: None,
-        reason: reason.into(),
-    }
+    InputError::field(field, reason)
 }
 
 fn finite(field: &str, v: f64) -> Result<(), InputError> {

@@ -85,6 +85,22 @@ impl Row {
     }
 }
 
+impl std::fmt::Display for Row {
+    /// One table line: case, quantity, expected, computed, criterion, pass.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:<30} {:<72} {:>14.7e} {:>14.7e} {:>12} {}",
+            self.case,
+            self.quantity,
+            self.expected,
+            self.computed,
+            self.criterion_text(),
+            if self.pass { "pass" } else { "FAIL" }
+        )
+    }
+}
+
 /// A validation case.
 #[derive(Debug, Clone, Copy)]
 pub struct Case {

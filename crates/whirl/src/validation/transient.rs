@@ -92,6 +92,19 @@ pub(super) fn completed(r: TransientResult, what: &str) -> Result<TransientResul
     }
 }
 
+/// A Newmark run of `sys` under its own loads, without force elements,
+/// that must complete.
+fn linear_run(
+    sys: &System,
+    opts: &NewmarkOptions,
+    probes: &[Probe],
+    case: &str,
+) -> Result<TransientResult, String> {
+    let r = newmark(sys, opts, &Loads::from_system(sys), &mut [], probes, None)
+        .map_err(|e| e.to_string())?;
+    completed(r, case)
+}
+
 /// Complex amplitude of the harmonic at w over the last `periods` periods
 /// of uniformly sampled data (an integer number of periods: exact DFT projection).
 fn harmonic(t: &[f64], x: &[f64], w: f64, samples: usize) -> C64 {
@@ -133,16 +146,7 @@ fn settle() -> Result<Vec<Row>, String> {
         let mut opts = NewmarkOptions::new(1e-4, 1.6, w);
         opts.record_from = 1.4;
         opts.scheme = scheme;
-        let r = newmark(
-            &sys,
-            &opts,
-            &Loads::from_system(&sys),
-            &mut [],
-            &probes,
-            None,
-        )
-        .map_err(|e| e.to_string())?;
-        let r = completed(r, CASE)?;
+        let r = linear_run(&sys, &opts, &probes, CASE)?;
         if scheme == Scheme::Newmark {
             newmark_residual = r.energy.relative_residual;
         }
@@ -619,16 +623,7 @@ fn run_up() -> Result<Vec<Row>, String> {
         let mut opts = NewmarkOptions::new(2e-4, t1, speed.clone());
         opts.record_from = t0;
         let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
-        let r = newmark(
-            &sys,
-            &opts,
-            &Loads::from_system(&sys),
-            &mut [],
-            &probes,
-            None,
-        )
-        .map_err(|e| e.to_string())?;
-        let r = completed(r, CASE)?;
+        let r = linear_run(&sys, &opts, &probes, CASE)?;
         let (mut t_pk, mut a_pk) = (0.0, 0.0);
         for (i, &t) in r.t.iter().enumerate() {
             let rr = r.channels[0].1[i].hypot(r.channels[1].1[i]);

@@ -504,12 +504,6 @@ pub fn dopri5(
         }
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
-    let [w_in, w_el, w_diss, w_circ] = work;
-    let (dk, dp) = (e1.0 - e0.0, e1.1 - e0.1);
-    let scale = [w_in, w_el, w_diss, w_circ, e0.0 + e0.1, e1.0 + e1.1]
-        .iter()
-        .fold(0.0f64, |m, x| m.max(x.abs()));
-    let resid = (w_in + w_el - w_diss - w_circ - dk - dp).abs();
     let (times, channels) = rec.finish();
     Ok(TransientResult {
         t: times,
@@ -523,15 +517,7 @@ pub fn dopri5(
         factorizations: 1,
         newton_iterations_max: 0,
         newton_iterations_mean: 0.0,
-        energy: EnergyBalance {
-            input_work: w_in,
-            element_work: w_el,
-            delta_kinetic: dk,
-            delta_potential: dp,
-            dissipated: w_diss,
-            circulatory: w_circ,
-            relative_residual: if scale > 0.0 { resid / scale } else { 0.0 },
-        },
+        energy: EnergyBalance::close(work, e0, e1),
         final_state: (u, v, a),
     })
 }

@@ -590,6 +590,38 @@ pub struct EnergyBalance {
     pub relative_residual: f64,
 }
 
+impl EnergyBalance {
+    /// Close the balance from the integrated works ([load, elements,
+    /// dissipation, circulatory], J) and the (kinetic, potential) energies
+    /// at the start and the end.
+    pub fn close(work: [f64; 4], start: (f64, f64), end: (f64, f64)) -> EnergyBalance {
+        let [w_in, w_el, w_diss, w_circ] = work;
+        let (dk, dp) = (end.0 - start.0, end.1 - start.1);
+        let scale = [
+            w_in,
+            w_el,
+            dk,
+            dp,
+            w_diss,
+            w_circ,
+            start.0 + start.1,
+            end.0 + end.1,
+        ]
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+        let resid = (w_in + w_el - (dk + dp + w_diss + w_circ)).abs();
+        EnergyBalance {
+            input_work: w_in,
+            element_work: w_el,
+            delta_kinetic: dk,
+            delta_potential: dp,
+            dissipated: w_diss,
+            circulatory: w_circ,
+            relative_residual: if scale > 0.0 { resid / scale } else { 0.0 },
+        }
+    }
+}
+
 /// Recorded time series and run statistics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TransientResult {

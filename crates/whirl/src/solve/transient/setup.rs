@@ -113,12 +113,7 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
 }
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
-    InputError {
-        file: String::new(),
-        field: field.into(),
-        position: None,
-        reason: reason.into(),
-    }
+    InputError::field(field, reason)
 }
 
 /// The global DOF of a validated point + direction.
