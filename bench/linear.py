@@ -21,6 +21,8 @@ NAMES = [
     "dense_modes_1_speed_baseline",
     "unbalance_1000_speeds",
     "dense_lu_1_speed_baseline",
+    "newmark_linear_1s_dt_1e-4",
+    "newmark_ring_1s_dt_1e-4",
 ]
 
 runs = {n: [] for n in NAMES}
@@ -43,3 +45,4 @@ ratio_u = statistics.median(a / b for a, b in zip(runs[NAMES[3]], runs[NAMES[4]]
 print(f"  Campbell 50 speeds, 8 modes / one dense eigen-solve (same run): {ratio_c:.2f}  (a dense Campbell costs 50)")
 print(f"  Campbell 50 speeds, 6 modes / one dense eigen-solve (same run): {ratio_c6:.2f}")
 print(f"  unbalance 1000 speeds / one dense complex LU (same run): {ratio_u:.1f}  (a dense sweep costs 1000)")
+print(f"  Newmark 10 000 steps: linear {med(NAMES[5]):.1f} ms (bar 20), with a ring {med(NAMES[6]):.1f} ms (bar 25)")

@@ -124,7 +124,7 @@ fn ctrl_c_stops_cleanly_as_interrupted() {
     use std::process::{Command, Stdio};
     let dir = TempDir::new("interrupt");
     let model = fixture("simulate_input/long_run.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_whirl"))
+    let child = Command::new(env!("CARGO_BIN_EXE_whirl"))
         .args([
             "simulate".as_ref(),
             model.as_os_str(),

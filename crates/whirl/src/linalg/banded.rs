@@ -16,7 +16,7 @@ use super::{Scalar, Sparse};
 /// The SIMD level of this CPU, detected once: `pulp::Arch::new()` runs
 /// CPUID, which traps to the hypervisor on virtual machines (~µs), far too
 /// slow to repeat per solve.
-fn arch() -> pulp::Arch {
+pub(crate) fn arch() -> pulp::Arch {
     static ARCH: std::sync::OnceLock<pulp::Arch> = std::sync::OnceLock::new();
     *ARCH.get_or_init(pulp::Arch::new)
 }
@@ -138,7 +138,17 @@ pub struct BandedLu<T: Scalar> {
     /// copied after factorisation so that solves run on contiguous slices.
     lcol: Vec<T>,
     inv_diag: Vec<T>,
+    /// Window of the fixed-width solve (4, 8 or 16; 0 = general solve, used
+    /// after row interchanges or for wide bands), and its coefficients: per
+    /// row i, `lw[i·W + k]` = L(i+1+k, i) and `uw[i·W + k]` =
+    /// U(i−1−k, i)/U(i−1−k, i−1−k), zero-padded to W.
+    win: usize,
+    lw: Vec<T>,
+    uw: Vec<T>,
 }
+
+/// Window widths of the fixed-width solve kernels.
+const WINDOWS: [usize; 3] = [4, 8, 16];
 
 /// Threshold of the partial pivoting: the diagonal is kept when its
 /// row-scaled magnitude is at least this fraction of the column's largest
@@ -165,6 +175,11 @@ impl<T: Scalar> BandedLu<T> {
             row_scale: vec![1.0; layout.n],
             lcol: vec![T::zero(); layout.n * layout.kl.max(1)],
             inv_diag: vec![T::zero(); layout.n],
+            win: 0,
+            // room for the widest window a factorisation of this band can
+            // need (reach ≤ kl + ku), so that factor() never allocates
+            lw: vec![T::zero(); layout.n * window_for(layout.kl + layout.ku)],
+            uw: vec![T::zero(); layout.n * window_for(layout.kl + layout.ku)],
         }
     }
 
@@ -199,6 +214,7 @@ impl<T: Scalar> BandedLu<T> {
     #[inline(always)]
     fn factor_impl(&mut self) -> Result<(), SingularPivot> {
         let (n, kl, ku2, w) = (self.n, self.kl, self.ku2, self.width);
+        self.win = 0;
         for (i, e) in self.ext.iter_mut().enumerate() {
             *e = (i + self.ku).min(n - 1);
         }
@@ -288,7 +304,49 @@ impl<T: Scalar> BandedLu<T> {
                 };
             }
         }
+        self.prepare_window();
         Ok(())
+    }
+
+    /// Choose the fixed-width solve and lay out its coefficients: possible
+    /// when no rows were interchanged (then the triangular factors are plain
+    /// bands) and both fit a window.
+    fn prepare_window(&mut self) {
+        let (n, kl, w) = (self.n, self.kl, self.width);
+        self.win = 0;
+        if self.piv.iter().enumerate().any(|(i, &p)| p != i) {
+            return;
+        }
+        let reach = self
+            .ext
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| e - i)
+            .max()
+            .unwrap_or(0)
+            .max(kl);
+        let win = window_for(reach);
+        if win == 0 || n * win > self.lw.len() {
+            return;
+        }
+        self.win = win;
+        for i in 0..n {
+            for k in 0..win {
+                let r = i + 1 + k;
+                self.lw[i * win + k] = if k < kl && r < n {
+                    self.a[r * w + (i + kl - r)]
+                } else {
+                    T::zero()
+                };
+                // U(r, i) for r = i − 1 − k, scaled by 1/U(r, r)
+                self.uw[i * win + k] = if i > k && self.ext[i - 1 - k] >= i {
+                    let r = i - 1 - k;
+                    self.a[r * w + (i + kl - r)] * self.inv_diag[r]
+                } else {
+                    T::zero()
+                };
+            }
+        }
     }
 
     /// Solve A x = b in place (b in solver order) after [`factor`](Self::factor).
@@ -298,15 +356,72 @@ impl<T: Scalar> BandedLu<T> {
             type Output = ();
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, _simd: S) {
-                self.0.solve_impl(self.1)
+                // SIMD levels have fused multiply-add; the scalar fallback
+                // may not
+                if S::IS_SCALAR {
+                    self.0.solve_impl::<false>(self.1)
+                } else {
+                    self.0.solve_impl::<true>(self.1)
+                }
             }
         }
         arch().dispatch(Op(self, b))
     }
 
+    #[inline(always)]
+    fn solve_impl<const FUSED: bool>(&self, b: &mut [T]) {
+        match self.win {
+            4 => self.solve_window::<4, FUSED>(b),
+            8 => self.solve_window::<8, FUSED>(b),
+            16 => self.solve_window::<16, FUSED>(b),
+            _ => self.solve_general(b),
+        }
+    }
+
+    /// Forward and back substitution for factors without row interchanges
+    /// whose bands fit W: the W pending entries of the right-hand side live
+    /// in registers (a sliding window), so each row costs W independent
+    /// multiply-subtracts and the dependency chain between rows is a single
+    /// one. Back substitution runs by columns on U scaled to unit diagonal.
+    #[inline(always)]
+    fn solve_window<const W: usize, const FUSED: bool>(&self, b: &mut [T]) {
+        let n = self.n;
+        let b = &mut b[..n];
+        let lw = &self.lw[..n * W];
+        let uw = &self.uw[..n * W];
+        let inv = &self.inv_diag[..n];
+        let mut win = [T::zero(); W];
+        for (k, x) in win.iter_mut().enumerate().take(n) {
+            *x = b[k];
+        }
+        for i in 0..n {
+            let x = win[0];
+            b[i] = x * inv[i];
+            let l: &[T; W] = lw[i * W..i * W + W].try_into().unwrap();
+            for k in 0..W - 1 {
+                win[k] = win[k + 1].mul_sub_from::<FUSED>(l[k], x);
+            }
+            let next = if i + W < n { b[i + W] } else { T::zero() };
+            win[W - 1] = next.mul_sub_from::<FUSED>(l[W - 1], x);
+        }
+        for (k, x) in win.iter_mut().enumerate() {
+            *x = if k < n { b[n - 1 - k] } else { T::zero() };
+        }
+        for i in (0..n).rev() {
+            let x = win[0];
+            b[i] = x;
+            let u: &[T; W] = uw[i * W..i * W + W].try_into().unwrap();
+            for k in 0..W - 1 {
+                win[k] = win[k + 1].mul_sub_from::<FUSED>(u[k], x);
+            }
+            let next = if i >= W { b[i - W] } else { T::zero() };
+            win[W - 1] = next.mul_sub_from::<FUSED>(u[W - 1], x);
+        }
+    }
+
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    fn solve_impl(&self, b: &mut [T]) {
+    fn solve_general(&self, b: &mut [T]) {
         let (n, kl, w) = (self.n, self.kl, self.width);
         for i in 0..n {
             let p = self.piv[i];
@@ -343,6 +458,11 @@ impl<T: Scalar> BandedLu<T> {
             b[i] = s * self.inv_diag[i];
         }
     }
+}
+
+/// Smallest window of the fixed-width solve that holds `reach` (0: none).
+fn window_for(reach: usize) -> usize {
+    WINDOWS.iter().copied().find(|&w| w >= reach).unwrap_or(0)
 }
 
 /// Several sparse matrices on one union pattern, with their band-storage
@@ -418,6 +538,243 @@ impl Pencil {
     }
 }
 
+/// Rows per block of the diagonal-storage kernels (two 4-lane vectors).
+const BLOCK: usize = 8;
+
+/// A real matrix in diagonal storage, in the solver order of a
+/// [`BandedLayout`], for matrix–vector products inside time-step loops:
+/// y_i += Σ_d A(i, i+d) x_{i+d} runs over whole diagonals, contiguous and
+/// vectorised across rows, with no column indices to chase.
+///
+/// The vectors it multiplies are *padded*: `xp[pad + j] = x_j` (solver
+/// order) for j < n, zero elsewhere, of length [`padded_len`](Self::padded_len);
+/// results have [`rows`](Self::rows) ≥ n entries (n rounded up to the block
+/// size; the extra rows are zero).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandMatrix {
+    n: usize,
+    np: usize,
+    lo: usize,
+    hi: usize,
+    pad: usize,
+    /// diags[d·np + i] = A(i, i + d − lo).
+    diags: Vec<f64>,
+    /// The diagonals d that hold a non-zero.
+    offs: Vec<usize>,
+}
+
+impl BandMatrix {
+    fn zeros(layout: &BandedLayout, lo: usize, hi: usize) -> Self {
+        let n = layout.n;
+        let np = n.div_ceil(BLOCK) * BLOCK;
+        BandMatrix {
+            n,
+            np,
+            lo,
+            hi,
+            pad: layout.kl.max(layout.ku),
+            diags: vec![0.0; (lo + hi + 1) * np],
+            offs: Vec::new(),
+        }
+    }
+
+    /// Record the non-zero diagonals (after filling).
+    fn finish(mut self) -> Self {
+        self.update_offsets();
+        self
+    }
+
+    fn update_offsets(&mut self) {
+        let np = self.np;
+        self.offs.clear();
+        // room for every diagonal: later updates do not allocate
+        self.offs.reserve(self.lo + self.hi + 1);
+        for d in 0..self.lo + self.hi + 1 {
+            if self.diags[d * np..(d + 1) * np].iter().any(|&v| v != 0.0) {
+                self.offs.push(d);
+            }
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, i: usize, j: usize, v: f64) {
+        assert!(
+            j + self.lo >= i && j <= i + self.hi,
+            "entry ({i}, {j}) outside the band"
+        );
+        self.diags[(j + self.lo - i) * self.np + i] += v;
+    }
+
+    /// `a` (global numbering) in the layout's solver order; its pattern must
+    /// lie in the layout's band.
+    pub fn from_sparse(a: &Sparse, layout: &BandedLayout) -> Self {
+        let mut b = BandMatrix::zeros(layout, layout.kl, layout.ku);
+        for &(i, j, v) in &a.entries {
+            b.add(layout.iperm[i], layout.iperm[j], v);
+        }
+        b.finish()
+    }
+
+    /// Upper triangle of A + Aᵀ with the diagonal of A (solver order): its
+    /// [`quad_form`](Self::quad_form) is xᵀAx at half the cost of a product.
+    pub fn sym_upper(a: &Sparse, layout: &BandedLayout) -> Self {
+        let mut b = BandMatrix::zeros(layout, 0, layout.kl.max(layout.ku));
+        for &(i, j, v) in &a.entries {
+            let (p, q) = (layout.iperm[i], layout.iperm[j]);
+            b.add(p.min(q), p.max(q), v);
+        }
+        b.finish()
+    }
+
+    /// Rows of a product (n rounded up to the block size).
+    pub fn rows(&self) -> usize {
+        self.np
+    }
+
+    /// Padding before the first entry of a padded vector.
+    pub fn pad(&self) -> usize {
+        self.pad
+    }
+
+    /// Length of a padded vector.
+    pub fn padded_len(&self) -> usize {
+        self.np + 2 * self.pad
+    }
+
+    /// self = a·X + b·Y (all three of the same shape).
+    pub fn assign_sum(&mut self, a: f64, x: &BandMatrix, b: f64, y: &BandMatrix) {
+        assert!(self.same_shape(x) && self.same_shape(y));
+        for ((s, &xv), &yv) in self.diags.iter_mut().zip(&x.diags).zip(&y.diags) {
+            *s = a * xv + b * yv;
+        }
+        self.update_offsets();
+    }
+
+    fn same_shape(&self, o: &BandMatrix) -> bool {
+        (self.n, self.np, self.lo, self.hi, self.pad) == (o.n, o.np, o.lo, o.hi, o.pad)
+    }
+
+    /// y += A·xa + B·xb for two matrices of the same shape (xa, xb padded,
+    /// y of length ≥ [`rows`](Self::rows)).
+    pub fn apply2_add(a: &BandMatrix, xa: &[f64], b: &BandMatrix, xb: &[f64], y: &mut [f64]) {
+        assert!(a.same_shape(b));
+        assert!(xa.len() >= a.padded_len() && xb.len() >= a.padded_len() && y.len() >= a.np);
+        struct Op<'a>(
+            &'a BandMatrix,
+            &'a [f64],
+            &'a BandMatrix,
+            &'a [f64],
+            &'a mut [f64],
+        );
+        impl pulp::WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                let Op(a, xa, b, xb, y) = self;
+                // diagonal by diagonal: contiguous streams, no index arithmetic
+                // in the inner loop
+                if S::IS_SCALAR {
+                    a.stream_add::<false>(xa, y);
+                    b.stream_add::<false>(xb, y);
+                } else {
+                    a.stream_add::<true>(xa, y);
+                    b.stream_add::<true>(xb, y);
+                }
+            }
+        }
+        arch().dispatch(Op(a, xa, b, xb, y))
+    }
+
+    /// xᵀ A x for a padded x.
+    pub fn quad_form(&self, xp: &[f64]) -> f64 {
+        assert!(xp.len() >= self.padded_len());
+        struct Op<'a>(&'a BandMatrix, &'a [f64]);
+        impl pulp::WithSimd for Op<'_> {
+            type Output = f64;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+                let Op(a, xp) = self;
+                let mut q = [0.0f64; BLOCK];
+                for i0 in (0..a.np).step_by(BLOCK) {
+                    let s = if S::IS_SCALAR {
+                        a.block::<false>(xp, i0)
+                    } else {
+                        a.block::<true>(xp, i0)
+                    };
+                    let xi: &[f64; BLOCK] = xp[a.pad + i0..a.pad + i0 + BLOCK].try_into().unwrap();
+                    for r in 0..BLOCK {
+                        q[r] += xi[r] * s[r];
+                    }
+                }
+                ((q[0] + q[4]) + (q[1] + q[5])) + ((q[2] + q[6]) + (q[3] + q[7]))
+            }
+        }
+        arch().dispatch(Op(self, xp))
+    }
+
+    /// y += A x for a padded x, one diagonal at a time.
+    #[inline(always)]
+    fn stream_add<const FUSED: bool>(&self, xp: &[f64], y: &mut [f64]) {
+        let (np, off) = (self.np, self.pad - self.lo);
+        let y = &mut y[..np];
+        for &d in &self.offs {
+            let diag = &self.diags[d * np..(d + 1) * np];
+            let x = &xp[off + d..off + d + np];
+            for ((yi, &ai), &xi) in y.iter_mut().zip(diag).zip(x) {
+                *yi = if FUSED {
+                    ai.mul_add(xi, *yi)
+                } else {
+                    ai * xi + *yi
+                };
+            }
+        }
+    }
+
+    /// (A x)_{i0 .. i0+BLOCK} for a padded x, over the non-zero diagonals,
+    /// two at a time into independent sums (multiply-adds fused when
+    /// `FUSED`, i.e. inside a SIMD dispatch).
+    #[inline(always)]
+    fn block<const FUSED: bool>(&self, xp: &[f64], i0: usize) -> [f64; BLOCK] {
+        #[inline(always)]
+        fn madd<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+            if FUSED {
+                a.mul_add(b, c)
+            } else {
+                a * b + c
+            }
+        }
+        let (np, off) = (self.np, self.pad - self.lo);
+        let at = |d: usize| -> (&[f64; BLOCK], &[f64; BLOCK]) {
+            (
+                self.diags[d * np + i0..d * np + i0 + BLOCK]
+                    .try_into()
+                    .unwrap(),
+                xp[off + i0 + d..off + i0 + d + BLOCK].try_into().unwrap(),
+            )
+        };
+        let mut s0 = [0.0f64; BLOCK];
+        let mut s1 = [0.0f64; BLOCK];
+        let mut pairs = self.offs.chunks_exact(2);
+        for p in &mut pairs {
+            let ((a0, x0), (a1, x1)) = (at(p[0]), at(p[1]));
+            for r in 0..BLOCK {
+                s0[r] = madd::<FUSED>(a0[r], x0[r], s0[r]);
+                s1[r] = madd::<FUSED>(a1[r], x1[r], s1[r]);
+            }
+        }
+        for &d in pairs.remainder() {
+            let (a0, x0) = at(d);
+            for r in 0..BLOCK {
+                s0[r] = madd::<FUSED>(a0[r], x0[r], s0[r]);
+            }
+        }
+        for r in 0..BLOCK {
+            s0[r] += s1[r];
+        }
+        s0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -489,6 +846,41 @@ mod tests {
         for i in 0..n {
             assert!((back[i] - xr[i]).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn band_matrix_products_match_sparse() {
+        let n = 37;
+        let (a, b) = (random_band(n, 3), random_band(n, 4));
+        let pencil = Pencil::new(&[&a, &b], &[]);
+        let lay = &pencil.layout;
+        let (ab, bb) = (
+            BandMatrix::from_sparse(&a, lay),
+            BandMatrix::from_sparse(&b, lay),
+        );
+        let x: Vec<f64> = (0..n).map(|i| (0.3 * i as f64).cos()).collect();
+        let z: Vec<f64> = (0..n).map(|i| (0.7 * i as f64).sin()).collect();
+        let pad = |v: &[f64]| {
+            let mut p = vec![0.0; ab.padded_len()];
+            lay.to_solver(v, &mut p[ab.pad()..ab.pad() + n]);
+            p
+        };
+        let mut y = vec![0.0; ab.rows()];
+        BandMatrix::apply2_add(&ab, &pad(&x), &bb, &pad(&z), &mut y);
+        let mut want = vec![0.0; n];
+        a.matvec_add(1.0, &x, &mut want);
+        b.matvec_add(1.0, &z, &mut want);
+        let mut got = vec![0.0; n];
+        lay.from_solver(&y[..n], &mut got);
+        for i in 0..n {
+            assert!((got[i] - want[i]).abs() < 1e-12, "{i}");
+        }
+        assert!(y[n..].iter().all(|&v| v == 0.0));
+        let q = BandMatrix::sym_upper(&a, lay).quad_form(&pad(&x));
+        let mut ax = vec![0.0; n];
+        a.matvec(&x, &mut ax);
+        let q_ref: f64 = x.iter().zip(&ax).map(|(p, q)| p * q).sum();
+        assert!((q - q_ref).abs() < 1e-12 * (1.0 + q_ref.abs()));
     }
 
     #[test]

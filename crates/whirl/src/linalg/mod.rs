@@ -9,7 +9,7 @@ pub mod ordering;
 pub mod scalar;
 pub mod sparse;
 
-pub use banded::{BandedLayout, BandedLu};
+pub use banded::{BandMatrix, BandedLayout, BandedLu};
 pub use scalar::Scalar;
 pub use sparse::{Sparse, SparsePair, Triplets};
 

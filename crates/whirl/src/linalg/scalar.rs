@@ -30,6 +30,13 @@ pub trait Scalar:
     fn is_finite(self) -> bool;
     /// Product with a real number.
     fn mul_real(self, v: f64) -> Self;
+    /// self − a·b, with a fused multiply-add when `FUSED` (only where the
+    /// CPU has one, i.e. inside a non-scalar SIMD dispatch: elsewhere it is
+    /// a slow library call). The default does not fuse.
+    #[inline(always)]
+    fn mul_sub_from<const FUSED: bool>(self, a: Self, b: Self) -> Self {
+        self - a * b
+    }
 }
 
 impl Scalar for f64 {
@@ -52,6 +59,14 @@ impl Scalar for f64 {
     #[inline]
     fn mul_real(self, v: f64) -> Self {
         self * v
+    }
+    #[inline(always)]
+    fn mul_sub_from<const FUSED: bool>(self, a: Self, b: Self) -> Self {
+        if FUSED {
+            (-a).mul_add(b, self)
+        } else {
+            self - a * b
+        }
     }
 }
 

@@ -163,6 +163,14 @@ impl Sparse {
             Sparse::combine(0.5, self, -0.5, &t),
         )
     }
+    /// P A Pᵀ for `iperm[old] = new`: the matrix in the new numbering.
+    pub fn permuted(&self, iperm: &[usize]) -> Sparse {
+        let mut t = Triplets::new(self.n);
+        for &(i, j, v) in &self.entries {
+            t.add(iperm[i], iperm[j], v);
+        }
+        t.build()
+    }
     /// Largest |value|.
     pub fn max_abs(&self) -> f64 {
         self.entries.iter().fold(0.0, |m, e| m.max(e.2.abs()))

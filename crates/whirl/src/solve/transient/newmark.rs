@@ -38,8 +38,8 @@ use super::{
     TransientResult,
 };
 use crate::forces::{ElementOutput, ElementState, ForceElement};
-use crate::linalg::banded::Pencil;
-use crate::linalg::{BandedLu, Sparse};
+use crate::linalg::banded::{arch, Pencil};
+use crate::linalg::{BandMatrix, BandedLayout, BandedLu, Sparse};
 use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
@@ -130,9 +130,12 @@ impl NewmarkOptions {
 struct Condensed {
     /// Global DOFs of N.
     dofs: Vec<usize>,
+    /// Their positions in solver order.
+    pos: Vec<usize>,
     /// For each element, the positions of its local DOFs in N.
     map: Vec<Vec<usize>>,
-    /// S_NN (m×m, row-major) and S (n×m, column-major by N index).
+    /// S_NN (m×m, row-major) and S (n×m, column-major by N index, solver
+    /// order).
     s_nn: Vec<f64>,
     s_full: Vec<f64>,
     // work
@@ -188,6 +191,149 @@ fn dense_solve(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
         b[c] = s / a[c * m + c];
     }
     true
+}
+
+/// Coefficients of the per-step vector passes.
+#[derive(Debug, Clone, Copy)]
+struct StepCoeffs {
+    a0: f64,
+    a1: f64,
+    a2: f64,
+    a3: f64,
+    a4: f64,
+    a5: f64,
+    h: f64,
+    gamma: f64,
+    am: f64,
+    af: f64,
+    limit: f64,
+}
+
+/// Lanes of the update pass (the vectors' length is a multiple).
+const LANES: usize = 8;
+
+impl StepCoeffs {
+    /// The inputs of the effective load, x = (1−αm)(a0 u + a2 v + a3 a) − αm a
+    /// and y = (1−αf)(a1 u + a4 v + a5 a).
+    #[inline(always)]
+    fn inputs(&self, u: f64, v: f64, a: f64) -> (f64, f64) {
+        (
+            (1.0 - self.am) * (self.a0 * u + self.a2 * v + self.a3 * a) - self.am * a,
+            (1.0 - self.af) * (self.a1 * u + self.a4 * v + self.a5 * a),
+        )
+    }
+
+    /// x and y (see [`inputs`](Self::inputs)) of a state.
+    fn effective_inputs(&self, u: &[f64], v: &[f64], a: &[f64], x: &mut [f64], y: &mut [f64]) {
+        for i in 0..u.len() {
+            (x[i], y[i]) = self.inputs(u[i], v[i], a[i]);
+        }
+    }
+
+    /// One block of [`update`](Self::update); separate so that its array
+    /// arguments carry no-alias information and the lanes vectorise.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn update_block(
+        &self,
+        (un, u, v, a): (&[f64; LANES], &[f64; LANES], &[f64; LANES], &[f64; LANES]),
+        (f, f_new): (&[f64; LANES], &[f64; LANES]),
+        v_new: &mut [f64; LANES],
+        a_new: &mut [f64; LANES],
+        vbar: &mut [f64; LANES],
+        x: &mut [f64; LANES],
+        y: &mut [f64; LANES],
+        fw: &mut [f64; LANES],
+        worst: &mut [f64; LANES],
+    ) {
+        for l in 0..LANES {
+            let a1 = self.a0 * (un[l] - u[l]) - self.a2 * v[l] - self.a3 * a[l];
+            let v1 = v[l] + self.h * ((1.0 - self.gamma) * a[l] + self.gamma * a1);
+            a_new[l] = a1;
+            v_new[l] = v1;
+            let vb = 0.5 * (v[l] + v1);
+            vbar[l] = vb;
+            fw[l] += vb * 0.5 * (f[l] + f_new[l]);
+            worst[l] = worst[l].max(un[l].abs());
+            (x[l], y[l]) = self.inputs(un[l], v1, a1);
+        }
+    }
+
+    /// The pass after the solve, given u_{n+1} = `un`: the Newmark updates
+    /// a_{n+1}, v_{n+1}; v̄ = (v_n + v_{n+1})/2; the next step's x, y; the
+    /// load work v̄ᵀ(f_n + f_{n+1})/2; and whether any |u_{n+1}| is beyond
+    /// the limit or not finite. All slices have the same length, a multiple
+    /// of [`LANES`].
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &self,
+        un: &[f64],
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        f: &[f64],
+        f_new: &[f64],
+        v_new: &mut [f64],
+        a_new: &mut [f64],
+        vbar: &mut [f64],
+        x: &mut [f64],
+        y: &mut [f64],
+    ) -> (f64, bool) {
+        struct Op<'a>(&'a StepCoeffs, [&'a [f64]; 6], [&'a mut [f64]; 5]);
+        impl pulp::WithSimd for Op<'_> {
+            type Output = (f64, bool);
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> (f64, bool) {
+                let Op(c, [un, u, v, a, f, f_new], [v_new, a_new, vbar, x, y]) = self;
+                let c = *c;
+                let mut fw = [0.0f64; LANES];
+                // largest |u_{n+1}| per lane
+                let mut big = [0.0f64; LANES];
+                for ch in 0..un.len() / LANES {
+                    let r = ch * LANES..(ch + 1) * LANES;
+                    let (un, u, v, a) = (blk(un, &r), blk(u, &r), blk(v, &r), blk(a, &r));
+                    let (f, f_new) = (blk(f, &r), blk(f_new, &r));
+                    let (v_new, a_new) = (blk_mut(v_new, &r), blk_mut(a_new, &r));
+                    let (vbar, x, y) = (blk_mut(vbar, &r), blk_mut(x, &r), blk_mut(y, &r));
+                    c.update_block(
+                        (un, u, v, a),
+                        (f, f_new),
+                        v_new,
+                        a_new,
+                        vbar,
+                        x,
+                        y,
+                        &mut fw,
+                        &mut big,
+                    );
+                }
+                let s = ((fw[0] + fw[4]) + (fw[1] + fw[5])) + ((fw[2] + fw[6]) + (fw[3] + fw[7]));
+                // max ignores NaN, but a NaN in u_{n+1} propagates into
+                // a_{n+1}, v̄ and the load work
+                let worst = big.iter().fold(0.0f64, |m, &b| m.max(b));
+                (s, worst > c.limit || s.is_nan())
+            }
+        }
+        #[inline(always)]
+        fn blk<'s>(s: &'s [f64], r: &std::ops::Range<usize>) -> &'s [f64; LANES] {
+            s[r.clone()].try_into().unwrap()
+        }
+        #[inline(always)]
+        fn blk_mut<'s>(s: &'s mut [f64], r: &std::ops::Range<usize>) -> &'s mut [f64; LANES] {
+            (&mut s[r.clone()]).try_into().unwrap()
+        }
+        let len = un.len();
+        assert!(len.is_multiple_of(LANES));
+        assert!([u, v, a, f, f_new].iter().all(|s| s.len() == len));
+        assert!([&*v_new, &*a_new, &*vbar, &*x, &*y]
+            .iter()
+            .all(|s| s.len() == len));
+        arch().dispatch(Op(
+            self,
+            [un, u, v, a, f, f_new],
+            [v_new, a_new, vbar, x, y],
+        ))
+    }
 }
 
 fn singular(
@@ -251,13 +397,14 @@ pub fn newmark(
     let a3 = 1.0 / (2.0 * beta) - 1.0;
     let a4 = gamma / beta - 1.0;
     let a5 = h * (gamma / (2.0 * beta) - 1.0);
-    // D at the reference speed; other speeds add (Ω − Ω_ref)·G
+    // D at the reference speed (for the initial acceleration and the HHT
+    // terms, which add (Ω − Ω_ref)·G at other speeds)
     let w_ref = speed.omega(0.0);
     let d = Sparse::combine(1.0, &sys.c, w_ref, &sys.g);
     let (k_sym, k_skew) = sys.k.sym_skew();
-    let md = crate::linalg::SparsePair::new(&sys.m, &d);
     let skew_free = k_skew.entries.is_empty();
     let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &[]);
+    let lay = &pencil.layout;
     let coeffs = |w: f64| {
         [
             (1.0 - am) * a0,
@@ -266,56 +413,72 @@ pub fn newmark(
             1.0 - af,
         ]
     };
-    let mut keff = BandedLu::<f64>::new(&pencil.layout);
+    let mut keff = BandedLu::<f64>::new(lay);
     pencil.fill(&mut keff, &coeffs(w_ref));
     keff.factor()
-        .map_err(|p| singular("Newmark effective matrix", sys, &pencil.layout, p.row))?;
-    let mut mlu = BandedLu::<f64>::new(&pencil.layout);
+        .map_err(|p| singular("Newmark effective matrix", sys, lay, p.row))?;
+    let mut mlu = BandedLu::<f64>::new(lay);
     pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0]);
     mlu.factor()
-        .map_err(|p| singular("mass matrix", sys, &pencil.layout, p.row))?;
+        .map_err(|p| singular("mass matrix", sys, lay, p.row))?;
     let mut factorizations = 2usize;
     let mut w_fact = w_ref;
 
-    let mut sol = vec![0.0; n];
-    let mut cond = condense(sys, elements, &pencil, &keff, 1.0 - af, &mut sol);
+    // The step loop works in the band's (solver) order on vectors of np ≥ n
+    // entries whose tails stay zero, with M, D and C in diagonal storage
+    // (`BandMatrix`): no permutation and no indexed access per step.
+    let mb = BandMatrix::from_sparse(&sys.m, lay);
+    let cb = BandMatrix::from_sparse(&sys.c, lay);
+    let gb = BandMatrix::from_sparse(&sys.g, lay);
+    let mut db = cb.clone();
+    db.assign_sum(1.0, &cb, w_ref, &gb);
+    let c_quad = BandMatrix::sym_upper(&sys.c, lay);
+    let (np, pad, plen) = (mb.rows(), mb.pad(), mb.padded_len());
+    let ident = lay.perm.iter().enumerate().all(|(i, &p)| i == p);
+    let permuted = |a: &Sparse, needed: bool| {
+        if needed {
+            a.permuted(&lay.iperm)
+        } else {
+            Sparse::zeros(n)
+        }
+    };
+    // rarely needed products (HHT/generalized-α terms, circulatory work)
+    let d_p = permuted(&d, af != 0.0);
+    let k_p = permuted(&sys.k, af != 0.0);
+    let g_p = permuted(&sys.g, true);
+    let k_skew_p = permuted(&k_skew, !skew_free);
+
+    let mut sol = vec![0.0; np];
+    let mut cond = condense(sys, elements, lay, &keff, 1.0 - af, &mut sol[..n]);
     let m = cond.dofs.len();
 
-    let (mut u, mut v) = super::initial_state(n, initial)?;
-    let mut f = vec![0.0; n];
-    let mut f_new = vec![0.0; n];
+    // initial acceleration, in global order: M a = f + f_nl − D v − K u
+    let (u0, v0) = super::initial_state(n, initial)?;
+    let mut fg = vec![0.0; n];
     let mut fnl = vec![0.0; m];
     let mut fnl_new = vec![0.0; m];
-    let mut acc = vec![0.0; n];
-    let mut tmp = vec![0.0; n];
-    let mut tmp2 = vec![0.0; n];
-    let mut rhs = vec![0.0; n];
-    let mut u_new = vec![0.0; n];
-    let mut v_new = vec![0.0; n];
-    let mut a_new = vec![0.0; n];
-
-    // initial acceleration: M a = f + f_nl − D v − K u
     let (mut phi, mut w, wd0) = spin(speed, 0.0);
-    loads.eval(0.0, phi, w, wd0, &mut f);
+    loads.eval(0.0, phi, w, wd0, &mut fg);
     if m > 0 {
         for (j, &dof) in cond.dofs.iter().enumerate() {
-            cond.x[j] = u[dof];
-            cond.vx[j] = v[dof];
+            cond.x[j] = u0[dof];
+            cond.vx[j] = v0[dof];
         }
         eval_elements(elements, &mut cond, 0.0, phi, w);
         fnl.copy_from_slice(&cond.fx);
     }
-    tmp.copy_from_slice(&f);
+    let mut tmp = fg.clone();
     for (j, &dof) in cond.dofs.iter().enumerate() {
         tmp[dof] += fnl[j];
     }
-    d.matvec_add(-1.0, &v, &mut tmp);
-    sys.k.matvec_add(-1.0, &u, &mut tmp);
-    pencil.layout.to_solver(&tmp, &mut sol);
-    mlu.solve_in_place(&mut sol);
-    pencil.layout.from_solver(&sol, &mut acc);
+    d.matvec_add(-1.0, &v0, &mut tmp);
+    sys.k.matvec_add(-1.0, &u0, &mut tmp);
+    lay.to_solver(&tmp, &mut sol[..n]);
+    mlu.solve_in_place(&mut sol[..n]);
+    let mut acc0 = vec![0.0; n];
+    lay.from_solver(&sol[..n], &mut acc0);
 
-    let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut tmp);
+    let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u0, &v0, &mut tmp);
     let (mut w_in, mut w_diss, mut w_circ, mut w_nl) = (0.0, 0.0, 0.0, 0.0);
     let (mut newton_total, mut newton_max) = (0usize, 0usize);
 
@@ -327,7 +490,48 @@ pub fn newmark(
         n,
         elements,
     )?;
-    rec.push(0.0, 1e-12 * h, &u, &v, &acc, (phi, w), elements);
+    rec.push(0.0, 1e-12 * h, &u0, &v0, &acc0, (phi, w), elements);
+
+    // solver-order state and work vectors (length np, or padded)
+    let to_solver = |x: &[f64]| {
+        let mut y = vec![0.0; np];
+        lay.to_solver(x, &mut y[..n]);
+        y
+    };
+    let mut u = to_solver(&u0);
+    let mut v = to_solver(&v0);
+    let mut acc = to_solver(&acc0);
+    let mut f = to_solver(&fg);
+    let mut f_new = vec![0.0; np];
+    let mut v_new = vec![0.0; np];
+    let mut a_new = vec![0.0; np];
+    let mut work = vec![0.0; np];
+    // padded: effective-load inputs x, y, and v̄, ū
+    let mut xp = vec![0.0; plen];
+    let mut yp = vec![0.0; plen];
+    let mut vbp = vec![0.0; plen];
+    let mut ubp = vec![0.0; plen];
+    // global-order copies for the recorder when the band is permuted
+    let (mut ug, mut vg, mut ag) = if ident {
+        (Vec::new(), Vec::new(), Vec::new())
+    } else {
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n])
+    };
+    let sc = StepCoeffs {
+        a0,
+        a1,
+        a2,
+        a3,
+        a4,
+        a5,
+        h,
+        gamma,
+        am,
+        af,
+        limit: opts.displacement_limit,
+    };
+    sc.effective_inputs(&u, &v, &acc, &mut xp[pad..pad + np], &mut yp[pad..pad + np]);
+
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
     let mut status = RunStatus::Completed;
     let mut diagnosis = None;
@@ -345,51 +549,44 @@ pub fn newmark(
             // run-up: D = C + ΩG changed, so K_eff and S change
             pencil.fill(&mut keff, &coeffs(w1));
             if let Err(p) = keff.factor() {
-                return Err(singular(
-                    "Newmark effective matrix",
-                    sys,
-                    &pencil.layout,
-                    p.row,
-                ));
+                return Err(singular("Newmark effective matrix", sys, lay, p.row));
             }
             factorizations += 1;
             w_fact = w1;
-            update_influence(&mut cond, &pencil, &keff, 1.0 - af, &mut sol, &mut tmp);
+            db.assign_sum(1.0, &cb, w1, &gb);
+            update_influence(&mut cond, &keff, 1.0 - af, &mut work[..n]);
         }
-        loads.eval(t, phi1, w1, wd1, &mut f_new);
-        // rhs = f_α + αf f_nl,n + M[(1−αm)(a0 u + a2 v + a3 a) − αm a]
-        //       + D_{n+1}(1−αf)(a1 u + a4 v + a5 a) − αf(D_n v + K u)
-        for i in 0..n {
-            tmp[i] = (1.0 - am) * (a0 * u[i] + a2 * v[i] + a3 * acc[i]) - am * acc[i];
-            tmp2[i] = (1.0 - af) * (a1 * u[i] + a4 * v[i] + a5 * acc[i]);
-        }
-        if af == 0.0 {
-            rhs.copy_from_slice(&f_new);
+        if ident {
+            loads.eval(t, phi1, w1, wd1, &mut f_new[..n]);
         } else {
-            for i in 0..n {
-                rhs[i] = (1.0 - af) * f_new[i] + af * f[i];
+            loads.eval(t, phi1, w1, wd1, &mut fg);
+            lay.to_solver(&fg, &mut f_new[..n]);
+        }
+        // rhs = f_α + αf f_nl,n + M x + D_{n+1} y − αf(D_n v + K u), with
+        // x = (1−αm)(a0 u + a2 v + a3 a) − αm a, y = (1−αf)(a1 u + a4 v + a5 a)
+        // formed by the previous step's update pass
+        if af == 0.0 {
+            sol.copy_from_slice(&f_new);
+        } else {
+            for i in 0..np {
+                sol[i] = (1.0 - af) * f_new[i] + af * f[i];
             }
-            for (j, &dof) in cond.dofs.iter().enumerate() {
-                rhs[dof] += af * fnl[j];
+            for (j, &p) in cond.pos.iter().enumerate() {
+                sol[p] += af * fnl[j];
             }
-            d.matvec_add(-af, &v, &mut rhs);
+            d_p.matvec_add(-af, &v, &mut sol);
             if w != w_ref {
-                sys.g.matvec_add(-af * (w - w_ref), &v, &mut rhs);
+                g_p.matvec_add(-af * (w - w_ref), &v, &mut sol);
             }
-            sys.k.matvec_add(-af, &u, &mut rhs);
+            k_p.matvec_add(-af, &u, &mut sol);
         }
-        md.apply_add(&tmp, &tmp2, &mut rhs);
-        if w1 != w_ref {
-            sys.g.matvec_add(w1 - w_ref, &tmp2, &mut rhs);
-        }
-        pencil.layout.to_solver(&rhs, &mut sol);
-        keff.solve_in_place(&mut sol);
-        pencil.layout.from_solver(&sol, &mut u_new); // linear part u_L
+        BandMatrix::apply2_add(&mb, &xp, &db, &yp, &mut sol);
+        keff.solve_in_place(&mut sol[..n]); // linear part u_L
         if m > 0 {
             match newton(
                 elements,
                 &mut cond,
-                &u_new,
+                &sol,
                 &u,
                 &v,
                 &acc,
@@ -419,15 +616,38 @@ pub fn newmark(
             for (j, &fj) in fnl_new.iter().enumerate() {
                 if fj != 0.0 {
                     let col = &cond.s_full[j * n..(j + 1) * n];
-                    for (ui, si) in u_new.iter_mut().zip(col) {
+                    for (ui, si) in sol.iter_mut().zip(col) {
                         *ui += si * fj;
                     }
                 }
             }
         }
-        if let Some(dof) = bad_dof(&u_new, opts.displacement_limit) {
+        // sol = u_{n+1}: one pass for the updates, v̄, the load work, the
+        // displacement check and the next step's x, y
+        let (fw, bad) = sc.update(
+            &sol,
+            &u,
+            &v,
+            &acc,
+            &f,
+            &f_new,
+            &mut v_new,
+            &mut a_new,
+            &mut vbp[pad..pad + np],
+            &mut xp[pad..pad + np],
+            &mut yp[pad..pad + np],
+        );
+        // (the pass only flags; locate the DOF in global order, as the
+        // diagnosis names it)
+        let bad_at = if bad {
+            lay.from_solver(&sol[..n], &mut fg);
+            bad_dof(&fg, opts.displacement_limit)
+        } else {
+            None
+        };
+        if let Some(dof) = bad_at {
             status = RunStatus::Diverged;
-            let x = u_new[dof];
+            let x = fg[dof];
             diagnosis = Some(diagnose(
                 sys,
                 elements,
@@ -446,41 +666,34 @@ pub fn newmark(
             ));
             break;
         }
-        for i in 0..n {
-            a_new[i] = a0 * (u_new[i] - u[i]) - a2 * v[i] - a3 * acc[i];
-            v_new[i] = v[i] + h * ((1.0 - gamma) * acc[i] + gamma * a_new[i]);
-        }
         // discrete energy increments (exact for Newmark, see module docs)
-        for i in 0..n {
-            tmp[i] = 0.5 * (v[i] + v_new[i]);
-            tmp2[i] = 0.5 * (u[i] + u_new[i]);
-        }
-        let mut fw = 0.0;
-        for i in 0..n {
-            fw += tmp[i] * 0.5 * (f[i] + f_new[i]);
-        }
         w_in += h * fw;
-        for (j, &dof) in cond.dofs.iter().enumerate() {
-            w_nl += h * tmp[dof] * 0.5 * (fnl[j] + fnl_new[j]);
+        for (j, &p) in cond.pos.iter().enumerate() {
+            w_nl += h * vbp[pad + p] * 0.5 * (fnl[j] + fnl_new[j]);
         }
-        rhs.iter_mut().for_each(|x| *x = 0.0);
-        sys.c.matvec_add(1.0, &tmp, &mut rhs);
-        w_diss += h * tmp.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum::<f64>();
+        w_diss += h * c_quad.quad_form(&vbp);
         if !skew_free || w1 != w {
             // circulatory work: skew stiffness, and the gyroscopic term when
-            // Ω varies ((ΩGv)‾ ≠ Ω̄Gv̄); `sol` is free scratch here
-            sol.iter_mut().for_each(|x| *x = 0.0);
+            // Ω varies ((ΩGv)‾ ≠ Ω̄Gv̄)
+            work.iter_mut().for_each(|x| *x = 0.0);
             if !skew_free {
-                k_skew.matvec_add(1.0, &tmp2, &mut sol);
+                for i in 0..n {
+                    ubp[pad + i] = 0.5 * (u[i] + sol[i]);
+                }
+                k_skew_p.matvec_add(1.0, &ubp[pad..pad + n], &mut work);
             }
             if w1 != w {
-                sys.g.matvec_add(0.5 * w, &v, &mut sol);
-                sys.g.matvec_add(0.5 * w1, &v_new, &mut sol);
+                g_p.matvec_add(0.5 * w, &v, &mut work);
+                g_p.matvec_add(0.5 * w1, &v_new, &mut work);
             }
-            w_circ += h * tmp.iter().zip(sol.iter()).map(|(a, b)| a * b).sum::<f64>();
+            w_circ += h * vbp[pad..pad + n]
+                .iter()
+                .zip(work.iter())
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
         }
 
-        std::mem::swap(&mut u, &mut u_new);
+        std::mem::swap(&mut u, &mut sol);
         std::mem::swap(&mut v, &mut v_new);
         std::mem::swap(&mut acc, &mut a_new);
         std::mem::swap(&mut f, &mut f_new);
@@ -491,9 +704,30 @@ pub fn newmark(
             commit(elements, &mut cond, &u, &v, t, phi, w);
         }
         if k % opts.record_every == 0 {
-            rec.push(t, 1e-12 * h, &u, &v, &acc, (phi, w), elements);
+            if ident {
+                rec.push(
+                    t,
+                    1e-12 * h,
+                    &u[..n],
+                    &v[..n],
+                    &acc[..n],
+                    (phi, w),
+                    elements,
+                );
+            } else {
+                lay.from_solver(&u[..n], &mut ug);
+                lay.from_solver(&v[..n], &mut vg);
+                lay.from_solver(&acc[..n], &mut ag);
+                rec.push(t, 1e-12 * h, &ug, &vg, &ag, (phi, w), elements);
+            }
         }
     }
+    let global = |x: &[f64]| {
+        let mut y = vec![0.0; n];
+        lay.from_solver(&x[..n], &mut y);
+        y
+    };
+    let (u, v, acc) = (global(&u), global(&v), global(&acc));
     let (t1_kin, t1_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut tmp);
     let (dk, dp) = (t1_kin - t0_kin, t1_pot - t0_pot);
     let scale = [
@@ -560,7 +794,7 @@ pub(super) fn check_elements(
 fn condense(
     sys: &System,
     elements: &[Box<dyn ForceElement>],
-    pencil: &Pencil,
+    layout: &BandedLayout,
     keff: &BandedLu<f64>,
     scale: f64,
     work: &mut [f64],
@@ -583,8 +817,10 @@ fn condense(
         })
         .collect();
     let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
+    let pos = dofs.iter().map(|&d| layout.iperm[d]).collect();
     let mut cond = Condensed {
         dofs,
+        pos,
         map,
         s_nn: vec![0.0; m * m],
         s_full: vec![0.0; n * m],
@@ -601,35 +837,24 @@ fn condense(
         ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
         ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
     };
-    let mut unit = vec![0.0; n];
-    update_influence(&mut cond, pencil, keff, scale, work, &mut unit);
+    update_influence(&mut cond, keff, scale, work);
     cond
 }
 
 /// Recompute S = scale·K_eff⁻¹ E_N and S_NN after a factorisation, in
-/// place (`work`, `unit`: scratch of length n).
-fn update_influence(
-    cond: &mut Condensed,
-    pencil: &Pencil,
-    keff: &BandedLu<f64>,
-    scale: f64,
-    work: &mut [f64],
-    unit: &mut [f64],
-) {
-    let n = unit.len();
+/// place (`work`: scratch of length n).
+fn update_influence(cond: &mut Condensed, keff: &BandedLu<f64>, scale: f64, work: &mut [f64]) {
+    let n = work.len();
     let m = cond.dofs.len();
-    for (j, &dof) in cond.dofs.iter().enumerate() {
-        unit.iter_mut().for_each(|x| *x = 0.0);
-        unit[dof] = scale;
-        pencil.layout.to_solver(unit, work);
+    for (j, &p) in cond.pos.iter().enumerate() {
+        work.iter_mut().for_each(|x| *x = 0.0);
+        work[p] = scale;
         keff.solve_in_place(work);
-        pencil
-            .layout
-            .from_solver(work, &mut cond.s_full[j * n..(j + 1) * n]);
+        cond.s_full[j * n..(j + 1) * n].copy_from_slice(work);
     }
     for r in 0..m {
         for c in 0..m {
-            cond.s_nn[r * m + c] = cond.s_full[c * n + cond.dofs[r]];
+            cond.s_nn[r * m + c] = cond.s_full[c * n + cond.pos[r]];
         }
     }
 }
@@ -697,14 +922,14 @@ fn newton(
     opts: &NewmarkOptions,
 ) -> Result<usize, String> {
     let m = cond.dofs.len();
-    // start from the linear prediction
-    for (j, &dof) in cond.dofs.iter().enumerate() {
-        cond.x[j] = u_lin[dof];
+    // start from the linear prediction (all vectors in solver order)
+    for (j, &p) in cond.pos.iter().enumerate() {
+        cond.x[j] = u_lin[p];
     }
-    let scale = cond.dofs.iter().map(|&d| u[d].abs()).fold(0.0f64, f64::max);
+    let scale = cond.pos.iter().map(|&p| u[p].abs()).fold(0.0f64, f64::max);
     for it in 1..=opts.max_newton {
-        for (j, &dof) in cond.dofs.iter().enumerate() {
-            cond.vx[j] = a1 * (cond.x[j] - u[dof]) - a4 * v[dof] - a5 * acc[dof];
+        for (j, &p) in cond.pos.iter().enumerate() {
+            cond.vx[j] = a1 * (cond.x[j] - u[p]) - a4 * v[p] - a5 * acc[p];
         }
         eval_elements(elements, cond, t, phi, w);
         // g = x − u_L − S f ;  J = I − S (J_q + a1 J_v)
@@ -713,7 +938,7 @@ fn newton(
             for c in 0..m {
                 sf += cond.s_nn[r * m + c] * cond.fx[c];
             }
-            cond.g[r] = cond.x[r] - u_lin[cond.dofs[r]] - sf;
+            cond.g[r] = cond.x[r] - u_lin[cond.pos[r]] - sf;
         }
         for idx in 0..m * m {
             cond.jq[idx] += a1 * cond.jac[idx];
@@ -740,8 +965,8 @@ fn newton(
         }
         if step <= opts.newton_tol * xmax.max(1e-12) {
             // final force at the converged x
-            for (j, &dof) in cond.dofs.iter().enumerate() {
-                cond.vx[j] = a1 * (cond.x[j] - u[dof]) - a4 * v[dof] - a5 * acc[dof];
+            for (j, &p) in cond.pos.iter().enumerate() {
+                cond.vx[j] = a1 * (cond.x[j] - u[p]) - a4 * v[p] - a5 * acc[p];
             }
             eval_elements(elements, cond, t, phi, w);
             return Ok(it);
@@ -762,11 +987,13 @@ fn commit(
     phi: f64,
     w: f64,
 ) {
-    // reuse the per-element buffers: no allocation inside the step loop
+    // reuse the per-element buffers: no allocation inside the step loop;
+    // u, v in solver order
     for (e, el) in elements.iter_mut().enumerate() {
-        for (l, &d) in el.dofs().iter().enumerate() {
-            cond.eq[e][l] = u[d];
-            cond.ev[e][l] = v[d];
+        for (l, &j) in cond.map[e].iter().enumerate() {
+            let p = cond.pos[j];
+            cond.eq[e][l] = u[p];
+            cond.ev[e][l] = v[p];
         }
         el.commit(&ElementState {
             t,
