@@ -46,6 +46,8 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
         "bodies": model.bodies.len(),
         "links": model.links.len(),
         "unbalances": model.unbalances.len(),
+        "contacts": model.contacts.len(),
+        "transient": model.solver.as_ref().map(|s| json!({"method": format!("{:?}", s.method).to_lowercase(), "t_end": s.t_end, "dt": s.dt})),
         "total_mass_kg": sys.total_mass,
         "rayleigh": sys.rayleigh.map(|(a, b)| json!({"alpha": a, "beta": b})),
         "static": statics.as_ref().map(|s| json!({"max_deflection_m": s.max_deflection, "reactions": s.reactions})),
@@ -78,6 +80,17 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
     say!("  bodies      {}", model.bodies.len());
     say!("  links       {}", model.links.len());
     say!("  unbalances  {}", model.unbalances.len());
+    if !model.contacts.is_empty() {
+        say!("  contacts    {}", model.contacts.len());
+    }
+    if let Some(s) = &model.solver {
+        say!(
+            "  transient   {:?}, t_end {} s{}",
+            s.method,
+            s.t_end,
+            s.dt.map(|d| format!(", dt {d} s")).unwrap_or_default()
+        );
+    }
     say!("  total mass  {:.6} kg", sys.total_mass);
     if let Some((a, b)) = sys.rayleigh {
         say!("  Rayleigh    alpha = {a:.6e} 1/s, beta = {b:.6e} s");

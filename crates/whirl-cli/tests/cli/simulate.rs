@@ -273,3 +273,39 @@ fn include_replaces_top_level_tables_and_places_errors_in_the_defining_file() {
     let msg = whirl(["check", &a]).expect_bad_input().to_string();
     assert!(msg.contains("include cycle"), "{msg}");
 }
+
+#[test]
+fn every_rub_form_case_is_valid() {
+    // the case files include every other file of the folder (fragments such
+    // as impulse.toml are not models on their own)
+    let dir = crate::common::workspace_root().join("examples/rub_forms");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with("case") && name.ends_with(".toml") {
+            whirl(["check".as_ref(), p.as_os_str()]).expect_ok();
+            n += 1;
+        }
+    }
+    assert_eq!(n, 8, "the paper's eight cases");
+}
+
+#[test]
+fn paper001_case3_full_annular_rub_with_the_papers_normal_force() {
+    // paper 001, Fig. 12: full annular rub after the sudden unbalance, normal
+    // force ≈ 3.8 N with a ±0.5 N ripple; the geometry is calibrated, so the
+    // paper's own band is the tolerance
+    let dir = TempDir::new("case3");
+    let out = dir.path().display().to_string();
+    let model = crate::common::example("rub_forms/case3.toml")
+        .display()
+        .to_string();
+    whirl(["simulate", &model, "--out", &out, "--quiet"]).expect_ok();
+    let s = read_json(&dir.join("summary.json"));
+    let c = &s["contacts"]["rub"];
+    let mean = c["mean_normal_force_in_contact_n"].as_f64().unwrap();
+    assert!((3.3..=4.3).contains(&mean), "{c}");
+    // continuous contact from the rub's onset (≈ 2.2 s) to the end (3.567 s)
+    assert!(c["longest_contact_s"].as_f64().unwrap() > 1.3, "{c}");
+}
