@@ -43,6 +43,7 @@ pub mod error;
 pub mod forces;
 pub mod linalg;
 pub mod model;
+pub mod signal;
 pub mod solve;
 pub mod system;
 pub mod validation;
