@@ -22,3 +22,13 @@ fn hysteresis_laws_lose_exactly_the_energy_their_restitution_says() {
 fn jeffcott_full_rub_with_friction_and_coexisting_attractors() {
     assert_case("jeffcott_rub_friction");
 }
+
+#[test]
+fn paper001_case3_full_annular_rub() {
+    assert_case("paper001_case3_full_rub");
+}
+
+#[test]
+fn paper001_case7_four_point_rub_excites_odd_harmonics() {
+    assert_case("paper001_case7_odd_harmonics");
+}

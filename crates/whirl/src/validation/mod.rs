@@ -5,6 +5,7 @@
 //! `docs/validation.md` lists them with their sources.
 
 pub mod contact;
+mod paper001;
 mod transient;
 
 use serde::Serialize;
@@ -118,6 +119,7 @@ pub struct Case {
 pub fn cases() -> Vec<Case> {
     let mut c = transient::cases();
     c.extend(contact::cases());
+    c.extend(paper001::cases());
     c
 }
 
