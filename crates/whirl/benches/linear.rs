@@ -73,7 +73,7 @@ fn benches(c: &mut Criterion) {
     // issue 3 bar: the same with one nonlinear element (penalty ring at node 10,
     // 80 MN/m, clearance 0.2 mm, in contact at 1680 rpm), Newton converged to 1e-10
     g.bench_function("newmark_ring_1s_dt_1e-4", |b| {
-        use whirl::forces::ring::PenaltyRing;
+        use whirl::forces::contact::Contact;
         use whirl::forces::ForceElement;
         use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
         use whirl::solve::transient::{Loads, Probe};
@@ -83,7 +83,7 @@ fn benches(c: &mut Criterion) {
         let opts = NewmarkOptions::new(1e-4, 1.0, whirl::rpm_to_rad_s(1680.0));
         b.iter(|| {
             let mut el: Vec<Box<dyn ForceElement>> =
-                vec![Box::new(PenaltyRing::fixed("ring", [dy, dz], 2e-4, 8e7))];
+                vec![Box::new(Contact::ring("ring", [dy, dz], 2e-4, 8e7))];
             newmark(black_box(&sys), &opts, &loads, &mut el, &probes, None).unwrap()
         })
     });

@@ -6,7 +6,7 @@
 use crate::common::example;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use whirl::forces::ring::PenaltyRing;
+use whirl::forces::contact::Contact;
 use whirl::forces::ForceElement;
 use whirl::model::Model;
 use whirl::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
@@ -68,7 +68,7 @@ fn newmark_steps_do_not_allocate() {
     for (with_ring, run_up) in [(false, false), (true, false), (false, true), (true, true)] {
         let run = |steps: usize| {
             let mut el: Vec<Box<dyn ForceElement>> = if with_ring {
-                vec![Box::new(PenaltyRing::fixed("ring", [dy, dz], 2e-4, 8e7))]
+                vec![Box::new(Contact::ring("ring", [dy, dz], 2e-4, 8e7))]
             } else {
                 vec![]
             };

@@ -6,7 +6,7 @@
 use crate::common::{assert_case, example};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use whirl::forces::ring::PenaltyRing;
+use whirl::forces::contact::Contact;
 use whirl::forces::ForceElement;
 use whirl::model::Model;
 use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
@@ -107,7 +107,7 @@ fn newton_failure_on_a_too_stiff_contact_is_diagnosed_with_the_critical_step() {
     let (dy, dz) = (sys.dofs.rotor_dof(0, 10, 0), sys.dofs.rotor_dof(0, 10, 1));
     // a 1e13 N/m ring, 2 Newton iterations allowed, a coarse step
     let mut el: Vec<Box<dyn ForceElement>> =
-        vec![Box::new(PenaltyRing::fixed("ring", [dy, dz], 1e-5, 1e13))];
+        vec![Box::new(Contact::ring("ring", [dy, dz], 1e-5, 1e13))];
     let mut opts = NewmarkOptions::new(1e-3, 0.5, whirl::rpm_to_rad_s(1680.0));
     opts.max_newton = 2;
     let r = newmark(&sys, &opts, &Loads::from_system(&sys), &mut el, &[], None).unwrap();

@@ -10,7 +10,6 @@
 //! iterations and rejected steps are safe.
 
 pub mod contact;
-pub mod ring;
 
 /// What an element sees: time, spin, and its local DOF values (in the order
 /// of [`ForceElement::dofs`]).

@@ -6,7 +6,7 @@
 use std::f64::consts::PI;
 
 use super::{system_from_str, two_disk_rotor, Case, Criterion, Row};
-use crate::forces::ring::PenaltyRing;
+use crate::forces::contact::Contact;
 use crate::forces::ForceElement;
 use crate::linalg::C64;
 use crate::solve::transient::dopri::{dopri5, DopriOptions};
@@ -405,7 +405,7 @@ fn contact_onset() -> Result<Vec<Row>, String> {
         ..Default::default()
     };
     let mut el: Vec<Box<dyn ForceElement>> =
-        vec![Box::new(PenaltyRing::fixed("guide", [dy, dz], c, 1e6))];
+        vec![Box::new(Contact::ring("guide", [dy, dz], c, 1e6))];
     let mut opts = DopriOptions::new(exact * 1.02, w);
     opts.rtol = 1e-11;
     opts.atol = 1e-15;

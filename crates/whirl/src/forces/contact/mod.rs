@@ -189,6 +189,24 @@ impl Contact {
         }
     }
 
+    /// A frictionless rigid ring with a linear penalty law (no damping):
+    /// the simplest rub model.
+    pub fn ring(name: &str, rotor: [usize; 2], clearance: f64, stiffness: f64) -> Contact {
+        Contact::new(
+            name,
+            rotor,
+            None,
+            Geometry::Annular { clearance },
+            NormalLaw::Penalty {
+                k: stiffness,
+                c: 0.0,
+                mode: DampingMode::Floor,
+            },
+            Friction::None,
+            0.0,
+        )
+    }
+
     fn relative(&self, q: &[f64]) -> [f64; 2] {
         let mut d = [q[0] - self.offset[0], q[1] - self.offset[1]];
         if q.len() == 4 {
