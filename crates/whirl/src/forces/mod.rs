@@ -67,3 +67,67 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
         0.0
     }
 }
+
+/// Local buffers of a list of elements (state in, force and Jacobians out),
+/// allocated once before a time-step loop and shared by the integrators.
+#[derive(Debug, Default)]
+pub struct ElementScratch {
+    /// Local displacements per element (filled by the caller).
+    pub q: Vec<Vec<f64>>,
+    /// Local velocities per element (filled by the caller).
+    pub v: Vec<Vec<f64>>,
+    /// Force per element after [`ElementScratch::eval`].
+    pub f: Vec<Vec<f64>>,
+    /// ∂f/∂q per element (row-major).
+    pub dfdq: Vec<Vec<f64>>,
+    /// ∂f/∂q̇ per element (row-major).
+    pub dfdv: Vec<Vec<f64>>,
+}
+
+impl ElementScratch {
+    /// Buffers sized for `elements`.
+    pub fn new(elements: &[Box<dyn ForceElement>]) -> Self {
+        let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
+        let vecs = |k: &dyn Fn(usize) -> usize| sizes.iter().map(|&m| vec![0.0; k(m)]).collect();
+        ElementScratch {
+            q: vecs(&|m| m),
+            v: vecs(&|m| m),
+            f: vecs(&|m| m),
+            dfdq: vecs(&|m| m * m),
+            dfdv: vecs(&|m| m * m),
+        }
+    }
+
+    /// The state of element `e` from its buffers.
+    pub fn state(&self, e: usize, t: f64, phi: f64, omega: f64) -> ElementState<'_> {
+        ElementState {
+            t,
+            phi,
+            omega,
+            q: &self.q[e],
+            v: &self.v[e],
+        }
+    }
+
+    /// Evaluate element `e` at the local state in `q[e]`, `v[e]`: the
+    /// outputs are zeroed first, as [`ElementOutput`] promises.
+    pub fn eval(&mut self, e: usize, el: &dyn ForceElement, t: f64, phi: f64, omega: f64) {
+        self.f[e].iter_mut().for_each(|x| *x = 0.0);
+        self.dfdq[e].iter_mut().for_each(|x| *x = 0.0);
+        self.dfdv[e].iter_mut().for_each(|x| *x = 0.0);
+        el.eval(
+            &ElementState {
+                t,
+                phi,
+                omega,
+                q: &self.q[e],
+                v: &self.v[e],
+            },
+            &mut ElementOutput {
+                f: &mut self.f[e],
+                dfdq: &mut self.dfdq[e],
+                dfdv: &mut self.dfdv[e],
+            },
+        );
+    }
+}

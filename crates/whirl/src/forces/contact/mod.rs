@@ -228,12 +228,13 @@ impl Contact {
     fn impact_velocity(&self, i: usize, rate: f64) -> f64 {
         if self.impact[i] > 0.0 {
             self.impact[i]
-        } else {
+        } else if rate > 0.0 {
             // first step of a contact: δ̇⁻ is this very rate (the bracket
             // 1 + χ δ̇/δ̇⁻ is then 1 + χ, independent of δ̇)
-            f64::NAN
+            rate
+        } else {
+            f64::MIN_POSITIVE
         }
-        .max(if rate > 0.0 { rate } else { f64::MIN_POSITIVE })
     }
 
     /// Evaluate point i; None when it is open.
@@ -243,7 +244,7 @@ impl Contact {
         d: [f64; 2],
         dd: [f64; 2],
         omega: f64,
-    ) -> Option<(PointForce, [f64; 6])> {
+    ) -> Option<(PointForce, [f64; 4])> {
         let (delta, n, kappa) = self.geometry.point(i, d);
         if delta <= 0.0 {
             return None;
@@ -265,7 +266,7 @@ impl Contact {
                 normal: nf,
                 mu_s,
             },
-            [n_d, n_r, kappa, mu_ds, rate, v_rel],
+            [n_d, n_r, kappa, mu_ds],
         ))
     }
 }
@@ -286,9 +287,7 @@ impl ForceElement for Contact {
         let mut jd = [[0.0; 2]; 2];
         let mut jv = [[0.0; 2]; 2];
         for i in 0..self.geometry.points() {
-            let Some((p, [n_d, n_r, kappa, mu_ds, _rate, _v])) =
-                self.point_force(i, d, dd, s.omega)
-            else {
+            let Some((p, [n_d, n_r, kappa, mu_ds])) = self.point_force(i, d, dd, s.omega) else {
                 continue;
             };
             let (n, t, nf, mu_s) = (p.n, p.t, p.normal, p.mu_s);

@@ -37,7 +37,7 @@ use super::{
     bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, RunStatus, Ticker,
     TransientResult,
 };
-use crate::forces::{ElementOutput, ElementState, ForceElement};
+use crate::forces::{ElementScratch, ElementState, ForceElement};
 use crate::linalg::banded::{arch, Pencil};
 use crate::linalg::{BandMatrix, BandedLayout, BandedLu, Sparse};
 use crate::system::speed::SpeedProfile;
@@ -146,11 +146,7 @@ struct Condensed {
     g: Vec<f64>,
     jac: Vec<f64>,
     dx: Vec<f64>,
-    eq: Vec<Vec<f64>>,
-    ev: Vec<Vec<f64>>,
-    ef: Vec<Vec<f64>>,
-    ej: Vec<Vec<f64>>,
-    ejv: Vec<Vec<f64>>,
+    el: ElementScratch,
 }
 
 /// Solve the small dense system A x = b in place (Gaussian elimination with
@@ -816,7 +812,6 @@ fn condense(
                 .collect()
         })
         .collect();
-    let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
     let pos = dofs.iter().map(|&d| layout.iperm[d]).collect();
     let mut cond = Condensed {
         dofs,
@@ -831,11 +826,7 @@ fn condense(
         g: vec![0.0; m],
         jac: vec![0.0; m * m],
         dx: vec![0.0; m],
-        eq: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-        ev: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-        ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-        ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
-        ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+        el: ElementScratch::new(elements),
     };
     update_influence(&mut cond, keff, scale, work);
     cond
@@ -875,33 +866,16 @@ fn eval_elements(
     for (e, el) in elements.iter().enumerate() {
         let map = &cond.map[e];
         for (l, &j) in map.iter().enumerate() {
-            cond.eq[e][l] = cond.x[j];
-            cond.ev[e][l] = cond.vx[j];
+            cond.el.q[e][l] = cond.x[j];
+            cond.el.v[e][l] = cond.vx[j];
         }
-        cond.ef[e].iter_mut().for_each(|x| *x = 0.0);
-        cond.ej[e].iter_mut().for_each(|x| *x = 0.0);
-        cond.ejv[e].iter_mut().for_each(|x| *x = 0.0);
-        let state = ElementState {
-            t,
-            phi,
-            omega: w,
-            q: &cond.eq[e],
-            v: &cond.ev[e],
-        };
-        el.eval(
-            &state,
-            &mut ElementOutput {
-                f: &mut cond.ef[e],
-                dfdq: &mut cond.ej[e],
-                dfdv: &mut cond.ejv[e],
-            },
-        );
+        cond.el.eval(e, el.as_ref(), t, phi, w);
         let k = map.len();
         for (l, &j) in map.iter().enumerate() {
-            cond.fx[j] += cond.ef[e][l];
+            cond.fx[j] += cond.el.f[e][l];
             for (l2, &j2) in map.iter().enumerate() {
-                cond.jq[j * m + j2] += cond.ej[e][l * k + l2];
-                cond.jac[j * m + j2] += cond.ejv[e][l * k + l2];
+                cond.jq[j * m + j2] += cond.el.dfdq[e][l * k + l2];
+                cond.jac[j * m + j2] += cond.el.dfdv[e][l * k + l2];
             }
         }
     }
@@ -992,15 +966,15 @@ fn commit(
     for (e, el) in elements.iter_mut().enumerate() {
         for (l, &j) in cond.map[e].iter().enumerate() {
             let p = cond.pos[j];
-            cond.eq[e][l] = u[p];
-            cond.ev[e][l] = v[p];
+            cond.el.q[e][l] = u[p];
+            cond.el.v[e][l] = v[p];
         }
         el.commit(&ElementState {
             t,
             phi,
             omega: w,
-            q: &cond.eq[e],
-            v: &cond.ev[e],
+            q: &cond.el.q[e],
+            v: &cond.el.v[e],
         });
     }
 }

@@ -12,7 +12,7 @@ use super::{
     bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, ProbeKind, RunStatus,
     Ticker, TransientResult,
 };
-use crate::forces::{ElementOutput, ElementState, ForceElement};
+use crate::forces::{ElementScratch, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
 use crate::system::speed::SpeedProfile;
@@ -67,11 +67,7 @@ pub(super) struct Rhs<'a> {
     r: Vec<f64>,
     s: Vec<f64>,
     tmp: Vec<f64>,
-    eq: Vec<Vec<f64>>,
-    ev: Vec<Vec<f64>>,
-    ef: Vec<Vec<f64>>,
-    ej: Vec<Vec<f64>>,
-    ejv: Vec<Vec<f64>>,
+    el: ElementScratch,
 }
 
 /// Powers at one stage: (load, elements, dissipation, circulatory), W.
@@ -95,28 +91,13 @@ impl Rhs<'_> {
         let mut p_el = 0.0;
         for (e, el) in elements.iter().enumerate() {
             for (l, &dof) in el.dofs().iter().enumerate() {
-                self.eq[e][l] = u[dof];
-                self.ev[e][l] = v[dof];
+                self.el.q[e][l] = u[dof];
+                self.el.v[e][l] = v[dof];
             }
-            self.ef[e].iter_mut().for_each(|x| *x = 0.0);
-            let state = ElementState {
-                t,
-                phi,
-                omega: w,
-                q: &self.eq[e],
-                v: &self.ev[e],
-            };
-            el.eval(
-                &state,
-                &mut ElementOutput {
-                    f: &mut self.ef[e],
-                    dfdq: &mut self.ej[e],
-                    dfdv: &mut self.ejv[e],
-                },
-            );
+            self.el.eval(e, el.as_ref(), t, phi, w);
             for (l, &dof) in el.dofs().iter().enumerate() {
-                self.r[dof] += self.ef[e][l];
-                p_el += self.ef[e][l] * v[dof];
+                self.r[dof] += self.el.f[e][l];
+                p_el += self.el.f[e][l] * v[dof];
             }
         }
         self.d.matvec_add(-1.0, v, &mut self.r);
@@ -162,7 +143,6 @@ impl<'a> Rhs<'a> {
             hint: "every DOF needs mass".into(),
         })?;
         let (k_sym, k_skew) = sys.k.sym_skew();
-        let sizes: Vec<usize> = elements.iter().map(|e| e.dofs().len()).collect();
         let rhs = Rhs {
             sys,
             d: Sparse::combine(1.0, &sys.c, w, &sys.g),
@@ -176,11 +156,7 @@ impl<'a> Rhs<'a> {
             r: vec![0.0; n],
             s: vec![0.0; n],
             tmp: vec![0.0; n],
-            eq: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-            ev: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-            ef: sizes.iter().map(|&k| vec![0.0; k]).collect(),
-            ej: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
-            ejv: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+            el: ElementScratch::new(elements),
         };
         Ok((rhs, k_sym))
     }
