@@ -19,6 +19,11 @@ fn hysteresis_laws_lose_exactly_the_energy_their_restitution_says() {
 }
 
 #[test]
+fn stick_slip_holds_below_mu_n_and_slides_above() {
+    assert_case("stick_slip_block");
+}
+
+#[test]
 fn jeffcott_full_rub_with_friction_and_coexisting_attractors() {
     assert_case("jeffcott_rub_friction");
 }

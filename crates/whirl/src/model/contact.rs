@@ -44,6 +44,8 @@ pub enum FrictionModel {
     Tanh,
     /// μ clamp(v/v_s, −1, 1).
     Linear,
+    /// Stick–slip: elastic stick up to μN (stiffness `stick_stiffness`), Coulomb slip beyond.
+    StickSlip,
 }
 
 /// One stop or pin.
@@ -109,7 +111,10 @@ pub struct ContactSpec {
     /// Friction regularisation (default tanh).
     #[serde(default)]
     pub friction_model: FrictionModel,
-    /// Regularisation velocity, m/s (default 1e-3).
+    /// Regularisation velocity, m/s (default 1e-3; tanh and linear only).
     #[serde(default)]
     pub slip_velocity: Option<f64>,
+    /// Tangential stick stiffness, N/m (stick_slip only; default: the normal stiffness).
+    #[serde(default)]
+    pub stick_stiffness: Option<f64>,
 }

@@ -2,6 +2,7 @@
 //! and physically admissible. The first problem found is returned with the
 //! dotted path of its field.
 
+use super::contact::FrictionModel;
 use super::{CoefficientTable, Connection, Model, Point};
 use crate::InputError;
 
@@ -965,7 +966,7 @@ fn contacts(m: &Model) -> Result<(), InputError> {
             }
             positive(&format!("{f}.exponent"), n)?;
         }
-        if !matches!(c.law, LawKind::Penalty) && (c.damping.is_some() || c.damping_mode.is_some()) {
+        if hertzian && (c.damping.is_some() || c.damping_mode.is_some()) {
             return Err(err(
                 format!("{f}.damping"),
                 "`damping` and `damping_mode` belong to the penalty law; the Hertz-type laws dissipate through `restitution`",
@@ -1003,8 +1004,24 @@ fn contacts(m: &Model) -> Result<(), InputError> {
                 "friction needs the rotor radius at the contact `radius` (the arm of the sliding velocity Ω·R)",
             ));
         }
+        let stick = c.friction_model == FrictionModel::StickSlip;
         if let Some(v) = c.slip_velocity {
+            if stick {
+                return Err(err(
+                    format!("{f}.slip_velocity"),
+                    "friction_model = \"stick_slip\" has no regularisation velocity (it sticks through `stick_stiffness`)",
+                ));
+            }
             positive(&format!("{f}.slip_velocity"), v)?;
+        }
+        if let Some(k) = c.stick_stiffness {
+            if !stick {
+                return Err(err(
+                    format!("{f}.stick_stiffness"),
+                    "only friction_model = \"stick_slip\" takes `stick_stiffness`",
+                ));
+            }
+            positive(&format!("{f}.stick_stiffness"), k)?;
         }
     }
     Ok(())

@@ -34,12 +34,132 @@ pub(super) fn cases() -> Vec<Case> {
             run: hysteresis,
         },
         Case {
+            name: "stick_slip_block",
+            description: "a mass pressed on a stop (N = 100 N, μ = 0.3) under a tangential pull F: stick–slip holds it for F < μN (elastic stick, no creep) and slides it at (F − μN)/m for F > μN; the tanh regularisation creeps at v_s·atanh(F/μN)",
+            source: "closed forms: stuck mass on the stick spring y = F/k_t(1 − cos ω_t t) (peak 2F/k_t, mean velocity 0); sliding acceleration (F − μN)/m; regularised steady creep m·0 = F − μN tanh(v/v_s)",
+            run: stick_slip_block,
+        },
+        Case {
             name: "jeffcott_rub_friction",
             description: "synchronous full annular rub of a Jeffcott rotor in an elastic ring with friction μ = 0.1: closed-form whirl radius; full rub and the no-contact orbit coexist above the critical",
             source: "closed form R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)²; free amplitude εη²/√((1−η²)² + (2ζη)²)",
             run: rub_with_friction,
         },
     ]
+}
+
+/// A free body of mass 1 kg resting on a rigid stop below it (−z) with its
+/// weight-like load N in −z (starting at the equilibrium penetration, so N
+/// is constant), pulled along +y by F from t = 0; Newmark, dt 1e-5 s.
+/// Returns (t, y) samples.
+fn block(pull: f64, friction: Friction, t_end: f64) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let (m, normal, k) = (1.0, 100.0, 1e8);
+    let sys = system_from_str(&body_model("block", m, 0.0, 0.0))?;
+    let (dy, dz) = (sys.dofs.body_dof(0, 0), sys.dofs.body_dof(0, 1));
+    let mut el: Vec<Box<dyn ForceElement>> = vec![Box::new(Contact::new(
+        "floor",
+        [dy, dz],
+        None,
+        Geometry::Stops {
+            stops: vec![(-0.5 * PI, 0.0)],
+        },
+        NormalLaw::Penalty {
+            k,
+            c: 0.0,
+            mode: DampingMode::Floor,
+        },
+        friction,
+        0.0,
+    ))];
+    let mut loads = Loads {
+        constant: vec![0.0; sys.n()],
+        ..Default::default()
+    };
+    loads.constant[dy] = pull;
+    loads.constant[dz] = -normal;
+    let mut u0 = vec![0.0; sys.n()];
+    u0[dz] = -normal / k;
+    let v0 = vec![0.0; sys.n()];
+    let opts = NewmarkOptions::new(1e-5, t_end, 0.0);
+    let r = newmark(
+        &sys,
+        &opts,
+        &loads,
+        &mut el,
+        &[Probe::displacement(&sys, dy)],
+        Some((&u0, &v0)),
+    )
+    .map_err(|e| e.to_string())?;
+    let r = completed(r, "block")?;
+    let y = r.channels[0].1.clone();
+    Ok((r.t, y))
+}
+
+fn stick_slip_block() -> Result<Vec<Row>, String> {
+    const CASE: &str = "stick_slip_block";
+    let (mu, normal, kt) = (0.3, 100.0, 1e6);
+    let stick = Friction::StickSlip { mu, stiffness: kt };
+    let mut rows = Vec::new();
+    // stuck: F = μN/2 on the stick spring, undamped: y = F/k_t (1 − cos ωt)
+    let pull = 0.5 * mu * normal;
+    let (t, y) = block(pull, stick, 0.2)?;
+    let peak = y.iter().fold(0.0f64, |a, b| a.max(*b));
+    // average-acceleration Newmark keeps the amplitude exactly; the peak is
+    // sampled within ωdt/2 = 5e-3 rad of the crest: 1 − cos = 1.3e-5
+    rows.push(Row::new(
+        CASE,
+        "stuck (F = μN/2): peak displacement, m (closed form 2F/k_t)",
+        2.0 * pull / kt,
+        peak,
+        1e-4,
+        Criterion::Relative,
+    ));
+    let half = t.len() / 2;
+    let drift = (y[y.len() - 1] - y[half]).abs() / (t[t.len() - 1] - t[half]);
+    // the elastic oscillation (amplitude F/k_t = 1.5e-5 m over 0.1 s) bounds
+    // the apparent mean velocity by 2F/k_t/0.1 s = 3e-4 m/s; creep of the
+    // tanh model below is 5.5e-4 m/s and grows without bound
+    rows.push(Row::new(
+        CASE,
+        "stuck: mean sliding velocity over the second half, m/s (≤ 2F/k_t per 0.1 s)",
+        2.0 * pull / kt / 0.1,
+        drift,
+        0.0,
+        Criterion::Below,
+    ));
+    // regularised: steady creep v = v_s atanh(F/μN)
+    let vs = 1e-3;
+    let (t, y) = block(pull, Friction::Tanh { mu, velocity: vs }, 0.2)?;
+    let creep = (y[y.len() - 1] - y[half]) / (t[t.len() - 1] - t[half]);
+    rows.push(Row::new(
+        CASE,
+        "tanh (v_s = 1 mm/s), F = μN/2: creep velocity, m/s (closed form v_s·atanh(F/μN))",
+        vs * (pull / (mu * normal)).atanh(),
+        creep,
+        1e-4,
+        Criterion::Relative,
+    ));
+    // sliding: F = 1.5 μN, acceleration (F − μN)/m from a second difference
+    // over 0.05 s windows once sliding (exact for a quadratic)
+    let pull = 1.5 * mu * normal;
+    let (t, y) = block(pull, stick, 0.2)?;
+    let i = |tt: f64| {
+        t.iter()
+            .position(|&x| x >= tt - 1e-12)
+            .unwrap_or(t.len() - 1)
+    };
+    let (a, b, c) = (i(0.1), i(0.15), i(0.2));
+    let dt = t[b] - t[a];
+    let acc = (y[c] - 2.0 * y[b] + y[a]) / (dt * dt);
+    rows.push(Row::new(
+        CASE,
+        "sliding (F = 1.5 μN): acceleration, m/s² (closed form (F − μN)/m)",
+        pull - mu * normal,
+        acc,
+        1e-6,
+        Criterion::Relative,
+    ));
+    Ok(rows)
 }
 
 /// A free body of mass m moving at v0 (+y) towards a rigid flat stop at

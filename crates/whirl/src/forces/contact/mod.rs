@@ -18,10 +18,27 @@
 //! rule), so the sliding velocity of the rotor surface relative to the
 //! stator at the contact point is v_rel = Ω_r R + tᵀḋ (Ω_r the rotor's own
 //! spin, R the contact radius). Forces on the rotor: normal −N n, friction
-//! −μ N s(v_rel) t with s a regularised sign (tanh(v/v_s) or a linear
-//! band of half-width v_s); the stator gets the opposite; the friction
-//! torque on the rotor's spin is −μ N s R. All Jacobians are exact (checked
-//! against finite differences in the tests).
+//! −T t; the stator gets the opposite; the friction torque on the rotor's
+//! spin is −T R. The friction force T is
+//!
+//! - regularised Coulomb: T = μ N s(v_rel) with s a smooth sign (tanh(v/v_s)
+//!   or a linear band of half-width v_s) — it cannot stick: under a
+//!   tangential load below μN the contact creeps at a speed set by v_s;
+//! - stick–slip (the rule of paper 004 eq. 20 after Piedbœuf, with the
+//!   stick constraint made elastic): a tangential spring k_t anchored where
+//!   the contact stuck, z its deflection = the slip since the anchor, from
+//!   the displacement increments of the step, z = z_n + tᵀ(d − d_n) +
+//!   R(φ_r − φ_r,n) — the integral of v_rel with whatever rule the
+//!   integrator uses for the displacements, so a stuck contact is an
+//!   undamped spring and a Newmark run keeps its energy). While
+//!   k_t |z| ≤ μN the point sticks and T = k_t z — the friction force is
+//!   whatever holds the surfaces together, as eq. 20's "F_f = F_applied";
+//!   beyond, it slips with T = μN sign(z) and the anchor follows
+//!   (z = ±μN/k_t at commit). Stick means zero mean sliding velocity, not
+//!   creep; k_t only sets how stiff the stuck contact is (default: the
+//!   normal stiffness, so it needs no finer step than the normal contact).
+//!
+//! All Jacobians are exact (checked against finite differences in the tests).
 
 pub mod law;
 
@@ -88,7 +105,7 @@ impl Geometry {
     }
 }
 
-/// Regularised Coulomb friction.
+/// Coulomb friction: regularised, or stick–slip.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Friction {
     /// No friction.
@@ -107,13 +124,22 @@ pub enum Friction {
         /// Half-width of the linear band, m/s.
         velocity: f64,
     },
+    /// Stick–slip: an elastic stick constraint (stiffness k_t, N/m) up to
+    /// μN, Coulomb slip beyond (see the module docs).
+    StickSlip {
+        /// Friction coefficient μ.
+        mu: f64,
+        /// Tangential stick stiffness k_t, N/m.
+        stiffness: f64,
+    },
 }
 
 impl Friction {
-    /// (μ s(v), μ s'(v)).
+    /// (μ s(v), μ s'(v)) of the regularised laws (zero for stick–slip,
+    /// which [`Contact`] evaluates from its stick state).
     fn coefficient(&self, v: f64) -> (f64, f64) {
         match *self {
-            Friction::None => (0.0, 0.0),
+            Friction::None | Friction::StickSlip { .. } => (0.0, 0.0),
             Friction::Tanh { mu, velocity } => {
                 let th = (v / velocity).tanh();
                 (mu * th, mu * (1.0 - th * th) / velocity)
@@ -149,14 +175,33 @@ pub struct Contact {
     pub offset: [f64; 2],
     /// Per point: latched impact velocity δ̇⁻ (> 0) while in contact, else 0.
     impact: Vec<f64>,
+    /// Per point: stick-spring deflection z at the last commit, m (stick–slip).
+    stick: Vec<f64>,
+    /// Relative displacement d and rotor spin angle at the last commit
+    /// (NaN before the first: no stick history yet).
+    d_commit: [f64; 2],
+    phi_commit: f64,
 }
 
-/// Per-point state of an evaluation.
+/// Per-point state of an evaluation: normal n, tangent t, normal force N,
+/// friction force T (along −t on the rotor) and the stick deflection z.
 struct PointForce {
     n: [f64; 2],
     t: [f64; 2],
     normal: f64,
-    mu_s: f64,
+    friction: f64,
+    z: f64,
+}
+
+/// Derivatives of a point's forces: ∂N/∂δ, ∂N/∂δ̇, the curvature κ,
+/// ∂T/∂N, ∂T/∂v_rel and the direct ∂T/∂d of the stick spring.
+struct PointSlopes {
+    n_d: f64,
+    n_r: f64,
+    kappa: f64,
+    t_n: f64,
+    t_v: f64,
+    t_d: [f64; 2],
 }
 
 impl Contact {
@@ -186,6 +231,9 @@ impl Contact {
             speed_ratio: 1.0,
             offset: [0.0; 2],
             impact: vec![0.0; points],
+            stick: vec![0.0; points],
+            d_commit: [f64::NAN; 2],
+            phi_commit: f64::NAN,
         }
     }
 
@@ -205,6 +253,18 @@ impl Contact {
             Friction::None,
             0.0,
         )
+    }
+
+    /// Contact stiffness of the normal law: k of the linear laws; for the
+    /// Hertz-type laws the stiffness at a penetration of 1 % of the largest
+    /// clearance (for step advice and the default stick stiffness).
+    pub fn normal_stiffness(&self) -> f64 {
+        let c = match &self.geometry {
+            Geometry::Annular { clearance } => *clearance,
+            Geometry::Stops { stops } => stops.iter().map(|s| s.1).fold(0.0, f64::max),
+            Geometry::Pins { pins, .. } => pins.iter().map(|s| s.1).fold(0.0, f64::max),
+        };
+        self.law.stiffness((0.01 * c).max(1e-7))
     }
 
     fn relative(&self, q: &[f64]) -> [f64; 2] {
@@ -237,19 +297,20 @@ impl Contact {
         }
     }
 
-    /// Evaluate point i; None when it is open.
+    /// Evaluate point i at spin angle `phi`; None when it is open.
     fn point_force(
         &self,
         i: usize,
+        phi: f64,
         d: [f64; 2],
         dd: [f64; 2],
         omega: f64,
-    ) -> Option<(PointForce, [f64; 4])> {
+    ) -> Option<(PointForce, PointSlopes)> {
         let (delta, n, kappa) = self.geometry.point(i, d);
+        let rate = n[0] * dd[0] + n[1] * dd[1];
         if delta <= 0.0 {
             return None;
         }
-        let rate = n[0] * dd[0] + n[1] * dd[1];
         let latched = self.impact[i] > 0.0;
         let imp = self.impact_velocity(i, rate);
         let (nf, n_d, mut n_r) = self.law.force(delta, rate, imp);
@@ -258,15 +319,54 @@ impl Contact {
         }
         let t = [-n[1], n[0]];
         let v_rel = self.speed_ratio * omega * self.radius + t[0] * dd[0] + t[1] * dd[1];
-        let (mu_s, mu_ds) = self.friction.coefficient(v_rel);
+        let (friction, z, t_n, t_v, t_d) = match self.friction {
+            Friction::StickSlip { mu, stiffness } => {
+                // slip increment since the last commit (none before it)
+                let (step, grad) = if self.phi_commit.is_nan() {
+                    (0.0, [0.0; 2])
+                } else {
+                    let du = [d[0] - self.d_commit[0], d[1] - self.d_commit[1]];
+                    // ∂(tᵀΔd)/∂d = t + (∂t/∂d)ᵀΔd, ∂t/∂d = R90 κ(I − n nᵀ)
+                    let w = [du[1] * kappa, -du[0] * kappa]; // κ R90ᵀΔd
+                    let wn = w[0] * n[0] + w[1] * n[1];
+                    (
+                        t[0] * du[0]
+                            + t[1] * du[1]
+                            + self.speed_ratio * self.radius * (phi - self.phi_commit),
+                        [t[0] + w[0] - wn * n[0], t[1] + w[1] - wn * n[1]],
+                    )
+                };
+                let z = self.stick[i] + step;
+                let limit = mu * nf;
+                if stiffness * z.abs() <= limit {
+                    let g = [stiffness * grad[0], stiffness * grad[1]];
+                    (stiffness * z, z, 0.0, 0.0, g)
+                } else {
+                    let sg = z.signum();
+                    (limit * sg, sg * limit / stiffness, mu * sg, 0.0, [0.0; 2])
+                }
+            }
+            _ => {
+                let (mu_s, mu_ds) = self.friction.coefficient(v_rel);
+                (mu_s * nf, 0.0, mu_s, nf * mu_ds, [0.0; 2])
+            }
+        };
         Some((
             PointForce {
                 n,
                 t,
                 normal: nf,
-                mu_s,
+                friction,
+                z,
             },
-            [n_d, n_r, kappa, mu_ds],
+            PointSlopes {
+                n_d,
+                n_r,
+                kappa,
+                t_n,
+                t_v,
+                t_d,
+            },
         ))
     }
 }
@@ -287,10 +387,18 @@ impl ForceElement for Contact {
         let mut jd = [[0.0; 2]; 2];
         let mut jv = [[0.0; 2]; 2];
         for i in 0..self.geometry.points() {
-            let Some((p, [n_d, n_r, kappa, mu_ds])) = self.point_force(i, d, dd, s.omega) else {
+            let Some((p, sl)) = self.point_force(i, s.phi, d, dd, s.omega) else {
                 continue;
             };
-            let (n, t, nf, mu_s) = (p.n, p.t, p.normal, p.mu_s);
+            let (n, t, nf, tf) = (p.n, p.t, p.normal, p.friction);
+            let PointSlopes {
+                n_d,
+                n_r,
+                kappa,
+                t_n,
+                t_v,
+                t_d,
+            } = sl;
             // P = I − n nᵀ; ∂n/∂d = κP, ∂t/∂d = R90 κP (R90 = [[0,−1],[1,0]])
             let pm = [
                 [1.0 - n[0] * n[0], -n[0] * n[1]],
@@ -310,14 +418,16 @@ impl ForceElement for Contact {
                 dd[0] * dt[0][0] + dd[1] * dt[1][0],
                 dd[0] * dt[0][1] + dd[1] * dt[1][1],
             ];
-            let g = [n[0] + mu_s * t[0], n[1] + mu_s * t[1]];
+            // f = −N n − T t with T = T(N, v_rel):
+            // ∂f/∂d = −n ∂Nᵀ − N ∂n − t (T_N ∂N + T_v ∂v_rel)ᵀ − T ∂t
+            // ∂f/∂ḋ = −(n + T_N t) N_r nᵀ − T_v t tᵀ
             let dnf = [n_d * n[0] + n_r * drate[0], n_d * n[1] + n_r * drate[1]];
             for a in 0..2 {
-                f[a] -= nf * g[a];
+                f[a] -= nf * n[a] + tf * t[a];
                 for b in 0..2 {
-                    let dg = dn[a][b] + mu_ds * t[a] * dvrel[b] + mu_s * dt[a][b];
-                    jd[a][b] -= g[a] * dnf[b] + nf * dg;
-                    jv[a][b] -= g[a] * n_r * n[b] + nf * mu_ds * t[a] * t[b];
+                    let dtf = t_n * dnf[b] + t_v * dvrel[b] + t_d[b];
+                    jd[a][b] -= n[a] * dnf[b] + nf * dn[a][b] + t[a] * dtf + tf * dt[a][b];
+                    jv[a][b] -= (n[a] + t_n * t[a]) * n_r * n[b] + t_v * t[a] * t[b];
                 }
             }
         }
@@ -346,7 +456,15 @@ impl ForceElement for Contact {
     fn commit(&mut self, s: &ElementState<'_>) {
         let d = self.relative(s.q);
         let dd = Self::relative_rate(s.v);
+        let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
         for i in 0..self.geometry.points() {
+            // the stick state first: it is evaluated with the history of
+            // the step that is being committed
+            if stick_slip {
+                self.stick[i] = self
+                    .point_force(i, s.phi, d, dd, s.omega)
+                    .map_or(0.0, |(p, _)| p.z);
+            }
             let (delta, n, _) = self.geometry.point(i, d);
             if delta <= 0.0 {
                 self.impact[i] = 0.0;
@@ -355,6 +473,8 @@ impl ForceElement for Contact {
                 self.impact[i] = if rate > 0.0 { rate } else { f64::MIN_POSITIVE };
             }
         }
+        self.d_commit = d;
+        self.phi_commit = s.phi;
     }
 
     fn output_names(&self) -> Vec<String> {
@@ -370,7 +490,7 @@ impl ForceElement for Contact {
         .collect()
     }
 
-    /// Normal force N (sum over points), tangential (friction) force μN s
+    /// Normal force N (sum over points), tangential (friction) force T
     /// (sum), largest penetration (negative: the smallest gap), contact
     /// flag (1/0), friction torque on the rotor's spin (N·m).
     fn outputs(&self, s: &ElementState<'_>, out: &mut [f64]) {
@@ -380,10 +500,10 @@ impl ForceElement for Contact {
         let mut pen = f64::NEG_INFINITY;
         for i in 0..self.geometry.points() {
             pen = pen.max(self.geometry.point(i, d).0);
-            if let Some((p, _)) = self.point_force(i, d, dd, s.omega) {
+            if let Some((p, _)) = self.point_force(i, s.phi, d, dd, s.omega) {
                 nsum += p.normal;
-                tsum += p.mu_s * p.normal;
-                torque -= p.mu_s * p.normal * self.radius;
+                tsum += p.friction;
+                torque -= p.friction * self.radius;
             }
         }
         out[0] = nsum;
@@ -406,13 +526,11 @@ impl ForceElement for Contact {
     }
 
     fn max_stiffness(&self) -> f64 {
-        // linear laws: k; Hertz-type: the stiffness at 1 % of a typical clearance
-        let c = match &self.geometry {
-            Geometry::Annular { clearance } => *clearance,
-            Geometry::Stops { stops } => stops.iter().map(|s| s.1).fold(0.0, f64::max),
-            Geometry::Pins { pins, .. } => pins.iter().map(|s| s.1).fold(0.0, f64::max),
-        };
-        self.law.stiffness((0.01 * c).max(1e-7))
+        let normal = self.normal_stiffness();
+        match self.friction {
+            Friction::StickSlip { stiffness, .. } => normal.max(stiffness),
+            _ => normal,
+        }
     }
 }
 
@@ -508,10 +626,25 @@ mod tests {
                             mu: 0.2,
                             velocity: 10.0,
                         },
+                        // k_t |z| ≈ 1e5 × 1e-4 ≪ μN = 240 N (penalty): sticking
+                        Friction::StickSlip {
+                            mu: 0.3,
+                            stiffness: 1e5,
+                        },
+                        // k_t |z| ≈ 1e9 × 1e-4 ≫ μN: slipping
+                        Friction::StickSlip {
+                            mu: 0.3,
+                            stiffness: 1e9,
+                        },
                     ] {
                         let mut c = Contact::new("c", [0, 1], stator, geom.clone(), law, fr, 0.02);
                         c.speed_ratio = 1.0;
                         c.impact = vec![0.2; c.geometry.points()];
+                        // stick–slip: a step since the last commit, a stick
+                        // spring already deflected
+                        c.d_commit = [0.9e-4, 0.4e-4];
+                        c.phi_commit = -0.003;
+                        c.stick = vec![1e-7; c.geometry.points()];
                         // rotor pushed into the first point's direction
                         let th: f64 = match &geom {
                             Geometry::Annular { .. } => 0.7,
@@ -538,51 +671,61 @@ mod tests {
         // at ±Ω: friction tangent to the stator, opposite to the surface
         // velocity Ω R t, of magnitude μN (tanh saturated)
         let (mu, k, c) = (0.3, 1e7, 1e-4);
-        for th_deg in [20.0f64, 110.0, 200.0, 290.0] {
-            for w in [100.0, -100.0] {
-                let th = th_deg.to_radians();
-                let el = Contact::new(
-                    "c",
-                    [0, 1],
-                    None,
-                    Geometry::Annular { clearance: c },
-                    NormalLaw::Penalty {
-                        k,
-                        c: 0.0,
-                        mode: DampingMode::Floor,
-                    },
-                    Friction::Tanh { mu, velocity: 1e-6 },
-                    0.05,
-                );
-                let r = c + 1e-5;
-                let q = [r * th.cos(), r * th.sin()];
-                let (mut f, mut jq, mut jv) = ([0.0; 2], [0.0; 4], [0.0; 4]);
-                el.eval(
-                    &ElementState {
-                        t: 0.0,
-                        phi: 0.0,
-                        omega: w,
-                        q: &q,
-                        v: &[0.0, 0.0],
-                    },
-                    &mut ElementOutput {
-                        f: &mut f,
-                        dfdq: &mut jq,
-                        dfdv: &mut jv,
-                    },
-                );
-                let n = [th.cos(), th.sin()];
-                let t = [-n[1], n[0]];
-                let normal = k * 1e-5;
-                let fn_ = f[0] * n[0] + f[1] * n[1];
-                let ft = f[0] * t[0] + f[1] * t[1];
-                assert!((fn_ + normal).abs() < 1e-9 * normal, "normal {fn_}");
-                // surface velocity w R t: friction along −sign(w) t, |μN|
-                assert!(
-                    (ft + w.signum() * mu * normal).abs() < 1e-9 * normal,
-                    "θ {th_deg} Ω {w}: {ft}"
-                );
-            }
+        let frictions = [
+            Friction::Tanh { mu, velocity: 1e-6 },
+            Friction::StickSlip { mu, stiffness: k },
+        ];
+        for (th_deg, w, fr) in [20.0f64, 110.0, 200.0, 290.0]
+            .into_iter()
+            .flat_map(|a| [100.0, -100.0].map(|w| (a, w)))
+            .flat_map(|(a, w)| frictions.map(|f| (a, w, f)))
+        {
+            let th = th_deg.to_radians();
+            let mut el = Contact::new(
+                "c",
+                [0, 1],
+                None,
+                Geometry::Annular { clearance: c },
+                NormalLaw::Penalty {
+                    k,
+                    c: 0.0,
+                    mode: DampingMode::Floor,
+                },
+                fr,
+                0.05,
+            );
+            let r = c + 1e-5;
+            let q = [r * th.cos(), r * th.sin()];
+            // stick–slip: committed one 1e-5 s step earlier at the same
+            // place; the surface slid Ω R 1e-5 s since
+            el.d_commit = q;
+            el.phi_commit = -w * 1e-5;
+            let (mut f, mut jq, mut jv) = ([0.0; 2], [0.0; 4], [0.0; 4]);
+            el.eval(
+                &ElementState {
+                    t: 0.0,
+                    phi: 0.0,
+                    omega: w,
+                    q: &q,
+                    v: &[0.0, 0.0],
+                },
+                &mut ElementOutput {
+                    f: &mut f,
+                    dfdq: &mut jq,
+                    dfdv: &mut jv,
+                },
+            );
+            let n = [th.cos(), th.sin()];
+            let t = [-n[1], n[0]];
+            let normal = k * 1e-5;
+            let fn_ = f[0] * n[0] + f[1] * n[1];
+            let ft = f[0] * t[0] + f[1] * t[1];
+            assert!((fn_ + normal).abs() < 1e-9 * normal, "normal {fn_}");
+            // surface velocity w R t: friction along −sign(w) t, |μN|
+            assert!(
+                (ft + w.signum() * mu * normal).abs() < 1e-9 * normal,
+                "θ {th_deg} Ω {w} {fr:?}: {ft}"
+            );
         }
     }
 }

@@ -322,6 +322,9 @@ pub fn dopri5(
     });
     let mut rec = super::Recorder::new(probes, o.record_from, capacity, n, elements)?;
     let sp = |t: f64| (speed.angle(t), speed.omega(t));
+    for el in elements.iter_mut() {
+        commit_element(el.as_mut(), &u, &v, 0.0, sp(0.0), &mut rhs);
+    }
     rec.push(0.0, 0.0, &u, &v, &a, sp(0.0), elements);
     let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
     let (mut ui, mut vi, mut ai) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

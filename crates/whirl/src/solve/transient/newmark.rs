@@ -527,6 +527,10 @@ pub fn newmark(
         limit: opts.displacement_limit,
     };
     sc.effective_inputs(&u, &v, &acc, &mut xp[pad..pad + np], &mut yp[pad..pad + np]);
+    if m > 0 {
+        // history starts at the initial state (contact already closed, stick anchor)
+        commit(elements, &mut cond, &u, &v, 0.0, phi, w);
+    }
 
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
     let mut status = RunStatus::Completed;

@@ -207,6 +207,9 @@ pub fn rk4(
     let mut acc = vec![0.0; n];
     rhs.eval(elements, 0.0, &u, &v, &mut acc);
     let sp = |t: f64| (opts.speed.angle(t), opts.speed.omega(t));
+    for el in elements.iter_mut() {
+        commit_element(el.as_mut(), &u, &v, 0.0, sp(0.0), &mut rhs);
+    }
     rec.push(0.0, 1e-12 * h, &u, &v, &acc, sp(0.0), elements);
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
     let (mut status, mut diagnosis, mut done) = (RunStatus::Completed, None, 0usize);

@@ -97,6 +97,11 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
             mu: c.friction,
             velocity,
         },
+        (true, FrictionModel::StickSlip) => Friction::StickSlip {
+            mu: c.friction,
+            // default (NaN here): the normal stiffness, set below
+            stiffness: c.stick_stiffness.unwrap_or(f64::NAN),
+        },
     };
     let mut el = Contact::new(
         &model.contact_name(i),
@@ -109,6 +114,12 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
     );
     el.speed_ratio = model.rotors[r].speed_ratio;
     el.offset = c.offset;
+    let normal = el.normal_stiffness();
+    if let Friction::StickSlip { stiffness, .. } = &mut el.friction {
+        if stiffness.is_nan() {
+            *stiffness = normal;
+        }
+    }
     el
 }
 
