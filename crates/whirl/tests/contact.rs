@@ -34,6 +34,16 @@ fn paper001_case3_full_annular_rub() {
 }
 
 #[test]
+fn paper001_case3_shipped_step_within_1_percent_of_a_quarter_step() {
+    assert_case("paper001_case3_step_convergence");
+}
+
+#[test]
 fn paper001_case7_four_point_rub_excites_odd_harmonics() {
     assert_case("paper001_case7_odd_harmonics");
+}
+
+#[test]
+fn paper001_fixed_point_rub_cascade_subharmonics_grow_with_speed() {
+    assert_case("paper001_fixed_point_cascade");
 }

@@ -1,7 +1,16 @@
 //! Signal analysis on plain slices (no knowledge of models or solvers):
 //! so far the one-sided amplitude spectrum with window choice and peak
-//! lookup in orders of the running speed. (Issue 5 extends this module:
-//! full spectrum, waterfall, orbits, Poincaré sections, rub classification.)
+//! lookup in orders of the running speed, the amplitude of one spectral
+//! line, and once-per-revolution Poincaré sections with period detection
+//! ([`poincare`]). (Issue 5 extends this module: full spectrum, waterfall,
+//! orbits, bifurcation diagrams, rub classification.)
+
+pub mod poincare;
+
+pub use poincare::{
+    detect_period, interpolate, period_mismatch, poincare_samples, spread, Interpolation,
+    Periodicity,
+};
 
 use realfft::RealFftPlanner;
 
@@ -87,6 +96,40 @@ impl Spectrum {
     }
 }
 
+/// Amplitude of the spectral line at frequency `f` (Hz) of uniformly sampled
+/// `x` (spacing `dt`, s): the rectangular-window DFT at that one frequency,
+/// A = (2/N)|Σ x_k e^{−2πi f k dt}| (for f = 0: the mean). It is exact — a
+/// sinusoid A·cos(2πft + ψ) gives A — when the record spans a whole number
+/// of periods of f and of every other component of x (e.g. a period-n motion
+/// over a multiple of n revolutions and f any multiple of f_rot/n); otherwise
+/// the other components leak into it by about their amplitude over the
+/// number of periods. NaN for fewer than 2 samples.
+pub fn line_amplitude(x: &[f64], dt: f64, f: f64) -> f64 {
+    let n = x.len();
+    if n < 2 {
+        return f64::NAN;
+    }
+    if f == 0.0 {
+        return x.iter().sum::<f64>() / n as f64;
+    }
+    // e^{−2πi f k dt} by recurrence, re-anchored every 1024 samples so that
+    // round-off does not accumulate
+    let step = num_complex::Complex64::from_polar(1.0, -std::f64::consts::TAU * f * dt);
+    let mut ph = num_complex::Complex64::new(1.0, 0.0);
+    let mut acc = num_complex::Complex64::new(0.0, 0.0);
+    for (k, &v) in x.iter().enumerate() {
+        acc += v * ph;
+        ph *= step;
+        if k % 1024 == 1023 {
+            ph = num_complex::Complex64::from_polar(
+                1.0,
+                -std::f64::consts::TAU * f * dt * (k + 1) as f64,
+            );
+        }
+    }
+    2.0 * acc.norm() / n as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,5 +155,26 @@ mod tests {
             assert!((s.amp[0] - 0.1).abs() < 1e-12, "{w:?} {}", s.amp[0]);
             assert!((s.amplitude_near(30.0, 0.5) - 2.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn line_amplitude_over_whole_periods_is_exact() {
+        // f/3 (A = 0.8) and f (A = 1.0) over 12 periods of f/3 (36 of f): the
+        // lines f/2, f/4, f/6 also fit whole periods and are empty
+        let (f, dt): (f64, f64) = (50.0, 1e-4);
+        let n = (36.0 / f / dt).round() as usize;
+        let x: Vec<f64> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                0.2 + 0.8 * (TAU * f / 3.0 * t + 0.3).cos() + (TAU * f * t).sin()
+            })
+            .collect();
+        assert!((line_amplitude(&x, dt, f / 3.0) - 0.8).abs() < 1e-12);
+        assert!((line_amplitude(&x, dt, f) - 1.0).abs() < 1e-12);
+        assert!((line_amplitude(&x, dt, 0.0) - 0.2).abs() < 1e-12);
+        for m in [2.0, 4.0, 6.0] {
+            assert!(line_amplitude(&x, dt, f / m) < 1e-12, "f/{m}");
+        }
+        assert!(line_amplitude(&x[..1], dt, f).is_nan());
     }
 }
