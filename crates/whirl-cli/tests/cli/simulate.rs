@@ -276,19 +276,20 @@ fn include_replaces_top_level_tables_and_places_errors_in_the_defining_file() {
 
 #[test]
 fn every_rub_form_case_is_valid() {
-    // the case files include every other file of the folder (fragments such
-    // as impulse.toml are not models on their own)
+    // the paper's eight cases and the fixed-point cascade's base model are
+    // models; the rest of the folder are fragments they include
+    // (impulse.toml, sudden_unbalance_c*.toml are not models on their own)
     let dir = crate::common::workspace_root().join("examples/rub_forms");
     let mut n = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
-        if name.starts_with("case") && name.ends_with(".toml") {
+        if (name.starts_with("case") || name == "fixed_point.toml") && name.ends_with(".toml") {
             whirl(["check".as_ref(), p.as_os_str()]).expect_ok();
             n += 1;
         }
     }
-    assert_eq!(n, 8, "the paper's eight cases");
+    assert_eq!(n, 9, "the paper's eight cases and fixed_point.toml");
 }
 
 #[test]
