@@ -44,6 +44,7 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
         "disks": sys.disks.len(),
         "bearings": model.bearings.len(),
         "bodies": model.bodies.len(),
+        "pins": model.pins.len(),
         "links": model.links.len(),
         "unbalances": model.unbalances.len(),
         "contacts": model.contacts.len(),
@@ -78,6 +79,9 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
     say!("  disks       {}", sys.disks.len());
     say!("  bearings    {}", model.bearings.len());
     say!("  bodies      {}", model.bodies.len());
+    if !model.pins.is_empty() {
+        say!("  pins        {}", model.pins.len());
+    }
     say!("  links       {}", model.links.len());
     say!("  unbalances  {}", model.unbalances.len());
     if !model.contacts.is_empty() {

@@ -139,3 +139,37 @@ fn mesh_refinement_converges_monotonically_from_above() {
     assert!(errs.iter().all(|&e| e > -0.01), "{errs:?}");
     assert!(errs[4] < 2e-3 * 101.75);
 }
+
+#[test]
+fn pin_stator_modes_are_the_two_node_bar_on_its_support() {
+    // paper 001 appendix A.2: a pin is an axial bar (consistent mass
+    // ρAl[1/3 1/6; 1/6 1/3], stiffness EA/l[1 −1; −1 1]) with its root on a
+    // support spring k_s; with u = (tip, root) det(K − λM) = 0 reads
+    // (m²/12)λ² − m(EA/l + k_s/3)λ + (EA/l)k_s = 0. The pin is not
+    // connected to the rotor, so its two modes are the system's.
+    let (rho, e, a, l, ks): (f64, f64, f64, f64, f64) = (8800.0, 90e9, 7.854e-5, 0.03, 6e6);
+    let src = format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[material]]\nname='bronze'\ndensity={rho}\nyoungs_modulus={e}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[pin]]\nname='pin'\nangle_deg=270.0\nmaterial='bronze'\nlength={l}\narea={a}\nsupport_stiffness={ks}\n"
+    );
+    let sys = system_from_str(&src);
+    let m = rho * a * l;
+    let ka = e * a / l;
+    let (qa, qb, qc) = (m * m / 12.0, -m * (ka + ks / 3.0), ka * ks);
+    let disc = (qb * qb - 4.0 * qa * qc).sqrt();
+    let closed: Vec<f64> = [(-qb - disc) / (2.0 * qa), (-qb + disc) / (2.0 * qa)]
+        .iter()
+        .map(|l: &f64| l.sqrt() / std::f64::consts::TAU)
+        .collect();
+    let modes = whirl::solve::modal::modes_dense(&sys, 0.0, sys.n()).unwrap();
+    for f in closed {
+        // the dense eigensolver is backward stable: ~1e-12 relative here
+        let best = modes
+            .modes
+            .iter()
+            .map(|md| (md.natural_frequency_hz - f).abs() / f)
+            .fold(f64::INFINITY, f64::min);
+        assert!(best < 1e-9, "pin mode {f} Hz: nearest at relative {best}");
+    }
+    assert!((sys.total_mass - (7800.0 * 0.2 * std::f64::consts::PI * 1e-4 + m)).abs() < 1e-12);
+    assert_eq!(sys.dofs.label(sys.n() - 2), "pin.tip");
+}

@@ -54,6 +54,9 @@ pub struct Model {
     /// Lumped bodies not on a rotor (stator ring, housing, pedestal).
     #[serde(default, rename = "body")]
     pub bodies: Vec<Body>,
+    /// Pin stators: axial bars on a support spring (paper 001 appendix A.2).
+    #[serde(default, rename = "pin")]
+    pub pins: Vec<Pin>,
     /// Springs/dampers between any two points (rotor nodes or bodies) or to ground.
     #[serde(default, rename = "link")]
     pub links: Vec<Connection>,
@@ -342,6 +345,39 @@ pub struct Body {
     pub cz: f64,
 }
 
+/// A pin stator (paper 001 appendix A.2): a bar along its own axis — the
+/// direction `angle_deg` from the rotor centre — with only its axial DOFs
+/// (tip, which the rotor touches, and root), consistent mass
+/// ρAl[1/3 1/6; 1/6 1/3], stiffness EA/l[1 −1; −1 1], the root on a support
+/// spring/damper to ground.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Pin {
+    /// Name referenced by `[[contact]] stator`.
+    pub name: String,
+    /// Direction of the pin's axis from the rotor centre, degrees from +y towards +z.
+    pub angle_deg: f64,
+    /// Material (density, Young's modulus).
+    pub material: String,
+    /// Bar length l, m.
+    pub length: f64,
+    /// Cross-section area A, m².
+    pub area: f64,
+    /// Support stiffness at the root, N/m.
+    pub support_stiffness: f64,
+    /// Support damping at the root, N·s/m (default 0).
+    #[serde(default)]
+    pub support_damping: f64,
+}
+
+impl Pin {
+    /// Unit vector of the pin's axis (y, z).
+    pub fn axis(&self) -> [f64; 2] {
+        let a = self.angle_deg.to_radians();
+        [a.cos(), a.sin()]
+    }
+}
+
 /// A mass unbalance at a rotor node.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -514,6 +550,16 @@ impl Model {
             None if i == 0 => "rotor".to_string(),
             None => format!("rotor{}", i + 1),
         }
+    }
+
+    /// Stator slot of a body or pin name: its index among the two-DOF
+    /// slots (bodies first, then pins) and, for a pin, its axis.
+    pub fn stator_slot(&self, name: &str) -> Option<(usize, Option<[f64; 2]>)> {
+        if let Some(k) = self.bodies.iter().position(|b| b.name == name) {
+            return Some((k, None));
+        }
+        let k = self.pins.iter().position(|p| p.name == name)?;
+        Some((self.bodies.len() + k, Some(self.pins[k].axis())))
     }
 
     /// Index of the rotor named `name`, or the only rotor when `name` is None.

@@ -287,6 +287,33 @@ fn bodies(m: &Model) -> Result<(), InputError> {
         non_negative(&format!("{f}.cy"), b.cy)?;
         non_negative(&format!("{f}.cz"), b.cz)?;
     }
+    for (i, p) in m.pins.iter().enumerate() {
+        let f = format!("pin[{i}]");
+        if p.name.trim().is_empty() {
+            return Err(err(format!("{f}.name"), "must not be empty"));
+        }
+        if m.bodies.iter().any(|o| o.name == p.name) || m.pins[..i].iter().any(|o| o.name == p.name)
+        {
+            return Err(err(
+                format!("{f}.name"),
+                format!(
+                    "duplicate stator name `{}` (bodies and pins share one namespace)",
+                    p.name
+                ),
+            ));
+        }
+        finite(&format!("{f}.angle_deg"), p.angle_deg)?;
+        if !m.materials.iter().any(|x| x.name == p.material) {
+            return Err(err(
+                format!("{f}.material"),
+                format!("no material named `{}`", p.material),
+            ));
+        }
+        positive(&format!("{f}.length"), p.length)?;
+        positive(&format!("{f}.area"), p.area)?;
+        positive(&format!("{f}.support_stiffness"), p.support_stiffness)?;
+        non_negative(&format!("{f}.support_damping"), p.support_damping)?;
+    }
     Ok(())
 }
 
@@ -897,8 +924,11 @@ fn contacts(m: &Model) -> Result<(), InputError> {
         }
         rotor_node(m, &f, c.rotor.as_deref(), c.node)?;
         if let Some(b) = &c.stator {
-            if !m.bodies.iter().any(|x| &x.name == b) {
-                return Err(err(format!("{f}.stator"), format!("no body named `{b}`")));
+            if m.stator_slot(b).is_none() {
+                return Err(err(
+                    format!("{f}.stator"),
+                    format!("no body or pin named `{b}`"),
+                ));
             }
         }
         finite(&format!("{f}.offset[0]"), c.offset[0])?;

@@ -29,7 +29,8 @@ impl System {
         let names: Vec<String> = (0..nr).map(|i| model.rotor_name(i)).collect();
         let nodes: Vec<usize> = (0..nr).map(|i| model.rotor_node_count(i)).collect();
         let bodies: Vec<String> = model.bodies.iter().map(|b| b.name.clone()).collect();
-        let dofs = DofMap::new(names, nodes, bodies);
+        let mut dofs = DofMap::new(names, nodes, bodies);
+        dofs.add_pins(model.pins.iter().map(|p| p.name.clone()).collect());
         let n = dofs.n;
         let mut m = Triplets::new(n);
         let mut c = Triplets::new(n);
@@ -155,6 +156,31 @@ impl System {
             c.add(dy, dy, b.cy);
             c.add(dz, dz, b.cz);
             total_mass += b.mass;
+        }
+        // pin stators: a two-node axial bar (consistent mass, EA/l), root on
+        // its support (paper 001 eqs. A.5–A.8)
+        for (pi, p) in model.pins.iter().enumerate() {
+            let slot = model.bodies.len() + pi;
+            let (tip, root) = (dofs.body_dof(slot, 0), dofs.body_dof(slot, 1));
+            let mat = model
+                .materials
+                .iter()
+                .find(|x| x.name == p.material)
+                .ok_or_else(|| assembly_error(format!("pin[{pi}].material"), "unknown".into()))?;
+            let mass = mat.density * p.area * p.length;
+            let ka = mat.youngs_modulus * p.area / p.length;
+            for (a, b, mv, kv) in [
+                (tip, tip, mass / 3.0, ka),
+                (root, root, mass / 3.0, ka),
+                (tip, root, mass / 6.0, -ka),
+                (root, tip, mass / 6.0, -ka),
+            ] {
+                m.add(a, b, mv);
+                k.add(a, b, kv);
+            }
+            k.add(root, root, p.support_stiffness);
+            c.add(root, root, p.support_damping);
+            total_mass += mass;
         }
 
         let mut connections = Vec::new();

@@ -1,4 +1,5 @@
-//! DOF numbering: rotor nodes (y, z, θy, θz) rotor after rotor, then bodies (y, z).
+//! DOF numbering: rotor nodes (y, z, θy, θz) rotor after rotor, then bodies
+//! (y, z), then pin stators (tip, root: axial displacements along the pin).
 
 use crate::elements::NODE_DOFS;
 
@@ -14,11 +15,12 @@ pub enum DofOwner {
         /// 0 = y, 1 = z, 2 = θy, 3 = θz.
         dir: usize,
     },
-    /// Body index, direction 0 = y, 1 = z.
+    /// Body slot (bodies, then pins), direction 0 = y, 1 = z (pins: 0 =
+    /// tip, 1 = root, axial).
     Body {
-        /// Body index.
+        /// Body slot index.
         body: usize,
-        /// 0 = y, 1 = z.
+        /// 0 = y (pin: tip), 1 = z (pin: root).
         dir: usize,
     },
 }
@@ -36,8 +38,10 @@ pub struct DofMap {
     pub rotor_names: Vec<String>,
     /// First DOF of the bodies.
     pub body_offset: usize,
-    /// Body names.
+    /// Body-slot names (bodies, then pins).
     pub body_names: Vec<String>,
+    /// Per body slot: a pin (axial tip/root DOFs) rather than a body (y, z).
+    pub axial: Vec<bool>,
 }
 
 const DIR: [&str; 4] = ["y", "z", "ty", "tz"];
@@ -59,8 +63,16 @@ impl DofMap {
             rotor_nodes,
             rotor_names,
             body_offset,
+            axial: vec![false; body_names.len()],
             body_names,
         }
+    }
+
+    /// Append pin stators (two axial DOFs each) after the bodies.
+    pub fn add_pins(&mut self, names: Vec<String>) {
+        self.n += 2 * names.len();
+        self.axial.extend(names.iter().map(|_| true));
+        self.body_names.extend(names);
     }
 
     /// Global DOF of rotor `rotor`, node `node` (1-based), direction `dir`.
@@ -100,6 +112,9 @@ impl DofMap {
         match self.owner(dof) {
             DofOwner::RotorNode { rotor, node, dir } => {
                 format!("{}.n{}.{}", self.rotor_names[rotor], node, DIR[dir])
+            }
+            DofOwner::Body { body, dir } if self.axial[body] => {
+                format!("{}.{}", self.body_names[body], ["tip", "root"][dir])
             }
             DofOwner::Body { body, dir } => format!("{}.{}", self.body_names[body], DIR[dir]),
         }

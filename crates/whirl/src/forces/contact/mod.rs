@@ -173,6 +173,8 @@ pub struct Contact {
     pub speed_ratio: f64,
     /// Stator centre offset from the bearing axis (y, z), m.
     pub offset: [f64; 2],
+    /// Pin stator: the axis of its single (tip) DOF; unused otherwise.
+    axis: [f64; 2],
     /// Per point: latched impact velocity δ̇⁻ (> 0) while in contact, else 0.
     impact: Vec<f64>,
     /// Per point: stick-spring deflection z at the last commit, m (stick–slip).
@@ -230,6 +232,7 @@ impl Contact {
             radius,
             speed_ratio: 1.0,
             offset: [0.0; 2],
+            axis: [0.0; 2],
             impact: vec![0.0; points],
             stick: vec![0.0; points],
             d_commit: [f64::NAN; 2],
@@ -267,21 +270,40 @@ impl Contact {
         self.law.stiffness((0.01 * c).max(1e-7))
     }
 
-    fn relative(&self, q: &[f64]) -> [f64; 2] {
-        let mut d = [q[0] - self.offset[0], q[1] - self.offset[1]];
-        if q.len() == 4 {
-            d[0] -= q[2];
-            d[1] -= q[3];
-        }
-        d
+    /// Make the stator a pin: one axial DOF (its tip) along `axis` (unit
+    /// vector, y z), so the stator displacement is u_tip·axis.
+    pub fn on_pin(mut self, tip: usize, axis: [f64; 2]) -> Contact {
+        self.dofs.truncate(2);
+        self.dofs.push(tip);
+        self.axis = axis;
+        self
     }
 
-    fn relative_rate(v: &[f64]) -> [f64; 2] {
-        if v.len() == 4 {
-            [v[0] - v[2], v[1] - v[3]]
-        } else {
-            [v[0], v[1]]
+    /// Stator displacement (y, z) from the local stator values.
+    fn stator(&self, x: &[f64]) -> [f64; 2] {
+        match x.len() {
+            4 => [x[2], x[3]],
+            3 => [x[2] * self.axis[0], x[2] * self.axis[1]],
+            _ => [0.0; 2],
         }
+    }
+
+    /// S[a][k]: ∂(stator displacement a)/∂(stator DOF k).
+    fn stator_map(&self, a: usize, k: usize) -> f64 {
+        match self.dofs.len() {
+            3 => self.axis[a],
+            _ => f64::from(u8::from(a == k)),
+        }
+    }
+
+    fn relative(&self, q: &[f64]) -> [f64; 2] {
+        let us = self.stator(q);
+        [q[0] - us[0] - self.offset[0], q[1] - us[1] - self.offset[1]]
+    }
+
+    fn relative_rate(&self, v: &[f64]) -> [f64; 2] {
+        let vs = self.stator(v);
+        [v[0] - vs[0], v[1] - vs[1]]
     }
 
     /// Normal-law impact velocity for point i at rate `rate`.
@@ -381,7 +403,7 @@ impl ForceElement for Contact {
     #[allow(clippy::needless_range_loop)] // 2×2 blocks in index form
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let d = self.relative(s.q);
-        let dd = Self::relative_rate(s.v);
+        let dd = self.relative_rate(s.v);
         let m = self.dofs.len();
         let mut f = [0.0; 2];
         let mut jd = [[0.0; 2]; 2];
@@ -439,23 +461,42 @@ impl ForceElement for Contact {
                 out.dfdv[a * m + b] = jv[a][b];
             }
         }
-        if m == 4 {
-            out.f[2] = -f[0];
-            out.f[3] = -f[1];
+        // the stator (u_s = S q_s) gets −Sᵀf: blocks −J S, −SᵀJ, SᵀJ S
+        for k in 0..m - 2 {
+            out.f[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>();
             for a in 0..2 {
+                let (mut js, mut vs) = (0.0, 0.0);
                 for b in 0..2 {
-                    for (blk, sign) in [((0, 2), -1.0), ((2, 0), -1.0), ((2, 2), 1.0)] {
-                        out.dfdq[(blk.0 + a) * m + blk.1 + b] = sign * jd[a][b];
-                        out.dfdv[(blk.0 + a) * m + blk.1 + b] = sign * jv[a][b];
+                    js += jd[a][b] * self.stator_map(b, k);
+                    vs += jv[a][b] * self.stator_map(b, k);
+                }
+                out.dfdq[a * m + 2 + k] = -js;
+                out.dfdv[a * m + 2 + k] = -vs;
+                let (mut sj, mut sv) = (0.0, 0.0);
+                for b in 0..2 {
+                    sj += self.stator_map(b, k) * jd[b][a];
+                    sv += self.stator_map(b, k) * jv[b][a];
+                }
+                out.dfdq[(2 + k) * m + a] = -sj;
+                out.dfdv[(2 + k) * m + a] = -sv;
+            }
+            for l in 0..m - 2 {
+                let (mut sjs, mut svs) = (0.0, 0.0);
+                for a in 0..2 {
+                    for b in 0..2 {
+                        sjs += self.stator_map(a, k) * jd[a][b] * self.stator_map(b, l);
+                        svs += self.stator_map(a, k) * jv[a][b] * self.stator_map(b, l);
                     }
                 }
+                out.dfdq[(2 + k) * m + 2 + l] = sjs;
+                out.dfdv[(2 + k) * m + 2 + l] = svs;
             }
         }
     }
 
     fn commit(&mut self, s: &ElementState<'_>) {
         let d = self.relative(s.q);
-        let dd = Self::relative_rate(s.v);
+        let dd = self.relative_rate(s.v);
         let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
         for i in 0..self.geometry.points() {
             // the stick state first: it is evaluated with the history of
@@ -495,7 +536,7 @@ impl ForceElement for Contact {
     /// flag (1/0), friction torque on the rotor's spin (N·m).
     fn outputs(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let d = self.relative(s.q);
-        let dd = Self::relative_rate(s.v);
+        let dd = self.relative_rate(s.v);
         let (mut nsum, mut tsum, mut torque) = (0.0, 0.0, 0.0);
         let mut pen = f64::NEG_INFINITY;
         for i in 0..self.geometry.points() {
@@ -616,7 +657,7 @@ mod tests {
         ];
         for law in laws {
             for geom in geoms.clone() {
-                for stator in [None, Some([2, 3])] {
+                for stator in [None, Some([2, 3]), Some([2, usize::MAX])] {
                     for fr in [
                         Friction::Tanh {
                             mu: 0.3,
@@ -637,7 +678,20 @@ mod tests {
                             stiffness: 1e9,
                         },
                     ] {
-                        let mut c = Contact::new("c", [0, 1], stator, geom.clone(), law, fr, 0.02);
+                        // Some([2, MAX]): a pin stator (one axial DOF along 0.8, 0.6)
+                        let pin = stator.is_some_and(|s| s[1] == usize::MAX);
+                        let mut c = Contact::new(
+                            "c",
+                            [0, 1],
+                            stator.filter(|_| !pin),
+                            geom.clone(),
+                            law,
+                            fr,
+                            0.02,
+                        );
+                        if pin {
+                            c = c.on_pin(2, [0.8, 0.6]);
+                        }
                         c.speed_ratio = 1.0;
                         c.impact = vec![0.2; c.geometry.points()];
                         // stick–slip: a step since the last commit, a stick
@@ -654,7 +708,10 @@ mod tests {
                         let r = 1.1e-4;
                         let mut q = vec![r * th.cos(), r * th.sin()];
                         let mut v = vec![0.03, -0.02];
-                        if stator.is_some() {
+                        if pin {
+                            q.push(-1.5e-6);
+                            v.push(0.007);
+                        } else if stator.is_some() {
                             q.extend([1e-6, -2e-6]);
                             v.extend([0.01, 0.004]);
                         }

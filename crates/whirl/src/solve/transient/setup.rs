@@ -50,10 +50,9 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
         sys.dofs.rotor_dof(r, c.node, 0),
         sys.dofs.rotor_dof(r, c.node, 1),
     ];
-    let stator = c.stator.as_ref().map(|b| {
-        let k = model.bodies.iter().position(|x| &x.name == b).unwrap_or(0);
-        [sys.dofs.body_dof(k, 0), sys.dofs.body_dof(k, 1)]
-    });
+    // a body stator moves in (y, z); a pin stator along its axis (tip DOF)
+    let slot = c.stator.as_ref().and_then(|b| model.stator_slot(b));
+    let stator = slot.map(|(k, _)| [sys.dofs.body_dof(k, 0), sys.dofs.body_dof(k, 1)]);
     let stops: Vec<(f64, f64)> = c
         .stops
         .iter()
@@ -112,6 +111,9 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
         friction,
         radius,
     );
+    if let (Some([tip, _]), Some((_, Some(axis)))) = (stator, slot) {
+        el = el.on_pin(tip, axis);
+    }
     el.speed_ratio = model.rotors[r].speed_ratio;
     el.offset = c.offset;
     let normal = el.normal_stiffness();
@@ -420,8 +422,7 @@ impl TransientRun {
             for (i, c) in model.contacts.iter().enumerate() {
                 probes.push(element_probe(i, "normal_force"));
                 probes.push(element_probe(i, "penetration"));
-                if let Some(b) = &c.stator {
-                    let k = model.bodies.iter().position(|x| &x.name == b).unwrap_or(0);
+                if let Some((k, _)) = c.stator.as_ref().and_then(|b| model.stator_slot(b)) {
                     for dir in 0..2 {
                         let d = sys.dofs.body_dof(k, dir);
                         let name = format!("{}.acc", sys.dofs.label(d));
