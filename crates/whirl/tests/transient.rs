@@ -133,3 +133,46 @@ fn a_cancelled_run_stops_as_interrupted() {
     assert_eq!(r.status, RunStatus::Interrupted);
     assert_eq!(r.steps, 0);
 }
+
+#[test]
+fn steady_start_begins_on_the_unbalance_orbit() {
+    // [solver] start = "steady": u(0), v(0) from the linear unbalance
+    // response, so a linear run has no start-up transient — the orbit's z
+    // amplitude over the first revolution equals the steady amplitude |Q_z|
+    // (Newmark's period error at 2100 steps per revolution over one
+    // revolution is ~1e-6 of the phase; amplitude is kept exactly)
+    let mut model = Model::from_file(&example("rub_forms/condition1.toml")).unwrap();
+    let sys = whirl::build_system(&model).unwrap();
+    let w = whirl::rpm_to_rad_s(1682.3);
+    let z = sys.dofs.rotor_dof(0, 10, 1);
+    let amp = whirl::solve::unbalance::UnbalanceSolver::new(&sys)
+        .solve(w)
+        .unwrap()[z]
+        .norm();
+    let s = model.solver.as_mut().unwrap();
+    s.start = whirl::model::StartState::Steady;
+    s.t_end = 60.0 / 1682.3; // one revolution
+    let mut run = whirl::solve::transient::setup::TransientRun::from_model(&model, &sys).unwrap();
+    let r = run.run(&sys).unwrap();
+    let ch = &r
+        .channels
+        .iter()
+        .find(|(p, _)| p.name == "rotor.n10.z")
+        .unwrap()
+        .1;
+    let peak = ch.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    assert!((peak - amp).abs() < 1e-5 * amp, "{peak} vs {amp}");
+    // from rest the first revolution is far from it
+    let s = model.solver.as_mut().unwrap();
+    s.start = whirl::model::StartState::Rest;
+    let mut run = whirl::solve::transient::setup::TransientRun::from_model(&model, &sys).unwrap();
+    let r = run.run(&sys).unwrap();
+    let ch = &r
+        .channels
+        .iter()
+        .find(|(p, _)| p.name == "rotor.n10.z")
+        .unwrap()
+        .1;
+    let peak = ch.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    assert!(peak < 0.5 * amp, "from rest: {peak} vs {amp}");
+}

@@ -20,7 +20,7 @@ mod validate;
 pub use contact::{ContactSpec, FrictionModel, GeometryKind, LawKind, Stop};
 pub use run::{
     Direction, Excitation, ExcitationKind, Initial, Method, ProbeSpec, Quantity, Ramp, Solver,
-    Speed, SpeedTable,
+    Speed, SpeedTable, StartState,
 };
 
 use serde::{Deserialize, Serialize};

@@ -46,6 +46,18 @@ pub struct SpeedTable {
     pub rpm: Vec<f64>,
 }
 
+/// Initial state of a transient run.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum StartState {
+    /// At rest, undeformed (plus `[[initial]]`).
+    #[default]
+    Rest,
+    /// On the linear steady state at the initial speed: the unbalance
+    /// response plus the static deflection under gravity (plus `[[initial]]`).
+    Steady,
+}
+
 /// Integrator of a transient run.
 #[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -73,6 +85,9 @@ pub struct Solver {
     pub method: Method,
     /// End time, s.
     pub t_end: f64,
+    /// Initial state (default rest).
+    #[serde(default)]
+    pub start: StartState,
     /// Time step, s (fixed-step methods; required for them).
     #[serde(default)]
     pub dt: Option<f64>,

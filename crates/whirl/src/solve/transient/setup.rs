@@ -10,6 +10,7 @@ use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw
 use crate::forces::ForceElement;
 use crate::model::{
     Direction, ExcitationKind, FrictionModel, GeometryKind, LawKind, Method, Model, Quantity,
+    StartState,
 };
 use crate::system::excitation::{HalfSine, Harmonic};
 use crate::system::speed::SpeedProfile;
@@ -123,6 +124,37 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
         }
     }
     el
+}
+
+/// The linear steady state at spin speed `w` (rad/s): u(t) = Re(Q e^{iω_e t})
+/// of the unbalance response at t = 0, u = Re Q, v = −ω_e Im Q (ω_e = r·w
+/// the unbalances' excitation frequency), plus the static deflection under
+/// gravity (with the supports at zero speed).
+fn steady_state(sys: &System, w: f64) -> Result<(Vec<f64>, Vec<f64>), InputError> {
+    let fail = |e: SolveError| {
+        err(
+            "solver.start",
+            format!("the steady state at the initial speed cannot be computed: {e}"),
+        )
+    };
+    let n = sys.n();
+    let (mut u, mut v) = (vec![0.0; n], vec![0.0; n]);
+    if !sys.unbalances.is_empty() {
+        let we = sys.unbalances[0].speed_ratio * w;
+        let mut solver = crate::solve::unbalance::UnbalanceSolver::new(sys);
+        let q = solver.solve(w).map_err(fail)?;
+        for i in 0..n {
+            u[i] = q[i].re;
+            v[i] = -we * q[i].im;
+        }
+    }
+    if sys.gravity.iter().any(|&g| g != 0.0) {
+        let st = crate::solve::statics::static_deflection(sys).map_err(fail)?;
+        for (ui, x) in u.iter_mut().zip(&st.displacement) {
+            *ui += x;
+        }
+    }
+    Ok((u, v))
 }
 
 fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
@@ -449,17 +481,18 @@ impl TransientRun {
             }
         }
 
-        let initial = if model.initial.is_empty() {
-            None
-        } else {
-            let (mut u0, mut v0) = (vec![0.0; sys.n()], vec![0.0; sys.n()]);
+        let mut initial = match s.start {
+            StartState::Rest => None,
+            StartState::Steady => Some(steady_state(sys, speed.omega(0.0))?),
+        };
+        if !model.initial.is_empty() {
+            let (u0, v0) = initial.get_or_insert_with(|| (vec![0.0; sys.n()], vec![0.0; sys.n()]));
             for x in &model.initial {
                 let d = dof(model, sys, &x.rotor, x.node, &x.body, x.direction.index());
                 u0[d] += x.displacement;
                 v0[d] += x.velocity;
             }
-            Some((u0, v0))
-        };
+        }
         Ok(TransientRun {
             integrator,
             loads,
