@@ -234,51 +234,21 @@ fn write_outputs(
     Ok(())
 }
 
-/// Per contact whose normal force is recorded: contact fraction (of the
-/// recorded time), impacts (contact onsets), longest contact, max and mean
-/// normal force while in contact — from the recorded samples, so as fine
-/// as the recording.
+/// Per contact: contact fraction (of the observed time, from
+/// `record_from` on), impacts (contact onsets), longest contact, max and mean
+/// normal force while in contact — accumulated by the integrator at every
+/// step, whatever is recorded.
 fn contact_statistics(r: &TransientResult) -> serde_json::Map<String, serde_json::Value> {
     let mut out = serde_json::Map::new();
-    for (p, c) in &r.channels {
-        let (ProbeKind::Element { .. }, Some(name)) =
-            (p.kind, p.name.strip_suffix(".normal_force"))
-        else {
-            continue;
-        };
-        let t = &r.t;
-        let (mut in_time, mut total, mut impacts) = (0.0, 0.0, 0usize);
-        let (mut longest, mut current, mut fmax, mut fsum, mut nin) =
-            (0.0f64, 0.0, 0.0f64, 0.0, 0usize);
-        for i in 0..c.len() {
-            let touching = c[i] > 0.0;
-            if touching {
-                if i == 0 || c[i - 1] <= 0.0 {
-                    impacts += 1;
-                    current = 0.0;
-                }
-                fmax = fmax.max(c[i]);
-                fsum += c[i];
-                nin += 1;
-            }
-            if i + 1 < c.len() {
-                let dt = t[i + 1] - t[i];
-                total += dt;
-                if touching && c[i + 1] > 0.0 {
-                    in_time += dt;
-                    current += dt;
-                    longest = longest.max(current);
-                }
-            }
-        }
+    for c in &r.contact_stats {
         out.insert(
-            name.to_string(),
+            c.name.clone(),
             json!({
-                "contact_fraction": if total > 0.0 { in_time / total } else { 0.0 },
-                "impacts": impacts,
-                "longest_contact_s": longest,
-                "max_normal_force_n": fmax,
-                "mean_normal_force_in_contact_n": if nin > 0 { fsum / nin as f64 } else { 0.0 },
+                "contact_fraction": c.fraction(),
+                "impacts": c.impacts,
+                "longest_contact_s": c.longest,
+                "max_normal_force_n": c.max_normal,
+                "mean_normal_force_in_contact_n": c.mean_normal(),
             }),
         );
     }

@@ -47,3 +47,26 @@ fn paper001_case7_four_point_rub_excites_odd_harmonics() {
 fn paper001_fixed_point_rub_cascade_subharmonics_grow_with_speed() {
     assert_case("paper001_fixed_point_cascade");
 }
+
+#[test]
+fn contact_statistics_are_per_step_whatever_is_recorded() {
+    // summary.json's contact statistics come from the integrator's accepted
+    // steps, not from the recorded samples: recording every 7th step gives
+    // identical statistics
+    use whirl::model::Model;
+    use whirl::solve::transient::setup::TransientRun;
+    let mut model = Model::from_file(&crate::common::example("rub_forms/case1.toml")).unwrap();
+    let sys = whirl::build_system(&model).unwrap();
+    let stats = |m: &Model| {
+        let mut run = TransientRun::from_model(m, &sys).unwrap();
+        run.run(&sys).unwrap().contact_stats
+    };
+    let every = stats(&model);
+    assert_eq!(every.len(), 1);
+    assert!(
+        every[0].impacts > 0 && every[0].max_normal > 0.0,
+        "{every:?}"
+    );
+    model.solver.as_mut().unwrap().record_every = Some(7);
+    assert_eq!(stats(&model), every);
+}

@@ -325,6 +325,7 @@ pub fn dopri5(
     for el in elements.iter_mut() {
         commit_element(el.as_mut(), &u, &v, 0.0, sp(0.0), &mut rhs);
     }
+    rec.observe(0.0, 0.0, &u, &v, sp(0.0), elements);
     rec.push(0.0, 0.0, &u, &v, &a, sp(0.0), elements);
     let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
     let (mut ui, mut vi, mut ai) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -498,6 +499,7 @@ pub fn dopri5(
         for el in elements.iter_mut() {
             commit_element(el.as_mut(), &u, &v, t, sp(t), &mut rhs);
         }
+        rec.observe(t, taken, &u, &v, sp(t), elements);
         steps += 1;
         if o.output_dt.is_none() {
             rec.push(t, 0.0, &u, &v, &a, sp(t), elements);
@@ -507,10 +509,11 @@ pub fn dopri5(
         }
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
-    let (times, channels) = rec.finish();
+    let (times, channels, contact_stats) = rec.finish();
     Ok(TransientResult {
         t: times,
         channels,
+        contact_stats,
         status,
         diagnosis,
         steps,

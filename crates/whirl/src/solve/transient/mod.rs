@@ -174,6 +174,78 @@ impl Loads {
     }
 }
 
+/// Contact statistics of one element with a `normal_force` output,
+/// accumulated at every accepted step from `record_from` on (whatever is
+/// recorded): a step counts as in contact when the contact is closed at its
+/// end (exact for the fixed-step methods' grid; the adaptive method locates
+/// onsets and separations as step ends).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ContactStats {
+    /// Element name.
+    pub name: String,
+    /// Observed time, s.
+    pub observed: f64,
+    /// Time in contact, s.
+    pub in_contact: f64,
+    /// Contact onsets (a contact closed at the first observation counts).
+    pub impacts: usize,
+    /// Longest uninterrupted contact, s.
+    pub longest: f64,
+    /// Largest normal force, N.
+    pub max_normal: f64,
+    /// ∫N dt over the contact time, N·s.
+    pub impulse: f64,
+    current: f64,
+    touching: bool,
+    started: bool,
+}
+
+impl ContactStats {
+    /// Share of the observed time in contact.
+    pub fn fraction(&self) -> f64 {
+        if self.observed > 0.0 {
+            self.in_contact / self.observed
+        } else {
+            0.0
+        }
+    }
+
+    /// Mean normal force while in contact, N.
+    pub fn mean_normal(&self) -> f64 {
+        if self.in_contact > 0.0 {
+            self.impulse / self.in_contact
+        } else {
+            0.0
+        }
+    }
+
+    /// One accepted step of length h ending with normal force `normal`.
+    fn step(&mut self, h: f64, normal: f64) {
+        let touching = normal > 0.0;
+        if touching && (!self.touching || !self.started) {
+            self.impacts += 1;
+            self.current = 0.0;
+        }
+        if touching {
+            self.max_normal = self.max_normal.max(normal);
+        }
+        if self.started {
+            self.observed += h;
+            if touching {
+                self.in_contact += h;
+                self.current += h;
+                self.longest = self.longest.max(self.current);
+                self.impulse += h * normal;
+            }
+        }
+        self.touching = touching;
+        self.started = true;
+    }
+}
+
+/// Sample times, channels (paired with their probes) and contact statistics.
+pub(crate) type Recorded = (Vec<f64>, Vec<(Probe, Vec<f64>)>, Vec<ContactStats>);
+
 /// Collects probe samples during a run (capacity reserved up front, and
 /// element-output scratch allocated once, so recording does not allocate
 /// inside the step loop except when a reserved buffer must grow).
@@ -181,6 +253,8 @@ impl Loads {
 pub(crate) struct Recorder<'a> {
     probes: &'a [Probe],
     from: f64,
+    /// Per-step contact statistics: (element, output index of `normal_force`, stats).
+    stats: Vec<(usize, usize, ContactStats)>,
     /// Sample times.
     pub times: Vec<f64>,
     /// One column per probe.
@@ -224,9 +298,28 @@ impl<'a> Recorder<'a> {
                 });
             }
         }
+        let stats = elements
+            .iter()
+            .enumerate()
+            .filter_map(|(e, el)| {
+                let k = el
+                    .output_names()
+                    .iter()
+                    .position(|o| o.ends_with(".normal_force"))?;
+                Some((
+                    e,
+                    k,
+                    ContactStats {
+                        name: el.name().to_string(),
+                        ..ContactStats::default()
+                    },
+                ))
+            })
+            .collect();
         Ok(Recorder {
             probes,
             from,
+            stats,
             times: Vec::with_capacity(capacity),
             cols: probes
                 .iter()
@@ -293,11 +386,78 @@ impl<'a> Recorder<'a> {
         }
     }
 
-    /// The recorded channels, paired with their probes.
-    pub(crate) fn finish(self) -> (Vec<f64>, Vec<(Probe, Vec<f64>)>) {
+    /// Contact statistics after an accepted step of length h ending at t,
+    /// with the state in global order (u, v).
+    pub(crate) fn observe(
+        &mut self,
+        t: f64,
+        h: f64,
+        u: &[f64],
+        v: &[f64],
+        spin: (f64, f64),
+        elements: &[Box<dyn ForceElement>],
+    ) {
+        for s in 0..self.stats.len() {
+            let e = self.stats[s].0;
+            for (l, &d) in elements[e].dofs().iter().enumerate() {
+                self.eq[e][l] = u[d];
+                self.ev[e][l] = v[d];
+            }
+        }
+        self.observe_gathered(t, h, spin, elements);
+    }
+
+    /// As [`Recorder::observe`], with each element's local state given
+    /// (q[e], v[e]) — the implicit integrator keeps them in its own order.
+    pub(crate) fn observe_local(
+        &mut self,
+        t: f64,
+        h: f64,
+        q: &[Vec<f64>],
+        v: &[Vec<f64>],
+        spin: (f64, f64),
+        elements: &[Box<dyn ForceElement>],
+    ) {
+        for s in 0..self.stats.len() {
+            let e = self.stats[s].0;
+            self.eq[e].copy_from_slice(&q[e]);
+            self.ev[e].copy_from_slice(&v[e]);
+        }
+        self.observe_gathered(t, h, spin, elements);
+    }
+
+    fn observe_gathered(
+        &mut self,
+        t: f64,
+        h: f64,
+        spin: (f64, f64),
+        elements: &[Box<dyn ForceElement>],
+    ) {
+        // from record_from on (a step ending within round-off of it starts)
+        if t + 1e-12 * h.max(1e-300) < self.from {
+            return;
+        }
+        for (e, k, st) in self.stats.iter_mut() {
+            elements[*e].outputs(
+                &ElementState {
+                    t,
+                    phi: spin.0,
+                    omega: spin.1,
+                    q: &self.eq[*e],
+                    v: &self.ev[*e],
+                },
+                &mut self.eout[*e],
+            );
+            st.step(h, self.eout[*e][*k]);
+        }
+    }
+
+    /// The recorded channels, paired with their probes, and the contact statistics.
+    pub(crate) fn finish(self) -> Recorded {
         (
             self.times,
             self.probes.iter().cloned().zip(self.cols).collect(),
+            self.stats.into_iter().map(|(_, _, s)| s).collect(),
         )
     }
 }
@@ -629,6 +789,8 @@ pub struct TransientResult {
     pub t: Vec<f64>,
     /// One column per probe.
     pub channels: Vec<(Probe, Vec<f64>)>,
+    /// Per-step statistics of every contact element (from `record_from` on).
+    pub contact_stats: Vec<ContactStats>,
     /// How the run ended.
     pub status: RunStatus,
     /// For a run that did not complete: when, where and why, with advice.

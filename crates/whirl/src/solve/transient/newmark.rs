@@ -530,6 +530,7 @@ pub fn newmark(
     if m > 0 {
         // history starts at the initial state (contact already closed, stick anchor)
         commit(elements, &mut cond, &u, &v, 0.0, phi, w);
+        rec.observe_local(0.0, 0.0, &cond.el.q, &cond.el.v, (phi, w), elements);
     }
 
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
@@ -702,6 +703,7 @@ pub fn newmark(
         done = k;
         if m > 0 {
             commit(elements, &mut cond, &u, &v, t, phi, w);
+            rec.observe_local(t, h, &cond.el.q, &cond.el.v, (phi, w), elements);
         }
         if k % opts.record_every == 0 {
             if ident {
@@ -743,10 +745,11 @@ pub fn newmark(
     .iter()
     .fold(0.0f64, |m, x| m.max(x.abs()));
     let resid = (w_in + w_nl - (dk + dp + w_diss + w_circ)).abs();
-    let (times, channels) = rec.finish();
+    let (times, channels, contact_stats) = rec.finish();
     Ok(TransientResult {
         t: times,
         channels,
+        contact_stats,
         status,
         diagnosis,
         steps: done,

@@ -210,6 +210,7 @@ pub fn rk4(
     for el in elements.iter_mut() {
         commit_element(el.as_mut(), &u, &v, 0.0, sp(0.0), &mut rhs);
     }
+    rec.observe(0.0, 0.0, &u, &v, sp(0.0), elements);
     rec.push(0.0, 1e-12 * h, &u, &v, &acc, sp(0.0), elements);
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
     let (mut status, mut diagnosis, mut done) = (RunStatus::Completed, None, 0usize);
@@ -268,6 +269,7 @@ pub fn rk4(
         for el in elements.iter_mut() {
             commit_element(el.as_mut(), &u, &v, t + h, sp(t + h), &mut rhs);
         }
+        rec.observe(t + h, h, &u, &v, sp(t + h), elements);
         if (k + 1) % opts.record_every == 0 {
             if probes.iter().any(|p| p.kind == ProbeKind::Acceleration) {
                 rhs.eval(elements, t + h, &u, &v, &mut acc);
@@ -277,10 +279,11 @@ pub fn rk4(
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
     rhs.eval(elements, done as f64 * h, &u, &v, &mut acc);
-    let (times, channels) = rec.finish();
+    let (times, channels, contact_stats) = rec.finish();
     Ok(TransientResult {
         t: times,
         channels,
+        contact_stats,
         status,
         diagnosis,
         steps: done,
