@@ -70,3 +70,46 @@ fn contact_statistics_are_per_step_whatever_is_recorded() {
     model.solver.as_mut().unwrap().record_every = Some(7);
     assert_eq!(stats(&model), every);
 }
+
+#[test]
+fn rub_classification_of_paper001_cases() {
+    // issue 5: case 3 is full annular rub, case 1 partial (after the
+    // impulse at 61.5 revolutions) then none, the four-point case 7 partial
+    use whirl::model::Model;
+    use whirl::signal::{classify_rub, RubForm};
+    use whirl::solve::transient::setup::TransientRun;
+    let rev = 60.0 / 1682.3;
+    let run = |name: &str, contact: &str| {
+        let model = Model::from_file(&crate::common::example(name)).unwrap();
+        let sys = whirl::build_system(&model).unwrap();
+        let r = TransientRun::from_model(&model, &sys)
+            .unwrap()
+            .run(&sys)
+            .unwrap();
+        let ch = r
+            .channels
+            .iter()
+            .find(|(p, _)| p.name == format!("{contact}.normal_force"))
+            .unwrap()
+            .1
+            .clone();
+        (r.t, ch)
+    };
+    let window = |t: &[f64], x: &[f64], from_rev: f64, to_rev: f64| {
+        let (a, b) = (from_rev * rev, to_rev * rev);
+        let s: Vec<f64> = t
+            .iter()
+            .zip(x)
+            .filter(|(t, _)| **t >= a && **t < b)
+            .map(|(_, x)| *x)
+            .collect();
+        classify_rub(&s, to_rev - from_rev, 0.99)
+    };
+    let (t, n) = run("rub_forms/case3.toml", "rub");
+    assert_eq!(window(&t, &n, 90.0, 100.0).form, RubForm::Full);
+    let (t, n) = run("rub_forms/case1.toml", "rub");
+    assert_eq!(window(&t, &n, 61.0, 66.0).form, RubForm::Partial);
+    assert_eq!(window(&t, &n, 90.0, 100.0).form, RubForm::None);
+    let (t, n) = run("rub_forms/case7.toml", "pin2");
+    assert_eq!(window(&t, &n, 60.0, 100.0).form, RubForm::Partial);
+}

@@ -1,17 +1,26 @@
-//! Signal analysis on plain slices (no knowledge of models or solvers):
-//! so far the one-sided amplitude spectrum with window choice and peak
-//! lookup in orders of the running speed, the amplitude of one spectral
-//! line, and once-per-revolution Poincaré sections with period detection
-//! ([`poincare`]). (Issue 5 extends this module: full spectrum, waterfall,
-//! orbits, bifurcation diagrams, rub classification.)
+//! Signal analysis on plain slices (no knowledge of models or solvers): the
+//! one-sided amplitude spectrum with window choice, the amplitude and phasor
+//! of one spectral line, the full spectrum of a lateral pair ([`full`]),
+//! orbit metrics ([`orbit`]), once-per-revolution Poincaré sections with
+//! period detection ([`poincare`]) and rub classification ([`rub`]).
+//! (Issue 5 goes on: peak labelling in orders, waterfalls, bifurcation
+//! diagrams.)
 
+pub mod full;
+pub mod orbit;
 pub mod poincare;
+pub mod rub;
+
+pub use full::{full_spectrum, FullSpectrum};
+pub use orbit::{angular_momentum, ellipse, max_radius, orbit_ellipse, Ellipse};
+pub use rub::{classify_rub, RubClass, RubForm};
 
 pub use poincare::{
     detect_period, interpolate, period_mismatch, poincare_samples, spread, Interpolation,
     Periodicity,
 };
 
+use num_complex::Complex64;
 use realfft::RealFftPlanner;
 
 /// Window applied before the FFT.
@@ -105,29 +114,37 @@ impl Spectrum {
 /// the other components leak into it by about their amplitude over the
 /// number of periods. NaN for fewer than 2 samples.
 pub fn line_amplitude(x: &[f64], dt: f64, f: f64) -> f64 {
+    if f == 0.0 {
+        return line_phasor(x, dt, f).re;
+    }
+    line_phasor(x, dt, f).norm()
+}
+
+/// Complex amplitude A of the line at `f` (Hz), x ≈ Re(A e^{2πi f t}) with
+/// t = k·dt from the first sample — the single-bin DFT behind
+/// [`line_amplitude`], with its phase (for f = 0: the mean, real). NaN for
+/// fewer than 2 samples.
+pub fn line_phasor(x: &[f64], dt: f64, f: f64) -> Complex64 {
     let n = x.len();
     if n < 2 {
-        return f64::NAN;
+        return Complex64::new(f64::NAN, f64::NAN);
     }
     if f == 0.0 {
-        return x.iter().sum::<f64>() / n as f64;
+        return Complex64::new(x.iter().sum::<f64>() / n as f64, 0.0);
     }
     // e^{−2πi f k dt} by recurrence, re-anchored every 1024 samples so that
     // round-off does not accumulate
-    let step = num_complex::Complex64::from_polar(1.0, -std::f64::consts::TAU * f * dt);
-    let mut ph = num_complex::Complex64::new(1.0, 0.0);
-    let mut acc = num_complex::Complex64::new(0.0, 0.0);
+    let step = Complex64::from_polar(1.0, -std::f64::consts::TAU * f * dt);
+    let mut ph = Complex64::new(1.0, 0.0);
+    let mut acc = Complex64::new(0.0, 0.0);
     for (k, &v) in x.iter().enumerate() {
         acc += v * ph;
         ph *= step;
         if k % 1024 == 1023 {
-            ph = num_complex::Complex64::from_polar(
-                1.0,
-                -std::f64::consts::TAU * f * dt * (k + 1) as f64,
-            );
+            ph = Complex64::from_polar(1.0, -std::f64::consts::TAU * f * dt * (k + 1) as f64);
         }
     }
-    2.0 * acc.norm() / n as f64
+    2.0 * acc / n as f64
 }
 
 #[cfg(test)]

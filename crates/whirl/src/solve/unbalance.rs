@@ -32,29 +32,7 @@ pub struct NodeResponse {
     pub z: Vec<C64>,
 }
 
-/// Orbit ellipse of a harmonic lateral motion.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Ellipse {
-    /// Semi-major axis, m.
-    pub major: f64,
-    /// Semi-minor axis, m.
-    pub minor: f64,
-    /// Forward (true) or backward whirl.
-    pub forward: bool,
-}
-
-/// Orbit ellipse of (y, z) = Re((Y, Z) e^{iΩt}): a_f = |Y + iZ|/2,
-/// a_b = |Y − iZ|/2, major = a_f + a_b, minor = |a_f − a_b|.
-pub fn ellipse(y: C64, z: C64) -> Ellipse {
-    let i = C64::new(0.0, 1.0);
-    let af = (y + i * z).norm() / 2.0;
-    let ab = (y - i * z).norm() / 2.0;
-    Ellipse {
-        major: af + ab,
-        minor: (af - ab).abs(),
-        forward: af >= ab,
-    }
-}
+pub use crate::signal::orbit::{ellipse, Ellipse};
 
 /// Unbalance response over a speed grid.
 #[derive(Debug, Clone, Serialize)]
