@@ -16,8 +16,8 @@ pub use orbit::{angular_momentum, ellipse, max_radius, orbit_ellipse, Ellipse};
 pub use rub::{classify_rub, RubClass, RubForm};
 
 pub use poincare::{
-    detect_period, interpolate, period_mismatch, poincare_samples, spread, Interpolation,
-    Periodicity,
+    detect_period, interpolate, period_mismatch, poincare_by_angle, poincare_samples, spread,
+    Interpolation, Periodicity,
 };
 
 use num_complex::Complex64;

@@ -78,6 +78,48 @@ pub fn poincare_samples(
     out
 }
 
+/// Poincaré samples of `x` at varying speed: the times where the spin angle
+/// `phi` (sampled with `x` at t0 + k·dt, non-decreasing) passes
+/// `phase` + 2πj, each located by inverse interpolation of `phi` between its
+/// two neighbouring samples (exact at constant speed; O(Ω̇·dt²) in angle
+/// during a run-up), then `x` read there by `interp`. Returns (times,
+/// values) in time order; empty for mismatched lengths or < 2 samples.
+pub fn poincare_by_angle(
+    x: &[f64],
+    phi: &[f64],
+    t0: f64,
+    dt: f64,
+    phase: f64,
+    interp: Interpolation,
+) -> (Vec<f64>, Vec<f64>) {
+    let (mut ts, mut xs) = (Vec::new(), Vec::new());
+    if x.len() != phi.len() || x.len() < 2 || dt.is_nan() || dt <= 0.0 {
+        return (ts, xs);
+    }
+    let tau = std::f64::consts::TAU;
+    // next crossing index j: the smallest with phase + 2πj ≥ φ(0)
+    let mut j = ((phi[0] - phase) / tau).ceil();
+    for k in 0..phi.len() - 1 {
+        loop {
+            let target = phase + j * tau;
+            if target > phi[k + 1] {
+                break;
+            }
+            let span = phi[k + 1] - phi[k];
+            let f = if span > 0.0 {
+                ((target - phi[k]) / span).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let t = t0 + (k as f64 + f) * dt;
+            ts.push(t);
+            xs.push(interpolate(x, t0, dt, t, interp));
+            j += 1.0;
+        }
+    }
+    (ts, xs)
+}
+
 /// Outcome of [`detect_period`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Periodicity {
@@ -276,5 +318,28 @@ mod tests {
         let p = [1.0, 1.0 + 1e-13, 1.0 - 1e-13, 1.0];
         assert_eq!(detect_period(&p, 1, 1e-2, 0.0), Periodicity::Unresolved);
         assert_eq!(detect_period(&p, 1, 1e-2, 1.0), Periodicity::Period(1));
+    }
+
+    #[test]
+    fn sections_by_spin_angle_during_a_run_up() {
+        // φ = ω0 t + ½αt², x = cos φ + 0.3 (a synchronous unit component on
+        // an offset): at every φ = 2πj the section reads 1.3 whatever the
+        // speed; the section times satisfy φ(t_j) = 2πj
+        let (w0, alpha, dt) = (50.0, 400.0, 1e-4);
+        let n = 20_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let phi: Vec<f64> = t.iter().map(|t| w0 * t + 0.5 * alpha * t * t).collect();
+        let x: Vec<f64> = phi.iter().map(|p| p.cos() + 0.3).collect();
+        let (ts, xs) = poincare_by_angle(&x, &phi, 0.0, dt, 0.0, Interpolation::Cubic);
+        let revs = (phi[n - 1] / std::f64::consts::TAU).floor() as usize + 1;
+        assert_eq!(xs.len(), revs);
+        for (j, (t, v)) in ts.iter().zip(&xs).enumerate() {
+            let exact =
+                (-w0 + (w0 * w0 + 2.0 * alpha * std::f64::consts::TAU * j as f64).sqrt()) / alpha;
+            // linear inverse of a quadratic φ: |Δt| ≤ α dt²/(8 Ω) ≈ 1e-8 s
+            assert!((t - exact).abs() < 2e-8, "rev {j}: {t} vs {exact}");
+            // x at a slightly wrong time: |Δx| ≤ Ω |Δt| + cubic error ≈ 1e-6
+            assert!((v - 1.3).abs() < 5e-6, "rev {j}: {v}");
+        }
     }
 }
