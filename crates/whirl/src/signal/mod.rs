@@ -2,18 +2,22 @@
 //! one-sided amplitude spectrum with window choice, the amplitude and phasor
 //! of one spectral line, the full spectrum of a lateral pair ([`full`]),
 //! orbit metrics ([`orbit`]), once-per-revolution Poincaré sections with
-//! period detection ([`poincare`]) and rub classification ([`rub`]).
-//! (Issue 5 goes on: peak labelling in orders, waterfalls, bifurcation
-//! diagrams.)
+//! period detection ([`poincare`]), peaks labelled in orders and
+//! combination lines ([`peaks`]), waterfalls of sliding windows
+//! ([`waterfall`]) and rub classification ([`rub`]).
 
 pub mod full;
 pub mod orbit;
+pub mod peaks;
 pub mod poincare;
 pub mod rub;
+pub mod waterfall;
 
 pub use full::{full_spectrum, FullSpectrum};
 pub use orbit::{angular_momentum, ellipse, max_radius, orbit_ellipse, Ellipse};
+pub use peaks::{find_peaks, label_peaks, order_of, Peak};
 pub use rub::{classify_rub, RubClass, RubForm};
+pub use waterfall::{waterfall, Slice};
 
 pub use poincare::{
     detect_period, interpolate, period_mismatch, poincare_by_angle, poincare_samples, spread,
