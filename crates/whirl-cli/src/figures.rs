@@ -156,3 +156,232 @@ pub fn unbalance(r: &UnbalanceResponse, peaks: &[Peak]) -> Figure {
         .with_panel(amp)
         .with_panel(ph)
 }
+
+/// Envelope-preserving decimation for plotting: at most `2·buckets` points,
+/// the min and max of each bucket in time order (a 178 000-sample record
+/// draws as its visible envelope, fast).
+fn decimate(t: &[f64], x: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = t.len().min(x.len());
+    if n <= 2 * buckets {
+        return (t[..n].to_vec(), x[..n].to_vec());
+    }
+    let (mut tt, mut xx) = (
+        Vec::with_capacity(2 * buckets),
+        Vec::with_capacity(2 * buckets),
+    );
+    for b in 0..buckets {
+        let (a, e) = (
+            b * n / buckets,
+            ((b + 1) * n / buckets).max(b * n / buckets + 1),
+        );
+        let (mut lo, mut hi) = (a, a);
+        for k in a..e {
+            if x[k] < x[lo] {
+                lo = k;
+            }
+            if x[k] > x[hi] {
+                hi = k;
+            }
+        }
+        for k in if lo <= hi { [lo, hi] } else { [hi, lo] } {
+            tt.push(t[k]);
+            xx.push(x[k]);
+        }
+    }
+    (tt, xx)
+}
+
+/// What the transient figures need besides the result.
+pub struct TransientContext {
+    /// Running speed of the steady part, rpm (None: not constant).
+    pub rpm: Option<f64>,
+    /// The lateral pair drawn as the orbit (channel names y, z).
+    pub orbit: Option<(String, String)>,
+    /// Stator boundary for the orbit: annular clearances (m) and flat stops
+    /// (angle rad, clearance m).
+    pub circles: Vec<f64>,
+    /// Flat stops (angle rad, clearance m).
+    pub stops: Vec<(f64, f64)>,
+}
+
+/// Paper 001's layout of a rub run, one figure each: time waveform,
+/// amplitude spectrum (peaks labelled in orders of the running speed),
+/// orbit (with the stator boundary), normal contact forces, stator
+/// accelerations. Figures without data are left out.
+pub fn transient(
+    r: &whirl::solve::transient::TransientResult,
+    ctx: &TransientContext,
+) -> Vec<(&'static str, Figure)> {
+    use whirl::signal::{amplitude_spectrum, find_peaks, label_peaks, Window};
+    use whirl::solve::transient::ProbeKind;
+    let t = &r.t;
+    let mut figs = Vec::new();
+    let chan = |name: &str| {
+        r.channels
+            .iter()
+            .find(|(p, _)| p.name == name)
+            .map(|(_, c)| c)
+    };
+    // waveform: the orbit pair, else every displacement channel (≤ 4)
+    let disp: Vec<&(whirl::solve::transient::Probe, Vec<f64>)> = match &ctx.orbit {
+        Some((y, z)) => r
+            .channels
+            .iter()
+            .filter(|(p, _)| &p.name == y || &p.name == z)
+            .collect(),
+        None => r
+            .channels
+            .iter()
+            .filter(|(p, _)| p.kind == ProbeKind::Displacement)
+            .take(4)
+            .collect(),
+    };
+    if !disp.is_empty() && t.len() > 1 {
+        let mut p = Panel::new("Time waveform", "time [s]", "displacement [m]");
+        for (pr, c) in &disp {
+            let (tt, xx) = decimate(t, c, 2000);
+            p = p.with_series(Series::line(pr.name.clone(), tt, xx));
+        }
+        figs.push((
+            "waveform",
+            Figure::new("whirl simulate: time waveform").with_panel(p),
+        ));
+        // spectrum of the second half (the steady part after the start)
+        let a = t.len() / 2;
+        let dt = (t[t.len() - 1] - t[a]) / (t.len() - 1 - a).max(1) as f64;
+        let mut p = Panel::new(
+            "Amplitude spectrum (Hann, second half of the record)",
+            "frequency [Hz]",
+            "amplitude [m]",
+        )
+        .log_y();
+        let f_rot = ctx.rpm.map(|rpm| rpm / 60.0);
+        let fmax = f_rot.map_or(0.5 / dt, |f| (10.0 * f).min(0.5 / dt));
+        for (k, (pr, c)) in disp.iter().enumerate() {
+            let s = amplitude_spectrum(&c[a..], dt, Window::Hann);
+            let keep: Vec<usize> = (1..s.freq.len()).filter(|&i| s.freq[i] <= fmax).collect();
+            let top = keep.iter().map(|&i| s.amp[i]).fold(0.0, f64::max);
+            // floor the log axis 6 decades below the top
+            let xs = keep.iter().map(|&i| s.freq[i]).collect();
+            let ys = keep.iter().map(|&i| s.amp[i].max(top * 1e-6)).collect();
+            p = p.with_series(Series::line(pr.name.clone(), xs, ys));
+            if k == 0 {
+                if let Some(f1) = f_rot {
+                    let df = s.freq.get(1).copied().unwrap_or(0.0);
+                    let mut peaks = find_peaks(&s, 1e-4, 8);
+                    peaks.retain(|pk| pk.freq <= fmax);
+                    // orders up to quarters (1/2×, 1/3×, 1/4×, 3/2×…), within 1.5 bins
+                    label_peaks(&mut peaks, f1, 4, 1.5 * df, None);
+                    for pk in peaks.iter().filter(|pk| !pk.label.is_empty()) {
+                        p = p.with_marker(Marker::new(pk.freq, pk.amp, pk.label.clone()));
+                    }
+                }
+            }
+        }
+        figs.push((
+            "spectrum",
+            Figure::new("whirl simulate: amplitude spectrum").with_panel(p),
+        ));
+    }
+    // orbit over the last fifth of the record, with the stator boundary
+    if let Some((yn, zn)) = &ctx.orbit {
+        if let (Some(y), Some(z)) = (chan(yn), chan(zn)) {
+            let a = 4 * y.len() / 5;
+            let mut p = Panel::new(
+                "Orbit (last fifth of the record)",
+                format!("{yn} [m]"),
+                format!("{zn} [m]"),
+            )
+            .with_series(Series::line("orbit", y[a..].to_vec(), z[a..].to_vec()));
+            let mut reach = whirl::signal::max_radius(&y[a..], &z[a..]);
+            let th: Vec<f64> = (0..=360).map(|k| (k as f64).to_radians()).collect();
+            for &c in &ctx.circles {
+                reach = reach.max(c);
+                p = p.with_series(
+                    Series::dashed(
+                        format!("clearance {c:.3e} m"),
+                        th.iter().map(|a| c * a.cos()).collect(),
+                        th.iter().map(|a| c * a.sin()).collect(),
+                    )
+                    .with_color(6),
+                );
+            }
+            for &(ang, c) in &ctx.stops {
+                reach = reach.max(c);
+                // the stop's face: a segment normal to its direction
+                let (e, s) = ([ang.cos(), ang.sin()], [-ang.sin(), ang.cos()]);
+                let h = 0.6 * c;
+                p = p.with_series(
+                    Series::line(
+                        format!("stop {:.0}°", ang.to_degrees()),
+                        vec![c * e[0] - h * s[0], c * e[0] + h * s[0]],
+                        vec![c * e[1] - h * s[1], c * e[1] + h * s[1]],
+                    )
+                    .with_color(6),
+                );
+            }
+            let m = 1.1 * reach.max(1e-12);
+            p = p.with_x_range(-m, m).with_y_range(-m, m);
+            figs.push((
+                "orbit",
+                Figure::new("whirl simulate: orbit")
+                    .with_panel(p)
+                    .with_size(900, 900),
+            ));
+        }
+    }
+    // contact forces and stator accelerations
+    for (name, title, suffix, unit) in [
+        (
+            "contact_force",
+            "Normal contact force",
+            ".normal_force",
+            "force [N]",
+        ),
+        (
+            "stator_acceleration",
+            "Stator acceleration",
+            ".acc",
+            "acceleration [m/s²]",
+        ),
+    ] {
+        let chans: Vec<_> = r
+            .channels
+            .iter()
+            .filter(|(p, _)| p.name.ends_with(suffix))
+            .collect();
+        if chans.is_empty() || t.len() < 2 {
+            continue;
+        }
+        let mut p = Panel::new(title, "time [s]", unit);
+        for (pr, c) in chans {
+            let (tt, xx) = decimate(t, c, 2000);
+            p = p.with_series(Series::line(pr.name.clone(), tt, xx));
+        }
+        figs.push((
+            name,
+            Figure::new(format!("whirl simulate: {}", title.to_lowercase())).with_panel(p),
+        ));
+    }
+    figs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::decimate;
+
+    #[test]
+    fn decimation_keeps_the_envelope() {
+        let t: Vec<f64> = (0..100_000).map(|k| k as f64).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|k| (k * 0.37).sin() * (1.0 + k / 1e5))
+            .collect();
+        let (tt, xx) = decimate(&t, &x, 500);
+        assert!(tt.len() <= 1000 && tt.windows(2).all(|w| w[0] <= w[1]));
+        let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let min = |v: &[f64]| v.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert_eq!(max(&xx), max(&x));
+        assert_eq!(min(&xx), min(&x));
+    }
+}

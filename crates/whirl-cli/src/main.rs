@@ -106,7 +106,7 @@ enum Command {
     },
     /// Transient run of a model with a [solver] section (time integration).
     #[command(
-        after_help = "Writes DIR/timeseries.parquet (t and one column per probe; model hash, whirl version\nand solver settings in the file metadata), DIR/summary.json, DIR/events.csv (adaptive runs\nwith events) and, with --csv, DIR/timeseries.csv. Ctrl-C stops cleanly with status\n\"interrupted\"; a diverging run stops with a diagnosis and status \"diverged\".\nExit codes: 0 completed, 1 diverged or failed, 2 bad input, 130 interrupted.\n\nExample:\n  whirl simulate examples/rub_forms/case3.toml --out out/case3 --csv"
+        after_help = "Writes DIR/timeseries.parquet (t and one column per probe; model hash, whirl version\nand solver settings in the file metadata), DIR/summary.json, DIR/events.csv (adaptive runs\nwith events), with --csv DIR/timeseries.csv and with --plots waveform, spectrum, orbit,\ncontact_force and stator_acceleration as PNG and SVG. Ctrl-C stops cleanly with status\n\"interrupted\"; a diverging run stops with a diagnosis and status \"diverged\".\nExit codes: 0 completed, 1 diverged or failed, 2 bad input, 130 interrupted.\n\nExample:\n  whirl simulate examples/rub_forms/case3.toml --out out/case3 --csv"
     )]
     Simulate {
         /// Model file (TOML) with [solver] (and [speed], [[probe]], [[excitation]]…).
@@ -117,6 +117,10 @@ enum Command {
         /// Also write timeseries.csv.
         #[arg(long)]
         csv: bool,
+        /// Also draw the run (PNG + SVG): waveform, spectrum, orbit, contact
+        /// forces, stator accelerations.
+        #[arg(long)]
+        plots: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -203,8 +207,9 @@ fn main() -> ExitCode {
             model,
             out,
             csv,
+            plots,
             quiet,
-        } => simulate::simulate(&model, &out, csv, quiet),
+        } => simulate::simulate(&model, &out, csv, plots, quiet),
         Command::Validate { cases, json } => validate::validate(&cases, json.as_deref()),
     };
     match result {

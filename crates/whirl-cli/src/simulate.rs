@@ -55,7 +55,13 @@ fn progress(t_end: f64) -> (ProgressBar, Arc<dyn Fn(f64) + Send + Sync>) {
 }
 
 /// `whirl simulate`.
-pub fn simulate(path: &Path, out: &Path, csv: bool, quiet: bool) -> Result<(), Failure> {
+pub fn simulate(
+    path: &Path,
+    out: &Path,
+    csv: bool,
+    plots: bool,
+    quiet: bool,
+) -> Result<(), Failure> {
     let model = Model::from_file(path)?;
     let sys = whirl::build_system(&model)?;
     let mut run =
@@ -78,6 +84,11 @@ pub fn simulate(path: &Path, out: &Path, csv: bool, quiet: bool) -> Result<(), F
     let src = std::fs::read(path).unwrap_or_default();
     let hash = format!("{:x}", Sha256::digest(&src));
     write_outputs(path, out, &sys, &run, &r, &hash, csv)?;
+    let drawn = if plots {
+        draw(&model, &sys, &r, out)?
+    } else {
+        Vec::new()
+    };
     say!(
         "{}: {} at t = {:.6} s of {} s; {} steps{}, Newton max {}, energy residual {:.2e}, {:.3} s",
         path.display(),
@@ -99,9 +110,13 @@ pub fn simulate(path: &Path, out: &Path, csv: bool, quiet: bool) -> Result<(), F
         r.wall_time
     );
     say!(
-        "wrote {}/timeseries.parquet{}, summary.json",
+        "wrote {}/timeseries.parquet{}, summary.json{}",
         out.display(),
-        if csv { ", timeseries.csv" } else { "" }
+        if csv { ", timeseries.csv" } else { "" },
+        drawn
+            .iter()
+            .map(|n| format!(", {n}.png/.svg"))
+            .collect::<String>()
     );
     match r.status {
         RunStatus::Completed => Ok(()),
@@ -116,6 +131,51 @@ pub fn simulate(path: &Path, out: &Path, csv: bool, quiet: bool) -> Result<(), F
             out.display()
         ))),
     }
+}
+
+/// The `--plots` figures (paper 001's layout) into `out`; returns their names.
+fn draw(
+    model: &Model,
+    sys: &whirl::system::System,
+    r: &TransientResult,
+    out: &Path,
+) -> Result<Vec<&'static str>, Failure> {
+    use whirl::model::GeometryKind;
+    let rpm = model.speed.as_ref().and_then(|s| {
+        (s.ramp.is_none() && s.table.is_none())
+            .then_some(s.rpm)
+            .flatten()
+    });
+    let orbit = model.contacts.first().map(|c| {
+        let ri = model.rotor_index(c.rotor.as_deref()).unwrap_or(0);
+        (
+            sys.dofs.label(sys.dofs.rotor_dof(ri, c.node, 0)),
+            sys.dofs.label(sys.dofs.rotor_dof(ri, c.node, 1)),
+        )
+    });
+    let mut ctx = crate::figures::TransientContext {
+        rpm,
+        orbit,
+        circles: Vec::new(),
+        stops: Vec::new(),
+    };
+    for c in &model.contacts {
+        match c.geometry {
+            GeometryKind::Annular => ctx.circles.extend(c.clearance),
+            GeometryKind::Stops | GeometryKind::Pins => ctx.stops.extend(
+                c.stops
+                    .iter()
+                    .map(|s| (s.angle_deg.to_radians(), s.clearance)),
+            ),
+        }
+    }
+    let mut names = Vec::new();
+    for (name, fig) in crate::figures::transient(r, &ctx) {
+        whirl_plot::render_png(&fig, &out.join(format!("{name}.png")))?;
+        whirl_plot::render_svg(&fig, &out.join(format!("{name}.svg")))?;
+        names.push(name);
+    }
+    Ok(names)
 }
 
 fn write_outputs(

@@ -302,11 +302,24 @@ fn paper001_case3_full_annular_rub_with_the_papers_normal_force() {
     let model = crate::common::example("rub_forms/case3.toml")
         .display()
         .to_string();
-    whirl(["simulate", &model, "--out", &out, "--quiet"]).expect_ok();
+    whirl(["simulate", &model, "--out", &out, "--quiet", "--plots"]).expect_ok();
     let s = read_json(&dir.join("summary.json"));
     let c = &s["contacts"]["rub"];
     let mean = c["mean_normal_force_in_contact_n"].as_f64().unwrap();
     assert!((3.3..=4.3).contains(&mean), "{c}");
     // continuous contact from the rub's onset (≈ 2.2 s) to the end (3.567 s)
     assert!(c["longest_contact_s"].as_f64().unwrap() > 1.3, "{c}");
+    // --plots: paper 001's layout, each as a PNG (signature checked) and an SVG
+    for name in [
+        "waveform",
+        "spectrum",
+        "orbit",
+        "contact_force",
+        "stator_acceleration",
+    ] {
+        let png = std::fs::read(dir.join(&format!("{name}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{name}.png");
+        let svg = std::fs::read_to_string(dir.join(&format!("{name}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("</svg>"), "{name}.svg");
+    }
 }
