@@ -410,8 +410,14 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
                     .draw_series(DashedLineSeries::new(poly, 12, 8, line))
                     .map_err(err)?;
             } else {
+                // segment by segment: a polyline wider than 1 px is stroked
+                // with mitre joins, which at the sharp reversals of a spiky
+                // record (contact forces) shoot far outside the data
                 chart
-                    .draw_series(LineSeries::new(poly, line))
+                    .draw_series(
+                        poly.windows(2)
+                            .map(|w| PathElement::new(vec![w[0], w[1]], line)),
+                    )
                     .map_err(err)?;
             }
         }
