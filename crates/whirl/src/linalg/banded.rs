@@ -148,7 +148,7 @@ pub struct BandedLu<T: Scalar> {
 }
 
 /// Window widths of the fixed-width solve kernels.
-const WINDOWS: [usize; 3] = [4, 8, 16];
+const WINDOWS: [usize; 4] = [4, 7, 8, 16];
 
 /// Threshold of the partial pivoting: the diagonal is kept when its
 /// row-scaled magnitude is at least this fraction of the column's largest
@@ -372,6 +372,7 @@ impl<T: Scalar> BandedLu<T> {
     fn solve_impl<const FUSED: bool>(&self, b: &mut [T]) {
         match self.win {
             4 => self.solve_window::<4, FUSED>(b),
+            7 => self.solve_window::<7, FUSED>(b),
             8 => self.solve_window::<8, FUSED>(b),
             16 => self.solve_window::<16, FUSED>(b),
             _ => self.solve_general(b),
@@ -541,6 +542,10 @@ impl Pencil {
 /// Rows per block of the diagonal-storage kernels (two 4-lane vectors).
 const BLOCK: usize = 8;
 
+/// Rows per register block of [`BandMatrix::apply2_add`] (eight 4-lane
+/// vectors: independent sums hide the multiply-add latency).
+const RB: usize = 32;
+
 /// A real matrix in diagonal storage, in the solver order of a
 /// [`BandedLayout`], for matrix–vector products inside time-step loops:
 /// y_i += Σ_d A(i, i+d) x_{i+d} runs over whole diagonals, contiguous and
@@ -656,6 +661,12 @@ impl BandMatrix {
 
     /// y += A·xa + B·xb for two matrices of the same shape (xa, xb padded,
     /// y of length ≥ [`rows`](Self::rows)).
+    ///
+    /// Rows are taken in register blocks of [`RB`] (the last block may have
+    /// [`BLOCK`]): each block's sums stay in SIMD registers while the
+    /// diagonals of A, then of B, stream past, so a multiply-add costs two
+    /// loads and no store. Per row, the multiply-adds run in the same order
+    /// as a diagonal-by-diagonal pass (A's diagonals, then B's).
     pub fn apply2_add(a: &BandMatrix, xa: &[f64], b: &BandMatrix, xb: &[f64], y: &mut [f64]) {
         assert!(a.same_shape(b));
         assert!(xa.len() >= a.padded_len() && xb.len() >= a.padded_len() && y.len() >= a.np);
@@ -669,109 +680,118 @@ impl BandMatrix {
         impl pulp::WithSimd for Op<'_> {
             type Output = ();
             #[inline(always)]
-            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+            fn with_simd<S: pulp::Simd>(self, simd: S) {
                 let Op(a, xa, b, xb, y) = self;
-                // diagonal by diagonal: contiguous streams, no index arithmetic
-                // in the inner loop
-                if S::IS_SCALAR {
-                    a.stream_add::<false>(xa, y);
-                    b.stream_add::<false>(xb, y);
-                } else {
-                    a.stream_add::<true>(xa, y);
-                    b.stream_add::<true>(xb, y);
+                let np = a.np;
+                let mut i0 = 0;
+                while i0 + RB <= np {
+                    BandMatrix::apply2_rows::<S, RB>(simd, (a, xa, b, xb), y, i0);
+                    i0 += RB;
+                }
+                while i0 < np {
+                    BandMatrix::apply2_rows::<S, BLOCK>(simd, (a, xa, b, xb), y, i0);
+                    i0 += BLOCK;
                 }
             }
         }
         arch().dispatch(Op(a, xa, b, xb, y))
     }
 
+    /// Rows i0..i0+R of [`apply2_add`](Self::apply2_add), inside its SIMD
+    /// dispatch (R = [`RB`] or [`BLOCK`]).
+    #[inline(always)]
+    fn apply2_rows<S: pulp::Simd, const R: usize>(
+        simd: S,
+        (a, xa, b, xb): (&BandMatrix, &[f64], &BandMatrix, &[f64]),
+        y: &mut [f64],
+        i0: usize,
+    ) {
+        let nv = R / S::F64_LANES;
+        let (yv, _) = S::as_mut_simd_f64s(&mut y[i0..i0 + R]);
+        let mut acc = [simd.splat_f64s(0.0); RB];
+        acc[..nv].copy_from_slice(&yv[..nv]);
+        a.acc_rows::<S, R>(simd, xa, i0, &mut acc);
+        b.acc_rows::<S, R>(simd, xb, i0, &mut acc);
+        yv[..nv].copy_from_slice(&acc[..nv]);
+    }
+
+    /// acc (R rows from i0, R / lanes vectors) += Σ_d A_d ∘ x_d over the
+    /// non-zero diagonals in order: fused multiply-adds at the SIMD levels
+    /// (all have FMA), multiply then add in the scalar fallback.
+    #[inline(always)]
+    fn acc_rows<S: pulp::Simd, const R: usize>(
+        &self,
+        simd: S,
+        xp: &[f64],
+        i0: usize,
+        acc: &mut [S::f64s; RB],
+    ) {
+        let nv = R / S::F64_LANES;
+        let (np, off) = (self.np, self.pad - self.lo);
+        for &d in &self.offs {
+            let (av, _) = S::as_simd_f64s(&self.diags[d * np + i0..d * np + i0 + R]);
+            let (xv, _) = S::as_simd_f64s(&xp[off + d + i0..off + d + i0 + R]);
+            for v in 0..nv {
+                acc[v] = simd.mul_add_e_f64s(av[v], xv[v], acc[v]);
+            }
+        }
+    }
+
     /// xᵀ A x for a padded x.
+    ///
+    /// Per block of [`BLOCK`] rows: s = (A x) of the block from the
+    /// non-zero diagonals taken two at a time into independent sums
+    /// (multiply-adds fused as in [`apply2_add`](Self::apply2_add)), then
+    /// q_r += x_r·s_r per row; the BLOCK lanes of q are summed pairwise at
+    /// the end. Explicit SIMD vectors: left to itself the compiler
+    /// vectorised the scalar form of this across the two sums, with
+    /// shuffles.
     pub fn quad_form(&self, xp: &[f64]) -> f64 {
         assert!(xp.len() >= self.padded_len());
         struct Op<'a>(&'a BandMatrix, &'a [f64]);
         impl pulp::WithSimd for Op<'_> {
             type Output = f64;
             #[inline(always)]
-            fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+            fn with_simd<S: pulp::Simd>(self, simd: S) -> f64 {
                 let Op(a, xp) = self;
-                let mut q = [0.0f64; BLOCK];
-                for i0 in (0..a.np).step_by(BLOCK) {
-                    let s = if S::IS_SCALAR {
-                        a.block::<false>(xp, i0)
-                    } else {
-                        a.block::<true>(xp, i0)
+                let nv = BLOCK / S::F64_LANES;
+                let (np, off) = (a.np, a.pad - a.lo);
+                let zero = simd.splat_f64s(0.0);
+                let mut q = [zero; BLOCK];
+                for i0 in (0..np).step_by(BLOCK) {
+                    let at = |d: usize| {
+                        (
+                            S::as_simd_f64s(&a.diags[d * np + i0..d * np + i0 + BLOCK]).0,
+                            S::as_simd_f64s(&xp[off + i0 + d..off + i0 + d + BLOCK]).0,
+                        )
                     };
-                    let xi: &[f64; BLOCK] = xp[a.pad + i0..a.pad + i0 + BLOCK].try_into().unwrap();
-                    for r in 0..BLOCK {
-                        q[r] += xi[r] * s[r];
+                    let (mut s0, mut s1) = ([zero; BLOCK], [zero; BLOCK]);
+                    let mut pairs = a.offs.chunks_exact(2);
+                    for p in &mut pairs {
+                        let ((a0, x0), (a1, x1)) = (at(p[0]), at(p[1]));
+                        for v in 0..nv {
+                            s0[v] = simd.mul_add_e_f64s(a0[v], x0[v], s0[v]);
+                            s1[v] = simd.mul_add_e_f64s(a1[v], x1[v], s1[v]);
+                        }
+                    }
+                    for &d in pairs.remainder() {
+                        let (a0, x0) = at(d);
+                        for v in 0..nv {
+                            s0[v] = simd.mul_add_e_f64s(a0[v], x0[v], s0[v]);
+                        }
+                    }
+                    let (xi, _) = S::as_simd_f64s(&xp[a.pad + i0..a.pad + i0 + BLOCK]);
+                    for v in 0..nv {
+                        let s = simd.add_f64s(s0[v], s1[v]);
+                        q[v] = simd.add_f64s(q[v], simd.mul_f64s(xi[v], s));
                     }
                 }
-                ((q[0] + q[4]) + (q[1] + q[5])) + ((q[2] + q[6]) + (q[3] + q[7]))
+                let mut ql = [0.0f64; BLOCK];
+                S::as_mut_simd_f64s(&mut ql).0[..nv].copy_from_slice(&q[..nv]);
+                ((ql[0] + ql[4]) + (ql[1] + ql[5])) + ((ql[2] + ql[6]) + (ql[3] + ql[7]))
             }
         }
         arch().dispatch(Op(self, xp))
-    }
-
-    /// y += A x for a padded x, one diagonal at a time.
-    #[inline(always)]
-    fn stream_add<const FUSED: bool>(&self, xp: &[f64], y: &mut [f64]) {
-        let (np, off) = (self.np, self.pad - self.lo);
-        let y = &mut y[..np];
-        for &d in &self.offs {
-            let diag = &self.diags[d * np..(d + 1) * np];
-            let x = &xp[off + d..off + d + np];
-            for ((yi, &ai), &xi) in y.iter_mut().zip(diag).zip(x) {
-                *yi = if FUSED {
-                    ai.mul_add(xi, *yi)
-                } else {
-                    ai * xi + *yi
-                };
-            }
-        }
-    }
-
-    /// (A x)_{i0 .. i0+BLOCK} for a padded x, over the non-zero diagonals,
-    /// two at a time into independent sums (multiply-adds fused when
-    /// `FUSED`, i.e. inside a SIMD dispatch).
-    #[inline(always)]
-    fn block<const FUSED: bool>(&self, xp: &[f64], i0: usize) -> [f64; BLOCK] {
-        #[inline(always)]
-        fn madd<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
-            if FUSED {
-                a.mul_add(b, c)
-            } else {
-                a * b + c
-            }
-        }
-        let (np, off) = (self.np, self.pad - self.lo);
-        let at = |d: usize| -> (&[f64; BLOCK], &[f64; BLOCK]) {
-            (
-                self.diags[d * np + i0..d * np + i0 + BLOCK]
-                    .try_into()
-                    .unwrap(),
-                xp[off + i0 + d..off + i0 + d + BLOCK].try_into().unwrap(),
-            )
-        };
-        let mut s0 = [0.0f64; BLOCK];
-        let mut s1 = [0.0f64; BLOCK];
-        let mut pairs = self.offs.chunks_exact(2);
-        for p in &mut pairs {
-            let ((a0, x0), (a1, x1)) = (at(p[0]), at(p[1]));
-            for r in 0..BLOCK {
-                s0[r] = madd::<FUSED>(a0[r], x0[r], s0[r]);
-                s1[r] = madd::<FUSED>(a1[r], x1[r], s1[r]);
-            }
-        }
-        for &d in pairs.remainder() {
-            let (a0, x0) = at(d);
-            for r in 0..BLOCK {
-                s0[r] = madd::<FUSED>(a0[r], x0[r], s0[r]);
-            }
-        }
-        for r in 0..BLOCK {
-            s0[r] += s1[r];
-        }
-        s0
     }
 }
 
@@ -881,6 +901,119 @@ mod tests {
         a.matvec(&x, &mut ax);
         let q_ref: f64 = x.iter().zip(&ax).map(|(p, q)| p * q).sum();
         assert!((q - q_ref).abs() < 1e-12 * (1.0 + q_ref.abs()));
+    }
+
+    /// Whether the dispatched kernels fuse multiply-adds (every SIMD level
+    /// does; the scalar fallback does not).
+    fn fused() -> bool {
+        struct Q;
+        impl pulp::WithSimd for Q {
+            type Output = bool;
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+                !S::IS_SCALAR
+            }
+        }
+        arch().dispatch(Q)
+    }
+
+    #[test]
+    fn band_products_keep_the_operation_order_of_the_plain_loops() {
+        // the register-blocked kernels must give exactly (bit for bit) what
+        // the plain per-row loops over the diagonals give: the time-step
+        // loops' results do not depend on the blocking. n = 37: one block of
+        // RB rows and a BLOCK tail.
+        let madd = |a: f64, x: f64, y: f64| if fused() { a.mul_add(x, y) } else { a * x + y };
+        let n = 37;
+        let (a, b) = (random_band(n, 5), random_band(n, 6));
+        let lay = Pencil::new(&[&a, &b], &[]).layout;
+        let (ab, bb) = (
+            BandMatrix::from_sparse(&a, &lay),
+            BandMatrix::from_sparse(&b, &lay),
+        );
+        assert!(ab.rows() > RB && ab.rows() % RB != 0);
+        let padded = |f: &dyn Fn(usize) -> f64| {
+            let mut p = vec![0.0; ab.padded_len()];
+            for i in 0..n {
+                p[ab.pad() + i] = f(i);
+            }
+            p
+        };
+        let (xa, xb) = (
+            padded(&|i| (0.37 * i as f64).sin()),
+            padded(&|i| 1.0 / (1.0 + i as f64)),
+        );
+        let y0: Vec<f64> = (0..ab.rows()).map(|i| 0.1 * i as f64).collect();
+        let mut y = y0.clone();
+        BandMatrix::apply2_add(&ab, &xa, &bb, &xb, &mut y);
+        let off = ab.pad - ab.lo;
+        for i in 0..ab.rows() {
+            let mut r = y0[i];
+            for (m, x) in [(&ab, &xa), (&bb, &xb)] {
+                for &d in &m.offs {
+                    r = madd(m.diags[d * m.np + i], x[off + d + i], r);
+                }
+            }
+            assert_eq!(y[i].to_bits(), r.to_bits(), "row {i}");
+        }
+        let c = BandMatrix::sym_upper(&a, &lay);
+        let off = c.pad - c.lo;
+        let mut q = [0.0f64; BLOCK];
+        for i0 in (0..c.np).step_by(BLOCK) {
+            for (r, q) in q.iter_mut().enumerate() {
+                let i = i0 + r;
+                let (mut s0, mut s1) = (0.0, 0.0);
+                let mut pairs = c.offs.chunks_exact(2);
+                for p in &mut pairs {
+                    s0 = madd(c.diags[p[0] * c.np + i], xa[off + i + p[0]], s0);
+                    s1 = madd(c.diags[p[1] * c.np + i], xa[off + i + p[1]], s1);
+                }
+                for &d in pairs.remainder() {
+                    s0 = madd(c.diags[d * c.np + i], xa[off + i + d], s0);
+                }
+                *q += xa[c.pad + i] * (s0 + s1);
+            }
+        }
+        let want = ((q[0] + q[4]) + (q[1] + q[5])) + ((q[2] + q[6]) + (q[3] + q[7]));
+        assert_eq!(c.quad_form(&xa).to_bits(), want.to_bits());
+    }
+
+    #[test]
+    fn fixed_width_solves_cover_every_reach() {
+        // diagonally dominant band matrices of half-bandwidth 1..=8 (no row
+        // interchanges; the window storage is sized for the fill of
+        // kl + ku ≤ 16): each gets the narrowest window that holds its
+        // reach, and the solve inverts the product
+        let n = 40;
+        for k in 1..=8usize {
+            let mut t = Triplets::new(n);
+            for i in 0..n {
+                for j in i.saturating_sub(k)..(i + k + 1).min(n) {
+                    let v = if i == j {
+                        4.0 * k as f64
+                    } else {
+                        0.3 + 0.1 * ((i * 7 + j * 3) % 5) as f64
+                    };
+                    t.add(i, j, v);
+                }
+            }
+            let a = t.build();
+            let p = Pencil::new(&[&a], &[]);
+            let mut lu = BandedLu::<f64>::new(&p.layout);
+            p.fill(&mut lu, &[1.0]);
+            lu.factor().unwrap();
+            assert_eq!(lu.win, window_for(k), "half-bandwidth {k}");
+            let x: Vec<f64> = (0..n).map(|i| (0.3 * i as f64).cos()).collect();
+            let mut y = vec![0.0; n];
+            a.matvec(&x, &mut y);
+            let mut ys = vec![0.0; n];
+            p.layout.to_solver(&y, &mut ys);
+            lu.solve_in_place(&mut ys);
+            let mut back = vec![0.0; n];
+            p.layout.from_solver(&ys, &mut back);
+            for i in 0..n {
+                assert!((back[i] - x[i]).abs() < 1e-12, "k {k}, row {i}");
+            }
+        }
     }
 
     #[test]

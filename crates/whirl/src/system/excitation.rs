@@ -31,13 +31,25 @@ impl UnbalanceForce {
     /// Force (f_y, f_z) at time `t` for reference spin angle `phi`, speed
     /// `w`, acceleration `wdot`.
     pub fn force(&self, t: f64, phi: f64, w: f64, wdot: f64) -> (f64, f64) {
+        let (me, ang) = self.magnitude_angle(t, phi);
+        self.force_at(me, ang.sin_cos(), w, wdot)
+    }
+
+    /// (m·e, angle φ_r + β) at time `t` for reference spin angle `phi`.
+    pub fn magnitude_angle(&self, t: f64, phi: f64) -> (f64, f64) {
         let (me, beta) = match self.change {
             Some((t0, me1, b1)) if t >= t0 => (me1, b1),
             _ => (self.me, self.phase),
         };
+        (me, self.speed_ratio * phi + beta)
+    }
+
+    /// [`force`](Self::force) from [`magnitude_angle`](Self::magnitude_angle)
+    /// and the angle's (sin, cos), so that unbalances at the same angle
+    /// share one evaluation.
+    pub fn force_at(&self, me: f64, (s, c): (f64, f64), w: f64, wdot: f64) -> (f64, f64) {
         let r = self.speed_ratio;
-        let (ang, om, omd) = (r * phi + beta, r * w, r * wdot);
-        let (s, c) = ang.sin_cos();
+        let (om, omd) = (r * w, r * wdot);
         (me * (om * om * c + omd * s), me * (om * om * s - omd * c))
     }
 }

@@ -328,7 +328,20 @@ impl Contact {
         dd: [f64; 2],
         omega: f64,
     ) -> Option<(PointForce, PointSlopes)> {
-        let (delta, n, kappa) = self.geometry.point(i, d);
+        self.point_force_at(i, phi, d, dd, omega, self.geometry.point(i, d))
+    }
+
+    /// [`point_force`](Self::point_force) given the point's geometry
+    /// (δ, n, κ) = `self.geometry.point(i, d)`.
+    fn point_force_at(
+        &self,
+        i: usize,
+        phi: f64,
+        d: [f64; 2],
+        dd: [f64; 2],
+        omega: f64,
+        (delta, n, kappa): (f64, [f64; 2], f64),
+    ) -> Option<(PointForce, PointSlopes)> {
         let rate = n[0] * dd[0] + n[1] * dd[1];
         if delta <= 0.0 {
             return None;
@@ -499,14 +512,15 @@ impl ForceElement for Contact {
         let dd = self.relative_rate(s.v);
         let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
         for i in 0..self.geometry.points() {
+            let geom = self.geometry.point(i, d);
             // the stick state first: it is evaluated with the history of
             // the step that is being committed
             if stick_slip {
                 self.stick[i] = self
-                    .point_force(i, s.phi, d, dd, s.omega)
+                    .point_force_at(i, s.phi, d, dd, s.omega, geom)
                     .map_or(0.0, |(p, _)| p.z);
             }
-            let (delta, n, _) = self.geometry.point(i, d);
+            let (delta, n, _) = geom;
             if delta <= 0.0 {
                 self.impact[i] = 0.0;
             } else if self.impact[i] == 0.0 {
@@ -540,8 +554,9 @@ impl ForceElement for Contact {
         let (mut nsum, mut tsum, mut torque) = (0.0, 0.0, 0.0);
         let mut pen = f64::NEG_INFINITY;
         for i in 0..self.geometry.points() {
-            pen = pen.max(self.geometry.point(i, d).0);
-            if let Some((p, _)) = self.point_force(i, s.phi, d, dd, s.omega) {
+            let geom = self.geometry.point(i, d);
+            pen = pen.max(geom.0);
+            if let Some((p, _)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) {
                 nsum += p.normal;
                 tsum += p.friction;
                 torque -= p.friction * self.radius;

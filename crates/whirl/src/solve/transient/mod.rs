@@ -133,8 +133,19 @@ impl Loads {
         } else {
             f.copy_from_slice(&self.constant);
         }
+        // unbalances at the same angle (in-phase disks) share one sin_cos
+        let mut memo: Option<(f64, (f64, f64))> = None;
         for u in &self.unbalances {
-            let (fy, fz) = u.force(t, phi, w, wdot);
+            let (me, ang) = u.magnitude_angle(t, phi);
+            let sc = match memo {
+                Some((a, sc)) if a.to_bits() == ang.to_bits() => sc,
+                _ => {
+                    let sc = ang.sin_cos();
+                    memo = Some((ang, sc));
+                    sc
+                }
+            };
+            let (fy, fz) = u.force_at(me, sc, w, wdot);
             f[u.y] += fy;
             f[u.z] += fz;
         }

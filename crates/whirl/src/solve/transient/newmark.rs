@@ -37,7 +37,7 @@ use super::{
     bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, RunStatus, Ticker,
     TransientResult,
 };
-use crate::forces::{ElementScratch, ElementState, ForceElement};
+use crate::forces::{ElementOutput, ElementScratch, ElementState, ForceElement};
 use crate::linalg::banded::{arch, Pencil};
 use crate::linalg::{BandMatrix, BandedLayout, BandedLu, Sparse};
 use crate::system::speed::SpeedProfile;
@@ -134,6 +134,9 @@ struct Condensed {
     pos: Vec<usize>,
     /// For each element, the positions of its local DOFs in N.
     map: Vec<Vec<usize>>,
+    /// A single element whose local DOFs are N in order (one contact): it
+    /// is evaluated on the condensed vectors directly.
+    direct: bool,
     /// S_NN (m×m, row-major) and S (n×m, column-major by N index, solver
     /// order).
     s_nn: Vec<f64>,
@@ -151,6 +154,7 @@ struct Condensed {
 
 /// Solve the small dense system A x = b in place (Gaussian elimination with
 /// partial pivoting; m is a handful of DOFs). Returns false if singular.
+#[inline(always)]
 fn dense_solve(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
     for c in 0..m {
         let mut p = c;
@@ -460,7 +464,7 @@ pub fn newmark(
             cond.x[j] = u0[dof];
             cond.vx[j] = v0[dof];
         }
-        eval_elements(elements, &mut cond, 0.0, phi, w);
+        eval_elements(elements, &mut cond, 0.0, phi, w, m);
         fnl.copy_from_slice(&cond.fx);
     }
     let mut tmp = fg.clone();
@@ -699,6 +703,7 @@ pub fn newmark(
         std::mem::swap(&mut acc, &mut a_new);
         std::mem::swap(&mut f, &mut f_new);
         std::mem::swap(&mut fnl, &mut fnl_new);
+
         (phi, w) = (phi1, w1);
         done = k;
         if m > 0 {
@@ -820,10 +825,12 @@ fn condense(
         })
         .collect();
     let pos = dofs.iter().map(|&d| layout.iperm[d]).collect();
+    let direct = map.len() == 1 && map[0].iter().copied().eq(0..m);
     let mut cond = Condensed {
         dofs,
         pos,
         map,
+        direct,
         s_nn: vec![0.0; m * m],
         s_full: vec![0.0; n * m],
         x: vec![0.0; m],
@@ -858,31 +865,61 @@ fn update_influence(cond: &mut Condensed, keff: &BandedLu<f64>, scale: f64, work
 }
 
 /// Evaluate all elements at (cond.x, cond.vx): total force in cond.fx,
-/// ∂f/∂q in cond.jq and ∂f/∂q̇ accumulated into cond.jac (both m×m).
+/// ∂f/∂q in cond.jq and ∂f/∂q̇ accumulated into cond.jac (both m×m, m the
+/// number of nonlinear DOFs).
+#[inline(always)]
 fn eval_elements(
     elements: &[Box<dyn ForceElement>],
     cond: &mut Condensed,
     t: f64,
     phi: f64,
     w: f64,
+    m: usize,
 ) {
-    let m = cond.dofs.len();
-    cond.fx.iter_mut().for_each(|x| *x = 0.0);
-    cond.jq.iter_mut().for_each(|x| *x = 0.0);
-    cond.jac.iter_mut().for_each(|x| *x = 0.0);
+    cond.fx[..m].iter_mut().for_each(|x| *x = 0.0);
+    cond.jq[..m * m].iter_mut().for_each(|x| *x = 0.0);
+    cond.jac[..m * m].iter_mut().for_each(|x| *x = 0.0);
+    if cond.direct {
+        // no gather and scatter: the element's force and Jacobians are the
+        // totals (the sums below add them to zeros)
+        elements[0].eval(
+            &ElementState {
+                t,
+                phi,
+                omega: w,
+                q: &cond.x[..m],
+                v: &cond.vx[..m],
+            },
+            &mut ElementOutput {
+                f: &mut cond.fx[..m],
+                dfdq: &mut cond.jq[..m * m],
+                dfdv: &mut cond.jac[..m * m],
+            },
+        );
+        return;
+    }
     for (e, el) in elements.iter().enumerate() {
         let map = &cond.map[e];
-        for (l, &j) in map.iter().enumerate() {
-            cond.el.q[e][l] = cond.x[j];
-            cond.el.v[e][l] = cond.vx[j];
+        for ((q, v), &j) in cond.el.q[e]
+            .iter_mut()
+            .zip(cond.el.v[e].iter_mut())
+            .zip(map)
+        {
+            *q = cond.x[j];
+            *v = cond.vx[j];
         }
         cond.el.eval(e, el.as_ref(), t, phi, w);
         let k = map.len();
-        for (l, &j) in map.iter().enumerate() {
-            cond.fx[j] += cond.el.f[e][l];
-            for (l2, &j2) in map.iter().enumerate() {
-                cond.jq[j * m + j2] += cond.el.dfdq[e][l * k + l2];
-                cond.jac[j * m + j2] += cond.el.dfdv[e][l * k + l2];
+        let rows = cond.el.dfdq[e]
+            .chunks_exact(k)
+            .zip(cond.el.dfdv[e].chunks_exact(k));
+        for ((&j, &f), (dq, dv)) in map.iter().zip(&cond.el.f[e]).zip(rows) {
+            cond.fx[j] += f;
+            let jq = &mut cond.jq[j * m..(j + 1) * m];
+            let jv = &mut cond.jac[j * m..(j + 1) * m];
+            for ((&j2, &a), &b) in map.iter().zip(dq).zip(dv) {
+                jq[j2] += a;
+                jv[j2] += b;
             }
         }
     }
@@ -898,58 +935,110 @@ fn newton(
     u: &[f64],
     v: &[f64],
     acc: &[f64],
+    coeffs: (f64, f64, f64),
+    spin: (f64, f64, f64),
+    opts: &NewmarkOptions,
+) -> Result<usize, String> {
+    // the common sizes (one contact on a rigid or a moving stator) get
+    // their own copy with m known, so the m×m loops unroll
+    match cond.dofs.len() {
+        2 => newton_m(elements, cond, u_lin, u, v, acc, coeffs, spin, opts, 2),
+        4 => newton_m(elements, cond, u_lin, u, v, acc, coeffs, spin, opts, 4),
+        m => newton_m(elements, cond, u_lin, u, v, acc, coeffs, spin, opts, m),
+    }
+}
+
+/// [`newton`] for m nonlinear DOFs.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn newton_m(
+    elements: &[Box<dyn ForceElement>],
+    cond: &mut Condensed,
+    u_lin: &[f64],
+    u: &[f64],
+    v: &[f64],
+    acc: &[f64],
     (a1, a4, a5): (f64, f64, f64),
     (t, phi, w): (f64, f64, f64),
     opts: &NewmarkOptions,
+    m: usize,
 ) -> Result<usize, String> {
-    let m = cond.dofs.len();
     // start from the linear prediction (all vectors in solver order)
-    for (j, &p) in cond.pos.iter().enumerate() {
+    for (j, &p) in cond.pos[..m].iter().enumerate() {
         cond.x[j] = u_lin[p];
     }
-    let scale = cond.pos.iter().map(|&p| u[p].abs()).fold(0.0f64, f64::max);
+    let scale = cond.pos[..m]
+        .iter()
+        .map(|&p| u[p].abs())
+        .fold(0.0f64, f64::max);
     for it in 1..=opts.max_newton {
-        for (j, &p) in cond.pos.iter().enumerate() {
+        for (j, &p) in cond.pos[..m].iter().enumerate() {
             cond.vx[j] = a1 * (cond.x[j] - u[p]) - a4 * v[p] - a5 * acc[p];
         }
-        eval_elements(elements, cond, t, phi, w);
+        eval_elements(elements, cond, t, phi, w, m);
+        if it == 1
+            && cond.fx[..m]
+                .iter()
+                .chain(&cond.jq[..m * m])
+                .chain(&cond.jac[..m * m])
+                .all(|&x| x == 0.0)
+        {
+            // every element is open at the linear prediction (force and
+            // Jacobians exactly zero): g = 0 and J = I, so the Newton step
+            // is exactly zero and x = u_L is the converged state, with
+            // cond.fx (zero) already its force — what the general path
+            // below would return after a second, identical evaluation
+            return Ok(1);
+        }
         // g = x − u_L − S f ;  J = I − S (J_q + a1 J_v)
-        for r in 0..m {
-            let mut sf = 0.0;
-            for c in 0..m {
-                sf += cond.s_nn[r * m + c] * cond.fx[c];
-            }
-            cond.g[r] = cond.x[r] - u_lin[cond.pos[r]] - sf;
+        for ((g, srow), (&x, &p)) in cond.g[..m]
+            .iter_mut()
+            .zip(cond.s_nn[..m * m].chunks_exact(m))
+            .zip(cond.x[..m].iter().zip(&cond.pos[..m]))
+        {
+            let sf = srow
+                .iter()
+                .zip(&cond.fx[..m])
+                .fold(0.0, |s, (a, f)| s + a * f);
+            *g = x - u_lin[p] - sf;
         }
-        for idx in 0..m * m {
-            cond.jq[idx] += a1 * cond.jac[idx];
+        for (q, &d) in cond.jq[..m * m].iter_mut().zip(&cond.jac[..m * m]) {
+            *q += a1 * d;
         }
-        for r in 0..m {
-            for c in 0..m {
-                let mut sj = 0.0;
-                for l in 0..m {
-                    sj += cond.s_nn[r * m + l] * cond.jq[l * m + c];
+        // row r of S·J_q accumulated over l in order, as the sum
+        // Σ_l S[r][l] J_q[l][c] of each entry
+        for (r, (jrow, srow)) in cond.jac[..m * m]
+            .chunks_exact_mut(m)
+            .zip(cond.s_nn[..m * m].chunks_exact(m))
+            .enumerate()
+        {
+            jrow.iter_mut().for_each(|x| *x = 0.0);
+            for (&s, qrow) in srow.iter().zip(cond.jq[..m * m].chunks_exact(m)) {
+                for (x, &q) in jrow.iter_mut().zip(qrow) {
+                    *x += s * q;
                 }
-                cond.jac[r * m + c] = if r == c { 1.0 } else { 0.0 } - sj;
+            }
+            for (c, x) in jrow.iter_mut().enumerate() {
+                *x = if r == c { 1.0 } else { 0.0 } - *x;
             }
         }
-        for r in 0..m {
-            cond.dx[r] = -cond.g[r];
+        for (d, &g) in cond.dx[..m].iter_mut().zip(&cond.g[..m]) {
+            *d = -g;
         }
-        if !dense_solve(&mut cond.jac, &mut cond.dx, m) {
+        if !dense_solve(&mut cond.jac[..m * m], &mut cond.dx[..m], m) {
             return Err("singular condensed Jacobian".into());
         }
-        let xmax = cond.x.iter().fold(scale, |a, b| a.max(b.abs()));
-        let step = cond.dx.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        for r in 0..m {
-            cond.x[r] += cond.dx[r];
+        let xmax = cond.x[..m].iter().fold(scale, |a, b| a.max(b.abs()));
+        let step = cond.dx[..m].iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for (x, &d) in cond.x[..m].iter_mut().zip(&cond.dx[..m]) {
+            *x += d;
         }
         if step <= opts.newton_tol * xmax.max(1e-12) {
             // final force at the converged x
-            for (j, &p) in cond.pos.iter().enumerate() {
+            for (j, &p) in cond.pos[..m].iter().enumerate() {
                 cond.vx[j] = a1 * (cond.x[j] - u[p]) - a4 * v[p] - a5 * acc[p];
             }
-            eval_elements(elements, cond, t, phi, w);
+            eval_elements(elements, cond, t, phi, w, m);
             return Ok(it);
         }
     }
