@@ -149,30 +149,23 @@ fn steady_start_begins_on_the_unbalance_orbit() {
         .solve(w)
         .unwrap()[z]
         .norm();
-    let s = model.solver.as_mut().unwrap();
-    s.start = whirl::model::StartState::Steady;
-    s.t_end = 60.0 / 1682.3; // one revolution
-    let mut run = whirl::solve::transient::setup::TransientRun::from_model(&model, &sys).unwrap();
-    let r = run.run(&sys).unwrap();
-    let ch = &r
-        .channels
-        .iter()
-        .find(|(p, _)| p.name == "rotor.n10.z")
-        .unwrap()
-        .1;
-    let peak = ch.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    model.solver.as_mut().unwrap().t_end = 60.0 / 1682.3; // one revolution
+    let mut peak_from = |start| {
+        model.solver.as_mut().unwrap().start = start;
+        let mut run =
+            whirl::solve::transient::setup::TransientRun::from_model(&model, &sys).unwrap();
+        let r = run.run(&sys).unwrap();
+        let ch = &r
+            .channels
+            .iter()
+            .find(|(p, _)| p.name == "rotor.n10.z")
+            .unwrap()
+            .1;
+        ch.iter().fold(0.0f64, |a, b| a.max(b.abs()))
+    };
+    let peak = peak_from(whirl::model::StartState::Steady);
     assert!((peak - amp).abs() < 1e-5 * amp, "{peak} vs {amp}");
     // from rest the first revolution is far from it
-    let s = model.solver.as_mut().unwrap();
-    s.start = whirl::model::StartState::Rest;
-    let mut run = whirl::solve::transient::setup::TransientRun::from_model(&model, &sys).unwrap();
-    let r = run.run(&sys).unwrap();
-    let ch = &r
-        .channels
-        .iter()
-        .find(|(p, _)| p.name == "rotor.n10.z")
-        .unwrap()
-        .1;
-    let peak = ch.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let peak = peak_from(whirl::model::StartState::Rest);
     assert!(peak < 0.5 * amp, "from rest: {peak} vs {amp}");
 }

@@ -54,13 +54,7 @@ pub fn full_spectrum(y: &[f64], z: &[f64], dt: f64, window: Window) -> FullSpect
     if n < 2 || z.len() != n || dt.is_nan() || dt <= 0.0 {
         return empty;
     }
-    let w: Vec<f64> = match window {
-        Window::Rectangular => vec![1.0; n],
-        Window::Hann => (0..n)
-            .map(|k| 0.5 * (1.0 - (std::f64::consts::TAU * k as f64 / n as f64).cos()))
-            .collect(),
-    };
-    let gain: f64 = w.iter().sum::<f64>() / n as f64;
+    let (w, gain) = window.weights(n);
     let mut buf: Vec<Complex64> = (0..n)
         .map(|k| Complex64::new(y[k] * w[k], z[k] * w[k]))
         .collect();

@@ -37,6 +37,21 @@ pub enum Window {
     Rectangular,
 }
 
+impl Window {
+    /// The n weights and their coherent gain (mean).
+    pub(crate) fn weights(self, n: usize) -> (Vec<f64>, f64) {
+        let w: Vec<f64> = match self {
+            Window::Rectangular => vec![1.0; n],
+            // periodic Hann: w_k = ½(1 − cos(2πk/n)), coherent gain exactly ½
+            Window::Hann => (0..n)
+                .map(|k| 0.5 * (1.0 - (std::f64::consts::TAU * k as f64 / n as f64).cos()))
+                .collect(),
+        };
+        let gain = w.iter().sum::<f64>() / n.max(1) as f64;
+        (w, gain)
+    }
+}
+
 /// One-sided amplitude spectrum: frequencies (Hz) and amplitudes (units of
 /// the signal) such that a sinusoid A·cos(2πft + ψ) on a bin shows as A.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,14 +73,7 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64, window: Window) -> Spectrum {
             amp: Vec::new(),
         };
     }
-    let w: Vec<f64> = match window {
-        Window::Rectangular => vec![1.0; n],
-        // periodic Hann: w_k = ½(1 − cos(2πk/n)), coherent gain exactly ½
-        Window::Hann => (0..n)
-            .map(|k| 0.5 * (1.0 - (std::f64::consts::TAU * k as f64 / n as f64).cos()))
-            .collect(),
-    };
-    let gain: f64 = w.iter().sum::<f64>() / n as f64;
+    let (w, gain) = window.weights(n);
     let mut buf: Vec<f64> = x.iter().zip(&w).map(|(a, b)| a * b).collect();
     let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
     let mut out = fft.make_output_vec();
