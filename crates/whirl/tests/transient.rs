@@ -120,6 +120,37 @@ fn newton_failure_on_a_too_stiff_contact_is_diagnosed_with_the_critical_step() {
     );
 }
 
+/// Issue 4: a step whose contacts are all open at the linear prediction
+/// (zero force and Jacobians) is converged after that one evaluation. A
+/// ring the rotor never reaches must then leave the run exactly as it is
+/// without the ring (u = u_L + S·0 every step), at one Newton iteration per
+/// step.
+#[test]
+fn issue4_an_open_contact_leaves_the_linear_run_bit_for_bit() {
+    let sys = two_disk();
+    let (dy, dz) = (sys.dofs.rotor_dof(0, 10, 0), sys.dofs.rotor_dof(0, 10, 1));
+    let loads = Loads::from_system(&sys);
+    let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
+    let opts = NewmarkOptions::new(1e-4, 0.2, whirl::rpm_to_rad_s(1680.0));
+    let linear = newmark(&sys, &opts, &loads, &mut [], &probes, None).unwrap();
+    // clearance 0.1 m: never touched
+    let mut ring: Vec<Box<dyn ForceElement>> =
+        vec![Box::new(Contact::ring("ring", [dy, dz], 0.1, 8e7))];
+    let open = newmark(&sys, &opts, &loads, &mut ring, &probes, None).unwrap();
+    assert_eq!(open.status, RunStatus::Completed);
+    assert_eq!((open.newton_iterations_max, open.steps), (1, 2000));
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for ((_, a), (_, b)) in linear.channels.iter().zip(&open.channels) {
+        assert_eq!(bits(a), bits(b));
+    }
+    let (l, o) = (&linear.final_state, &open.final_state);
+    assert_eq!(
+        (bits(&l.0), bits(&l.1), bits(&l.2)),
+        (bits(&o.0), bits(&o.1), bits(&o.2))
+    );
+    assert_eq!(open.energy.element_work, 0.0);
+}
+
 #[test]
 fn a_cancelled_run_stops_as_interrupted() {
     let sys = two_disk();
