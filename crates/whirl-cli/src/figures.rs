@@ -197,8 +197,7 @@ pub struct TransientContext {
     pub rpm: Option<f64>,
     /// The lateral pair drawn as the orbit (channel names y, z).
     pub orbit: Option<(String, String)>,
-    /// Stator boundary for the orbit: annular clearances (m) and flat stops
-    /// (angle rad, clearance m).
+    /// Stator boundary for the orbit: annular clearances, m.
     pub circles: Vec<f64>,
     /// Flat stops (angle rad, clearance m).
     pub stops: Vec<(f64, f64)>,

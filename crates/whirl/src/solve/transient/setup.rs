@@ -99,8 +99,8 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
         },
         (true, FrictionModel::StickSlip) => Friction::StickSlip {
             mu: c.friction,
-            // default (NaN here): the normal stiffness, set below
-            stiffness: c.stick_stiffness.unwrap_or(f64::NAN),
+            // default: the normal stiffness, set once the element exists
+            stiffness: c.stick_stiffness.unwrap_or(0.0),
         },
     };
     let mut el = Contact::new(
@@ -118,10 +118,8 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
     el.speed_ratio = model.rotors[r].speed_ratio;
     el.offset = c.offset;
     let normal = el.normal_stiffness();
-    if let Friction::StickSlip { stiffness, .. } = &mut el.friction {
-        if stiffness.is_nan() {
-            *stiffness = normal;
-        }
+    if let (Friction::StickSlip { stiffness, .. }, None) = (&mut el.friction, c.stick_stiffness) {
+        *stiffness = normal;
     }
     el
 }
