@@ -29,12 +29,17 @@ fn jeffcott_full_rub_with_friction_and_coexisting_attractors() {
 }
 
 #[test]
+fn jeffcott_full_rub_in_a_rigid_ring_with_the_augmented_lagrangian() {
+    assert_case("jeffcott_rub_rigid_ring_augmented");
+}
+
+#[test]
 fn paper001_case3_full_annular_rub() {
     assert_case("paper001_case3_full_rub");
 }
 
 #[test]
-fn paper001_case3_shipped_step_within_1_percent_of_a_quarter_step() {
+fn paper001_case3_shipped_step_within_1_percent_of_a_quarter_step_and_augmented_agrees() {
     assert_case("paper001_case3_step_convergence");
 }
 

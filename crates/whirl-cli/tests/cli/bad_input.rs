@@ -103,6 +103,8 @@ bad_input_cases! {
     pin_duplicate_name => ("pin[0].name", "duplicate stator name `stator`"),
     contact_unknown_stator => ("contact[0].stator", "no body or pin named `ring`"),
     contact_restitution_for_penalty => ("contact[0].restitution", "only the hunt_crossley"),
+    contact_augmented_without_tolerance => ("contact[0].penetration_tolerance", "needs `penetration_tolerance`"),
+    contact_augmented_under_newmark => ("contact[0].law", "needs solver.method = \"generalized_alpha\""),
     include_missing_file => ("include[0]", "no such file"),
 }
 

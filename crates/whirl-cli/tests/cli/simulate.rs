@@ -276,7 +276,8 @@ fn include_replaces_top_level_tables_and_places_errors_in_the_defining_file() {
 
 #[test]
 fn every_rub_form_case_is_valid() {
-    // the paper's eight cases and the fixed-point cascade's base model are
+    // the paper's eight cases (and case 3 with the augmented Lagrangian) and
+    // the fixed-point cascade's base model are
     // models; the rest of the folder are fragments they include
     // (impulse.toml, sudden_unbalance_c*.toml are not models on their own)
     let dir = crate::common::workspace_root().join("examples/rub_forms");
@@ -289,7 +290,10 @@ fn every_rub_form_case_is_valid() {
             n += 1;
         }
     }
-    assert_eq!(n, 9, "the paper's eight cases and fixed_point.toml");
+    assert_eq!(
+        n, 10,
+        "the paper's eight cases, case3_augmented.toml and fixed_point.toml"
+    );
 }
 
 #[test]

@@ -49,6 +49,35 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>);
     /// Update history variables after an accepted step (default: none).
     fn commit(&mut self, _s: &ElementState<'_>) {}
+    /// Update Lagrange multipliers at a Newton-converged state of an
+    /// implicit step (augmented Lagrangian; `round` counts the updates of
+    /// this step from 0); returns how many changed, so that the integrator
+    /// iterates again (default: none).
+    fn augment(&mut self, _s: &ElementState<'_>, _round: usize) -> usize {
+        0
+    }
+    /// Rigid (augmented) constraints: the rows ∂δ/∂q (local DOF order) of
+    /// the points closed at a state, written one after the other into
+    /// `out` (room for `out.len() / dofs().len()` rows); returns how many.
+    /// The implicit integrators apply a velocity-level impact law to them
+    /// (default: none).
+    fn active_rows(&self, _s: &ElementState<'_>, _out: &mut [f64]) -> usize {
+        0
+    }
+    /// Restitution of the velocity-level impact law on
+    /// [`active_rows`](Self::active_rows) (default 0).
+    fn impact_restitution(&self) -> f64 {
+        0.0
+    }
+    /// Constraint points [`active_rows`](Self::active_rows) may report at most.
+    fn max_rows(&self) -> usize {
+        0
+    }
+    /// Whether [`augment`](Self::augment) can change anything: the element
+    /// needs an implicit integrator.
+    fn has_multipliers(&self) -> bool {
+        false
+    }
     /// Names of scalar outputs (default: none).
     fn output_names(&self) -> Vec<String> {
         Vec::new()

@@ -33,6 +33,8 @@ pub enum LawKind {
     LankaraniNikravesh,
     /// Flores.
     Flores,
+    /// Augmented Lagrangian ⟨λ + ε δ⟩ (paper 001 eqs. 7–8; implicit methods only).
+    AugmentedLagrangian,
 }
 
 /// Friction regularisation.
@@ -102,6 +104,10 @@ pub struct ContactSpec {
     /// Penalty damping mode (default floor).
     #[serde(default)]
     pub damping_mode: Option<super::super::forces::contact::DampingMode>,
+    /// Augmented Lagrangian: the penetration (m) the multiplier updates
+    /// reduce every closed point to.
+    #[serde(default)]
+    pub penetration_tolerance: Option<f64>,
     /// Coefficient of restitution of the hysteresis laws.
     #[serde(default)]
     pub restitution: Option<f64>,

@@ -125,6 +125,10 @@ pub struct Solver {
     /// Implicit methods: Newton iteration limit (default 30).
     #[serde(default)]
     pub max_newton: Option<usize>,
+    /// Implicit methods: augmented-Lagrangian multiplier-update rounds per
+    /// step at most (default 20).
+    #[serde(default)]
+    pub max_augmentations: Option<usize>,
     /// Fixed-step methods: record every k-th step (default 1).
     #[serde(default)]
     pub record_every: Option<usize>,

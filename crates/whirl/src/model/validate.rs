@@ -710,6 +710,12 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
             return Err(err("solver.max_newton", "must be ≥ 1"));
         }
         only(
+            "max_augmentations",
+            s.max_augmentations.is_some(),
+            implicit,
+            "the implicit methods",
+        )?;
+        only(
             "record_every",
             s.record_every.is_some(),
             fixed,
@@ -982,7 +988,34 @@ fn contacts(m: &Model) -> Result<(), InputError> {
             }
         }
         positive(&format!("{f}.stiffness"), c.stiffness)?;
-        let hertzian = c.law != LawKind::Penalty;
+        let augmented = c.law == LawKind::AugmentedLagrangian;
+        match (augmented, c.penetration_tolerance) {
+            (true, Some(tol)) => positive(&format!("{f}.penetration_tolerance"), tol)?,
+            (true, None) => {
+                return Err(err(
+                    format!("{f}.penetration_tolerance"),
+                    "the augmented_lagrangian law needs `penetration_tolerance` (m): the penetration its multiplier updates reduce every closed point to",
+                ))
+            }
+            (false, Some(_)) => {
+                return Err(err(
+                    format!("{f}.penetration_tolerance"),
+                    "only the augmented_lagrangian law takes `penetration_tolerance`",
+                ))
+            }
+            (false, None) => {}
+        }
+        if augmented {
+            if let Some(s) = &m.solver {
+                if s.method != super::Method::GeneralizedAlpha {
+                    return Err(err(
+                        format!("{f}.law"),
+                        "the augmented_lagrangian law makes the contact rigid: it needs solver.method = \"generalized_alpha\" (rho_inf = 0 recommended); under newmark a rigid contact chatters and the explicit methods cannot update its multipliers (docs/validation.md)",
+                    ));
+                }
+            }
+        }
+        let hertzian = !matches!(c.law, LawKind::Penalty | LawKind::AugmentedLagrangian);
         let hysteresis = matches!(
             c.law,
             LawKind::HuntCrossley | LawKind::LankaraniNikravesh | LawKind::Flores
@@ -991,21 +1024,30 @@ fn contacts(m: &Model) -> Result<(), InputError> {
             if !hertzian {
                 return Err(err(
                     format!("{f}.exponent"),
-                    "the penalty law is linear: no exponent",
+                    "the penalty and augmented_lagrangian laws are linear: no exponent",
                 ));
             }
             positive(&format!("{f}.exponent"), n)?;
         }
-        if hertzian && (c.damping.is_some() || c.damping_mode.is_some()) {
+        if (hertzian || augmented) && (c.damping.is_some() || c.damping_mode.is_some()) {
             return Err(err(
                 format!("{f}.damping"),
-                "`damping` and `damping_mode` belong to the penalty law; the Hertz-type laws dissipate through `restitution`",
+                "`damping` and `damping_mode` belong to the penalty law; the Hertz-type laws dissipate through `restitution`, the augmented Lagrangian has none",
             ));
         }
         if let Some(x) = c.damping {
             non_negative(&format!("{f}.damping"), x)?;
         }
         match (hysteresis, c.restitution) {
+            (false, Some(e)) if augmented => {
+                finite(&format!("{f}.restitution"), e)?;
+                if !(0.0..=1.0).contains(&e) {
+                    return Err(err(
+                        format!("{f}.restitution"),
+                        format!("the restitution of the rigid impacts must lie in [0, 1], got {e}"),
+                    ));
+                }
+            }
             (true, Some(e)) => {
                 finite(&format!("{f}.restitution"), e)?;
                 if !(e > 0.0 && e <= 1.0) {
@@ -1023,7 +1065,7 @@ fn contacts(m: &Model) -> Result<(), InputError> {
             }
             (false, Some(_)) => return Err(err(
                 format!("{f}.restitution"),
-                "only the hunt_crossley, lankarani_nikravesh and flores laws take `restitution`",
+                "only the hunt_crossley, lankarani_nikravesh, flores and augmented_lagrangian laws take `restitution`",
             )),
             (false, None) => {}
         }

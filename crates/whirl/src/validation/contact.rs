@@ -10,8 +10,8 @@ use super::{system_from_str, Case, Criterion, Row};
 use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
 use crate::forces::ForceElement;
 use crate::solve::transient::dopri::{dopri5, DopriOptions};
-use crate::solve::transient::newmark::{newmark, NewmarkOptions};
-use crate::solve::transient::{Loads, Probe, TransientResult};
+use crate::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
+use crate::solve::transient::{Loads, Probe, ProbeKind, TransientResult};
 
 pub(super) fn cases() -> Vec<Case> {
     vec![
@@ -38,6 +38,12 @@ pub(super) fn cases() -> Vec<Case> {
             description: "a mass pressed on a stop (N = 100 N, μ = 0.3) under a tangential pull F: stick–slip holds it for F < μN (elastic stick, no creep) and slides it at (F − μN)/m for F > μN; the tanh regularisation creeps at v_s·atanh(F/μN)",
             source: "closed forms: stuck mass on the stick spring y = F/k_t(1 − cos ω_t t) (peak 2F/k_t, mean velocity 0); sliding acceleration (F − μN)/m; regularised steady creep m·0 = F − μN tanh(v/v_s)",
             run: stick_slip_block,
+        },
+        Case {
+            name: "jeffcott_rub_rigid_ring_augmented",
+            description: "synchronous full annular rub of a Jeffcott rotor in a rigid ring (augmented Lagrangian, μ = 0.1), started at rest: whirl radius = clearance and the closed-form normal force",
+            source: "κ → ∞ limit of the elastic-ring closed form: (1 − η² + n)² + (2ζη + μn)² = (εη²)², n = N/(kc), r = c",
+            run: rub_rigid_ring,
         },
         Case {
             name: "jeffcott_rub_friction",
@@ -348,12 +354,65 @@ pub struct RubRun {
     pub free: f64,
     /// Energy balance residual.
     pub residual: f64,
+    /// Smallest and largest normal force / (k c) over the record.
+    pub normal_min: f64,
+    /// See `normal_min`.
+    pub normal_max: f64,
+
+    /// Closed-form full-rub normal force / (k c) of a rigid ring.
+    pub normal_closed: f64,
 }
 
-/// Jeffcott rotor (disk 5 kg at mid-span of a light Euler–Bernoulli shaft,
-/// k = 48EI/L³, viscous damper ζ) in a ring of stiffness κk with friction
+/// Closed-form normal force n = N/(kc) of synchronous full rub in a rigid
+/// ring (the κ → ∞ limit of [`full_rub_radius`], r = c):
+/// (1 − η² + n)² + (2ζη + μn)² = (εη²)², the larger root.
+fn rigid_ring_force(eta: f64, zeta: f64, eps: f64, mu: f64) -> f64 {
+    let (a, b, e) = (1.0 - eta * eta, 2.0 * zeta * eta, eps * eta * eta);
+    let (qa, qb, qc) = (1.0 + mu * mu, 2.0 * (a + mu * b), a * a + b * b - e * e);
+    (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa)
+}
+
+/// The Jeffcott rotor of the rub cases: a 5 kg disk at mid-span of a light
+/// Euler–Bernoulli shaft (k = 48EI/L³), a viscous damper ζ at the disk,
+/// unbalance ε·c (clearance c = 0.1 mm).
+struct JeffcottRig {
+    sys: crate::system::System,
+    dy: usize,
+    dz: usize,
+    k: f64,
+    wn: f64,
+    clearance: f64,
+}
+
+impl JeffcottRig {
+    fn new(zeta: f64, eps: f64) -> Result<JeffcottRig, String> {
+        let (l, d, e_mod, m): (f64, f64, f64, f64) = (0.6, 0.012, 2.1e11, 5.0);
+        let k = 48.0 * e_mod * (PI * d.powi(4) / 64.0) / l.powi(3);
+        let wn = (k / m).sqrt();
+        let c = 2.0 * zeta * (k * m).sqrt();
+        let clearance = 1e-4;
+        let me = eps * clearance * m;
+        let src = format!(
+            "[[material]]\nname='light'\ndensity=1.0\nyoungs_modulus={e_mod}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='light'\nshear_deformation=false\n[[rotor.section]]\nlength={l}\nouter_diameter={d}\nn_elements=8\n[[disk]]\nnode=5\nmass={m}\ndiametral_inertia=0.02\npolar_inertia=0.04\n[[bearing]]\nnode=1\nkyy=1e13\nkzz=1e13\n[[bearing]]\nnode=9\nkyy=1e13\nkzz=1e13\n[[link]]\nnode=5\ncyy={c}\nczz={c}\n[[unbalance]]\nnode=5\nmagnitude={me}\n"
+        );
+        let sys = system_from_str(&src)?;
+        let (dy, dz) = (sys.dofs.rotor_dof(0, 5, 0), sys.dofs.rotor_dof(0, 5, 1));
+        Ok(JeffcottRig {
+            sys,
+            dy,
+            dz,
+            k,
+            wn,
+            clearance,
+        })
+    }
+}
+
+/// Jeffcott rotor ([`JeffcottRig`]) in a ring of stiffness κk with friction
 /// μ, unbalance ε·c, at η = Ω/ω_n; Newmark + condensed Newton, 400 steps
-/// per revolution, transients decayed by e^{−40}.
+/// per revolution, transients decayed by e^{−40}. κ = ∞: a rigid ring —
+/// the augmented Lagrangian (ε = 5k, penetration tolerance 1e-6·c,
+/// plastic impacts) under generalized-α (ρ∞ = 0).
 pub fn jeffcott_rub(
     zeta: f64,
     eta: f64,
@@ -362,17 +421,9 @@ pub fn jeffcott_rub(
     mu: f64,
     start: Start,
 ) -> Result<RubRun, String> {
-    let (l, d, e_mod, m): (f64, f64, f64, f64) = (0.6, 0.012, 2.1e11, 5.0);
-    let k = 48.0 * e_mod * (PI * d.powi(4) / 64.0) / l.powi(3);
-    let wn = (k / m).sqrt();
-    let c = 2.0 * zeta * (k * m).sqrt();
-    let clearance = 1e-4;
-    let me = eps * clearance * m;
-    let src = format!(
-        "[[material]]\nname='light'\ndensity=1.0\nyoungs_modulus={e_mod}\npoisson_ratio=0.3\n[[rotor]]\nmaterial='light'\nshear_deformation=false\n[[rotor.section]]\nlength={l}\nouter_diameter={d}\nn_elements=8\n[[disk]]\nnode=5\nmass={m}\ndiametral_inertia=0.02\npolar_inertia=0.04\n[[bearing]]\nnode=1\nkyy=1e13\nkzz=1e13\n[[bearing]]\nnode=9\nkyy=1e13\nkzz=1e13\n[[link]]\nnode=5\ncyy={c}\nczz={c}\n[[unbalance]]\nnode=5\nmagnitude={me}\n"
-    );
-    let sys = system_from_str(&src)?;
-    let (dy, dz) = (sys.dofs.rotor_dof(0, 5, 0), sys.dofs.rotor_dof(0, 5, 1));
+    let jr = JeffcottRig::new(zeta, eps)?;
+    let (sys, dy, dz, k, wn, clearance) = (&jr.sys, jr.dy, jr.dz, jr.k, jr.wn, jr.clearance);
+    let rigid = kappa.is_infinite();
     let friction = if mu > 0.0 {
         // the surface slides at Ω·R ≈ 8 m/s: 1 mm/s regularisation is saturated
         Friction::Tanh { mu, velocity: 1e-3 }
@@ -384,10 +435,18 @@ pub fn jeffcott_rub(
         [dy, dz],
         None,
         Geometry::Annular { clearance },
-        NormalLaw::Penalty {
-            k: kappa * k,
-            c: 0.0,
-            mode: DampingMode::Floor,
+        if rigid {
+            NormalLaw::AugmentedLagrangian {
+                k: 5.0 * k,
+                tol: 1e-6 * clearance,
+                e: 0.0,
+            }
+        } else {
+            NormalLaw::Penalty {
+                k: kappa * k,
+                c: 0.0,
+                mode: DampingMode::Floor,
+            }
         },
         friction,
         0.05,
@@ -397,7 +456,21 @@ pub fn jeffcott_rub(
     let period = 2.0 * PI / w;
     let mut opts = NewmarkOptions::new(period / 400.0, t_end, w);
     opts.record_from = t_end - 5.0 * period;
-    let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
+    if rigid {
+        opts.scheme = Scheme::GeneralizedAlpha { rho_inf: 0.0 };
+    }
+    let probes = [
+        Probe::displacement(sys, dy),
+        Probe::displacement(sys, dz),
+        Probe {
+            name: "ring.normal_force".into(),
+            dof: 0,
+            kind: ProbeKind::Element {
+                element: 0,
+                output: 0,
+            },
+        },
+    ];
     // free synchronous orbit: amplitude εη²/√((1−η²)² + (2ζη)²)·c, lag φ
     let free = eps * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt();
     let lag = (2.0 * zeta * eta).atan2(1.0 - eta * eta);
@@ -412,9 +485,9 @@ pub fn jeffcott_rub(
     });
     let init_ref = init.as_ref().map(|(u, v)| (u.as_slice(), v.as_slice()));
     let r = newmark(
-        &sys,
+        sys,
         &opts,
-        &Loads::from_system(&sys),
+        &Loads::from_system(sys),
         &mut elements,
         &probes,
         init_ref,
@@ -427,12 +500,22 @@ pub fn jeffcott_rub(
         .zip(&r.channels[1].1)
         .map(|(y, z)| (y * y + z * z).sqrt() / clearance)
         .collect();
+    let normal = &r.channels[2].1;
+    let scale = k * clearance;
     Ok(RubRun {
         rmin: radii.iter().cloned().fold(f64::INFINITY, f64::min),
         rmax: radii.iter().cloned().fold(0.0, f64::max),
-        full_rub: full_rub_radius(eta, zeta, kappa, eps, mu),
+        full_rub: if rigid {
+            1.0
+        } else {
+            full_rub_radius(eta, zeta, kappa, eps, mu)
+        },
         free,
         residual: r.energy.relative_residual,
+        normal_min: normal.iter().cloned().fold(f64::INFINITY, f64::min) / scale,
+        normal_max: normal.iter().cloned().fold(0.0, f64::max) / scale,
+
+        normal_closed: rigid_ring_force(eta, zeta, eps, mu),
     })
 }
 
@@ -500,5 +583,25 @@ fn rub_with_friction() -> Result<Vec<Row>, String> {
         1e-4,
         Criterion::Relative,
     ));
+    Ok(rows)
+}
+
+fn rub_rigid_ring() -> Result<Vec<Row>, String> {
+    const CASE: &str = "jeffcott_rub_rigid_ring_augmented";
+    let r = jeffcott_rub(0.1, 0.8, f64::INFINITY, 1.0, 0.1, Start::Rest)?;
+    // the radius rows only: generalized-α's algorithmic dissipation is not
+    // booked, so its energy balance is no identity
+    let mut rows = rub_rows(CASE, "η = 0.8, ζ = 0.1: ", &r);
+    rows.truncate(2);
+    for (what, v) in [("smallest", r.normal_min), ("largest", r.normal_max)] {
+        rows.push(Row::new(
+            CASE,
+            format!("{what} normal force / (k c) over the last 5 revolutions"),
+            r.normal_closed,
+            v,
+            1e-3,
+            Criterion::Relative,
+        ));
+    }
     Ok(rows)
 }

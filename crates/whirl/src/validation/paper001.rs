@@ -29,7 +29,7 @@ pub(super) fn cases() -> Vec<Case> {
         },
         Case {
             name: "paper001_case3_step_convergence",
-            description: "paper 001 case 3 at the shipped step (2e-5 s) and at dt/2, dt/4: contact fraction, max and mean normal force converge; the shipped step is within 1 % of dt/4",
+            description: "paper 001 case 3 at the shipped step (2e-5 s) and at dt/2, dt/4: contact fraction, max and mean normal force converge; the shipped step is within 1 % of dt/4; the augmented-Lagrangian (rigid) contact at dt/2 and dt/4 agrees with the penalty law on contact fraction and mean force",
             source: "second method: the same run at a quarter of the step (Newmark's error is O(dt²), so dt/4 is 16× closer to the limit than dt)",
             run: case3_steps,
         },
@@ -114,17 +114,20 @@ fn case3_steps() -> Result<Vec<Row>, String> {
         .as_ref()
         .and_then(|s| s.dt)
         .ok_or("case3.toml has no solver.dt")?;
-    let mut stats = Vec::new();
-    for div in [1.0, 2.0, 4.0] {
-        let mut m = base.clone();
+    let at_step = |m: &Model, dt: f64, file: &str| -> Result<[f64; 3], String> {
+        let mut m = m.clone();
         if let Some(s) = m.solver.as_mut() {
-            s.dt = Some(dt0 / div);
+            s.dt = Some(dt);
             s.record_every = Some(1);
         }
         let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let r = run.run(&sys).map_err(|e| e.to_string())?;
-        let r = super::transient::completed(r, "case3.toml")?;
-        stats.push(contact_stats(&r, "rub.normal_force")?);
+        let r = super::transient::completed(r, file)?;
+        contact_stats(&r, "rub.normal_force")
+    };
+    let mut stats = Vec::new();
+    for div in [1.0, 2.0, 4.0] {
+        stats.push(at_step(&base, dt0 / div, "case3.toml")?);
     }
     let names = [
         "contact fraction",
@@ -149,6 +152,40 @@ fn case3_steps() -> Result<Vec<Row>, String> {
             1e-2,
             Criterion::Relative,
         ));
+    }
+    // the augmented Lagrangian (rigid contact, generalized-α ρ∞ = 0) at
+    // dt/2 and dt/4 against the converged penalty run: the contact
+    // fraction and the mean force agree; the largest force of a rigid
+    // impact is its impulse spread over one step (∝ 1/dt), reported
+    let al = example_model("case3_augmented.toml")?;
+    for div in [2.0, 4.0] {
+        let s = at_step(&al, dt0 / div, "case3_augmented.toml")?;
+        for (k, name) in names.iter().enumerate() {
+            let (tol, criterion, note) = if k == 1 {
+                (
+                    0.0,
+                    Criterion::Report,
+                    "reported: a rigid impact's peak grows as 1/dt",
+                )
+            } else {
+                (
+                    1e-2,
+                    Criterion::Relative,
+                    "within 1 % of the penalty law at dt/4",
+                )
+            };
+            rows.push(Row::new(
+                CASE,
+                format!(
+                    "augmented Lagrangian, dt = {:e} s: {name} ({note})",
+                    dt0 / div
+                ),
+                stats[2][k],
+                s[k],
+                tol,
+                criterion,
+            ));
+        }
     }
     Ok(rows)
 }

@@ -69,6 +69,22 @@ pub enum NormalLaw {
         /// Coefficient of restitution.
         e: f64,
     },
+    /// Augmented Lagrangian (paper 001 eqs. 7–8): F = ⟨λ + ε δ⟩ with the
+    /// penalty ε and a multiplier λ per contact point that the implicit
+    /// integrator updates (Uzawa, λ ← ⟨λ + ε δ⟩) after each Newton
+    /// convergence until every penetration is within `tol`. The law itself
+    /// is the penalty part; the contact element adds λ (as a shift λ/ε of
+    /// the penetration) and holds it from step to step while the point
+    /// stays closed.
+    AugmentedLagrangian {
+        /// Penalty ε, N/m.
+        k: f64,
+        /// Penetration tolerance, m.
+        tol: f64,
+        /// Restitution of the rigid impacts (velocity-level law of the
+        /// implicit integrators; 0: perfectly plastic).
+        e: f64,
+    },
 }
 
 /// Force and derivatives (F, ∂F/∂δ, ∂F/∂δ̇).
@@ -113,6 +129,7 @@ impl NormalLaw {
                 }
                 DampingMode::Linear => (k * delta + c * rate, k, c),
             },
+            NormalLaw::AugmentedLagrangian { k, .. } => (k * delta, k, 0.0),
             NormalLaw::Hertz { k, n } => (k * delta.powf(n), k * n * delta.powf(n - 1.0), 0.0),
             NormalLaw::HuntCrossley { k, n, e } => hysteresis(k, n, 1.5 * (1.0 - e)),
             NormalLaw::LankaraniNikravesh { k, n, e } => hysteresis(k, n, 0.75 * (1.0 - e * e)),
@@ -128,6 +145,14 @@ impl NormalLaw {
                 | NormalLaw::LankaraniNikravesh { .. }
                 | NormalLaw::Flores { .. }
         )
+    }
+
+    /// The penalty ε and penetration tolerance of the augmented Lagrangian.
+    pub fn augmented(&self) -> Option<(f64, f64)> {
+        match *self {
+            NormalLaw::AugmentedLagrangian { k, tol, .. } => Some((k, tol)),
+            _ => None,
+        }
     }
 
     /// Contact stiffness ∂F/∂δ at penetration δ (for step-size advice).
@@ -149,6 +174,14 @@ impl NormalLaw {
                 pos("stiffness", k)?;
                 if !(c.is_finite() && c >= 0.0) {
                     return Err(format!("damping must be ≥ 0, got {c}"));
+                }
+                Ok(())
+            }
+            NormalLaw::AugmentedLagrangian { k, tol, e } => {
+                pos("stiffness", k)?;
+                pos("penetration_tolerance", tol)?;
+                if !(0.0..=1.0).contains(&e) {
+                    return Err(format!("restitution must lie in [0, 1], got {e}"));
                 }
                 Ok(())
             }

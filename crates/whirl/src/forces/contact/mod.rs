@@ -179,6 +179,11 @@ pub struct Contact {
     impact: Vec<f64>,
     /// Per point: stick-spring deflection z at the last commit, m (stick–slip).
     stick: Vec<f64>,
+    /// Per point: the augmented-Lagrangian multiplier λ, N (0 for the
+    /// other laws, and while the point is open).
+    multiplier: Vec<f64>,
+    /// Per point: (λ, δ) of the previous multiplier update of the step.
+    secant: Vec<(f64, f64)>,
     /// Relative displacement d and rotor spin angle at the last commit
     /// (NaN before the first: no stick history yet).
     d_commit: [f64; 2],
@@ -235,6 +240,8 @@ impl Contact {
             axis: [0.0; 2],
             impact: vec![0.0; points],
             stick: vec![0.0; points],
+            multiplier: vec![0.0; points],
+            secant: vec![(0.0, f64::NAN); points],
             d_commit: [f64::NAN; 2],
             phi_commit: f64::NAN,
         }
@@ -343,6 +350,12 @@ impl Contact {
         (delta, n, kappa): (f64, [f64; 2], f64),
     ) -> Option<(PointForce, PointSlopes)> {
         let rate = n[0] * dd[0] + n[1] * dd[1];
+        // augmented Lagrangian: ⟨λ + εδ⟩ = ε⟨δ + λ/ε⟩, the penalty law on
+        // the penetration shifted by λ/ε (zero shift for the other laws)
+        let delta = match self.law.augmented() {
+            Some((eps, _)) => delta + self.multiplier[i] / eps,
+            None => delta,
+        };
         if delta <= 0.0 {
             return None;
         }
@@ -521,8 +534,13 @@ impl ForceElement for Contact {
                     .map_or(0.0, |(p, _)| p.z);
             }
             let (delta, n, _) = geom;
+            if let Some((eps, _)) = self.law.augmented() {
+                // an opened point forgets its multiplier
+                if delta + self.multiplier[i] / eps <= 0.0 {
+                    self.multiplier[i] = 0.0;
+                }
+            }
             if delta <= 0.0 {
-                self.impact[i] = 0.0;
             } else if self.impact[i] == 0.0 {
                 let rate = n[0] * dd[0] + n[1] * dd[1];
                 self.impact[i] = if rate > 0.0 { rate } else { f64::MIN_POSITIVE };
@@ -530,6 +548,98 @@ impl ForceElement for Contact {
         }
         self.d_commit = d;
         self.phi_commit = s.phi;
+    }
+
+    /// Multiplier update of the augmented Lagrangian at a converged state,
+    /// for every closed point whose penetration is outside ±tolerance:
+    /// the first round of a step is Uzawa's λ ← ⟨λ + εδ⟩ (paper 001 eq. 8);
+    /// later rounds take the secant root of δ(λ) through this round's and
+    /// the previous round's (λ, δ), floored at Uzawa's value while the
+    /// point still penetrates. Uzawa alone gains a factor ≈ ε/(ε + k_eff)
+    /// per round, k_eff ~ m/(βh²) the implicit step's stiffness at the
+    /// contact DOF — 1 % per round at the paper's ε_N and dt — while the
+    /// secant root is exact for the (almost) linear δ(λ) of one step.
+    /// An opened point (λ + εδ ≤ 0) gets λ = 0. Returns the number of
+    /// points updated.
+    fn augment(&mut self, s: &ElementState<'_>, round: usize) -> usize {
+        let Some((eps, tol)) = self.law.augmented() else {
+            return 0;
+        };
+        let d = self.relative(s.q);
+        if round == 0 {
+            self.secant.iter_mut().for_each(|x| x.1 = f64::NAN);
+        }
+        let mut changed = 0;
+        for i in 0..self.multiplier.len() {
+            let delta = self.geometry.point(i, d).0;
+            let lam = self.multiplier[i];
+            let uzawa = (lam + eps * delta).max(0.0);
+            if uzawa == 0.0 {
+                self.multiplier[i] = 0.0;
+                continue;
+            }
+            if delta.abs() <= tol {
+                continue;
+            }
+            let (lp, dp) = self.secant[i];
+            let mut new = uzawa;
+            if round > 0 && dp.is_finite() && dp != delta {
+                let root = lam - delta * (lam - lp) / (delta - dp);
+                if root.is_finite() {
+                    new = if delta > 0.0 { root.max(uzawa) } else { root };
+                }
+            }
+            self.secant[i] = (lam, delta);
+            self.multiplier[i] = new.max(0.0);
+            changed += 1;
+        }
+        changed
+    }
+
+    fn has_multipliers(&self) -> bool {
+        self.law.augmented().is_some()
+    }
+
+    fn impact_restitution(&self) -> f64 {
+        match self.law {
+            NormalLaw::AugmentedLagrangian { e, .. } => e,
+            _ => 0.0,
+        }
+    }
+
+    fn max_rows(&self) -> usize {
+        if self.law.augmented().is_some() {
+            self.geometry.points()
+        } else {
+            0
+        }
+    }
+
+    /// ∂δ/∂q of the closed points: n on the rotor, −Sᵀn on the stator.
+    fn active_rows(&self, s: &ElementState<'_>, out: &mut [f64]) -> usize {
+        let Some((eps, _)) = self.law.augmented() else {
+            return 0;
+        };
+        let d = self.relative(s.q);
+        let m = self.dofs.len();
+        let mut k = 0;
+        for i in 0..self.geometry.points() {
+            if (k + 1) * m > out.len() {
+                break;
+            }
+            let (delta, n, _) = self.geometry.point(i, d);
+            if delta + self.multiplier[i] / eps <= 0.0 {
+                continue;
+            }
+            let row = &mut out[k * m..(k + 1) * m];
+            row[0] = n[0];
+            row[1] = n[1];
+            for (l, x) in row[2..].iter_mut().enumerate() {
+                *x = -(self.stator_map(0, l) * n[0] + self.stator_map(1, l) * n[1]);
+            }
+            k += 1;
+        }
+        k
     }
 
     fn output_names(&self) -> Vec<String> {
@@ -594,7 +704,7 @@ impl ForceElement for Contact {
 mod tests {
     use super::*;
 
-    fn fd_check(c: &Contact, q: &[f64], v: &[f64], omega: f64) {
+    pub(super) fn fd_check(c: &Contact, q: &[f64], v: &[f64], omega: f64) {
         let m = q.len();
         let eval = |q: &[f64], v: &[f64]| {
             let (mut f, mut jq, mut jv) = (vec![0.0; m], vec![0.0; m * m], vec![0.0; m * m]);
@@ -798,6 +908,113 @@ mod tests {
                 (ft + w.signum() * mu * normal).abs() < 1e-9 * normal,
                 "θ {th_deg} Ω {w} {fr:?}: {ft}"
             );
+        }
+    }
+}
+
+#[cfg(test)]
+mod augmented_tests {
+    use super::*;
+
+    fn ring(tol: f64) -> Contact {
+        Contact::new(
+            "al",
+            [0, 1],
+            Some([2, 3]),
+            Geometry::Annular { clearance: 1e-3 },
+            NormalLaw::AugmentedLagrangian {
+                k: 1e7,
+                tol,
+                e: 0.0,
+            },
+            Friction::Tanh {
+                mu: 0.2,
+                velocity: 1e-3,
+            },
+            0.05,
+        )
+    }
+
+    fn state<'a>(q: &'a [f64], v: &'a [f64]) -> ElementState<'a> {
+        ElementState {
+            t: 0.0,
+            phi: 0.0,
+            omega: 100.0,
+            q,
+            v,
+        }
+    }
+
+    fn normal(c: &Contact, q: &[f64], v: &[f64]) -> f64 {
+        let mut out = [0.0; 5];
+        c.outputs(&state(q, v), &mut out);
+        out[0]
+    }
+
+    #[test]
+    fn uzawa_then_secant_reach_the_tolerance_on_a_linear_spring() {
+        // the rotor node held by a linear spring k_s against a rigid ring
+        // (stator fixed at 0): pushed by P, the penetration at multiplier λ is
+        // δ(λ) = (P − k_s c − λ)/(k_s + ε) — linear, so after one Uzawa
+        // round the secant root is exact
+        let (ks, p, eps, c) = (4e7, 5e4, 1e7, 1e-3);
+        let mut el = ring(1e-12);
+        let delta = |lam: f64| (p - ks * c - lam) / (ks + eps);
+        let v = [0.0; 4];
+        let mut lam = 0.0;
+        for round in 0..3 {
+            let d = delta(lam);
+            let q = [c + d, 0.0, 0.0, 0.0];
+            let changed = el.augment(&state(&q, &v), round);
+            let new = el.multiplier[0];
+            match round {
+                // Uzawa: λ + εδ
+                0 => assert!((new - (lam + eps * d)).abs() <= 1e-9 * new),
+                // the exact root λ* = P − k_s c: δ(λ*) = 0
+                1 => assert!((new - (p - ks * c)).abs() <= 1e-9 * new, "{new}"),
+                // within tolerance: nothing changes
+                _ => assert_eq!(changed, 0),
+            }
+            lam = new;
+        }
+        // the force at the converged state is λ* (δ = 0): all of P − k_s c
+        let q = [c + delta(lam), 0.0, 0.0, 0.0];
+        let f = normal(&el, &q, &v);
+        assert!((f - (p - ks * c)).abs() <= 1e-6 * f, "{f}");
+    }
+
+    #[test]
+    fn an_opened_point_forgets_its_multiplier_and_jacobians_hold_with_one() {
+        let mut el = ring(1e-9);
+        let v = [0.01, -0.02, 0.003, 0.0];
+        let q = [1.002e-3, 2e-5, 1e-6, -2e-6];
+        el.augment(&state(&q, &v), 0);
+        assert!(el.multiplier[0] > 0.0);
+        // with λ > 0 the force is ⟨λ + εδ⟩: still closed slightly inside
+        // the clearance, and its Jacobians match finite differences there
+        let lam = el.multiplier[0];
+        let inside = [1e-3 - 0.5 * lam / 1e7, 0.0, 0.0, 0.0];
+        assert!(normal(&el, &inside, &v) > 0.0);
+        super::tests::fd_check(&el, &[1.0015e-3, 1e-5, 1e-6, -2e-6], &v, 100.0);
+        // pulled away beyond λ/ε: open, and the update resets λ
+        let away = [1e-3 - 2.0 * lam / 1e7, 0.0, 0.0, 0.0];
+        assert_eq!(normal(&el, &away, &v), 0.0);
+        el.augment(&state(&away, &v), 1);
+        assert_eq!(el.multiplier[0], 0.0);
+    }
+
+    #[test]
+    fn active_rows_are_the_penetration_gradient() {
+        let el = ring(1e-9);
+        let (v, q) = ([0.0; 4], [1.0e-3, 0.9e-3, 0.1e-3, 0.1e-3]);
+        let mut rows = [0.0; 4];
+        assert_eq!(el.active_rows(&state(&q, &v), &mut rows), 1);
+        // δ = |d| − c, d = rotor − stator: ∂δ/∂q = (n, −n)
+        let d = [0.9e-3, 0.8e-3];
+        let r = f64::hypot(d[0], d[1]);
+        let n = [d[0] / r, d[1] / r];
+        for (a, b) in rows.iter().zip([n[0], n[1], -n[0], -n[1]]) {
+            assert!((a - b).abs() < 1e-12);
         }
     }
 }

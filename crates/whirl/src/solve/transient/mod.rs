@@ -10,6 +10,7 @@
 //! [`RunStatus`] and a diagnosis instead of an error.
 
 pub mod dopri;
+mod impact;
 pub mod newmark;
 pub mod rk4;
 pub mod setup;
@@ -820,6 +821,15 @@ pub struct TransientResult {
     pub newton_iterations_max: usize,
     /// Mean Newton iterations per step.
     pub newton_iterations_mean: f64,
+    /// Augmented-Lagrangian multiplier-update rounds over the run (each a
+    /// resumed Newton solve; 0 without such contacts).
+    pub multiplier_updates: usize,
+    /// Steps that ended at `max_augmentations` with a penetration still
+    /// above the tolerance.
+    pub augmentation_limit_steps: usize,
+    /// Steps at which the velocity-level impact law of rigid (augmented)
+    /// contacts applied an impulse.
+    pub impulses: usize,
     /// Energy balance over the whole run.
     pub energy: EnergyBalance,
     /// Final displacement, velocity, acceleration (all DOFs).

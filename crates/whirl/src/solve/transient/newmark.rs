@@ -97,8 +97,10 @@ pub struct NewmarkOptions {
     pub record_from: f64,
     /// Newton tolerance on the nonlinear DOFs: |Δx| ≤ tol·(max|x| + scale), m.
     pub newton_tol: f64,
-    /// Newton iteration limit per step.
+    /// Newton iteration limit per step (per multiplier-update round).
     pub max_newton: usize,
+    /// Augmented Lagrangian: multiplier-update rounds per step at most.
+    pub max_augmentations: usize,
     /// Member of the family.
     pub scheme: Scheme,
     /// A displacement beyond this magnitude (m, rad) is divergence.
@@ -109,7 +111,8 @@ pub struct NewmarkOptions {
 
 impl NewmarkOptions {
     /// Average-acceleration Newmark with default Newton settings (tolerance
-    /// 1e-10, 30 iterations) and a 1 m displacement limit.
+    /// 1e-10, 30 iterations, 20 multiplier-update rounds) and a 1 m
+    /// displacement limit.
     pub fn new(dt: f64, t_end: f64, speed: impl Into<SpeedProfile>) -> Self {
         NewmarkOptions {
             dt,
@@ -119,6 +122,7 @@ impl NewmarkOptions {
             record_from: 0.0,
             newton_tol: 1e-10,
             max_newton: 30,
+            max_augmentations: 20,
             scheme: Scheme::Newmark,
             displacement_limit: 1.0,
             control: Control::default(),
@@ -155,7 +159,7 @@ struct Condensed {
 /// Solve the small dense system A x = b in place (Gaussian elimination with
 /// partial pivoting; m is a handful of DOFs). Returns false if singular.
 #[inline(always)]
-fn dense_solve(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
+pub(super) fn dense_solve(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
     for c in 0..m {
         let mut p = c;
         for r in c + 1..m {
@@ -481,6 +485,17 @@ pub fn newmark(
     let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u0, &v0, &mut tmp);
     let (mut w_in, mut w_diss, mut w_circ, mut w_nl) = (0.0, 0.0, 0.0, 0.0);
     let (mut newton_total, mut newton_max) = (0usize, 0usize);
+    let augmented = elements.iter().any(|e| e.has_multipliers());
+    let (mut multiplier_updates, mut augmentation_limit_steps) = (0usize, 0usize);
+    // rigid contacts: velocity-level impact law with M⁻¹ on N
+    let mut impact = (augmented && m > 0).then(|| {
+        let rows = elements.iter().map(|e| e.max_rows()).sum();
+        super::impact::Impact::new(n, &cond.pos, rows, |x| mlu.solve_in_place(x))
+    });
+    let padded = if impact.is_some() { plen } else { 0 };
+    let (mut dvp, zp) = (vec![0.0; padded], vec![0.0; padded]);
+    let mut vn = vec![0.0; m];
+    let mut impulses = 0usize;
 
     let steps = (opts.t_end / h).round() as usize;
     let mut rec = super::Recorder::new(
@@ -598,10 +613,15 @@ pub fn newmark(
                 (a1, a4, a5),
                 (t, phi1, w1),
                 opts,
+                augmented,
             ) {
-                Ok(iters) => {
+                Ok((iters, rounds)) => {
                     newton_total += iters;
                     newton_max = newton_max.max(iters);
+                    multiplier_updates += rounds;
+                    if rounds == opts.max_augmentations {
+                        augmentation_limit_steps += 1;
+                    }
                 }
                 Err(detail) => {
                     status = RunStatus::Diverged;
@@ -670,6 +690,47 @@ pub fn newmark(
                 },
             ));
             break;
+        }
+        if let Some(imp) = impact.as_mut() {
+            // closed rigid points that still approach: impulse at t_{n+1}
+            for (e, map) in cond.map.iter().enumerate() {
+                for (l, &j) in map.iter().enumerate() {
+                    cond.el.q[e][l] = sol[cond.pos[j]];
+                    cond.el.v[e][l] = v_new[cond.pos[j]];
+                }
+            }
+            for (x, &p) in vn.iter_mut().zip(&cond.pos) {
+                *x = v_new[p];
+            }
+            let loss = imp.project(
+                elements,
+                &cond.map,
+                &cond.el.q,
+                &cond.el.v,
+                &vn,
+                (t, phi1, w1),
+                &mut v_new[..n],
+                &mut dvp[pad..pad + n],
+            );
+            if loss > 0.0 {
+                w_diss += loss;
+                impulses += 1;
+                // the acceleration follows the velocity, M Δa = −D Δv, so
+                // the step's balance and its energy identity still hold
+                work.iter_mut().for_each(|x| *x = 0.0);
+                BandMatrix::apply2_add(&db, &dvp, &db, &zp, &mut work);
+                for x in work[..n].iter_mut() {
+                    *x = -*x;
+                }
+                mlu.solve_in_place(&mut work[..n]);
+                // the next step's inputs x, y carry v and a
+                for i in 0..n {
+                    let (da, dvi) = (work[i], dvp[pad + i]);
+                    a_new[i] += da;
+                    xp[pad + i] += (1.0 - am) * (a2 * dvi + a3 * da) - am * da;
+                    yp[pad + i] += (1.0 - af) * (a4 * dvi + a5 * da);
+                }
+            }
         }
         // discrete energy increments (exact for Newmark, see module docs)
         w_in += h * fw;
@@ -768,6 +829,9 @@ pub fn newmark(
         } else {
             0.0
         },
+        multiplier_updates,
+        augmentation_limit_steps,
+        impulses,
         energy: EnergyBalance {
             input_work: w_in,
             element_work: w_nl,
@@ -926,10 +990,15 @@ fn eval_elements(
 }
 
 /// Newton on the condensed equation; on return cond.fx holds f_N at the
-/// converged state. Returns the iteration count.
+/// converged state. With augmented-Lagrangian contacts, each convergence is
+/// followed by a multiplier update and Newton resumes from the converged
+/// state, until no multiplier changes or `max_augmentations` rounds were
+/// done (the penetration is then left above the tolerance, counted in
+/// `augmentation_limit_steps`). Returns the Newton iteration count over
+/// all rounds and the number of rounds that changed a multiplier.
 #[allow(clippy::too_many_arguments)]
 fn newton(
-    elements: &[Box<dyn ForceElement>],
+    elements: &mut [Box<dyn ForceElement>],
     cond: &mut Condensed,
     u_lin: &[f64],
     u: &[f64],
@@ -938,14 +1007,65 @@ fn newton(
     coeffs: (f64, f64, f64),
     spin: (f64, f64, f64),
     opts: &NewmarkOptions,
-) -> Result<usize, String> {
-    // the common sizes (one contact on a rigid or a moving stator) get
-    // their own copy with m known, so the m×m loops unroll
-    match cond.dofs.len() {
-        2 => newton_m(elements, cond, u_lin, u, v, acc, coeffs, spin, opts, 2),
-        4 => newton_m(elements, cond, u_lin, u, v, acc, coeffs, spin, opts, 4),
-        m => newton_m(elements, cond, u_lin, u, v, acc, coeffs, spin, opts, m),
+    augmented: bool,
+) -> Result<(usize, usize), String> {
+    let mut iters = 0;
+    let mut rounds = 0;
+    loop {
+        // the common sizes (one contact on a rigid or a moving stator) get
+        // their own copy with m known, so the m×m loops unroll
+        let warm = rounds > 0;
+        iters += match cond.dofs.len() {
+            2 => newton_m(
+                elements, cond, u_lin, u, v, acc, coeffs, spin, opts, 2, warm,
+            ),
+            4 => newton_m(
+                elements, cond, u_lin, u, v, acc, coeffs, spin, opts, 4, warm,
+            ),
+            m => newton_m(
+                elements, cond, u_lin, u, v, acc, coeffs, spin, opts, m, warm,
+            ),
+        }?;
+        if !augmented || rounds == opts.max_augmentations {
+            return Ok((iters, rounds));
+        }
+        if augment(elements, cond, spin, rounds) == 0 {
+            return Ok((iters, rounds));
+        }
+        rounds += 1;
     }
+}
+
+/// Multiplier updates of every element at the converged state in cond.x,
+/// cond.vx (`round` counts this step's updates from 0); the number of
+/// points changed.
+fn augment(
+    elements: &mut [Box<dyn ForceElement>],
+    cond: &mut Condensed,
+    (t, phi, w): (f64, f64, f64),
+    round: usize,
+) -> usize {
+    let mut changed = 0;
+    for (e, el) in elements.iter_mut().enumerate() {
+        if !el.has_multipliers() {
+            continue;
+        }
+        for (l, &j) in cond.map[e].iter().enumerate() {
+            cond.el.q[e][l] = cond.x[j];
+            cond.el.v[e][l] = cond.vx[j];
+        }
+        changed += el.augment(
+            &ElementState {
+                t,
+                phi,
+                omega: w,
+                q: &cond.el.q[e],
+                v: &cond.el.v[e],
+            },
+            round,
+        );
+    }
+    changed
 }
 
 /// [`newton`] for m nonlinear DOFs.
@@ -962,10 +1082,14 @@ fn newton_m(
     (t, phi, w): (f64, f64, f64),
     opts: &NewmarkOptions,
     m: usize,
+    warm: bool,
 ) -> Result<usize, String> {
-    // start from the linear prediction (all vectors in solver order)
-    for (j, &p) in cond.pos[..m].iter().enumerate() {
-        cond.x[j] = u_lin[p];
+    // start from the linear prediction (all vectors in solver order), or
+    // from the previous convergence after a multiplier update
+    if !warm {
+        for (j, &p) in cond.pos[..m].iter().enumerate() {
+            cond.x[j] = u_lin[p];
+        }
     }
     let scale = cond.pos[..m]
         .iter()
@@ -977,6 +1101,7 @@ fn newton_m(
         }
         eval_elements(elements, cond, t, phi, w, m);
         if it == 1
+            && !warm
             && cond.fx[..m]
                 .iter()
                 .chain(&cond.jq[..m * m])

@@ -293,6 +293,9 @@ pub fn rk4(
         factorizations: 1,
         newton_iterations_max: 0,
         newton_iterations_mean: 0.0,
+        multiplier_updates: 0,
+        augmentation_limit_steps: 0,
+        impulses: 0,
         energy: EnergyBalance::close(work, e0, e1),
         final_state: (u, v, acc),
     })

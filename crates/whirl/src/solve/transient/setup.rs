@@ -85,6 +85,11 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
         LawKind::HuntCrossley => NormalLaw::HuntCrossley { k, n, e },
         LawKind::LankaraniNikravesh => NormalLaw::LankaraniNikravesh { k, n, e },
         LawKind::Flores => NormalLaw::Flores { k, n, e },
+        LawKind::AugmentedLagrangian => NormalLaw::AugmentedLagrangian {
+            k,
+            tol: c.penetration_tolerance.unwrap_or(f64::NAN),
+            e: c.restitution.unwrap_or(0.0),
+        },
     };
     let velocity = c.slip_velocity.unwrap_or(1e-3);
     let friction = match (c.friction > 0.0, c.friction_model) {
@@ -261,6 +266,7 @@ impl TransientRun {
                 o.record_from = s.record_from;
                 o.newton_tol = s.newton_tol.unwrap_or(o.newton_tol);
                 o.max_newton = s.max_newton.unwrap_or(o.max_newton);
+                o.max_augmentations = s.max_augmentations.unwrap_or(o.max_augmentations);
                 o.displacement_limit = limit;
                 Integrator::Implicit(o)
             }
