@@ -10,6 +10,23 @@ use whirl::solve::{campbell as cb, modal, unbalance as ub};
 use whirl::system::System;
 use whirl_io::{ensure_dir, num, write_json, Csv};
 
+/// SHA-256 of the model file's bytes (hex).
+fn model_hash(path: &Path) -> String {
+    use sha2::{Digest, Sha256};
+    format!(
+        "{:x}",
+        Sha256::digest(std::fs::read(path).unwrap_or_default())
+    )
+}
+
+/// `fig` as SVG written to `path`; returns the text (for the report).
+fn write_svg(fig: &whirl_plot::Figure, path: &Path) -> Result<String, Failure> {
+    let svg = whirl_plot::svg_string(fig)?;
+    std::fs::write(path, &svg)
+        .map_err(|e| Failure::Failed(format!("cannot write {}: {e}", path.display())))?;
+    Ok(svg)
+}
+
 fn load(path: &Path) -> Result<(Model, System), Failure> {
     let model = Model::from_file(path)?;
     let sys = whirl::build_system(&model)?;
@@ -194,6 +211,7 @@ pub fn campbell(
     n: usize,
     order: f64,
     out: &Path,
+    report: bool,
 ) -> Result<(), Failure> {
     let grid = parse_grid(speeds, "--speeds-rpm")?;
     if n == 0 {
@@ -204,7 +222,7 @@ pub fn campbell(
             "argument `--order`: must be > 0, got {order}"
         )));
     }
-    let (_, sys) = load(path)?;
+    let (model, sys) = load(path)?;
     let c = cb::campbell(&sys, &grid, n, order)?;
     ensure_dir(out)?;
     let mut csv = Csv::new(&[
@@ -228,7 +246,7 @@ pub fn campbell(
     csv.write(&out.join("campbell.csv"))?;
     let fig = figures::campbell(&c);
     whirl_plot::render_png(&fig, &out.join("campbell.png"))?;
-    whirl_plot::render_svg(&fig, &out.join("campbell.svg"))?;
+    let svg = write_svg(&fig, &out.join("campbell.svg"))?;
     let by = |w: modal::Whirl| -> Vec<f64> {
         c.critical_speeds
             .iter()
@@ -247,6 +265,9 @@ pub fn campbell(
     }
     let summary = json!({
         "model": path.display().to_string(),
+        "name": model.meta.name,
+        "model_sha256": model_hash(path),
+        "whirl_version": env!("CARGO_PKG_VERSION"),
         "order": order,
         "speeds_rpm": {"from": grid[0], "to": grid[grid.len() - 1], "count": grid.len()},
         "critical_speeds_rpm": crit,
@@ -254,6 +275,13 @@ pub fn campbell(
         "rayleigh": sys.rayleigh.map(|(a, b)| json!({"alpha": a, "beta": b})),
     });
     write_json(&out.join("summary.json"), &summary)?;
+    let page = report.then(|| {
+        let f = whirl_plot::ReportFigure::new("campbell", whirl_plot::caption_of(&fig), svg);
+        crate::report::campbell(&summary, vec![f])
+    });
+    if let Some(page) = &page {
+        crate::report::write(page, out)?;
+    }
     say!("critical speeds ({}×):", order);
     for s in &c.critical_speeds {
         say!(
@@ -264,8 +292,9 @@ pub fn campbell(
         );
     }
     say!(
-        "wrote {}/campbell.csv, campbell.png, campbell.svg, summary.json",
-        out.display()
+        "wrote {}/campbell.csv, campbell.png, campbell.svg, summary.json{}",
+        out.display(),
+        if report { ", report.html" } else { "" }
     );
     Ok(())
 }
@@ -294,7 +323,13 @@ fn parse_node(model: &Model, s: &str) -> Result<(usize, usize), Failure> {
 }
 
 /// `whirl unbalance`.
-pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Result<(), Failure> {
+pub fn unbalance(
+    path: &Path,
+    speeds: &str,
+    nodes: &[String],
+    out: &Path,
+    report: bool,
+) -> Result<(), Failure> {
     let grid = parse_grid(speeds, "--speeds-rpm")?;
     let (model, sys) = load(path)?;
     let mut probe: Vec<(usize, usize)> = Vec::new();
@@ -347,9 +382,12 @@ pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Res
     csv.write(&out.join("unbalance.csv"))?;
     let fig = figures::unbalance(&resp, &peaks);
     whirl_plot::render_png(&fig, &out.join("unbalance.png"))?;
-    whirl_plot::render_svg(&fig, &out.join("unbalance.svg"))?;
+    let svg = write_svg(&fig, &out.join("unbalance.svg"))?;
     let summary = json!({
         "model": path.display().to_string(),
+        "name": model.meta.name,
+        "model_sha256": model_hash(path),
+        "whirl_version": env!("CARGO_PKG_VERSION"),
         "speeds_rpm": {"from": grid[0], "to": grid[grid.len() - 1], "count": grid.len()},
         "peaks": peaks.iter().map(|p| json!({
             "node": p.node, "label": p.label, "direction": p.direction,
@@ -357,6 +395,10 @@ pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Res
         })).collect::<Vec<_>>(),
     });
     write_json(&out.join("summary.json"), &summary)?;
+    if report {
+        let f = whirl_plot::ReportFigure::new("unbalance", whirl_plot::caption_of(&fig), svg);
+        crate::report::write(&crate::report::unbalance(&summary, vec![f]), out)?;
+    }
     say!("peaks:");
     for p in &peaks {
         say!(
@@ -369,8 +411,9 @@ pub fn unbalance(path: &Path, speeds: &str, nodes: &[String], out: &Path) -> Res
         );
     }
     say!(
-        "wrote {}/unbalance.csv, unbalance.png, unbalance.svg, summary.json",
-        out.display()
+        "wrote {}/unbalance.csv, unbalance.png, unbalance.svg, summary.json{}",
+        out.display(),
+        if report { ", report.html" } else { "" }
     );
     Ok(())
 }

@@ -12,8 +12,10 @@ macro_rules! say {
     }};
 }
 
+mod analysis;
 mod commands;
 mod figures;
+mod report;
 mod simulate;
 mod speeds;
 mod validate;
@@ -85,6 +87,10 @@ enum Command {
         /// Output directory (campbell.csv, campbell.png, campbell.svg, summary.json).
         #[arg(long)]
         out: PathBuf,
+        /// Also write DIR/report.html: critical speeds and the diagram on one
+        /// self-contained page.
+        #[arg(long)]
+        report: bool,
     },
     /// Steady unbalance response over a speed range.
     #[command(
@@ -103,10 +109,14 @@ enum Command {
         /// Output directory (unbalance.csv, unbalance.png, unbalance.svg, summary.json).
         #[arg(long)]
         out: PathBuf,
+        /// Also write DIR/report.html: response peaks and the figure on one
+        /// self-contained page.
+        #[arg(long)]
+        report: bool,
     },
     /// Transient run of a model with a [solver] section (time integration).
     #[command(
-        after_help = "Writes DIR/timeseries.parquet (t and one column per probe; model hash, whirl version\nand solver settings in the file metadata), DIR/summary.json, DIR/events.csv (adaptive runs\nwith events), with --csv DIR/timeseries.csv and with --plots waveform, spectrum, orbit,\ncontact_force and stator_acceleration as PNG and SVG. Ctrl-C stops cleanly with status\n\"interrupted\"; a diverging run stops with a diagnosis and status \"diverged\".\nExit codes: 0 completed, 1 diverged or failed, 2 bad input, 130 interrupted.\n\nExample:\n  whirl simulate examples/rub_forms/case3.toml --out out/case3 --csv"
+        after_help = "Writes DIR/timeseries.parquet (t and one column per probe; model hash, whirl version\nand solver settings in the file metadata), DIR/summary.json (solver statistics, energy\nbalance, contact statistics, rub classification, spectral peaks), DIR/events.csv (adaptive\nruns with events), with --csv DIR/timeseries.csv, with --plots the figures (waveform,\nspectrum, orbit, contact_force, stator_acceleration, ...) as PNG and SVG, and with --report\nalso DIR/report.html: one self-contained page (inline SVG, no script, no network) with the\nrun summary, contact statistics, rub classification, spectral lines and every figure.\nCtrl-C stops cleanly with status \"interrupted\"; a diverging run stops with a diagnosis\nand status \"diverged\".\nExit codes: 0 completed, 1 diverged or failed, 2 bad input, 130 interrupted.\n\nExample:\n  whirl simulate examples/rub_forms/case3.toml --out out/case3 --csv\n  whirl simulate examples/rub_forms/case3.toml --out out/case3 --report"
     )]
     Simulate {
         /// Model file (TOML) with [solver] (and [speed], [[probe]], [[excitation]]…).
@@ -121,6 +131,11 @@ enum Command {
         /// forces, stator accelerations.
         #[arg(long)]
         plots: bool,
+        /// Also write DIR/report.html, the run report (implies --plots): run
+        /// summary, contacts and rub classification, spectral lines and every
+        /// figure inline, in one self-contained file.
+        #[arg(long)]
+        report: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -196,20 +211,28 @@ fn main() -> ExitCode {
             modes,
             order,
             out,
-        } => commands::campbell(&model, &speeds_rpm, modes, order, &out),
+            report,
+        } => commands::campbell(&model, &speeds_rpm, modes, order, &out, report),
         Command::Unbalance {
             model,
             speeds_rpm,
             nodes,
             out,
-        } => commands::unbalance(&model, &speeds_rpm, &nodes, &out),
+            report,
+        } => commands::unbalance(&model, &speeds_rpm, &nodes, &out, report),
         Command::Simulate {
             model,
             out,
             csv,
             plots,
+            report,
             quiet,
-        } => simulate::simulate(&model, &out, csv, plots, quiet),
+        } => simulate::simulate(
+            &model,
+            &out,
+            simulate::Outputs { csv, plots, report },
+            quiet,
+        ),
         Command::Validate { cases, json } => validate::validate(&cases, json.as_deref()),
     };
     match result {

@@ -1,5 +1,7 @@
 //! `whirl simulate`: a transient run of a model file, written as
-//! `timeseries.parquet` (+ optional CSV), `events.csv` and `summary.json`.
+//! `timeseries.parquet` (+ optional CSV), `events.csv` and `summary.json`,
+//! with `--plots` the figures (PNG + SVG) and with `--report` the HTML run
+//! report `report.html` (timed: `report_seconds` in `summary.json`).
 
 use crate::Failure;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -54,14 +56,21 @@ fn progress(t_end: f64) -> (ProgressBar, Arc<dyn Fn(f64) + Send + Sync>) {
     (bar, cb)
 }
 
+/// What `whirl simulate` writes besides the time series.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Outputs {
+    /// `timeseries.csv`.
+    pub csv: bool,
+    /// The figures (PNG + SVG).
+    pub plots: bool,
+    /// `report.html` (implies `plots`).
+    pub report: bool,
+}
+
 /// `whirl simulate`.
-pub fn simulate(
-    path: &Path,
-    out: &Path,
-    csv: bool,
-    plots: bool,
-    quiet: bool,
-) -> Result<(), Failure> {
+pub fn simulate(path: &Path, out: &Path, outputs: Outputs, quiet: bool) -> Result<(), Failure> {
+    let Outputs { csv, report, .. } = outputs;
+    let plots = outputs.plots || report;
     let model = Model::from_file(path)?;
     let sys = whirl::build_system(&model)?;
     let mut run =
@@ -83,12 +92,34 @@ pub fn simulate(
     ensure_dir(out)?;
     let src = std::fs::read(path).unwrap_or_default();
     let hash = format!("{:x}", Sha256::digest(&src));
-    write_outputs(path, out, &sys, &run, &r, &hash, csv)?;
+    let ctx = figure_context(&model, &sys);
+    let mut summary = write_outputs(path, out, &model, &sys, &run, &r, &ctx, &hash, csv)?;
+    let started = Instant::now();
     let drawn = if plots {
-        draw(&model, &sys, &r, out)?
+        draw(&r, &ctx, out)?
     } else {
         Vec::new()
     };
+    let mut written: Vec<String> = drawn
+        .iter()
+        .map(|f| format!(", {}.png/.svg", f.name))
+        .collect();
+    if plots {
+        summary["plots_seconds"] = json!(started.elapsed().as_secs_f64());
+    }
+    if report {
+        // the report step: page from the summary and the SVG already drawn,
+        // written to DIR/report.html; its time goes into summary.json
+        let started = Instant::now();
+        let page = crate::report::simulate(&summary, drawn);
+        crate::report::write(&page, out)?;
+        let secs = started.elapsed().as_secs_f64();
+        summary["report_seconds"] = json!(secs);
+        written.push(format!(", report.html ({:.1} ms)", 1e3 * secs));
+    }
+    if plots || report {
+        write_json(&out.join("summary.json"), &summary)?;
+    }
     say!(
         "{}: {} at t = {:.6} s of {} s; {} steps{}, Newton max {}, energy residual {:.2e}, {:.3} s",
         path.display(),
@@ -113,10 +144,7 @@ pub fn simulate(
         "wrote {}/timeseries.parquet{}, summary.json{}",
         out.display(),
         if csv { ", timeseries.csv" } else { "" },
-        drawn
-            .iter()
-            .map(|n| format!(", {n}.png/.svg"))
-            .collect::<String>()
+        written.concat()
     );
     match r.status {
         RunStatus::Completed => Ok(()),
@@ -133,13 +161,10 @@ pub fn simulate(
     }
 }
 
-/// The `--plots` figures (paper 001's layout) into `out`; returns their names.
-fn draw(
-    model: &Model,
-    sys: &whirl::system::System,
-    r: &TransientResult,
-    out: &Path,
-) -> Result<Vec<&'static str>, Failure> {
+/// What the figures (and the classification) need from the model: the
+/// constant running speed, the orbit pair at the first contact, the stator
+/// boundary.
+fn figure_context(model: &Model, sys: &whirl::system::System) -> crate::figures::TransientContext {
     use whirl::model::GeometryKind;
     let rpm = model.speed.as_ref().and_then(|s| {
         (s.ramp.is_none() && s.table.is_none())
@@ -169,24 +194,47 @@ fn draw(
             ),
         }
     }
-    let mut names = Vec::new();
-    for (name, fig) in crate::figures::transient(r, &ctx) {
-        whirl_plot::render_png(&fig, &out.join(format!("{name}.png")))?;
-        whirl_plot::render_svg(&fig, &out.join(format!("{name}.svg")))?;
-        names.push(name);
-    }
-    Ok(names)
+    ctx
 }
 
+/// The `--plots` figures into `out` as PNG and SVG, whatever
+/// `figures::transient` draws; returns each with its SVG text and caption
+/// (for the report, without drawing twice).
+fn draw(
+    r: &TransientResult,
+    ctx: &crate::figures::TransientContext,
+    out: &Path,
+) -> Result<Vec<whirl_plot::ReportFigure>, Failure> {
+    let mut drawn = Vec::new();
+    for (name, fig) in crate::figures::transient(r, ctx) {
+        whirl_plot::render_png(&fig, &out.join(format!("{name}.png")))?;
+        let svg = whirl_plot::svg_string(&fig)?;
+        let file = out.join(format!("{name}.svg"));
+        std::fs::write(&file, &svg)
+            .map_err(|e| Failure::Failed(format!("cannot write {}: {e}", file.display())))?;
+        drawn.push(whirl_plot::ReportFigure::new(
+            name.to_string(),
+            whirl_plot::caption_of(&fig),
+            svg,
+        ));
+    }
+    Ok(drawn)
+}
+
+/// Writes the time series, events and `summary.json`; returns the summary
+/// document (the report is built from it).
+#[allow(clippy::too_many_arguments)]
 fn write_outputs(
     path: &Path,
     out: &Path,
+    model: &Model,
     sys: &whirl::system::System,
     run: &TransientRun,
     r: &TransientResult,
+    ctx: &crate::figures::TransientContext,
     hash: &str,
     csv: bool,
-) -> Result<(), Failure> {
+) -> Result<serde_json::Value, Failure> {
     let settings = run.settings();
     let units: serde_json::Map<String, serde_json::Value> = r
         .channels
@@ -260,6 +308,8 @@ fn write_outputs(
     let e = &r.energy;
     let summary = json!({
         "model": path.display().to_string(),
+        "name": model.meta.name,
+        "description": model.meta.description,
         "model_sha256": hash,
         "whirl_version": env!("CARGO_PKG_VERSION"),
         "status": r.status.as_str(),
@@ -271,6 +321,9 @@ fn write_outputs(
         "events": r.events.len(),
         "newton_iterations_max": r.newton_iterations_max,
         "newton_iterations_mean": r.newton_iterations_mean,
+        "multiplier_updates": r.multiplier_updates,
+        "augmentation_limit_steps": r.augmentation_limit_steps,
+        "impulses": r.impulses,
         "factorizations": r.factorizations,
         "wall_time_s": r.wall_time,
         "energy_residual": json_number(e.relative_residual),
@@ -289,9 +342,11 @@ fn write_outputs(
             .collect::<serde_json::Map<_, _>>(),
         "probes": probes,
         "contacts": contacts,
+        "classification": crate::analysis::classification(model, r, ctx.orbit.as_ref(), ctx.rpm),
+        "spectrum_peaks": crate::analysis::spectrum_peaks(r, ctx.orbit.as_ref(), ctx.rpm),
     });
     write_json(&out.join("summary.json"), &summary)?;
-    Ok(())
+    Ok(summary)
 }
 
 /// Per contact: contact fraction (of the observed time, from

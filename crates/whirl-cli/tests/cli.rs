@@ -8,6 +8,8 @@
 //!   reference numbers of the paper-001 two-disk rotor.
 //! - [`help`]: every subcommand's `--help`.
 //! - [`robustness`]: closed stdout, fast vs dense eigen-solver.
+//! - [`report`]: `--report` (HTML run report), including the headless
+//!   Chromium check.
 //! - [`simulate`]: transient runs (outputs, divergence, Ctrl-C, setup
 //!   errors) and `whirl validate`.
 //!
@@ -24,6 +26,8 @@ mod common;
 mod contract;
 #[path = "cli/help.rs"]
 mod help;
+#[path = "cli/report.rs"]
+mod report;
 #[path = "cli/robustness.rs"]
 mod robustness;
 #[path = "cli/simulate.rs"]

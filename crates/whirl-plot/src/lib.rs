@@ -22,6 +22,7 @@
 mod axis;
 mod draw;
 mod figure;
+pub mod report;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -33,6 +34,10 @@ use plotters::style::{register_font, FontStyle};
 
 pub use figure::{
     Figure, LineStyle, Marker, Panel, Scale, Series, VLine, DEFAULT_HEIGHT, DEFAULT_WIDTH,
+};
+pub use report::{
+    caption_of, escape, html, utc_timestamp, write_report, Block, Level, Report, ReportFigure,
+    Section, Table,
 };
 
 /// Colour palette (Okabe–Ito, colour-blind friendly) as RGB triples; series
