@@ -1,4 +1,8 @@
-//! Figures of the linear analyses, built from results as plain plot data.
+//! Figures of the linear analyses and of transient runs, built from
+//! results as plain plot data; the signal-analysis figures (full spectrum,
+//! waterfall, Poincaré map, spin speed, bifurcation) are in [`signal`].
+
+pub mod signal;
 
 use whirl::solve::campbell::Campbell;
 use whirl::solve::modal::Whirl;
@@ -191,6 +195,9 @@ fn decimate(t: &[f64], x: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
     (tt, xx)
 }
 
+/// Most samples the orbit figure draws.
+const ORBIT_POINTS: usize = 8000;
+
 /// What the transient figures need besides the result.
 pub struct TransientContext {
     /// Running speed of the steady part, rpm (None: not constant).
@@ -206,7 +213,8 @@ pub struct TransientContext {
 /// Paper 001's layout of a rub run, one figure each: time waveform,
 /// amplitude spectrum (peaks labelled in orders of the running speed),
 /// orbit (with the stator boundary), normal contact forces, stator
-/// accelerations. Figures without data are left out.
+/// accelerations; then the full spectrum and waterfall of the orbit pair,
+/// its Poincaré map and the spin speed. Figures without data are left out.
 pub fn transient(
     r: &whirl::solve::transient::TransientResult,
     ctx: &TransientContext,
@@ -291,7 +299,20 @@ pub fn transient(
                 format!("{yn} [m]"),
                 format!("{zn} [m]"),
             )
-            .with_series(Series::line("orbit", y[a..].to_vec(), z[a..].to_vec()));
+            .with_series({
+                // every k-th sample, ≤ ORBIT_POINTS drawn: the SVG (and the
+                // report that inlines it) stays small; at case 3's 1780
+                // samples per revolution that still leaves ~350 per turn
+                let k = (y.len() - a).div_ceil(ORBIT_POINTS).max(1);
+                let thin = |c: &[f64]| -> Vec<f64> {
+                    let mut v: Vec<f64> = c[a..].iter().step_by(k).copied().collect();
+                    if !(c.len() - 1 - a).is_multiple_of(k) {
+                        v.push(c[c.len() - 1]);
+                    }
+                    v
+                };
+                Series::line("orbit", thin(y), thin(z))
+            });
             let mut reach = whirl::signal::max_radius(&y[a..], &z[a..]);
             let th: Vec<f64> = (0..=360).map(|k| (k as f64).to_radians()).collect();
             for &c in &ctx.circles {
@@ -329,6 +350,42 @@ pub fn transient(
             ));
         }
     }
+    // the signal-analysis figures of the orbit pair
+    let speed = r
+        .channels
+        .iter()
+        .find(|(p, _)| p.kind == ProbeKind::Speed)
+        .map(|(_, c)| c.as_slice());
+    let f_rot = ctx.rpm.map(|rpm| rpm / 60.0).or_else(|| {
+        // the mean speed of the second half
+        let w = &speed?[t.len() / 2..];
+        let mean = w.iter().sum::<f64>() / w.len().max(1) as f64;
+        (mean > 0.0).then_some(mean / std::f64::consts::TAU)
+    });
+    let pair = ctx.orbit.as_ref().and_then(|(yn, zn)| {
+        Some((
+            (yn.as_str(), chan(yn)?.as_slice()),
+            (zn.as_str(), chan(zn)?.as_slice()),
+        ))
+    });
+    if let Some((y, z)) = pair {
+        if let Some(f) = signal::full_spectrum_figure(t, y, z, f_rot) {
+            figs.push(("full_spectrum", f));
+        }
+    }
+    let wf_chan = pair
+        .map(|(y, _)| y)
+        .or_else(|| disp.first().map(|(p, c)| (p.name.as_str(), c.as_slice())));
+    if let Some(x) = wf_chan {
+        if let Some(f) = signal::waterfall_figure(t, x, speed, f_rot) {
+            figs.push(("waterfall", f));
+        }
+    }
+    if let (Some((y, z)), Some(phi)) = (pair, spin_angle(r, t, speed, ctx.rpm)) {
+        if let Some(f) = signal::poincare_figure(t, y, z, &phi, &ctx.circles) {
+            figs.push(("poincare", f));
+        }
+    }
     // contact forces and stator accelerations
     for (name, title, suffix, unit) in [
         (
@@ -362,7 +419,34 @@ pub fn transient(
             Figure::new(format!("whirl simulate: {}", title.to_lowercase())).with_panel(p),
         ));
     }
+    if let Some(f) = speed.and_then(|w| signal::spin_speed_figure(t, w)) {
+        figs.push(("spin_speed", f));
+    }
     figs
+}
+
+/// The spin angle at the recorded times (rad): the angle channel if one was
+/// recorded; else the speed channel integrated by the trapezoidal rule
+/// (exact for a constant speed or a linear ramp) from Ω(t0)·t0 at the first
+/// recorded time t0 (the angle itself when the record starts at 0 or the
+/// speed is constant); else Ω·t at a constant `rpm`. None without any.
+fn spin_angle(
+    r: &whirl::solve::transient::TransientResult,
+    t: &[f64],
+    speed: Option<&[f64]>,
+    rpm: Option<f64>,
+) -> Option<Vec<f64>> {
+    use whirl::solve::transient::ProbeKind;
+    if let Some((_, c)) = r.channels.iter().find(|(p, _)| p.kind == ProbeKind::Angle) {
+        return Some(c.clone());
+    }
+    let (t0, n) = (*t.first()?, t.len());
+    if let Some(w) = speed.filter(|w| w.len() == n && n >= 2) {
+        let dt = (t[n - 1] - t0) / (n - 1) as f64;
+        return Some(whirl::signal::angle_from_speed(w, dt, w[0] * t0));
+    }
+    let om = rpm? * std::f64::consts::TAU / 60.0;
+    Some(t.iter().map(|t| om * t).collect())
 }
 
 #[cfg(test)]

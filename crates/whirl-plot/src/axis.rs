@@ -68,6 +68,11 @@ impl Extent {
         }
     }
 
+    /// True when every value added lies in `lo..=hi` (also when none was).
+    pub(crate) fn within(&self, lo: f64, hi: f64) -> bool {
+        self.lo > self.hi || (self.lo >= lo && self.hi <= hi)
+    }
+
     /// The padded automatic range in axis space.
     pub(crate) fn auto_range(self, scale: Scale) -> (f64, f64) {
         if self.lo > self.hi {

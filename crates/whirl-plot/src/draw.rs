@@ -8,6 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axis::{fixed_range, to_axis, Axis, Extent};
+use crate::colormap::{draw_cells, draw_color_bar, heatmap_edges, ColorBarStyle};
 use crate::figure::{Figure, LineStyle, Panel, Scale, Series};
 use crate::PALETTE;
 
@@ -20,6 +21,10 @@ const TICK_LABEL_SIZE: f64 = 18.0;
 const LEGEND_SIZE: f64 = 18.0;
 const LINE_WIDTH: u32 = 2;
 const POINT_RADIUS: i32 = 4;
+/// Radius of the dots of a point cloud ([`LineStyle::Dots`]).
+const DOT_RADIUS: i32 = 2;
+/// Width of the colour bar column right of a heatmap panel, pixels.
+const COLOR_BAR_WIDTH: u32 = 180;
 const MARKER_RADIUS: i32 = 7;
 /// Panels smaller than this (in pixels, plus room for a caption) are left
 /// blank: their axes would not fit.
@@ -118,10 +123,27 @@ fn axes(panel: &Panel, prepared: &[Prepared<'_>]) -> (Axis, Axis) {
             ex.add(x);
         }
     }
-    let (xlo, xhi) =
-        fixed_range(panel.x_range, Scale::Linear).unwrap_or_else(|| ex.auto_range(Scale::Linear));
-    let (ylo, yhi) =
-        fixed_range(panel.y_range, panel.y_scale).unwrap_or_else(|| ey.auto_range(panel.y_scale));
+    // a colour map fills the chart edge to edge (no padding) unless other
+    // data reach beyond it
+    let grid = panel
+        .heatmap
+        .as_ref()
+        .map(|h| heatmap_edges(h, panel.y_scale));
+    let covering = |e: &[f64], ext: &Extent| -> Option<(f64, f64)> {
+        let (lo, hi) = (*e.first()?, *e.last()?);
+        let (lo, hi) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        (hi > lo && ext.within(lo, hi)).then_some((lo, hi))
+    };
+    let (gx, gy) = match &grid {
+        Some((xe, ye)) => (covering(xe, &ex), covering(ye, &ey)),
+        None => (None, None),
+    };
+    let (xlo, xhi) = fixed_range(panel.x_range, Scale::Linear)
+        .or(gx)
+        .unwrap_or_else(|| ex.auto_range(Scale::Linear));
+    let (ylo, yhi) = fixed_range(panel.y_range, panel.y_scale)
+        .or(gy)
+        .unwrap_or_else(|| ey.auto_range(panel.y_scale));
     (
         Axis {
             lo: xlo,
@@ -263,6 +285,20 @@ fn draw_panel<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let prepared = prepare(panel);
     let (x_axis, y_axis) = axes(panel, &prepared);
+    // a heatmap's colour bar takes a column on the right
+    let (width, _) = area.dim_in_pixel();
+    let heatmap = panel
+        .heatmap
+        .as_ref()
+        .filter(|_| width >= MIN_PANEL_WIDTH + COLOR_BAR_WIDTH);
+    let (area, bar_column) = match heatmap {
+        Some(_) => {
+            let (a, b) = area.split_horizontally(width - COLOR_BAR_WIDTH);
+            (a, Some(b))
+        }
+        None => (area.clone(), None),
+    };
+    let area = &area;
     let rect = Rect {
         x0: x_axis.lo,
         x1: x_axis.hi,
@@ -306,6 +342,17 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_style(BLACK.stroke_width(1))
         .draw()
         .map_err(err)?;
+
+    if let Some(h) = heatmap {
+        draw_cells(&mut chart, h, panel.y_scale)?;
+        // the cells cover the grid: draw the frame again on top
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(rect.x0, rect.y0), (rect.x1, rect.y1)],
+                BLACK.stroke_width(1),
+            )))
+            .map_err(err)?;
+    }
 
     // Reference lines go below the data.
     let ref_color = RGBColor(90, 90, 90);
@@ -375,6 +422,16 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(err)?;
     }
 
+    if let (Some(h), Some(column)) = (heatmap, &bar_column) {
+        let (_, rows) = chart.plotting_area().get_pixel_range();
+        let style = ColorBarStyle {
+            desc: (FONT, AXIS_LABEL_SIZE).into_font().color(&BLACK),
+            ticks: (FONT, TICK_LABEL_SIZE).into_font().color(&BLACK),
+            label_area: COLOR_BAR_WIDTH - 20 - 30,
+        };
+        draw_color_bar(column, rows, h, &style)?;
+    }
+
     if prepared.iter().any(|p| !p.series.label.is_empty()) {
         chart
             .configure_series_labels()
@@ -430,6 +487,17 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
             )
             .map_err(err)?;
     }
+    if style == LineStyle::Dots {
+        chart
+            .draw_series(
+                p.points
+                    .iter()
+                    .flatten()
+                    .filter(|pt| rect.contains(**pt))
+                    .map(|pt| Circle::new(*pt, DOT_RADIUS, color.filled())),
+            )
+            .map_err(err)?;
+    }
     if matches!(style, LineStyle::Points | LineStyle::LineAndPoints) {
         chart
             .draw_series(
@@ -457,7 +525,7 @@ fn draw_series<'a, DB: DrawingBackend + 'a>(
             LineStyle::Dashed => anno.legend(move |(x, y)| {
                 DashedPathElement::new(vec![(x, y), (x + LEN, y)], 8, 4, line)
             }),
-            LineStyle::Points => anno
+            LineStyle::Points | LineStyle::Dots => anno
                 .legend(move |(x, y)| Circle::new((x + LEN / 2, y), POINT_RADIUS, color.filled())),
             LineStyle::LineAndPoints => anno.legend(move |(x, y)| {
                 EmptyElement::at((x, y))

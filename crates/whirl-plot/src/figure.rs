@@ -27,6 +27,9 @@ pub enum LineStyle {
     Points,
     /// Solid line with filled circles at the points.
     LineAndPoints,
+    /// Small filled dots, no line: for clouds of thousands of points
+    /// (Poincaré maps, bifurcation diagrams).
+    Dots,
 }
 
 /// One data series of a panel: paired `x`/`y` values.
@@ -74,6 +77,11 @@ impl Series {
     /// Points only (filled circles).
     pub fn points(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Self::new(label, x, y, LineStyle::Points)
+    }
+
+    /// Small dots only (a point cloud).
+    pub fn dots(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self::new(label, x, y, LineStyle::Dots)
     }
 
     /// A solid line with a filled circle at each point.
@@ -135,10 +143,65 @@ impl VLine {
     }
 }
 
-/// One chart: axes, series, markers and reference lines.
+/// A colour map drawn under a panel's series: cells centred on a grid of
+/// `x` × `y` values, each coloured by its value (viridis: dark blue for
+/// low, yellow for high), with a colour bar right of the chart. Used for
+/// waterfalls (frequency against time or speed, colour = amplitude) and
+/// 2-D parameter maps.
+///
+/// Cell edges lie halfway between neighbouring centres (the outer cells
+/// extend as far as their neighbour), so the grid may be non-uniform; the
+/// centres should be monotonic along each axis. `z[i][j]` is the value at
+/// (`x[i]`, `y[j]`); NaN and infinite values, and rows or columns beyond
+/// the grid, are not drawn. On a logarithmic colour scale non-positive
+/// values take the lowest colour.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Heatmap {
+    /// Cell centres along x, in x-axis units.
+    pub x: Vec<f64>,
+    /// Cell centres along y, in y-axis units.
+    pub y: Vec<f64>,
+    /// Values: one column `z[i]` per `x[i]`, one entry per `y[j]`.
+    pub z: Vec<Vec<f64>>,
+    /// Colour scale of the values.
+    pub scale: Scale,
+    /// Values mapped to the ends of the colour bar; values outside take the
+    /// end colours. `None`: the data's own minimum and maximum.
+    pub range: Option<(f64, f64)>,
+    /// Colour bar label, units included (e.g. `"amplitude [m]"`).
+    pub label: String,
+}
+
+impl Heatmap {
+    /// A heatmap of `z[i][j]` at (`x[i]`, `y[j]`) on a linear colour scale.
+    pub fn new(x: Vec<f64>, y: Vec<f64>, z: Vec<Vec<f64>>, label: impl Into<String>) -> Self {
+        Self {
+            x,
+            y,
+            z,
+            label: label.into(),
+            ..Self::default()
+        }
+    }
+
+    /// Sets the colour scale.
+    pub fn with_scale(mut self, scale: Scale) -> Self {
+        self.scale = scale;
+        self
+    }
+
+    /// Fixes the values at the ends of the colour bar.
+    pub fn with_range(mut self, min: f64, max: f64) -> Self {
+        self.range = Some((min, max));
+        self
+    }
+}
+
+/// One chart: axes, an optional colour map, series, markers and reference
+/// lines.
 ///
 /// With `x_range`/`y_range` `None` the range is chosen from the data (series,
-/// markers and, for x, vertical lines) with about 5 % padding. A given range
+/// markers, the colour map's cells and, for x, vertical lines) with about 5 % padding. A given range
 /// whose ends are equal, not finite, or (on a log axis) not positive is
 /// ignored in favour of the automatic one; reversed ends are swapped.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -161,6 +224,8 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Scale of the y axis.
     pub y_scale: Scale,
+    /// Colour map under the series, with its colour bar; `None` for none.
+    pub heatmap: Option<Heatmap>,
 }
 
 impl Panel {
@@ -211,6 +276,12 @@ impl Panel {
     /// Sets the y-axis scale.
     pub fn with_y_scale(mut self, scale: Scale) -> Self {
         self.y_scale = scale;
+        self
+    }
+
+    /// Sets the colour map drawn under the series.
+    pub fn with_heatmap(mut self, heatmap: Heatmap) -> Self {
+        self.heatmap = Some(heatmap);
         self
     }
 

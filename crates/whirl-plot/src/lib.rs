@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 mod axis;
+mod colormap;
 mod draw;
 mod figure;
 pub mod report;
@@ -33,7 +34,7 @@ use plotters::prelude::{BitMapBackend, DrawingBackend, IntoDrawingArea, SVGBacke
 use plotters::style::{register_font, FontStyle};
 
 pub use figure::{
-    Figure, LineStyle, Marker, Panel, Scale, Series, VLine, DEFAULT_HEIGHT, DEFAULT_WIDTH,
+    Figure, Heatmap, LineStyle, Marker, Panel, Scale, Series, VLine, DEFAULT_HEIGHT, DEFAULT_WIDTH,
 };
 pub use report::{
     caption_of, escape, html, utc_timestamp, write_report, Block, Level, Report, ReportFigure,

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use whirl_plot::{
-    render_png, render_svg, svg_string, Figure, LineStyle, Marker, Panel, PlotError, Scale, Series,
-    VLine,
+    render_png, render_svg, svg_string, Figure, Heatmap, LineStyle, Marker, Panel, PlotError,
+    Scale, Series, VLine,
 };
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
@@ -321,4 +321,107 @@ fn renders_without_system_fonts() {
     let svg = std::fs::read_to_string(dir.join("fontless.svg")).expect("read svg");
     assert!(svg.contains("Rotor speed [rpm]"));
     finish(&dir);
+}
+
+/// A waterfall-like colour map (log colour scale) over a dot cloud, and a
+/// full spectrum across negative and positive frequencies.
+fn colour_map_figure() -> Figure {
+    let t = linspace(0.0, 2.0, 40);
+    let f = linspace(0.0, 200.0, 101);
+    // a line at 20 + 40 t Hz of amplitude 1e-4 on a 1e-8 floor
+    let z: Vec<Vec<f64>> = t
+        .iter()
+        .map(|t| {
+            f.iter()
+                .map(|f| 1e-8 + 1e-4 * (-((f - 20.0 - 40.0 * t) / 4.0).powi(2)).exp())
+                .collect()
+        })
+        .collect();
+    let cloud_x: Vec<f64> = (0..5000).map(|k| 1e-3 * (k as f64 * 0.37).sin()).collect();
+    let cloud_y: Vec<f64> = (0..5000).map(|k| 1e-3 * (k as f64 * 0.53).cos()).collect();
+    Figure::new("colour map and point cloud")
+        .with_panel(
+            Panel::new("Waterfall", "time [s]", "frequency [Hz]").with_heatmap(
+                Heatmap::new(t, f, z, "amplitude [m]")
+                    .with_scale(Scale::Log10)
+                    .with_range(1e-7, 1e-4),
+            ),
+        )
+        .with_panel(
+            Panel::new("Poincaré map", "y [m]", "z [m]")
+                .with_series(Series::dots("section", cloud_x, cloud_y)),
+        )
+        .with_panel(
+            Panel::new("Full spectrum", "frequency [Hz]", "amplitude [m]")
+                .log_y()
+                .with_series(
+                    Series::line("backward", vec![-50.0, -25.0, 0.0], vec![1e-6, 1e-4, 1e-7])
+                        .with_color(0),
+                )
+                .with_series(
+                    Series::line("forward", vec![0.0, 25.0, 50.0], vec![1e-5, 1e-3, 1e-6])
+                        .with_color(1),
+                )
+                .with_vline(VLine::new(0.0, "")),
+        )
+        .with_size(1200, 1600)
+}
+
+#[test]
+fn colour_maps_dots_and_negative_frequencies_render() {
+    let fig = colour_map_figure();
+    let svg = svg_string(&fig).expect("svg");
+    let texts = svg_texts(&svg);
+    let has = |t: &str| texts.iter().any(|x| x == t);
+    // the colour bar's label and its decade ticks (log scale over 1e-7..1e-4)
+    assert!(has("amplitude [m]"), "colour bar label missing: {texts:?}");
+    for t in ["1e-7", "1e-6", "1e-5", "1e-4"] {
+        assert!(has(t), "colour bar tick {t} missing: {texts:?}");
+    }
+    // negative frequencies get tick labels
+    assert!(has("-40") && has("40"), "{texts:?}");
+    // cells in the dark (viridis low: #44…) and bright (yellow: #F…E…2…) ends
+    let fills: Vec<&str> = svg
+        .split("fill=\"#")
+        .skip(1)
+        .map(|r| &r[..6.min(r.len())])
+        .collect();
+    assert!(fills.iter().any(|c| c.starts_with("44")), "no low colour");
+    assert!(
+        fills.iter().any(|c| c.starts_with('F') && &c[2..3] == "E"),
+        "no high colour"
+    );
+    // 5000 dots are drawn, each a circle
+    assert!(svg.matches("<circle").count() >= 5000);
+    let dir = out_dir("colour_map");
+    render_png(&fig, &dir.join("colour_map.png")).expect("png");
+    assert_eq!(png_size(&dir.join("colour_map.png")), (1200, 1600));
+    finish(&dir);
+    // degenerate colour maps do not panic: empty, ragged, constant, NaN
+    for h in [
+        Heatmap::default(),
+        Heatmap::new(vec![0.0, 1.0], vec![0.0], vec![vec![1.0, 2.0]], "v"),
+        Heatmap::new(vec![0.0], vec![0.0, 1.0], vec![vec![3.0, 3.0]], "v"),
+        Heatmap::new(
+            vec![0.0, f64::NAN],
+            vec![0.0],
+            vec![vec![f64::NAN], vec![1.0]],
+            "v",
+        )
+        .with_scale(Scale::Log10),
+    ] {
+        let fig = Figure::new("").with_panel(Panel::new("", "x", "y").with_heatmap(h));
+        svg_string(&fig).expect("degenerate heatmap");
+    }
+}
+
+/// The text contents of an SVG's `<text>` elements, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|r| {
+            let body = &r[r.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
 }

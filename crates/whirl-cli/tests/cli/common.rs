@@ -23,6 +23,15 @@ where
     I: IntoIterator<Item = S>,
     S: AsRef<std::ffi::OsStr>,
 {
+    whirl_env(args, &[])
+}
+
+/// [`whirl`] with extra environment variables.
+pub fn whirl_env<I, S>(args: I, env: &[(&str, &std::ffi::OsStr)]) -> Run
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
     let args: Vec<std::ffi::OsString> = args
         .into_iter()
         .map(|a| a.as_ref().to_os_string())
@@ -38,6 +47,7 @@ where
         .args(&args)
         .current_dir(workspace_root())
         .env_remove("RUST_BACKTRACE")
+        .envs(env.iter().copied())
         .output()
         .unwrap_or_else(|e| panic!("cannot run `{cmdline}`: {e}"));
     Run {

@@ -306,24 +306,103 @@ fn paper001_case3_full_annular_rub_with_the_papers_normal_force() {
     let model = crate::common::example("rub_forms/case3.toml")
         .display()
         .to_string();
-    whirl(["simulate", &model, "--out", &out, "--quiet", "--plots"]).expect_ok();
+    // with every system font lookup pointing at an empty directory: the
+    // figures must render with the embedded font alone
+    let empty = TempDir::new("no-fonts");
+    std::fs::create_dir_all(empty.path()).unwrap();
+    let e = empty.path().as_os_str();
+    let hidden: [(&str, &std::ffi::OsStr); 5] = [
+        ("FONTCONFIG_FILE", "/nonexistent".as_ref()),
+        ("FONTCONFIG_PATH", e),
+        ("XDG_DATA_HOME", e),
+        ("XDG_DATA_DIRS", e),
+        ("HOME", e),
+    ];
+    crate::common::whirl_env(
+        ["simulate", &model, "--out", &out, "--quiet", "--plots"],
+        &hidden,
+    )
+    .expect_ok();
     let s = read_json(&dir.join("summary.json"));
     let c = &s["contacts"]["rub"];
     let mean = c["mean_normal_force_in_contact_n"].as_f64().unwrap();
     assert!((3.3..=4.3).contains(&mean), "{c}");
     // continuous contact from the rub's onset (≈ 2.2 s) to the end (3.567 s)
     assert!(c["longest_contact_s"].as_f64().unwrap() > 1.3, "{c}");
-    // --plots: paper 001's layout, each as a PNG (signature checked) and an SVG
-    for name in [
+    // --plots: paper 001's layout, then the signal-analysis figures, each as
+    // a PNG (decoded: a real image with text) and an SVG
+    let names = [
         "waveform",
         "spectrum",
+        "full_spectrum",
+        "waterfall",
         "orbit",
+        "poincare",
         "contact_force",
         "stator_acceleration",
-    ] {
-        let png = std::fs::read(dir.join(&format!("{name}.png"))).unwrap();
-        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{name}.png");
+        "spin_speed",
+    ];
+    for name in names {
+        assert_png_with_text(&dir.join(&format!("{name}.png")));
         let svg = std::fs::read_to_string(dir.join(&format!("{name}.svg"))).unwrap();
         assert!(svg.contains("<svg") && svg.contains("</svg>"), "{name}.svg");
     }
+    // and no other figure
+    let mut pngs: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| {
+            let n = e.unwrap().file_name().to_string_lossy().into_owned();
+            n.strip_suffix(".png").map(str::to_string)
+        })
+        .collect();
+    pngs.sort();
+    let mut want: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    want.sort();
+    assert_eq!(pngs, want);
+}
+
+/// Decodes a PNG and checks that it is a drawn figure with text: not one
+/// colour, and dark pixels in the title band at the top (the figure title,
+/// black on white, is the only thing drawn there).
+fn assert_png_with_text(path: &std::path::Path) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap_or_else(|e| panic!("{} does not decode: {e}", path.display()));
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader
+        .next_frame(&mut buf)
+        .unwrap_or_else(|e| panic!("{} does not decode: {e}", path.display()));
+    let (w, h) = (info.width as usize, info.height as usize);
+    assert!(w >= 600 && h >= 600, "{}: {w}x{h}", path.display());
+    let channels = info.line_size / w;
+    assert!(channels >= 3, "{}: {channels} channels", path.display());
+    let px = |x: usize, y: usize| {
+        let i = y * info.line_size + x * channels;
+        (buf[i], buf[i + 1], buf[i + 2])
+    };
+    let mut colours = std::collections::HashSet::new();
+    for y in (0..h).step_by(3) {
+        for x in (0..w).step_by(3) {
+            colours.insert(px(x, y));
+        }
+    }
+    assert!(
+        colours.len() > 10,
+        "{}: {} colours",
+        path.display(),
+        colours.len()
+    );
+    let dark_in_title = (0..30)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let (r, g, b) = px(x, y);
+            u32::from(r) + u32::from(g) + u32::from(b) < 200
+        })
+        .count();
+    assert!(
+        dark_in_title > 50,
+        "{}: no title text ({dark_in_title} dark pixels)",
+        path.display()
+    );
 }

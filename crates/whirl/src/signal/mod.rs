@@ -2,10 +2,12 @@
 //! one-sided amplitude spectrum with window choice, the amplitude and phasor
 //! of one spectral line, the full spectrum of a lateral pair ([`full`]),
 //! orbit metrics ([`orbit`]), once-per-revolution Poincaré sections with
-//! period detection ([`poincare`]), peaks labelled in orders and
+//! period detection ([`poincare`]), bifurcation-diagram points of a sweep
+//! or a run-up ([`bifurcation`]), peaks labelled in orders and
 //! combination lines ([`peaks`]), waterfalls of sliding windows
 //! ([`waterfall`]) and rub classification ([`rub`]).
 
+pub mod bifurcation;
 pub mod full;
 pub mod orbit;
 pub mod peaks;
@@ -13,6 +15,7 @@ pub mod poincare;
 pub mod rub;
 pub mod waterfall;
 
+pub use bifurcation::{angle_from_speed, run_up_points, sweep_points, BifurcationPoints};
 pub use full::{full_spectrum, FullSpectrum};
 pub use orbit::{angular_momentum, ellipse, max_radius, orbit_ellipse, Ellipse};
 pub use peaks::{find_peaks, label_peaks, order_of, Peak};
