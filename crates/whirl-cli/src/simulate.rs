@@ -205,19 +205,38 @@ fn draw(
     ctx: &crate::figures::TransientContext,
     out: &Path,
 ) -> Result<Vec<whirl_plot::ReportFigure>, Failure> {
-    let mut drawn = Vec::new();
-    for (name, fig) in crate::figures::transient(r, ctx) {
-        whirl_plot::render_png(&fig, &out.join(format!("{name}.png")))?;
-        let svg = whirl_plot::svg_string(&fig)?;
-        let file = out.join(format!("{name}.svg"));
-        std::fs::write(&file, &svg)
-            .map_err(|e| Failure::Failed(format!("cannot write {}: {e}", file.display())))?;
-        drawn.push(whirl_plot::ReportFigure::new(
-            name.to_string(),
-            whirl_plot::caption_of(&fig),
-            svg,
-        ));
-    }
+    // each figure rendered (PNG, SVG) and written on its own thread: the
+    // figures are independent, and the report step must stay well under
+    // 0.3 s on a 2-core machine
+    let figs = crate::figures::transient(r, ctx);
+    let rendered: Vec<Result<whirl_plot::ReportFigure, Failure>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = figs
+            .iter()
+            .map(|(name, fig)| {
+                scope.spawn(move || -> Result<whirl_plot::ReportFigure, Failure> {
+                    whirl_plot::render_png(fig, &out.join(format!("{name}.png")))?;
+                    let svg = whirl_plot::svg_string(fig)?;
+                    let file = out.join(format!("{name}.svg"));
+                    std::fs::write(&file, &svg).map_err(|e| {
+                        Failure::Failed(format!("cannot write {}: {e}", file.display()))
+                    })?;
+                    Ok(whirl_plot::ReportFigure::new(
+                        name.to_string(),
+                        whirl_plot::caption_of(fig),
+                        svg,
+                    ))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Failure::Failed("a figure's renderer panicked".into())))
+            })
+            .collect()
+    });
+    let drawn = rendered.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(drawn)
 }
 
