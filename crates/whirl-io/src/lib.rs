@@ -10,6 +10,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 mod parquet;
+pub mod sweep;
 
 pub use crate::parquet::{read_parquet, write_parquet, Column, ColumnRef, Table, ROW_GROUP_ROWS};
 

@@ -79,6 +79,30 @@ pub enum Column {
 }
 
 impl Column {
+    /// The values at `rows`, in that order.
+    pub fn take(&self, rows: &[usize]) -> Column {
+        match self {
+            Column::F64(v) => Column::F64(rows.iter().map(|&r| v[r]).collect()),
+            Column::I64(v) => Column::I64(rows.iter().map(|&r| v[r]).collect()),
+            Column::Bool(v) => Column::Bool(rows.iter().map(|&r| v[r]).collect()),
+            Column::Str(v) => Column::Str(rows.iter().map(|&r| v[r].clone()).collect()),
+        }
+    }
+
+    /// Append `other`'s values; an error if its type differs.
+    pub fn extend(&mut self, other: Column) -> Result<(), String> {
+        match (self, other) {
+            (Column::F64(a), Column::F64(b)) => a.extend(b),
+            (Column::I64(a), Column::I64(b)) => a.extend(b),
+            (Column::Bool(a), Column::Bool(b)) => a.extend(b),
+            (Column::Str(a), Column::Str(b)) => a.extend(b),
+            _ => return Err("a column's type differs between parts".into()),
+        }
+        Ok(())
+    }
+}
+
+impl Column {
     /// Number of values (rows).
     pub fn len(&self) -> usize {
         self.as_ref().len()

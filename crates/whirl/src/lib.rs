@@ -45,6 +45,7 @@ pub mod linalg;
 pub mod model;
 pub mod signal;
 pub mod solve;
+pub mod sweep;
 pub mod system;
 pub mod validation;
 

@@ -1,0 +1,334 @@
+//! `whirl sweep` and `whirl merge`: parameter sweeps of transient runs into
+//! a resumable Parquet store (`whirl_io::sweep`), in parallel, shardable.
+
+use crate::Failure;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+use whirl::model::Model;
+use whirl::sweep::{CaseResult, Mode, Param, Revolutions, Sweep};
+use whirl_io::sweep::{manifest, merge as merge_dirs, Store};
+
+/// Options of `whirl sweep` besides the model and the output directory.
+pub struct Options {
+    /// `--set PATH=SPEC`, repeatable (a grid, first fastest).
+    pub set: Vec<String>,
+    /// `--cases FILE.csv`: a list of cases (header: the paths).
+    pub cases: Option<PathBuf>,
+    /// `--discard-revs`, `--record-revs`.
+    pub discard_revs: Option<f64>,
+    /// See `discard_revs`.
+    pub record_revs: Option<f64>,
+    /// `--continue up|down|both`.
+    pub continuation: Option<String>,
+    /// `--shard I/N`.
+    pub shard: Option<String>,
+    /// Cases per stored chunk (independent sweeps).
+    pub chunk: usize,
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// No progress bar or summary line.
+    pub quiet: bool,
+}
+
+/// The cases of a CSV file: header row of paths, one row per case.
+fn csv_params(path: &Path) -> Result<Vec<Param>, Failure> {
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+    let mut lines = src
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((_, head)) = lines.next() else {
+        return Err(Failure::Input(format!(
+            "{}: empty: the first line names the fields (dotted paths)",
+            path.display()
+        )));
+    };
+    let mut params: Vec<Param> = head
+        .split(',')
+        .map(|h| Param {
+            path: h.trim().to_string(),
+            values: Vec::new(),
+        })
+        .collect();
+    for (i, line) in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != params.len() {
+            return Err(Failure::Input(format!(
+                "{}:{}: {} values for {} columns",
+                path.display(),
+                i + 1,
+                cells.len(),
+                params.len()
+            )));
+        }
+        for (p, c) in params.iter_mut().zip(cells) {
+            let v: f64 = c
+                .trim()
+                .parse()
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| {
+                    Failure::Input(format!(
+                        "{}:{}: column `{}`: `{}` is not a finite number",
+                        path.display(),
+                        i + 1,
+                        p.path,
+                        c.trim()
+                    ))
+                })?;
+            p.values.push(v);
+        }
+    }
+    Ok(params)
+}
+
+/// `I/N` → (I, N) with I < N.
+fn parse_shard(s: &str) -> Result<(usize, usize), Failure> {
+    let bad = || Failure::Input(format!("--shard `{s}`: write I/N with 0 ≤ I < N"));
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// `whirl sweep`.
+pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
+    let base = Model::from_file(model_path)?;
+    let mut params = Vec::new();
+    for s in &o.set {
+        params.push(Param::parse(s).map_err(|e| Failure::Input(format!("--set {e}")))?);
+    }
+    let listed = o.cases.is_some();
+    if let Some(csv) = &o.cases {
+        if !params.is_empty() {
+            return Err(Failure::Input(
+                "give either --set or --cases, not both".into(),
+            ));
+        }
+        params = csv_params(csv)?;
+    }
+    if params.is_empty() {
+        return Err(Failure::Input(
+            "nothing to sweep: give --set PATH=A:B:N (repeatable) or --cases FILE.csv".into(),
+        ));
+    }
+    let mode = match o.continuation.as_deref() {
+        None => Mode::Independent,
+        Some("up") => Mode::Continued {
+            up: true,
+            down: false,
+        },
+        Some("down") => Mode::Continued {
+            up: false,
+            down: true,
+        },
+        Some("both") => Mode::Continued {
+            up: true,
+            down: true,
+        },
+        Some(x) => {
+            return Err(Failure::Input(format!(
+                "--continue `{x}`: one of up, down, both"
+            )))
+        }
+    };
+    if listed && mode != Mode::Independent {
+        return Err(Failure::Input(
+            "--continue follows the first parameter of a grid: not with --cases".into(),
+        ));
+    }
+    let revolutions = match (o.discard_revs, o.record_revs) {
+        (None, None) => None,
+        (d, r) => {
+            let (d, r) = (d.unwrap_or(0.0), r.unwrap_or(50.0));
+            if !(d >= 0.0 && r > 0.0 && d.is_finite() && r.is_finite()) {
+                return Err(Failure::Input(
+                    "--discard-revs must be ≥ 0 and --record-revs > 0".into(),
+                ));
+            }
+            Some(Revolutions {
+                discard: d,
+                record: r,
+            })
+        }
+    };
+    let sweep = Sweep {
+        params,
+        mode,
+        revolutions,
+        listed,
+    };
+    let all = sweep.cases();
+    // every parameter must be settable on the base model: check the first
+    // case's model now (one clear error instead of a table of failures)
+    if let Some(c) = all.first() {
+        sweep
+            .case_model(&base, c)
+            .map_err(|e| Failure::Input(format!("{}: {e}", model_path.display())))?;
+    }
+    let schema = whirl::sweep::schema(&base)?;
+    let shard = o.shard.as_deref().map(parse_shard).transpose()?;
+    let src = std::fs::read(model_path).unwrap_or_default();
+    let hash = format!("{:x}", Sha256::digest(&src));
+    let chunk = o.chunk.max(1);
+    let mut man = manifest(
+        &model_path.display().to_string(),
+        &hash,
+        &sweep,
+        &schema,
+        chunk,
+    );
+    man["shard"] = shard.map_or(serde_json::Value::Null, |(i, n)| json!([i, n]));
+    let store = Store::open(out, &man).map_err(|e| Failure::Failed(e.to_string()))?;
+    let done = store
+        .completed()
+        .map_err(|e| Failure::Failed(e.to_string()))?;
+
+    // this shard's cases (lines dealt round-robin), grouped into chunks
+    let mine: Vec<_> = all
+        .iter()
+        .filter(|c| shard.is_none_or(|(i, n)| c.line % n == i))
+        .cloned()
+        .collect();
+    let mut chunks: Vec<Vec<whirl::sweep::Case>> = Vec::new();
+    for c in mine {
+        let new_chunk = match chunks.last() {
+            None => true,
+            Some(last) => match sweep.mode {
+                Mode::Independent => last.len() >= chunk,
+                Mode::Continued { .. } => last[0].line != c.line,
+            },
+        };
+        if new_chunk {
+            chunks.push(vec![c]);
+        } else if let Some(last) = chunks.last_mut() {
+            last.push(c);
+        }
+    }
+    let total_mine: usize = chunks.iter().map(Vec::len).sum();
+    chunks.retain(|ch| !ch.iter().all(|c| done.contains(&c.id)));
+    let todo: Vec<whirl::sweep::Case> = chunks.iter().flatten().cloned().collect();
+    let chunk_of: BTreeMap<usize, usize> = chunks
+        .iter()
+        .enumerate()
+        .flat_map(|(k, ch)| ch.iter().map(move |c| (c.id, k)))
+        .collect();
+    let skipped = total_mine - todo.len();
+
+    let bar = ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::hidden());
+    if !o.quiet {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+        if let Ok(s) = ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} cases  elapsed {elapsed}  ETA {eta}  {msg}",
+        ) {
+            bar.set_style(s);
+        }
+    }
+    let pending: Mutex<BTreeMap<usize, Vec<CaseResult>>> = Mutex::new(BTreeMap::new());
+    let write_error: Mutex<Option<String>> = Mutex::new(None);
+    let counts: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
+    let started = Instant::now();
+    let on_done = |r: &CaseResult| {
+        bar.inc(1);
+        if let Ok(mut c) = counts.lock() {
+            *c.entry(r.status.clone()).or_default() += 1;
+            bar.set_message(
+                c.iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            );
+        }
+        let Some(&k) = chunk_of.get(&r.case.id) else {
+            return;
+        };
+        let ready = {
+            let Ok(mut p) = pending.lock() else {
+                return;
+            };
+            let list = p.entry(k).or_default();
+            list.push(r.clone());
+            if list.len() == chunks[k].len() {
+                p.remove(&k)
+            } else {
+                None
+            }
+        };
+        if let Some(mut list) = ready {
+            list.sort_by_key(|r| r.case.id);
+            if let Err(e) = store.write_chunk(&sweep, &schema, &list) {
+                if let Ok(mut w) = write_error.lock() {
+                    w.get_or_insert(e.to_string());
+                }
+            }
+        }
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.threads)
+        .build()
+        .map_err(|e| Failure::Failed(format!("cannot start the worker threads: {e}")))?;
+    let results = pool.install(|| whirl::sweep::run(&sweep, &base, &schema, &todo, &on_done));
+    bar.finish_and_clear();
+    if let Some(e) = write_error.into_inner().ok().flatten() {
+        return Err(Failure::Failed(e));
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let mut by_status: BTreeMap<&str, usize> = BTreeMap::new();
+    for r in &results {
+        *by_status.entry(r.status.as_str()).or_default() += 1;
+    }
+    let summary = json!({
+        "cases": all.len(),
+        "this_shard": total_mine,
+        "skipped_already_stored": skipped,
+        "ran": results.len(),
+        "status": by_status,
+        "wall_time_s": wall,
+        "threads": pool.current_num_threads(),
+    });
+    whirl_io::write_json(&out.join("run.json"), &summary)
+        .map_err(|e| Failure::Failed(e.to_string()))?;
+    if !o.quiet {
+        say!(
+            "{}: {} cases ({} in this shard, {} already stored), ran {} in {:.2} s on {} threads: {}; wrote {}/results, {}/poincare",
+            model_path.display(),
+            all.len(),
+            total_mine,
+            skipped,
+            results.len(),
+            wall,
+            pool.current_num_threads(),
+            by_status
+                .iter()
+                .map(|(k, v)| format!("{v} {k}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            out.display(),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// `whirl merge`.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let n = merge_dirs(dirs, out).map_err(|e| Failure::Failed(e.to_string()))?;
+    say!(
+        "merged {} cases from {} directories into {}",
+        n,
+        dirs.len(),
+        out.display()
+    );
+    Ok(())
+}
