@@ -173,9 +173,10 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
     // every parameter must be settable on the base model: check the first
     // case's model now (one clear error instead of a table of failures)
     if let Some(c) = all.first() {
-        sweep
-            .case_model(&base, c)
-            .map_err(|e| Failure::Input(format!("{}: {e}", model_path.display())))?;
+        sweep.case_model(&base, c).map_err(|mut e| {
+            e.file = model_path.display().to_string();
+            Failure::Input(e.to_string())
+        })?;
     }
     let schema = whirl::sweep::schema(&base)?;
     let shard = o.shard.as_deref().map(parse_shard).transpose()?;

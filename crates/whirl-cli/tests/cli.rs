@@ -12,6 +12,8 @@
 //!   Chromium check.
 //! - [`simulate`]: transient runs (outputs, divergence, Ctrl-C, setup
 //!   errors) and `whirl validate`.
+//! - [`sweep`]: `whirl sweep` / `whirl merge` (determinism, shards, resume
+//!   after SIGKILL, the Jeffcott rub branches).
 //!
 //! The crate root of a test target resolves `mod x;` next to itself, hence
 //! the `#[path]` attributes pointing into `tests/cli/`.
@@ -32,3 +34,5 @@ mod report;
 mod robustness;
 #[path = "cli/simulate.rs"]
 mod simulate;
+#[path = "cli/sweep.rs"]
+mod sweep;

@@ -312,7 +312,7 @@ fn hysteresis() -> Result<Vec<Row>, String> {
 /// elastic ring with friction μ:
 /// R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)²,
 /// κ = k_s/k, ε = e/c, R = r/c (the largest root).
-fn full_rub_radius(eta: f64, zeta: f64, kappa: f64, eps: f64, mu: f64) -> f64 {
+pub fn full_rub_radius(eta: f64, zeta: f64, kappa: f64, eps: f64, mu: f64) -> f64 {
     let f = |r: f64| {
         let s = kappa * (1.0 - 1.0 / r);
         r * r * ((1.0 - eta * eta + s).powi(2) + (2.0 * zeta * eta + mu * s).powi(2))

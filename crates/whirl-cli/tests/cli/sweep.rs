@@ -1,0 +1,307 @@
+//! `whirl sweep` / `whirl merge`: determinism over thread counts and
+//! shards, resume after SIGKILL, the Jeffcott rub hysteresis against the
+//! closed form, and bad arguments.
+
+use crate::common::{whirl, TempDir};
+use std::path::{Path, PathBuf};
+use whirl_io::sweep::read_table;
+use whirl_io::{Column, Table};
+
+const JEFFCOTT: &str = "examples/sweeps/jeffcott_ring.toml";
+
+/// A table's columns as comparable text: floats by their bits (NaN == NaN).
+type Bits = Vec<(String, Vec<String>)>;
+
+/// A table as comparable values: floats by their bits (NaN == NaN).
+fn bits(t: &Table) -> Bits {
+    t.columns
+        .iter()
+        .map(|(n, c)| {
+            let v = match c {
+                Column::F64(x) => x.iter().map(|v| format!("{:016x}", v.to_bits())).collect(),
+                Column::I64(x) => x.iter().map(|v| v.to_string()).collect(),
+                Column::Bool(x) => x.iter().map(|v| v.to_string()).collect(),
+                Column::Str(x) => x.clone(),
+            };
+            (n.clone(), v)
+        })
+        .collect()
+}
+
+fn tables(dirs: &[PathBuf]) -> (Bits, Bits) {
+    (
+        bits(&read_table(dirs, "results").unwrap()),
+        bits(&read_table(dirs, "poincare").unwrap()),
+    )
+}
+
+fn sweep(out: &Path, extra: &[&str]) {
+    let o = out.display().to_string();
+    let mut args = vec![
+        "sweep",
+        JEFFCOTT,
+        "--set",
+        "speed.rpm=600:1800:4",
+        "--set",
+        "contact[0].clearance=0.8e-4,1.2e-4,1.6e-4",
+        "--discard-revs",
+        "10",
+        "--record-revs",
+        "5",
+        "--out",
+        &o,
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    whirl(&args).expect_ok();
+}
+
+#[test]
+fn results_do_not_depend_on_threads_and_shards_merge_to_the_whole() {
+    let dir = TempDir::new("sweep_det");
+    let (one, two) = (dir.join("t1"), dir.join("t2"));
+    sweep(&one, &["--threads", "1"]);
+    sweep(&two, &["--threads", "2", "--chunk", "3"]);
+    let a = tables(std::slice::from_ref(&one));
+    assert_eq!(a.0[0].1.len(), 12, "a 4 × 3 grid");
+    assert_eq!(a, tables(std::slice::from_ref(&two)));
+    let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(&format!("s{i}"))).collect();
+    for (i, s) in shards.iter().enumerate() {
+        sweep(s, &["--shard", &format!("{i}/3")]);
+    }
+    let merged = dir.join("merged");
+    let args: Vec<String> = ["merge".to_string()]
+        .into_iter()
+        .chain(shards.iter().map(|s| s.display().to_string()))
+        .chain(["--out".to_string(), merged.display().to_string()])
+        .collect();
+    whirl(&args).expect_ok();
+    assert_eq!(a, tables(&[merged]));
+    // a shard alone is not the whole sweep
+    let fail = whirl([
+        "merge",
+        &shards[0].display().to_string(),
+        "--out",
+        &dir.join("m2").display().to_string(),
+    ]);
+    fail.expect_code(1);
+    assert!(
+        fail.stderr.contains("of the sweep's 12 cases"),
+        "{}",
+        fail.stderr
+    );
+}
+
+#[test]
+fn a_killed_sweep_resumes_without_lost_or_duplicated_rows() {
+    let dir = TempDir::new("sweep_kill");
+    let full = dir.join("full");
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "sweep",
+            JEFFCOTT,
+            "--set",
+            "speed.rpm=500:2300:24",
+            "--discard-revs",
+            "40",
+            "--record-revs",
+            "20",
+            "--chunk",
+            "1",
+            "--threads",
+            "2",
+            "--quiet",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    whirl(args(&full)).expect_ok();
+    let cut = dir.join("cut");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_whirl"))
+        .args(args(&cut))
+        .current_dir(crate::common::workspace_root())
+        .spawn()
+        .unwrap();
+    let parts = |d: &Path| {
+        std::fs::read_dir(d.join("results"))
+            .map(|r| r.count())
+            .unwrap_or(0)
+    };
+    let t0 = std::time::Instant::now();
+    while parts(&cut) < 4 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let stored = parts(&cut);
+    assert!(
+        (1..24).contains(&stored),
+        "the kill must land mid-sweep ({stored} of 24 chunks stored)"
+    );
+    let again = whirl(args(&cut));
+    again.expect_ok();
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["skipped_already_stored"], serde_json::json!(stored));
+    assert_eq!(
+        tables(std::slice::from_ref(&full)),
+        tables(std::slice::from_ref(&cut))
+    );
+}
+
+#[test]
+fn sweep_up_and_down_follow_both_branches_of_the_jeffcott_rub() {
+    // the closed forms: full rub radius R(η) (largest root) and the free
+    // amplitude εη²/√((1−η²)² + (2ζη)²), ζ = 0.1, κ = 5, μ = 0.1, ε = 0.5
+    let (zeta, kappa, eps, mu) = (0.1, 5.0, 0.5, 0.1);
+    let wn_rpm = (47500.0f64 / 5.0).sqrt() * 60.0 / std::f64::consts::TAU;
+    let dir = TempDir::new("sweep_branches");
+    let out = dir.join("b");
+    whirl([
+        "sweep",
+        JEFFCOTT,
+        "--set",
+        "speed.rpm=700:2300:17",
+        "--discard-revs",
+        "100",
+        "--record-revs",
+        "20",
+        "--continue",
+        "both",
+        "--quiet",
+        "--out",
+        &out.display().to_string(),
+    ])
+    .expect_ok();
+    let t = read_table(&[out], "results").unwrap();
+    let f = |n: &str| match t.column(n) {
+        Some(Column::F64(v)) => v.clone(),
+        _ => panic!("no column {n}"),
+    };
+    let s = |n: &str| match t.column(n) {
+        Some(Column::Str(v)) => v.clone(),
+        _ => panic!("no column {n}"),
+    };
+    let (rpm, radius, rub, dirn) = (
+        f("speed.rpm"),
+        f("orbit.max_radius"),
+        s("ring.rub"),
+        s("direction"),
+    );
+    // k = 48EI/L³ of the example's shaft, to read the exact ω_n
+    let i_area = std::f64::consts::PI * 0.012f64.powi(4) / 64.0;
+    let k = 48.0 * 2.1e11 * i_area / 0.6f64.powi(3);
+    let wn = (k / 5.0f64).sqrt() * 60.0 / std::f64::consts::TAU;
+    assert!((wn - wn_rpm).abs() < 1.0);
+    let mut both = Vec::new();
+    for i in 0..rpm.len() {
+        let eta = rpm[i] / wn;
+        let r = radius[i] / 1e-4;
+        let expect = match rub[i].as_str() {
+            "full" => whirl::validation::contact::full_rub_radius(eta, zeta, kappa, eps, mu),
+            "none" => {
+                eps * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt()
+            }
+            other => panic!("case {i} at η = {eta:.3}: rub `{other}`, not a synchronous branch"),
+        };
+        // 20 recorded revolutions after e^{−60} of decay, ≥ 500 steps per
+        // revolution: Newmark's amplitude error is ~1e-5
+        assert!(
+            (r - expect).abs() <= 1e-3 * expect,
+            "{} η = {eta:.3} ({}): radius {r:.6} c, closed form {expect:.6} c",
+            dirn[i],
+            rub[i]
+        );
+        if rub[i] == "full" {
+            // the other direction at the same speed
+            if let Some(j) =
+                (0..rpm.len()).find(|&j| j != i && rpm[j] == rpm[i] && rub[j] == "none")
+            {
+                both.push((eta, i, j));
+            }
+        }
+    }
+    // coexistence: at some speeds sweep up is on full rub and sweep down
+    // off the ring; there the free orbit is inside the clearance (< 1)
+    assert!(!both.is_empty(), "no speed shows both branches");
+    for (eta, i, _) in &both {
+        assert_eq!(dirn[*i], "up", "full rub where sweep down is free: up");
+        let free =
+            eps * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt();
+        assert!(
+            free < 1.0,
+            "η = {eta}: free amplitude {free} ≥ c cannot coexist"
+        );
+    }
+    // and the jumps: sweep up leaves full rub, sweep down enters it
+    let up: Vec<&str> = (0..rpm.len())
+        .filter(|&i| dirn[i] == "up")
+        .map(|i| rub[i].as_str())
+        .collect();
+    assert!(up.windows(2).any(|w| w == ["full", "none"]), "{up:?}");
+    let down: Vec<&str> = (0..rpm.len())
+        .filter(|&i| dirn[i] == "down")
+        .map(|i| rub[i].as_str())
+        .collect();
+    assert!(down.windows(2).any(|w| w == ["none", "full"]), "{down:?}");
+}
+
+#[test]
+fn bad_sweep_arguments_are_one_clear_line() {
+    let dir = TempDir::new("sweep_bad");
+    let o = dir.join("x").display().to_string();
+    let run = |set: &str| whirl(["sweep", JEFFCOTT, "--set", set, "--out", &o, "--quiet"]);
+    let r = run("speed.rmp=1000:2000:3");
+    assert!(r.expect_bad_input().contains("speed.rmp"), "{}", r.stderr);
+    let r = run("contact[2].clearance=1e-4");
+    assert!(
+        r.expect_bad_input().contains("contact[2].clearance"),
+        "{}",
+        r.stderr
+    );
+    let r = run("speed.rpm=1000:2000:0");
+    assert!(r.expect_bad_input().contains("integer ≥ 1"), "{}", r.stderr);
+    let r = run("contact[0].clearance=-1e-4");
+    assert!(
+        r.expect_bad_input().contains("contact[0].clearance"),
+        "{}",
+        r.stderr
+    );
+    // a different sweep into a used directory
+    whirl([
+        "sweep",
+        JEFFCOTT,
+        "--set",
+        "speed.rpm=900",
+        "--discard-revs",
+        "1",
+        "--record-revs",
+        "1",
+        "--out",
+        &o,
+        "--quiet",
+    ])
+    .expect_ok();
+    let r = whirl([
+        "sweep",
+        JEFFCOTT,
+        "--set",
+        "speed.rpm=950",
+        "--discard-revs",
+        "1",
+        "--record-revs",
+        "1",
+        "--out",
+        &o,
+        "--quiet",
+    ]);
+    r.expect_code(1);
+    assert!(
+        r.stderr.contains("different sweep") && r.stderr.contains("params"),
+        "{}",
+        r.stderr
+    );
+}
