@@ -166,6 +166,9 @@ enum Command {
         /// Revolutions recorded (default 50 when --discard-revs is given).
         #[arg(long)]
         record_revs: Option<f64>,
+        /// Fixed-step methods: dt = one revolution / N at each case's speed.
+        #[arg(long, value_name = "N")]
+        steps_per_rev: Option<f64>,
         /// Continue along the first parameter from each case's final state: up, down or both.
         #[arg(long = "continue", value_name = "DIR")]
         continuation: Option<String>,
@@ -293,6 +296,7 @@ fn main() -> ExitCode {
             out,
             discard_revs,
             record_revs,
+            steps_per_rev,
             continuation,
             shard,
             chunk,
@@ -306,6 +310,7 @@ fn main() -> ExitCode {
                 cases,
                 discard_revs,
                 record_revs,
+                steps_per_rev,
                 continuation,
                 shard,
                 chunk,

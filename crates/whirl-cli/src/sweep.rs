@@ -23,6 +23,8 @@ pub struct Options {
     pub discard_revs: Option<f64>,
     /// See `discard_revs`.
     pub record_revs: Option<f64>,
+    /// `--steps-per-rev`.
+    pub steps_per_rev: Option<f64>,
     /// `--continue up|down|both`.
     pub continuation: Option<String>,
     /// `--shard I/N`.
@@ -148,18 +150,22 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
             "--continue follows the first parameter of a grid: not with --cases".into(),
         ));
     }
-    let revolutions = match (o.discard_revs, o.record_revs) {
-        (None, None) => None,
-        (d, r) => {
+    let revolutions = match (o.discard_revs, o.record_revs, o.steps_per_rev) {
+        (None, None, None) => None,
+        (d, r, n) => {
             let (d, r) = (d.unwrap_or(0.0), r.unwrap_or(50.0));
             if !(d >= 0.0 && r > 0.0 && d.is_finite() && r.is_finite()) {
                 return Err(Failure::Input(
                     "--discard-revs must be ≥ 0 and --record-revs > 0".into(),
                 ));
             }
+            if n.is_some_and(|n| !(n.is_finite() && n >= 4.0)) {
+                return Err(Failure::Input("--steps-per-rev must be ≥ 4".into()));
+            }
             Some(Revolutions {
                 discard: d,
                 record: r,
+                steps_per_rev: n,
             })
         }
     };

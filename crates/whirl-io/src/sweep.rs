@@ -74,7 +74,7 @@ pub fn manifest(
         "params": sweep.params.iter().map(|p| json!({"path": p.path, "values": p.values})).collect::<Vec<_>>(),
         "mode": mode,
         "listed": sweep.listed,
-        "revolutions": sweep.revolutions.map(|w| json!({"discard": w.discard, "record": w.record})),
+        "revolutions": sweep.revolutions.map(|w| json!({"discard": w.discard, "record": w.record, "steps_per_rev": w.steps_per_rev})),
         "chunk": chunk,
         "cases": sweep.cases().len(),
         "numbers": schema.numbers,

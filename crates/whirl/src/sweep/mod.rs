@@ -114,6 +114,9 @@ pub struct Revolutions {
     pub discard: f64,
     /// Recorded after them.
     pub record: f64,
+    /// Fixed-step methods: steps per revolution (dt = revolution / n) when
+    /// given; else the model's `solver.dt`.
+    pub steps_per_rev: Option<f64>,
 }
 
 /// A whole sweep: the grid (first parameter fastest), mode and window.
@@ -246,6 +249,9 @@ impl Sweep {
             })?;
             s.t_end = (w.discard + w.record) * rev;
             s.record_from = w.discard * rev;
+            if let (Some(n), Some(_)) = (w.steps_per_rev, s.dt) {
+                s.dt = Some(rev / n);
+            }
             m.validate()?;
         }
         Ok(m)

@@ -106,7 +106,12 @@ pub fn set_number(model: &Model, path: &str, value: f64) -> Result<Model, InputE
     }
     // one line: toml's messages carry a trailing "in `table`" line
     let parse = |doc: toml::Value| {
-        Model::deserialize(doc).map_err(|e| e.to_string().split_whitespace().collect::<Vec<_>>().join(" "))
+        Model::deserialize(doc).map_err(|e| {
+            e.to_string()
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
     };
     let m = match parse(doc.clone()) {
         Ok(m) => m,

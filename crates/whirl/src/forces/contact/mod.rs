@@ -83,7 +83,9 @@ impl Geometry {
     fn point(&self, i: usize, d: [f64; 2]) -> (f64, [f64; 2], f64) {
         match self {
             Geometry::Annular { clearance } => {
-                let r = d[0].hypot(d[1]);
+                // √(y² + z²), not hypot: displacements are far from
+                // overflow, and libm's hypot was 8 % of a rub run
+                let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if r == 0.0 {
                     return (-clearance, [1.0, 0.0], 0.0);
                 }
@@ -98,7 +100,7 @@ impl Geometry {
                 let (th, c) = pins[i];
                 let p = [(radius + c) * th.cos(), (radius + c) * th.sin()];
                 let w = [p[0] - d[0], p[1] - d[1]];
-                let rho = w[0].hypot(w[1]);
+                let rho = (w[0] * w[0] + w[1] * w[1]).sqrt();
                 (radius - rho, [w[0] / rho, w[1] / rho], -1.0 / rho)
             }
         }
