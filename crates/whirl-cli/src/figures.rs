@@ -3,6 +3,7 @@
 //! waterfall, Poincaré map, spin speed, bifurcation) are in [`signal`].
 
 pub mod signal;
+pub mod sweep;
 
 use whirl::solve::campbell::Campbell;
 use whirl::solve::modal::Whirl;

@@ -184,6 +184,10 @@ enum Command {
         /// No progress bar and no summary line.
         #[arg(long)]
         quiet: bool,
+        /// Draw the figures into DIR/plots: response (up and down overlaid), bifurcation diagram,
+        /// waterfall, and a parameter map for two parameters.
+        #[arg(long)]
+        plots: bool,
     },
     /// Merge the stores of a sharded sweep into one.
     #[command(after_help = "Example:\n  whirl merge out/s0 out/s1 out/s2 --out out/all")]
@@ -194,6 +198,9 @@ enum Command {
         /// Output directory.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
+        /// Draw the merged sweep's figures into DIR/plots.
+        #[arg(long)]
+        plots: bool,
     },
     /// Run the shipped validation cases; prints case / quantity / expected /
     /// computed / tolerance / pass and exits non-zero on any failure.
@@ -302,6 +309,7 @@ fn main() -> ExitCode {
             chunk,
             threads,
             quiet,
+            plots,
         } => sweep::sweep(
             &model,
             &out,
@@ -316,9 +324,10 @@ fn main() -> ExitCode {
                 chunk,
                 threads,
                 quiet,
+                plots,
             },
         ),
-        Command::Merge { dirs, out } => sweep::merge(&dirs, &out),
+        Command::Merge { dirs, out, plots } => sweep::merge(&dirs, &out, plots),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,6 +35,40 @@ pub struct Options {
     pub threads: usize,
     /// No progress bar or summary line.
     pub quiet: bool,
+    /// Draw the sweep's figures into DIR/plots.
+    pub plots: bool,
+}
+
+/// Draw the figures of the sweep stored in `dirs` into `out`/plots (PNG +
+/// SVG); returns their names.
+pub fn plots(dirs: &[PathBuf], out: &Path) -> Result<Vec<String>, Failure> {
+    let man_path = dirs[0].join("sweep.json");
+    let man: serde_json::Value = std::fs::read_to_string(&man_path)
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .ok_or_else(|| {
+            Failure::Failed(format!("{}: cannot read the manifest", man_path.display()))
+        })?;
+    let params: Vec<String> = man["params"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|p| p["path"].as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default();
+    let listed = man["listed"].as_bool().unwrap_or(false);
+    let figs =
+        crate::figures::sweep::sweep_figures(dirs, &params, listed).map_err(Failure::Failed)?;
+    let dir = out.join("plots");
+    whirl_io::ensure_dir(&dir).map_err(|e| Failure::Failed(e.to_string()))?;
+    let mut names = Vec::new();
+    for (name, fig) in figs {
+        whirl_plot::render_png(&fig, &dir.join(format!("{name}.png")))?;
+        whirl_plot::render_svg(&fig, &dir.join(format!("{name}.svg")))?;
+        names.push(name);
+    }
+    Ok(names)
 }
 
 /// The cases of a CSV file: header row of paths, one row per case.
@@ -306,6 +340,11 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
     });
     whirl_io::write_json(&out.join("run.json"), &summary)
         .map_err(|e| Failure::Failed(e.to_string()))?;
+    let drawn = if o.plots {
+        plots(&[out.to_path_buf()], out)?
+    } else {
+        Vec::new()
+    };
     if !o.quiet {
         say!(
             "{}: {} cases ({} in this shard, {} already stored), ran {} in {:.2} s on {} threads: {}; wrote {}/results, {}/poincare",
@@ -324,12 +363,15 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
             out.display(),
             out.display()
         );
+        if !drawn.is_empty() {
+            say!("figures in {}/plots: {}", out.display(), drawn.join(", "));
+        }
     }
     Ok(())
 }
 
 /// `whirl merge`.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+pub fn merge(dirs: &[PathBuf], out: &Path, draw: bool) -> Result<(), Failure> {
     let n = merge_dirs(dirs, out).map_err(|e| Failure::Failed(e.to_string()))?;
     say!(
         "merged {} cases from {} directories into {}",
@@ -337,5 +379,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         dirs.len(),
         out.display()
     );
+    if draw {
+        let names = plots(&[out.to_path_buf()], out)?;
+        say!("figures in {}/plots: {}", out.display(), names.join(", "));
+    }
     Ok(())
 }

@@ -7,13 +7,16 @@
 //!   direction, status, error, steps, then the extracted numbers and texts),
 //!   NNNNNNNN the chunk's first case id;
 //! - `poincare/part-NNNNNNNN.parquet`, long format: case, parameters,
-//!   direction, channel, k (revolution), value.
+//!   direction, channel, k (revolution), value;
+//! - `spectra/part-NNNNNNNN.parquet`, long format: case, parameters,
+//!   direction, frequency_hz, amplitude (the orbit y channel up to 10× the
+//!   running speed, at most 400 bins).
 //!
 //! A chunk is a fixed group of cases (a line of a continued sweep, else
 //! `chunk` consecutive cases of the shard), written when its last case
-//! finishes: Poincaré part first, then the results part, each atomically
-//! (temporary file + rename). A results part therefore exists only
-//! complete, and only after its Poincaré part; a rerun skips the chunks
+//! finishes: Poincaré and spectrum parts first, then the results part, each
+//! atomically (temporary file + rename). A results part therefore exists
+//! only complete, and only after its other parts; a rerun skips the chunks
 //! that have one and recomputes the others under the same file names, so
 //! killing the process at any moment loses at most the unfinished chunks
 //! and never duplicates a row.
@@ -93,7 +96,7 @@ impl Store {
     /// Open `dir` for `manifest` (with `"shard": [i, n]` or null): create it,
     /// or check that the sweep already there is the same one.
     pub fn open(dir: &Path, manifest: &Value) -> Result<Store, StoreError> {
-        for sub in ["", "results", "poincare"] {
+        for sub in ["", "results", "poincare", "spectra"] {
             let d = dir.join(sub);
             std::fs::create_dir_all(&d).map_err(|e| serr(&d, e.to_string()))?;
         }
@@ -155,6 +158,8 @@ impl Store {
         let name = format!("part-{:08}.parquet", first.case.id);
         let (cols, meta) = poincare_columns(sweep, schema, results);
         write_table(&self.dir.join("poincare").join(&name), &cols, &meta)?;
+        let (cols, meta) = spectrum_columns(sweep, results);
+        write_table(&self.dir.join("spectra").join(&name), &cols, &meta)?;
         let (cols, meta) = result_columns(sweep, schema, results);
         write_table(&self.dir.join("results").join(&name), &cols, &meta)?;
         Ok(())
@@ -272,7 +277,25 @@ pub fn poincare_columns(sweep: &Sweep, schema: &Schema, results: &[CaseResult]) 
     (cols, vec![("whirl.table".into(), "sweep poincare".into())])
 }
 
-/// All rows of `table` (`results` or `poincare`) of the sweep directories
+/// The long spectrum table of a chunk: case, parameters, direction,
+/// frequency_hz, amplitude.
+pub fn spectrum_columns(sweep: &Sweep, results: &[CaseResult]) -> Columns {
+    let (mut rows, mut f, mut a) = (Vec::new(), Vec::new(), Vec::new());
+    for (r, res) in results.iter().enumerate() {
+        let (fr, am) = &res.values.spectrum;
+        for (x, y) in fr.iter().zip(am) {
+            rows.push(r);
+            f.push(*x);
+            a.push(*y);
+        }
+    }
+    let mut cols = key_columns(sweep, results, &rows);
+    cols.push(("frequency_hz".into(), Column::F64(f)));
+    cols.push(("amplitude".into(), Column::F64(a)));
+    (cols, vec![("whirl.table".into(), "sweep spectra".into())])
+}
+
+/// All rows of `table` (`results`, `poincare` or `spectra`) of the sweep directories
 /// `dirs`, concatenated and sorted by case (stable, so a case's Poincaré
 /// rows keep their order). Errors on a case stored twice (results) and on
 /// parts whose columns differ.
@@ -363,6 +386,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, StoreError> {
         ));
     }
     let poincare = read_table(dirs, "poincare")?;
+    let spectra = read_table(dirs, "spectra")?;
     let store = Store::open(out, &manifest)?;
     if !store.completed()?.is_empty() {
         return Err(serr(out, "already holds results"));
@@ -374,6 +398,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, StoreError> {
         &out.join("poincare").join(name),
         &owned(&poincare),
         &meta(&poincare),
+    )?;
+    write_table(
+        &out.join("spectra").join(name),
+        &owned(&spectra),
+        &meta(&spectra),
     )?;
     write_table(
         &out.join("results").join(name),

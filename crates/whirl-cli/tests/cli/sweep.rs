@@ -28,10 +28,11 @@ fn bits(t: &Table) -> Bits {
         .collect()
 }
 
-fn tables(dirs: &[PathBuf]) -> (Bits, Bits) {
+fn tables(dirs: &[PathBuf]) -> (Bits, Bits, Bits) {
     (
         bits(&read_table(dirs, "results").unwrap()),
         bits(&read_table(dirs, "poincare").unwrap()),
+        bits(&read_table(dirs, "spectra").unwrap()),
     )
 }
 
@@ -74,9 +75,26 @@ fn results_do_not_depend_on_threads_and_shards_merge_to_the_whole() {
         .into_iter()
         .chain(shards.iter().map(|s| s.display().to_string()))
         .chain(["--out".to_string(), merged.display().to_string()])
+        .chain(["--plots".to_string()])
         .collect();
     whirl(&args).expect_ok();
-    assert_eq!(a, tables(&[merged]));
+    assert_eq!(a, tables(std::slice::from_ref(&merged)));
+    // the merged sweep's figures: response, bifurcation, waterfall and the
+    // map over the two parameters, as decodable PNGs
+    for name in [
+        "sweep_response",
+        "sweep_bifurcation",
+        "sweep_waterfall",
+        "sweep_map",
+    ] {
+        let png = merged.join("plots").join(format!("{name}.png"));
+        let decoder = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display())),
+        ));
+        let info = decoder.read_info().expect("a PNG").info().clone();
+        assert!(info.width >= 600 && info.height >= 400, "{name}");
+        assert!(merged.join("plots").join(format!("{name}.svg")).exists());
+    }
     // a shard alone is not the whole sweep
     let fail = whirl([
         "merge",

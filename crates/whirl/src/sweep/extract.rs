@@ -16,7 +16,8 @@
 //! `C.max_normal_force_n`, `C.mean_normal_force_n`, `C.rub` (`none`,
 //! `partial`, `full`) and `C.impacts_per_rev`. Poincaré samples of every
 //! displacement channel, once per revolution from the spin angle (cubic
-//! interpolation), go to a separate long table.
+//! interpolation), and the orbit y channel's spectrum go to separate long
+//! tables.
 
 use crate::model::Model;
 use crate::signal::{
@@ -57,7 +58,14 @@ pub struct Extracted {
     pub texts: Vec<String>,
     /// One sample list per `Schema::poincare`.
     pub poincare: Vec<Vec<f64>>,
+    /// Amplitude spectrum of the orbit's y channel (Hz, channel units) up
+    /// to 10× the running speed, at most [`SPECTRUM_BINS`] bins (each the
+    /// largest of its group of FFT bins): the rows of a sweep's waterfall.
+    pub spectrum: (Vec<f64>, Vec<f64>),
 }
+
+/// Bins kept of each case's spectrum.
+pub const SPECTRUM_BINS: usize = 400;
 
 fn measured(p: &Probe) -> bool {
     !matches!(p.kind, ProbeKind::Speed | ProbeKind::Angle)
@@ -135,6 +143,7 @@ impl Schema {
             numbers: vec![f64::NAN; self.numbers.len()],
             texts: vec![String::new(); self.texts.len()],
             poincare: vec![Vec::new(); self.poincare.len()],
+            spectrum: (Vec::new(), Vec::new()),
         }
     }
 
@@ -193,12 +202,27 @@ impl Schema {
                 .into(),
             );
         }
+        let mut spectrum = (Vec::new(), Vec::new());
         if let Some(ic) = self.orbit.map(|o| o.0).or(first_disp) {
             let s = amplitude_spectrum(&r.channels[ic].1, dt, Window::Hann);
             let mut peaks = find_peaks(&s, 1e-4, PEAKS);
+            let mut fmax = f64::INFINITY;
             if let crate::system::speed::SpeedProfile::Constant(w) = speed {
                 let df = s.freq.get(1).copied().unwrap_or(0.0);
-                label_peaks(&mut peaks, w / std::f64::consts::TAU, 4, 1.5 * df, None);
+                let f_rot = w.abs() / std::f64::consts::TAU;
+                // orders down to 1/8 (paper 001's cascade reaches 1/6)
+                label_peaks(&mut peaks, f_rot, 8, 1.5 * df, None);
+                if f_rot > 0.0 {
+                    fmax = 10.0 * f_rot;
+                }
+            }
+            let keep = s.freq.iter().take_while(|&&f| f <= fmax).count();
+            let group = keep.div_ceil(SPECTRUM_BINS).max(1);
+            for g in (0..keep).step_by(group) {
+                let e = (g + group).min(keep);
+                let k = (g..e).fold(g, |a, j| if s.amp[j] > s.amp[a] { j } else { a });
+                spectrum.0.push(s.freq[k]);
+                spectrum.1.push(s.amp[k]);
             }
             for k in 0..PEAKS {
                 match peaks.get(k) {
@@ -254,6 +278,7 @@ impl Schema {
             numbers,
             texts,
             poincare,
+            spectrum,
         }
     }
 }
