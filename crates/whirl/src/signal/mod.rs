@@ -190,6 +190,43 @@ mod tests {
     }
 
     #[test]
+    fn off_bin_sinusoids_stay_within_the_scalloping_bound() {
+        // 1 s at 1 kHz (1 Hz bins), A = 2 at 30 + δ Hz: the largest bin is
+        // within one bin of the line and its amplitude lies between A times
+        // the window's worst-case scalloping factor (half a bin off:
+        // rectangular 2/π = 0.6366, Hann 1/(π·0.5·(1 − 0.25)) = 0.8488) and A
+        let dt = 1e-3;
+        for (w, worst) in [
+            (Window::Rectangular, 2.0 / std::f64::consts::PI),
+            (Window::Hann, 1.0 / (std::f64::consts::PI * 0.5 * 0.75)),
+        ] {
+            for delta in [0.1, 0.25, 0.5] {
+                let f = 30.0 + delta;
+                let x: Vec<f64> = (0..1000)
+                    .map(|k| 2.0 * (TAU * f * k as f64 * dt + 0.7).cos())
+                    .collect();
+                let s = amplitude_spectrum(&x, dt, w);
+                let k = (1..s.amp.len()).fold(1, |a, j| if s.amp[j] > s.amp[a] { j } else { a });
+                assert!(
+                    (s.freq[k] - f).abs() <= 1.0,
+                    "{w:?} δ = {delta}: peak at {}",
+                    s.freq[k]
+                );
+                let a = s.amp[k];
+                // 6e-3: the line's own negative-frequency image, 60 bins
+                // away, leaks up to A/(π·60) = 5.3e-3·A into the bin
+                // (rectangular window; Hann's sidelobes far less)
+                assert!(a <= 2.0 * (1.0 + 6e-3), "{w:?} δ = {delta}: {a}");
+                assert!(
+                    a >= 2.0 * worst * (1.0 - 6e-3),
+                    "{w:?} δ = {delta}: {a} < {}",
+                    2.0 * worst
+                );
+            }
+        }
+    }
+
+    #[test]
     fn line_amplitude_over_whole_periods_is_exact() {
         // f/3 (A = 0.8) and f (A = 1.0) over 12 periods of f/3 (36 of f): the
         // lines f/2, f/4, f/6 also fit whole periods and are empty
