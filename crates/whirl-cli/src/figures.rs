@@ -196,6 +196,17 @@ fn decimate(t: &[f64], x: &[f64], buckets: usize) -> (Vec<f64>, Vec<f64>) {
     (tt, xx)
 }
 
+/// A clearance circle of radius `c` (m), dashed black, for orbit-like figures.
+pub fn clearance_circle(c: f64) -> Series {
+    let th: Vec<f64> = (0..=360).map(|k| (k as f64).to_radians()).collect();
+    Series::dashed(
+        format!("clearance {c:.3e} m"),
+        th.iter().map(|a| c * a.cos()).collect(),
+        th.iter().map(|a| c * a.sin()).collect(),
+    )
+    .with_color(6)
+}
+
 /// Most samples the orbit figure draws.
 const ORBIT_POINTS: usize = 8000;
 
@@ -315,17 +326,9 @@ pub fn transient(
                 Series::line("orbit", thin(y), thin(z))
             });
             let mut reach = whirl::signal::max_radius(&y[a..], &z[a..]);
-            let th: Vec<f64> = (0..=360).map(|k| (k as f64).to_radians()).collect();
             for &c in &ctx.circles {
                 reach = reach.max(c);
-                p = p.with_series(
-                    Series::dashed(
-                        format!("clearance {c:.3e} m"),
-                        th.iter().map(|a| c * a.cos()).collect(),
-                        th.iter().map(|a| c * a.sin()).collect(),
-                    )
-                    .with_color(6),
-                );
+                p = p.with_series(clearance_circle(c));
             }
             for &(ang, c) in &ctx.stops {
                 reach = reach.max(c);

@@ -146,48 +146,16 @@ enum Command {
     /// Parquet store, in parallel.
     #[command(
         allow_negative_numbers = true,
-        after_help = "Each --set PATH=A:B:N (N values from A to B), PATH=v1,v2,… or PATH=v adds a grid\ndimension (the first varies fastest); PATH is the model file's field name with indices from 0:\nspeed.rpm, contact[0].clearance, unbalance[1].magnitude, rotor[0].section[2].length (see\ndocs/sweeps.md). Per case: the model's transient run (or --discard-revs/--record-revs at the\nconstant speed), reduced to amplitudes, orbit, spectral lines, contact statistics and rub\nform; Poincaré samples in a long table.\n\nWrites DIR/sweep.json (the sweep), DIR/results/part-*.parquet (one row per case),\nDIR/poincare/part-*.parquet, DIR/run.json. Rerunning the same command into DIR skips the\nstored cases (kill it any time); --shard I/N runs a deterministic 1/N of the cases for job\narrays, `whirl merge` joins the shards. A failed case is a row with its status and error.\n\nExamples:\n  whirl sweep examples/sweeps/jeffcott_ring.toml --set speed.rpm=1000:4000:31 --continue both --out out/jeffcott\n  whirl sweep examples/rub_forms/fixed_point.toml --set speed.rpm=839.3:16786.7:20 --discard-revs 150 --record-revs 50 --out out/cascade"
+        after_help = "Each --set PATH=A:B:N (N values from A to B), PATH=v1,v2,… or PATH=v adds a grid\ndimension (the first varies fastest); PATH is the model file's field name with indices from 0:\nspeed.rpm, contact[0].clearance, unbalance[1].magnitude, rotor[0].section[2].length (see\ndocs/sweeps.md). Per case: the model's transient run (or --discard-revs/--record-revs at the\nconstant speed), reduced to amplitudes, orbit, spectral lines, contact statistics and rub\nform; Poincaré samples and spectra in long tables.\n\nWrites DIR/sweep.json (the sweep), DIR/results/part-*.parquet (one row per case),\nDIR/poincare/part-*.parquet, DIR/spectra/part-*.parquet, DIR/run.json, with --plots DIR/plots. Rerunning the same command into DIR skips the\nstored cases (kill it any time); --shard I/N runs a deterministic 1/N of the cases for job\narrays, `whirl merge` joins the shards. A failed case is a row with its status and error.\n\nExamples:\n  whirl sweep examples/sweeps/jeffcott_ring.toml --set speed.rpm=465:2327:41 --discard-revs 100 --record-revs 20 --steps-per-rev 200 --continue both --out out/jeffcott --plots\n  whirl sweep examples/rub_forms/fixed_point.toml --cases examples/sweeps/fixed_point_cascade.csv --discard-revs 100 --record-revs 100 --out out/cascade --plots"
     )]
     Sweep {
         /// Model file (TOML) with a [solver] section.
         model: PathBuf,
-        /// A swept field: PATH=A:B:N, PATH=v1,v2,… or PATH=v (repeatable: a grid).
-        #[arg(long = "set")]
-        set: Vec<String>,
-        /// A list of cases: CSV with a header row of paths, one row per case.
-        #[arg(long, value_name = "FILE")]
-        cases: Option<PathBuf>,
         /// Output directory (the store).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Revolutions discarded before recording (needs a constant speed.rpm).
-        #[arg(long)]
-        discard_revs: Option<f64>,
-        /// Revolutions recorded (default 50 when --discard-revs is given).
-        #[arg(long)]
-        record_revs: Option<f64>,
-        /// Fixed-step methods: dt = one revolution / N at each case's speed.
-        #[arg(long, value_name = "N")]
-        steps_per_rev: Option<f64>,
-        /// Continue along the first parameter from each case's final state: up, down or both.
-        #[arg(long = "continue", value_name = "DIR")]
-        continuation: Option<String>,
-        /// Run shard I of N (0-based): every N-th line of cases.
-        #[arg(long, value_name = "I/N")]
-        shard: Option<String>,
-        /// Cases per stored chunk (independent sweeps).
-        #[arg(long, default_value_t = 8)]
-        chunk: usize,
-        /// Worker threads (0: one per core).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
-        /// No progress bar and no summary line.
-        #[arg(long)]
-        quiet: bool,
-        /// Draw the figures into DIR/plots: response (up and down overlaid), bifurcation diagram,
-        /// waterfall, and a parameter map for two parameters.
-        #[arg(long)]
-        plots: bool,
+        #[command(flatten)]
+        options: sweep::Options,
     },
     /// Merge the stores of a sharded sweep into one.
     #[command(after_help = "Example:\n  whirl merge out/s0 out/s1 out/s2 --out out/all")]
@@ -298,35 +266,9 @@ fn main() -> ExitCode {
         Command::Validate { cases, json } => validate::validate(&cases, json.as_deref()),
         Command::Sweep {
             model,
-            set,
-            cases,
             out,
-            discard_revs,
-            record_revs,
-            steps_per_rev,
-            continuation,
-            shard,
-            chunk,
-            threads,
-            quiet,
-            plots,
-        } => sweep::sweep(
-            &model,
-            &out,
-            &sweep::Options {
-                set,
-                cases,
-                discard_revs,
-                record_revs,
-                steps_per_rev,
-                continuation,
-                shard,
-                chunk,
-                threads,
-                quiet,
-                plots,
-            },
-        ),
+            options,
+        } => sweep::sweep(&model, &out, &options),
         Command::Merge { dirs, out, plots } => sweep::merge(&dirs, &out, plots),
     };
     match result {

@@ -14,28 +14,41 @@ use whirl::sweep::{CaseResult, Mode, Param, Revolutions, Sweep};
 use whirl_io::sweep::{manifest, merge as merge_dirs, Store};
 
 /// Options of `whirl sweep` besides the model and the output directory.
+#[derive(clap::Args)]
 pub struct Options {
-    /// `--set PATH=SPEC`, repeatable (a grid, first fastest).
+    /// A swept field: PATH=A:B:N, PATH=v1,v2,… or PATH=v (repeatable: a grid).
+    #[arg(long = "set")]
     pub set: Vec<String>,
-    /// `--cases FILE.csv`: a list of cases (header: the paths).
+    /// A list of cases: CSV with a header row of paths, one row per case.
+    #[arg(long, value_name = "FILE")]
     pub cases: Option<PathBuf>,
-    /// `--discard-revs`, `--record-revs`.
+    /// Revolutions discarded before recording (needs a constant speed.rpm).
+    #[arg(long)]
     pub discard_revs: Option<f64>,
-    /// See `discard_revs`.
+    /// Revolutions recorded (default 50 when --discard-revs is given).
+    #[arg(long)]
     pub record_revs: Option<f64>,
-    /// `--steps-per-rev`.
+    /// Fixed-step methods: dt = one revolution / N at each case's speed.
+    #[arg(long, value_name = "N")]
     pub steps_per_rev: Option<f64>,
-    /// `--continue up|down|both`.
+    /// Continue along the first parameter from each case's final state: up, down or both.
+    #[arg(long = "continue", value_name = "up|down|both")]
     pub continuation: Option<String>,
-    /// `--shard I/N`.
+    /// Run shard I of N (0-based): every N-th line of cases.
+    #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
     /// Cases per stored chunk (independent sweeps).
+    #[arg(long, default_value_t = 8)]
     pub chunk: usize,
-    /// Worker threads (0: all cores).
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// No progress bar or summary line.
+    /// No progress bar and no summary line.
+    #[arg(long)]
     pub quiet: bool,
-    /// Draw the sweep's figures into DIR/plots.
+    /// Draw the figures into DIR/plots: response (up and down overlaid), bifurcation diagram,
+    /// waterfall, and a parameter map for two parameters.
+    #[arg(long)]
     pub plots: bool,
 }
 

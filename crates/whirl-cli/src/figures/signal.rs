@@ -229,17 +229,9 @@ pub fn poincare_figure(
         .zip(&zs)
         .map(|(a, b)| a.hypot(*b))
         .fold(0.0, f64::max);
-    let th: Vec<f64> = (0..=360).map(|k| (k as f64).to_radians()).collect();
     for &c in circles {
         reach = reach.max(c);
-        p = p.with_series(
-            Series::dashed(
-                format!("clearance {c:.3e} m"),
-                th.iter().map(|a| c * a.cos()).collect(),
-                th.iter().map(|a| c * a.sin()).collect(),
-            )
-            .with_color(6),
-        );
+        p = p.with_series(super::clearance_circle(c));
     }
     let m = 1.1 * reach.max(1e-12);
     p = p.with_x_range(-m, m).with_y_range(-m, m);
