@@ -245,42 +245,7 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
     );
     man["shard"] = shard.map_or(serde_json::Value::Null, |(i, n)| json!([i, n]));
     let store = Store::open(out, &man).map_err(|e| Failure::Failed(e.to_string()))?;
-    let done = store
-        .completed()
-        .map_err(|e| Failure::Failed(e.to_string()))?;
-
-    // this shard's cases (lines dealt round-robin), grouped into chunks
-    let mine: Vec<_> = all
-        .iter()
-        .filter(|c| shard.is_none_or(|(i, n)| c.line % n == i))
-        .cloned()
-        .collect();
-    let mut chunks: Vec<Vec<whirl::sweep::Case>> = Vec::new();
-    for c in mine {
-        let new_chunk = match chunks.last() {
-            None => true,
-            Some(last) => match sweep.mode {
-                Mode::Independent => last.len() >= chunk,
-                Mode::Continued { .. } => last[0].line != c.line,
-            },
-        };
-        if new_chunk {
-            chunks.push(vec![c]);
-        } else if let Some(last) = chunks.last_mut() {
-            last.push(c);
-        }
-    }
-    let total_mine: usize = chunks.iter().map(Vec::len).sum();
-    chunks.retain(|ch| !ch.iter().all(|c| done.contains(&c.id)));
-    let todo: Vec<whirl::sweep::Case> = chunks.iter().flatten().cloned().collect();
-    let chunk_of: BTreeMap<usize, usize> = chunks
-        .iter()
-        .enumerate()
-        .flat_map(|(k, ch)| ch.iter().map(move |c| (c.id, k)))
-        .collect();
-    let skipped = total_mine - todo.len();
-
-    let bar = ProgressBar::with_draw_target(Some(todo.len() as u64), ProgressDrawTarget::hidden());
+    let bar = ProgressBar::with_draw_target(Some(all.len() as u64), ProgressDrawTarget::hidden());
     if !o.quiet {
         bar.set_draw_target(ProgressDrawTarget::stderr());
         if let Ok(s) = ProgressStyle::with_template(
@@ -289,8 +254,6 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
             bar.set_style(s);
         }
     }
-    let pending: Mutex<BTreeMap<usize, Vec<CaseResult>>> = Mutex::new(BTreeMap::new());
-    let write_error: Mutex<Option<String>> = Mutex::new(None);
     let counts: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
     let started = Instant::now();
     let on_done = |r: &CaseResult| {
@@ -304,39 +267,17 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
                     .join(", "),
             );
         }
-        let Some(&k) = chunk_of.get(&r.case.id) else {
-            return;
-        };
-        let ready = {
-            let Ok(mut p) = pending.lock() else {
-                return;
-            };
-            let list = p.entry(k).or_default();
-            list.push(r.clone());
-            if list.len() == chunks[k].len() {
-                p.remove(&k)
-            } else {
-                None
-            }
-        };
-        if let Some(mut list) = ready {
-            list.sort_by_key(|r| r.case.id);
-            if let Err(e) = store.write_chunk(&sweep, &schema, &list) {
-                if let Ok(mut w) = write_error.lock() {
-                    w.get_or_insert(e.to_string());
-                }
-            }
-        }
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.threads)
         .build()
         .map_err(|e| Failure::Failed(format!("cannot start the worker threads: {e}")))?;
-    let results = pool.install(|| whirl::sweep::run(&sweep, &base, &schema, &todo, &on_done));
+    let ran = pool.install(|| {
+        whirl_io::sweep::execute(&store, &sweep, &base, &schema, shard, chunk, &on_done, None)
+    });
     bar.finish_and_clear();
-    if let Some(e) = write_error.into_inner().ok().flatten() {
-        return Err(Failure::Failed(e));
-    }
+    let ran = ran.map_err(|e| Failure::Failed(e.to_string()))?;
+    let (total_mine, skipped, results) = (ran.this_shard, ran.skipped, ran.results);
     let wall = started.elapsed().as_secs_f64();
     let mut by_status: BTreeMap<&str, usize> = BTreeMap::new();
     for r in &results {

@@ -411,3 +411,100 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, StoreError> {
     )?;
     Ok(n)
 }
+
+/// What [`execute`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Executed {
+    /// Cases of this shard.
+    pub this_shard: usize,
+    /// Of those, already stored before this run (skipped).
+    pub skipped: usize,
+    /// The cases run now, in case order.
+    pub results: Vec<CaseResult>,
+}
+
+/// Run the cases of `shard` (`(i, n)`: lines i, i + n, …; None: all) of a
+/// sweep that `store` does not hold yet, in chunks of `chunk` cases (a
+/// line of a continued sweep), writing each chunk as it completes. Runs on
+/// the current rayon pool; `progress(result)` is called per case from the
+/// workers. Interrupted cases (after `cancel`) are not stored.
+#[allow(clippy::too_many_arguments)]
+pub fn execute(
+    store: &Store,
+    sweep: &Sweep,
+    base: &whirl::model::Model,
+    schema: &Schema,
+    shard: Option<(usize, usize)>,
+    chunk: usize,
+    progress: &(dyn Fn(&CaseResult) + Sync),
+    cancel: Option<&whirl::sweep::Cancel>,
+) -> Result<Executed, StoreError> {
+    use std::collections::BTreeMap;
+    use std::sync::Mutex;
+    let done = store.completed()?;
+    let chunk = chunk.max(1);
+    let mut chunks: Vec<Vec<whirl::sweep::Case>> = Vec::new();
+    for c in sweep
+        .cases()
+        .into_iter()
+        .filter(|c| shard.is_none_or(|(i, n)| c.line % n == i))
+    {
+        let new_chunk = match chunks.last() {
+            None => true,
+            Some(last) => match sweep.mode {
+                whirl::sweep::Mode::Independent => last.len() >= chunk,
+                whirl::sweep::Mode::Continued { .. } => last[0].line != c.line,
+            },
+        };
+        if new_chunk {
+            chunks.push(vec![c]);
+        } else if let Some(last) = chunks.last_mut() {
+            last.push(c);
+        }
+    }
+    let this_shard: usize = chunks.iter().map(Vec::len).sum();
+    chunks.retain(|ch| !ch.iter().all(|c| done.contains(&c.id)));
+    let todo: Vec<whirl::sweep::Case> = chunks.iter().flatten().cloned().collect();
+    let chunk_of: BTreeMap<usize, usize> = chunks
+        .iter()
+        .enumerate()
+        .flat_map(|(k, ch)| ch.iter().map(move |c| (c.id, k)))
+        .collect();
+    let pending: Mutex<BTreeMap<usize, Vec<CaseResult>>> = Mutex::new(BTreeMap::new());
+    let write_error: Mutex<Option<StoreError>> = Mutex::new(None);
+    let on_done = |r: &CaseResult| {
+        progress(r);
+        let Some(&k) = chunk_of.get(&r.case.id) else {
+            return;
+        };
+        let ready = {
+            let Ok(mut p) = pending.lock() else {
+                return;
+            };
+            let list = p.entry(k).or_default();
+            list.push(r.clone());
+            if list.len() == chunks[k].len() {
+                p.remove(&k)
+            } else {
+                None
+            }
+        };
+        if let Some(mut list) = ready {
+            list.sort_by_key(|r| r.case.id);
+            if let Err(e) = store.write_chunk(sweep, schema, &list) {
+                if let Ok(mut w) = write_error.lock() {
+                    w.get_or_insert(e);
+                }
+            }
+        }
+    };
+    let results = whirl::sweep::run(sweep, base, schema, &todo, &on_done, cancel);
+    if let Some(e) = write_error.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    Ok(Executed {
+        this_shard,
+        skipped: this_shard - todo.len(),
+        results,
+    })
+}

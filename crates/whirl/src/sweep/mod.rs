@@ -276,6 +276,10 @@ pub struct CaseResult {
 /// Final state (u, v) of a run, to continue from.
 type State = (Vec<f64>, Vec<f64>);
 
+/// A flag that stops a sweep: running cases end as `interrupted`, cases not
+/// started are not run.
+pub type Cancel = std::sync::Arc<std::sync::atomic::AtomicBool>;
+
 /// Run one case, from `start` if given (a continued sweep's previous final
 /// state; ignored if its size differs from this case's system).
 pub fn run_case(
@@ -284,6 +288,7 @@ pub fn run_case(
     schema: &Schema,
     case: &Case,
     start: Option<&State>,
+    cancel: Option<&Cancel>,
 ) -> (CaseResult, Option<State>) {
     let fail = |status: &str, error: String| CaseResult {
         case: case.clone(),
@@ -308,6 +313,12 @@ pub fn run_case(
         if u.len() == sys.n() {
             run.initial = Some((u.clone(), v.clone()));
         }
+    }
+    if let Some(c) = cancel {
+        run.set_control(crate::solve::transient::Control {
+            cancel: Some(c.clone()),
+            progress: None,
+        });
     }
     let r = match run.run(&sys) {
         Ok(r) => r,
@@ -344,14 +355,17 @@ pub fn schema(base: &Model) -> Result<Schema, crate::SolveError> {
 /// grouped by line: lines in parallel, the cases of a line in order (a
 /// continued sweep carries the state along it; an independent sweep has one
 /// case per line). `done(result)` is called as each case finishes, from the
-/// worker threads. Results come back in case order.
+/// worker threads. Results come back in case order; after `cancel` is set,
+/// only the cases already finished or interrupted.
 pub fn run(
     sweep: &Sweep,
     base: &Model,
     schema: &Schema,
     cases: &[Case],
     done: &(dyn Fn(&CaseResult) + Sync),
+    cancel: Option<&Cancel>,
 ) -> Vec<CaseResult> {
+    let stopped = || cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
     let mut lines: Vec<Vec<&Case>> = Vec::new();
     for c in cases {
         match lines.last_mut() {
@@ -365,7 +379,14 @@ pub fn run(
             let mut state: Option<State> = None;
             let mut res = Vec::with_capacity(line.len());
             for c in line {
-                let (r, end) = run_case(sweep, base, schema, c, state.as_ref());
+                if stopped() {
+                    break;
+                }
+                let (r, end) = run_case(sweep, base, schema, c, state.as_ref(), cancel);
+                if r.status == "interrupted" {
+                    // not a result: the case runs again next time
+                    break;
+                }
                 done(&r);
                 state = end;
                 res.push(r);
