@@ -12,6 +12,9 @@ use std::path::{Path, PathBuf};
 mod parquet;
 pub mod sweep;
 
+/// JSON values (sweep manifests), re-exported for the faces.
+pub use serde_json::Value as JsonValue;
+
 pub use crate::parquet::{read_parquet, write_parquet, Column, ColumnRef, Table, ROW_GROUP_ROWS};
 
 /// A number for JSON output: JSON has no NaN or infinity, so those become `null`.
