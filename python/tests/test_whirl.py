@@ -156,3 +156,23 @@ def test_shards_resume_and_merge(tmp_path):
     whole = tmp_path / "whole"
     whirl.sweep(m, grid, out=str(whole), **WINDOW)
     assert same(table(whole), table(tmp_path / "all"))
+
+
+def test_campbell_and_unbalance_of_the_jeffcott_rotor():
+    # the first critical speed is where the first mode's damped frequency
+    # ω_n√(1 − ζ²), ζ = 0.1 at the disk, meets 1× (the mid-span disk does not
+    # tilt: no gyroscopic split); the unbalance
+    # response at η has the closed-form amplitude εc·η²/√((1−η²)² + (2ζη)²)
+    m = whirl.load(JEFFCOTT)
+    k = 48 * 2.1e11 * (np.pi * 0.012**4 / 64) / 0.6**3
+    fn = np.sqrt(k / 5.0) / (2 * np.pi)
+    c = whirl.campbell(m, list(np.linspace(0.0, 2000.0, 41)), modes=4)
+    assert c["frequency_hz"].shape[1] == 41
+    first = min(cs["speed_rpm"] for cs in c["critical_speeds"])
+    crit = 60 * fn * np.sqrt(1 - 0.1**2)
+    assert abs(first - crit) < 1e-4 * crit
+    eta = np.array([0.5, 0.9, 1.5])
+    u = whirl.unbalance(m, list(eta * 60 * fn), [2])
+    amp = np.abs(u["rotor.n2"]["y"])
+    exact = 0.5e-4 * eta**2 / np.sqrt((1 - eta**2) ** 2 + (0.2 * eta) ** 2)
+    assert np.allclose(amp, exact, rtol=1e-4)

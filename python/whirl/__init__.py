@@ -22,8 +22,10 @@ from ._whirl import (  # noqa: F401
     SolveError,
     WhirlError,
     __version__,
+    campbell,
     merge,
     modal,
+    unbalance,
     simulate,
     sweep,
 )
@@ -50,6 +52,7 @@ __all__ = [
     "Model",
     "SolveError",
     "WhirlError",
+    "campbell",
     "grid",
     "load",
     "loads",
@@ -57,4 +60,5 @@ __all__ = [
     "modal",
     "simulate",
     "sweep",
+    "unbalance",
 ]

@@ -211,6 +211,79 @@ fn modal<'py>(
     Ok(d)
 }
 
+/// Campbell diagram over `speeds_rpm` (increasing): dict with `speeds_rpm`,
+/// `frequency_hz` and `damping_ratio` (modes × speeds numpy arrays, one row
+/// per tracked branch), `critical_speeds` (list of dicts: speed_rpm,
+/// frequency_hz, whirl, damping_ratio) for excitation `order`.
+#[pyfunction]
+#[pyo3(signature = (model, speeds_rpm, modes = 8, order = 1.0))]
+fn campbell<'py>(
+    py: Python<'py>,
+    model: &Model,
+    speeds_rpm: Vec<f64>,
+    modes: usize,
+    order: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = model.inner.clone();
+    let c = py
+        .allow_threads(move || {
+            let sys = whirl::build_system(&m)?;
+            whirl::solve::campbell::campbell(&sys, &speeds_rpm, modes, order)
+        })
+        .map_err(solve_err)?;
+    let d = PyDict::new(py);
+    d.set_item("speeds_rpm", c.speeds_rpm.clone().into_pyarray(py))?;
+    let rows = |f: &dyn Fn(&whirl::solve::campbell::Branch) -> Vec<f64>| -> Vec<Vec<f64>> {
+        c.branches.iter().map(f).collect()
+    };
+    let freq = numpy::PyArray2::from_vec2(py, &rows(&|b| b.frequency_hz.clone()))
+        .map_err(|e| SolveError::new_err(e.to_string()))?;
+    let zeta = numpy::PyArray2::from_vec2(py, &rows(&|b| b.damping_ratio.clone()))
+        .map_err(|e| SolveError::new_err(e.to_string()))?;
+    d.set_item("frequency_hz", freq)?;
+    d.set_item("damping_ratio", zeta)?;
+    let crit = PyList::empty(py);
+    for k in &c.critical_speeds {
+        let e = PyDict::new(py);
+        e.set_item("speed_rpm", k.speed_rpm)?;
+        e.set_item("frequency_hz", k.frequency_hz)?;
+        e.set_item("whirl", format!("{:?}", k.whirl).to_lowercase())?;
+        e.set_item("damping_ratio", k.damping_ratio)?;
+        crit.append(e)?;
+    }
+    d.set_item("critical_speeds", crit)?;
+    Ok(d)
+}
+
+/// Steady unbalance response at rotor `nodes` (1-based, rotor 0) over
+/// `speeds_rpm`: dict of node label → dict with complex numpy arrays `y`, `z`
+/// (m) and `speeds_rpm`.
+#[pyfunction]
+fn unbalance<'py>(
+    py: Python<'py>,
+    model: &Model,
+    speeds_rpm: Vec<f64>,
+    nodes: Vec<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = model.inner.clone();
+    let pairs: Vec<(usize, usize)> = nodes.iter().map(|&n| (0, n)).collect();
+    let r = py
+        .allow_threads(move || {
+            let sys = whirl::build_system(&m)?;
+            whirl::solve::unbalance::unbalance_response(&sys, &speeds_rpm, &pairs)
+        })
+        .map_err(solve_err)?;
+    let d = PyDict::new(py);
+    d.set_item("speeds_rpm", r.speeds_rpm.clone().into_pyarray(py))?;
+    for n in &r.nodes {
+        let e = PyDict::new(py);
+        e.set_item("y", n.y.clone().into_pyarray(py))?;
+        e.set_item("z", n.z.clone().into_pyarray(py))?;
+        d.set_item(&n.label, e)?;
+    }
+    Ok(d)
+}
+
 /// A transient run of a model with a [solver] section: dict with `t`
 /// (numpy), `channels` (name → numpy array), `status`, `diagnosis`,
 /// `steps`, `energy_residual`, `contacts` (per contact: fraction, impacts,
@@ -418,6 +491,8 @@ fn _whirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<Model>()?;
     m.add_function(wrap_pyfunction!(modal, m)?)?;
+    m.add_function(wrap_pyfunction!(campbell, m)?)?;
+    m.add_function(wrap_pyfunction!(unbalance, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;

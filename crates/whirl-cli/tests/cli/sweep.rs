@@ -323,3 +323,39 @@ fn bad_sweep_arguments_are_one_clear_line() {
         r.stderr
     );
 }
+
+#[test]
+fn a_failing_case_is_a_row_with_its_error_and_the_sweep_goes_on() {
+    let dir = TempDir::new("sweep_fail");
+    let out = dir.join("f");
+    whirl([
+        "sweep",
+        JEFFCOTT,
+        "--set",
+        "contact[0].clearance=1e-4,-1e-4,1.2e-4",
+        "--discard-revs",
+        "5",
+        "--record-revs",
+        "2",
+        "--quiet",
+        "--out",
+        &out.display().to_string(),
+    ])
+    .expect_ok();
+    let t = read_table(&[out], "results").unwrap();
+    let status = match t.column("status") {
+        Some(Column::Str(v)) => v.clone(),
+        _ => panic!("no status"),
+    };
+    let error = match t.column("error") {
+        Some(Column::Str(v)) => v.clone(),
+        _ => panic!("no error"),
+    };
+    assert_eq!(status, ["completed", "failed", "completed"]);
+    assert!(error[1].contains("contact[0].clearance"), "{}", error[1]);
+    assert!(error[0].is_empty() && error[2].is_empty());
+    match t.column("orbit.max_radius") {
+        Some(Column::F64(v)) => assert!(v[0].is_finite() && v[1].is_nan() && v[2].is_finite()),
+        _ => panic!("no orbit.max_radius"),
+    }
+}
