@@ -41,5 +41,6 @@ def sweep(
     shard: Optional[Tuple[int, int]] = None,
     chunk: int = 8,
     threads: int = 0,
+    timeseries: bool = False,
 ) -> dict[str, Union[npt.NDArray[np.float64], npt.NDArray[np.int64], list[str]]]: ...
 def merge(dirs: Sequence[Union[str, PathLike[str]]], out: Union[str, PathLike[str]]) -> int: ...

@@ -46,6 +46,9 @@ pub struct Options {
     /// No progress bar and no summary line.
     #[arg(long)]
     pub quiet: bool,
+    /// Also store each case's recorded time series (DIR/timeseries/case-N.parquet).
+    #[arg(long)]
+    pub timeseries: bool,
     /// Draw the figures into DIR/plots: response (up and down overlaid), bifurcation diagram,
     /// waterfall, and a parameter map for two parameters.
     #[arg(long)]
@@ -221,6 +224,7 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
         mode,
         revolutions,
         listed,
+        keep_series: o.timeseries,
     };
     let all = sweep.cases();
     // every parameter must be settable on the base model: check the first

@@ -8,6 +8,8 @@
 //!   NNNNNNNN the chunk's first case id;
 //! - `poincare/part-NNNNNNNN.parquet`, long format: case, parameters,
 //!   direction, channel, k (revolution), value;
+//! - with `timeseries` in the manifest, `timeseries/case-NNNNNNNN.parquet`,
+//!   each case's recorded window (t and every channel);
 //! - `spectra/part-NNNNNNNN.parquet`, long format: case, parameters,
 //!   direction, frequency_hz, amplitude (the orbit y channel up to 10× the
 //!   running speed, at most 400 bins).
@@ -77,6 +79,7 @@ pub fn manifest(
         "params": sweep.params.iter().map(|p| json!({"path": p.path, "values": p.values})).collect::<Vec<_>>(),
         "mode": mode,
         "listed": sweep.listed,
+        "timeseries": sweep.keep_series,
         "revolutions": sweep.revolutions.map(|w| json!({"discard": w.discard, "record": w.record, "steps_per_rev": w.steps_per_rev})),
         "chunk": chunk,
         "cases": sweep.cases().len(),
@@ -160,6 +163,24 @@ impl Store {
         write_table(&self.dir.join("poincare").join(&name), &cols, &meta)?;
         let (cols, meta) = spectrum_columns(sweep, results);
         write_table(&self.dir.join("spectra").join(&name), &cols, &meta)?;
+        for r in results {
+            if let Some((t, channels)) = &r.series {
+                let dir = self.dir.join("timeseries");
+                std::fs::create_dir_all(&dir).map_err(|e| serr(&dir, e.to_string()))?;
+                let mut cols: Vec<(&str, ColumnRef<'_>)> = vec![("t", ColumnRef::F64(t))];
+                cols.extend(
+                    channels
+                        .iter()
+                        .map(|(n, x)| (n.as_str(), ColumnRef::F64(x))),
+                );
+                let case = r.case.id.to_string();
+                write_parquet(
+                    &dir.join(format!("case-{:08}.parquet", r.case.id)),
+                    &cols,
+                    &[("whirl.table", "sweep case time series"), ("case", &case)],
+                )?;
+            }
+        }
         let (cols, meta) = result_columns(sweep, schema, results);
         write_table(&self.dir.join("results").join(&name), &cols, &meta)?;
         Ok(())

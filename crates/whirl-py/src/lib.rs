@@ -337,7 +337,7 @@ fn simulate<'py>(py: Python<'py>, model: &Model) -> PyResult<Bound<'py, PyDict>>
 /// results of the cases run now as a dict of columns (numpy arrays for
 /// numbers, lists for texts), in case order.
 #[pyfunction]
-#[pyo3(signature = (model, params, continuation = None, discard_revs = None, record_revs = None, steps_per_rev = None, listed = false, out = None, shard = None, chunk = 8, threads = 0))]
+#[pyo3(signature = (model, params, continuation = None, discard_revs = None, record_revs = None, steps_per_rev = None, listed = false, out = None, shard = None, chunk = 8, threads = 0, timeseries = false))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -352,6 +352,7 @@ fn sweep<'py>(
     shard: Option<(usize, usize)>,
     chunk: usize,
     threads: usize,
+    timeseries: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let params: Vec<Param> = params
         .into_iter()
@@ -411,6 +412,7 @@ fn sweep<'py>(
         mode,
         revolutions,
         listed,
+        keep_series: timeseries,
     };
     if let Some(c) = sw.cases().first() {
         sw.case_model(&model.inner, c).map_err(input)?;

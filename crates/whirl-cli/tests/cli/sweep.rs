@@ -325,7 +325,7 @@ fn bad_sweep_arguments_are_one_clear_line() {
 }
 
 #[test]
-fn a_failing_case_is_a_row_with_its_error_and_the_sweep_goes_on() {
+fn a_failing_case_is_a_row_with_its_error_and_the_sweep_goes_on_and_series_are_kept() {
     let dir = TempDir::new("sweep_fail");
     let out = dir.join("f");
     whirl([
@@ -337,11 +337,24 @@ fn a_failing_case_is_a_row_with_its_error_and_the_sweep_goes_on() {
         "5",
         "--record-revs",
         "2",
+        "--timeseries",
         "--quiet",
         "--out",
         &out.display().to_string(),
     ])
     .expect_ok();
+    // --timeseries: the completed cases' recorded windows, none for the failed
+    for (case, kept) in [(0, true), (1, false), (2, true)] {
+        let f = out
+            .join("timeseries")
+            .join(format!("case-{case:08}.parquet"));
+        assert_eq!(f.exists(), kept, "{}", f.display());
+        if kept {
+            let ts = whirl_io::read_parquet(&f).unwrap();
+            assert!(ts.column("t").is_some() && ts.column("rotor.n2.y").is_some());
+            assert!(ts.num_rows() > 100);
+        }
+    }
     let t = read_table(&[out], "results").unwrap();
     let status = match t.column("status") {
         Some(Column::Str(v)) => v.clone(),

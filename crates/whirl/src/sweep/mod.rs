@@ -132,6 +132,9 @@ pub struct Sweep {
     /// parameter (all parameters have the same number of values; e.g. the
     /// rows of a CSV file). Independent mode only.
     pub listed: bool,
+    /// Keep each case's recorded time series in its result
+    /// ([`CaseResult::series`]), for stores that write them.
+    pub keep_series: bool,
 }
 
 /// One case: its id, parameter values and, in a continued sweep, its
@@ -271,7 +274,13 @@ pub struct CaseResult {
     pub values: Extracted,
     /// Steps taken.
     pub steps: usize,
+    /// With `Sweep::keep_series`: the recorded times and (name, values) of
+    /// every channel.
+    pub series: Option<Series>,
 }
+
+/// A case's recorded time series: times, and (channel name, values).
+pub type Series = (Vec<f64>, Vec<(String, Vec<f64>)>);
 
 /// Final state (u, v) of a run, to continue from.
 type State = (Vec<f64>, Vec<f64>);
@@ -296,6 +305,7 @@ pub fn run_case(
         error,
         values: schema.empty(),
         steps: 0,
+        series: None,
     };
     let model = match sweep.case_model(base, case) {
         Ok(m) => m,
@@ -339,6 +349,15 @@ pub fn run_case(
             error: r.diagnosis.clone().unwrap_or_default(),
             values,
             steps: r.steps,
+            series: (sweep.keep_series && r.status == RunStatus::Completed).then(|| {
+                (
+                    r.t.clone(),
+                    r.channels
+                        .iter()
+                        .map(|(p, x)| (p.name.clone(), x.clone()))
+                        .collect(),
+                )
+            }),
         },
         end,
     )
@@ -442,6 +461,7 @@ mod tests {
             mode,
             revolutions: None,
             listed: false,
+            keep_series: false,
         };
         let ind = sweep(Mode::Independent).cases();
         assert_eq!(ind.len(), 6);
