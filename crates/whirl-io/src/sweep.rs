@@ -103,6 +103,18 @@ impl Store {
             let d = dir.join(sub);
             std::fs::create_dir_all(&d).map_err(|e| serr(&d, e.to_string()))?;
         }
+        // a killed run leaves its half-written temporary files (hidden,
+        // never read as parts): remove them
+        for sub in ["results", "poincare", "spectra", "timeseries"] {
+            if let Ok(entries) = std::fs::read_dir(dir.join(sub)) {
+                for e in entries.flatten() {
+                    let n = e.file_name().to_string_lossy().into_owned();
+                    if n.starts_with('.') && n.contains(".parquet.tmp") {
+                        let _ = std::fs::remove_file(e.path());
+                    }
+                }
+            }
+        }
         let path = dir.join("sweep.json");
         if path.exists() {
             let src = std::fs::read_to_string(&path).map_err(|e| serr(&path, e.to_string()))?;

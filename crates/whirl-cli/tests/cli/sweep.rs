@@ -143,9 +143,17 @@ fn a_killed_sweep_resumes_without_lost_or_duplicated_rows() {
         .current_dir(crate::common::workspace_root())
         .spawn()
         .unwrap();
+    // complete parts only: a part being written is a hidden temporary file
     let parts = |d: &Path| {
         std::fs::read_dir(d.join("results"))
-            .map(|r| r.count())
+            .map(|r| {
+                r.filter_map(Result::ok)
+                    .filter(|e| {
+                        let n = e.file_name().to_string_lossy().into_owned();
+                        n.starts_with("part-") && n.ends_with(".parquet")
+                    })
+                    .count()
+            })
             .unwrap_or(0)
     };
     let t0 = std::time::Instant::now();
@@ -164,6 +172,15 @@ fn a_killed_sweep_resumes_without_lost_or_duplicated_rows() {
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(cut.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["skipped_already_stored"], serde_json::json!(stored));
+    // and the killed run's half-written temporary files are gone
+    for sub in ["results", "poincare", "spectra"] {
+        let hidden = std::fs::read_dir(cut.join(sub))
+            .unwrap()
+            .filter_map(Result::ok)
+            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+            .count();
+        assert_eq!(hidden, 0, "{sub}");
+    }
     assert_eq!(
         tables(std::slice::from_ref(&full)),
         tables(std::slice::from_ref(&cut))
