@@ -175,26 +175,8 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
             "nothing to sweep: give --set PATH=A:B:N (repeatable) or --cases FILE.csv".into(),
         ));
     }
-    let mode = match o.continuation.as_deref() {
-        None => Mode::Independent,
-        Some("up") => Mode::Continued {
-            up: true,
-            down: false,
-        },
-        Some("down") => Mode::Continued {
-            up: false,
-            down: true,
-        },
-        Some("both") => Mode::Continued {
-            up: true,
-            down: true,
-        },
-        Some(x) => {
-            return Err(Failure::Input(format!(
-                "--continue `{x}`: one of up, down, both"
-            )))
-        }
-    };
+    let mode = Mode::parse(o.continuation.as_deref())
+        .map_err(|e| Failure::Input(format!("--continue {e}")))?;
     if listed && mode != Mode::Independent {
         return Err(Failure::Input(
             "--continue follows the first parameter of a grid: not with --cases".into(),

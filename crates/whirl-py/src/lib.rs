@@ -372,26 +372,8 @@ fn sweep<'py>(
             "listed=True needs the same number of values for every path",
         ));
     }
-    let mode = match continuation {
-        None => Mode::Independent,
-        Some("up") => Mode::Continued {
-            up: true,
-            down: false,
-        },
-        Some("down") => Mode::Continued {
-            up: false,
-            down: true,
-        },
-        Some("both") => Mode::Continued {
-            up: true,
-            down: true,
-        },
-        Some(x) => {
-            return Err(InputError::new_err(format!(
-                "continuation `{x}`: one of None, 'up', 'down', 'both'"
-            )))
-        }
-    };
+    let mode =
+        Mode::parse(continuation).map_err(|e| InputError::new_err(format!("continuation {e}")))?;
     if let Some((i, n)) = shard {
         if n == 0 || i >= n {
             return Err(InputError::new_err(format!(

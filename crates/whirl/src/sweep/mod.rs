@@ -106,6 +106,28 @@ pub enum Mode {
     },
 }
 
+impl Mode {
+    /// `None` → independent; `up`, `down`, `both` → continued.
+    pub fn parse(s: Option<&str>) -> Result<Mode, String> {
+        Ok(match s {
+            None => Mode::Independent,
+            Some("up") => Mode::Continued {
+                up: true,
+                down: false,
+            },
+            Some("down") => Mode::Continued {
+                up: false,
+                down: true,
+            },
+            Some("both") => Mode::Continued {
+                up: true,
+                down: true,
+            },
+            Some(x) => return Err(format!("`{x}`: one of up, down, both")),
+        })
+    }
+}
+
 /// The steady-state window of each case, in revolutions of the (constant)
 /// running speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
