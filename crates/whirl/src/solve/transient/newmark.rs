@@ -1159,11 +1159,20 @@ fn newton_m(
             *x += d;
         }
         if step <= opts.newton_tol * xmax.max(1e-12) {
-            // final force at the converged x
+            // the force at the converged x = x_k + Δx to first order,
+            // f + (J_q + a1 J_v)Δx (cond.jq holds that total derivative at
+            // x_k): the remainder is O(|f''|·|Δx|²) with |Δx| ≤ newton_tol·|x|,
+            // far below round-off of the step — and it saves an element
+            // evaluation per step
             for (j, &p) in cond.pos[..m].iter().enumerate() {
                 cond.vx[j] = a1 * (cond.x[j] - u[p]) - a4 * v[p] - a5 * acc[p];
+                let row = &cond.jq[j * m..(j + 1) * m];
+                cond.fx[j] += row
+                    .iter()
+                    .zip(&cond.dx[..m])
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>();
             }
-            eval_elements(elements, cond, t, phi, w, m);
             return Ok(it);
         }
     }
