@@ -8,7 +8,7 @@
 
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
+use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use sha2::{Digest, Sha256};
@@ -153,9 +153,7 @@ fn interruptible<T: Send + 'static>(
         if let Err(e) = py.check_signals() {
             cancel.store(true, Ordering::Relaxed);
             let _ = py.allow_threads(|| handle.join());
-            if e.is_instance_of::<PyKeyboardInterrupt>(py) {
-                return Err(e);
-            }
+            // KeyboardInterrupt (or whatever a signal handler raised)
             return Err(e);
         }
     }

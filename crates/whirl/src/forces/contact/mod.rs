@@ -315,6 +315,16 @@ impl Contact {
         [v[0] - vs[0], v[1] - vs[1]]
     }
 
+    /// Penetration of point i as its normal law sees it: the augmented
+    /// Lagrangian's ⟨λ + εδ⟩ = ε⟨δ + λ/ε⟩ is the penalty law on δ shifted by
+    /// λ/ε; the other laws take δ itself. The point is closed when > 0.
+    fn shifted(&self, i: usize, delta: f64) -> f64 {
+        match self.law.augmented() {
+            Some((eps, _)) => delta + self.multiplier[i] / eps,
+            None => delta,
+        }
+    }
+
     /// Normal-law impact velocity for point i at rate `rate`.
     fn impact_velocity(&self, i: usize, rate: f64) -> f64 {
         if self.impact[i] > 0.0 {
@@ -352,12 +362,7 @@ impl Contact {
         (delta, n, kappa): (f64, [f64; 2], f64),
     ) -> Option<(PointForce, PointSlopes)> {
         let rate = n[0] * dd[0] + n[1] * dd[1];
-        // augmented Lagrangian: ⟨λ + εδ⟩ = ε⟨δ + λ/ε⟩, the penalty law on
-        // the penetration shifted by λ/ε (zero shift for the other laws)
-        let delta = match self.law.augmented() {
-            Some((eps, _)) => delta + self.multiplier[i] / eps,
-            None => delta,
-        };
+        let delta = self.shifted(i, delta);
         if delta <= 0.0 {
             return None;
         }
@@ -536,11 +541,10 @@ impl ForceElement for Contact {
                     .map_or(0.0, |(p, _)| p.z);
             }
             let (delta, n, _) = geom;
-            if let Some((eps, _)) = self.law.augmented() {
-                // an opened point forgets its multiplier
-                if delta + self.multiplier[i] / eps <= 0.0 {
-                    self.multiplier[i] = 0.0;
-                }
+            // an opened point forgets its multiplier (none but for the
+            // augmented Lagrangian)
+            if self.shifted(i, delta) <= 0.0 {
+                self.multiplier[i] = 0.0;
             }
             if delta <= 0.0 {
             } else if self.impact[i] == 0.0 {
@@ -619,9 +623,9 @@ impl ForceElement for Contact {
 
     /// ∂δ/∂q of the closed points: n on the rotor, −Sᵀn on the stator.
     fn active_rows(&self, s: &ElementState<'_>, out: &mut [f64]) -> usize {
-        let Some((eps, _)) = self.law.augmented() else {
+        if self.law.augmented().is_none() {
             return 0;
-        };
+        }
         let d = self.relative(s.q);
         let m = self.dofs.len();
         let mut k = 0;
@@ -630,7 +634,7 @@ impl ForceElement for Contact {
                 break;
             }
             let (delta, n, _) = self.geometry.point(i, d);
-            if delta + self.multiplier[i] / eps <= 0.0 {
+            if self.shifted(i, delta) <= 0.0 {
                 continue;
             }
             let row = &mut out[k * m..(k + 1) * m];
