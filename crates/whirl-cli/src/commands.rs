@@ -338,8 +338,11 @@ pub fn unbalance(
     }
     if probe.is_empty() {
         probe.extend(sys.disks.iter().map(|d| (d.rotor, d.node)));
+        // unbalances at rotor nodes (a body's unbalance has no rotor node)
         for u in &model.unbalances {
-            probe.push((model.rotor_index(u.rotor.as_deref()).unwrap_or(0), u.node));
+            if let Some(node) = u.node {
+                probe.push((model.rotor_index(u.rotor.as_deref()).unwrap_or(0), node));
+            }
         }
         probe.sort_unstable();
         probe.dedup();

@@ -168,15 +168,12 @@ fn figure_context(model: &Model, sys: &whirl::system::System) -> crate::figures:
     use whirl::model::GeometryKind;
     let rpm = model.speed.as_ref().and_then(|s| {
         (s.ramp.is_none() && s.table.is_none())
-            .then_some(s.rpm)
+            .then_some(s.constant_rpm())
             .flatten()
     });
-    let orbit = model.contacts.first().map(|c| {
-        let ri = model.rotor_index(c.rotor.as_deref()).unwrap_or(0);
-        (
-            sys.dofs.label(sys.dofs.rotor_dof(ri, c.node, 0)),
-            sys.dofs.label(sys.dofs.rotor_dof(ri, c.node, 1)),
-        )
+    let orbit = model.contacts.first().and_then(|c| {
+        let [y, z] = whirl::solve::transient::contact_rotor_dofs(model, sys, c)?;
+        Some((sys.dofs.label(y), sys.dofs.label(z)))
     });
     let mut ctx = crate::figures::TransientContext {
         rpm,
@@ -186,7 +183,8 @@ fn figure_context(model: &Model, sys: &whirl::system::System) -> crate::figures:
     };
     for c in &model.contacts {
         match c.geometry {
-            GeometryKind::Annular => ctx.circles.extend(c.clearance),
+            // blades: the nominal casing gap (the reduced zones are not drawn)
+            GeometryKind::Annular | GeometryKind::Blades => ctx.circles.extend(c.clearance),
             GeometryKind::Stops | GeometryKind::Pins => ctx.stops.extend(
                 c.stops
                     .iter()

@@ -10,6 +10,8 @@
 //! iterations and rejected steps are safe.
 
 pub mod contact;
+pub mod looseness;
+pub mod radial;
 
 /// What an element sees: time, spin, and its local DOF values (in the order
 /// of [`ForceElement::dofs`]).

@@ -16,6 +16,50 @@ pub enum GeometryKind {
     Stops,
     /// Point pins at given angles touched by a rotor of radius `radius`.
     Pins,
+    /// `blades` blade tips on the rotor, equally spaced and turning with it,
+    /// against a casing whose gap is `clearance` except in the `gap_zones`
+    /// (paper 002 §2.1).
+    Blades,
+}
+
+/// A zone where a blade–casing gap is reduced (paper 002 eq. 2): by `depth`
+/// within ±range/2 of `location_deg`, blending back with a cosine taper to
+/// no reduction at ±range.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GapZone {
+    /// Centre of the zone φ, degrees from +y towards +z.
+    pub location_deg: f64,
+    /// Range γ, degrees: full reduction over |θ − φ| < γ/2, none beyond γ.
+    pub range_deg: f64,
+    /// Largest reduction of the gap δ_max, m.
+    pub depth: f64,
+}
+
+impl GapZone {
+    /// Reduction of the gap at angle θ (rad) and its derivative d/dθ.
+    pub fn reduction(&self, theta: f64) -> (f64, f64) {
+        use std::f64::consts::{PI, TAU};
+        let phi = self.location_deg.to_radians();
+        let gamma = self.range_deg.to_radians();
+        // θ − φ wrapped into (−π, π]
+        let mut x = (theta - phi).rem_euclid(TAU);
+        if x > PI {
+            x -= TAU;
+        }
+        let a = x.abs();
+        if a <= 0.5 * gamma {
+            (self.depth, 0.0)
+        } else if a < gamma {
+            let arg = TAU * x / gamma;
+            (
+                self.depth * (0.5 - 0.5 * arg.cos()),
+                self.depth * 0.5 * arg.sin() * TAU / gamma,
+            )
+        } else {
+            (0.0, 0.0)
+        }
+    }
 }
 
 /// Normal law kind.
@@ -70,8 +114,12 @@ pub struct ContactSpec {
     /// Rotor name (optional when the model has one rotor).
     #[serde(default)]
     pub rotor: Option<String>,
-    /// Rotor node of the contact (1-based).
-    pub node: usize,
+    /// Rotor node of the contact (1-based), or…
+    #[serde(default)]
+    pub node: Option<usize>,
+    /// …a body that spins with the reference rotor (a lumped disc).
+    #[serde(default)]
+    pub body: Option<String>,
     /// Stator body (a `[[body]]`); rigid ground when absent.
     #[serde(default)]
     pub stator: Option<String>,
@@ -84,6 +132,12 @@ pub struct ContactSpec {
     /// Stops/pins.
     #[serde(default)]
     pub stops: Vec<Stop>,
+    /// Blades: number of blades N (blade i at spin angle + 2π(i − 1)/N).
+    #[serde(default)]
+    pub blades: Option<usize>,
+    /// Blades: zones of reduced gap.
+    #[serde(default)]
+    pub gap_zones: Vec<GapZone>,
     /// Stator centre offset from the bearing axis [y, z], m.
     #[serde(default)]
     pub offset: [f64; 2],

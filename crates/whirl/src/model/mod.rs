@@ -13,11 +13,14 @@
 mod contact;
 mod include;
 mod locate;
+mod lumped;
 mod parse;
 mod run;
 mod validate;
+mod validate_lumped;
 
-pub use contact::{ContactSpec, FrictionModel, GeometryKind, LawKind, Stop};
+pub use contact::{ContactSpec, FrictionModel, GapZone, GeometryKind, LawKind, Stop};
+pub use lumped::{Looseness, MatrixBlock, RadialSpring, ScalarDof, ShaftData};
 pub use run::{
     Direction, Excitation, ExcitationKind, Initial, Method, ProbeSpec, Quantity, Ramp, Solver,
     Speed, SpeedTable, StartState,
@@ -60,6 +63,18 @@ pub struct Model {
     /// Springs/dampers between any two points (rotor nodes or bodies) or to ground.
     #[serde(default, rename = "link")]
     pub links: Vec<Connection>,
+    /// Named scalar DOFs (lumped and assumed-mode models).
+    #[serde(default, rename = "dof")]
+    pub scalar_dofs: Vec<ScalarDof>,
+    /// Matrix blocks at named DOFs.
+    #[serde(default, rename = "matrix")]
+    pub matrices: Vec<MatrixBlock>,
+    /// Isotropic radial springs with an optional cubic term.
+    #[serde(default, rename = "radial_spring")]
+    pub radial_springs: Vec<RadialSpring>,
+    /// Loose supports (piecewise-linear stiffness and damping).
+    #[serde(default, rename = "looseness")]
+    pub looseness: Vec<Looseness>,
     /// Unbalances (mass × eccentricity at a node).
     #[serde(default, rename = "unbalance")]
     pub unbalances: Vec<Unbalance>,
@@ -222,7 +237,8 @@ pub struct Disk {
     pub material: Option<String>,
 }
 
-/// One end of a connection: a rotor node or a body.
+/// One end of a connection: a rotor node, a body, or a pair of named DOFs
+/// (`y`, `z`: DOF labels; a direction left out is fixed to ground).
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Point {
@@ -235,6 +251,13 @@ pub struct Point {
     /// Body name (instead of `node`).
     #[serde(default)]
     pub body: Option<String>,
+    /// Label of the DOF that moves this point along y (instead of
+    /// `node`/`body`; ground when only `z` is given).
+    #[serde(default)]
+    pub y: Option<String>,
+    /// Label of the DOF that moves this point along z.
+    #[serde(default)]
+    pub z: Option<String>,
 }
 
 /// A linear spring–damper between two points (or a point and ground), with a
@@ -378,15 +401,20 @@ impl Pin {
     }
 }
 
-/// A mass unbalance at a rotor node.
+/// A mass unbalance at a rotor node, or on a body that spins with the
+/// reference rotor (a lumped disc).
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Unbalance {
     /// Rotor name (optional when the model has one rotor).
     #[serde(default)]
     pub rotor: Option<String>,
-    /// Node number (1-based).
-    pub node: usize,
+    /// Node number (1-based), or…
+    #[serde(default)]
+    pub node: Option<usize>,
+    /// …a body (a lumped disc spinning at the reference speed).
+    #[serde(default)]
+    pub body: Option<String>,
     /// Unbalance m·e, kg·m.
     pub magnitude: f64,
     /// Angular position of the unbalance at spin angle 0, degrees, measured from +y towards +z.

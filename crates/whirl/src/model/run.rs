@@ -13,12 +13,22 @@ pub struct Speed {
     /// Constant speed, rpm.
     #[serde(default)]
     pub rpm: Option<f64>,
+    /// Constant speed, rad/s (instead of `rpm`).
+    #[serde(default)]
+    pub rad_s: Option<f64>,
     /// Linear run-up or run-down.
     #[serde(default)]
     pub ramp: Option<Ramp>,
     /// Tabulated speed over time, piecewise linear, held outside.
     #[serde(default)]
     pub table: Option<SpeedTable>,
+}
+
+impl Speed {
+    /// The constant speed in rpm, from `rpm` or `rad_s` (None for a ramp or table).
+    pub fn constant_rpm(&self) -> Option<f64> {
+        self.rpm.or(self.rad_s.map(crate::rad_s_to_rpm))
+    }
 }
 
 /// Speed `from_rpm` until `start`, linear to `to_rpm` at `end`, then held.
@@ -260,10 +270,14 @@ pub struct ProbeSpec {
     /// Rotor node (1-based), or…
     #[serde(default)]
     pub node: Option<usize>,
-    /// …a body.
+    /// …a body, or…
     #[serde(default)]
     pub body: Option<String>,
-    /// Direction (required for point quantities).
+    /// …a DOF by its label (`[[dof]]` name, `body.z`, `rotor.n3.y`; no
+    /// `direction` then).
+    #[serde(default)]
+    pub dof: Option<String>,
+    /// Direction (required for point quantities at a node or body).
     #[serde(default)]
     pub direction: Option<Direction>,
     /// Contact name (quantity `contact`).
@@ -285,11 +299,15 @@ pub struct Initial {
     /// Rotor node (1-based), or…
     #[serde(default)]
     pub node: Option<usize>,
-    /// …a body.
+    /// …a body, or…
     #[serde(default)]
     pub body: Option<String>,
-    /// Direction.
-    pub direction: Direction,
+    /// …a DOF by its label (no `direction` then).
+    #[serde(default)]
+    pub dof: Option<String>,
+    /// Direction (at a node or body).
+    #[serde(default)]
+    pub direction: Option<Direction>,
     /// Displacement, m (rad).
     #[serde(default)]
     pub displacement: f64,

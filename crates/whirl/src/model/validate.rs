@@ -6,11 +6,11 @@ use super::contact::FrictionModel;
 use super::{CoefficientTable, Connection, Model, Point};
 use crate::InputError;
 
-fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
+pub(super) fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
     InputError::field(field, reason)
 }
 
-fn finite(field: &str, v: f64) -> Result<(), InputError> {
+pub(super) fn finite(field: &str, v: f64) -> Result<(), InputError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -18,7 +18,7 @@ fn finite(field: &str, v: f64) -> Result<(), InputError> {
     }
 }
 
-fn positive(field: &str, v: f64) -> Result<(), InputError> {
+pub(super) fn positive(field: &str, v: f64) -> Result<(), InputError> {
     finite(field, v)?;
     if v > 0.0 {
         Ok(())
@@ -27,7 +27,7 @@ fn positive(field: &str, v: f64) -> Result<(), InputError> {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Result<(), InputError> {
+pub(super) fn non_negative(field: &str, v: f64) -> Result<(), InputError> {
     finite(field, v)?;
     if v >= 0.0 {
         Ok(())
@@ -49,7 +49,21 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
     }
     for (i, u) in m.unbalances.iter().enumerate() {
         let f = format!("unbalance[{i}]");
-        rotor_node(m, &f, u.rotor.as_deref(), u.node)?;
+        match (u.node, &u.body) {
+            (Some(_), Some(_)) => return Err(err(&f, "give either `node` or `body`, not both")),
+            (None, None) => return Err(err(format!("{f}.node"), "missing `node` (or `body`)")),
+            (Some(n), None) => {
+                rotor_node(m, &f, u.rotor.as_deref(), n)?;
+            }
+            (None, Some(b)) => {
+                if u.rotor.is_some() {
+                    return Err(err(format!("{f}.rotor"), "a body unbalance takes no rotor"));
+                }
+                if !m.bodies.iter().any(|x| &x.name == b) {
+                    return Err(err(format!("{f}.body"), format!("no body named `{b}`")));
+                }
+            }
+        }
         non_negative(&format!("{f}.magnitude"), u.magnitude)?;
         finite(&format!("{f}.phase_deg"), u.phase_deg)?;
         match (u.change_time, u.change_rev) {
@@ -77,6 +91,7 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
             finite(&format!("{f}.change_phase_deg"), x)?;
         }
     }
+    super::validate_lumped::validate(m)?;
     run_sections(m)?;
     if let Some(d) = &m.damping {
         match (&d.rayleigh, &d.modal) {
@@ -179,8 +194,14 @@ fn materials(m: &Model) -> Result<(), InputError> {
 const MAX_ELEMENTS: usize = 5000;
 
 fn rotors(m: &Model) -> Result<(), InputError> {
-    if m.rotors.is_empty() {
-        return Err(err("rotor", "the model has no [[rotor]]"));
+    // a lumped model has no FE rotor: its rotor is a [[body]] (a lumped
+    // disc) or [[dof]]/[[matrix]] coordinates
+    let lumped = !m.scalar_dofs.is_empty() || !m.matrices.is_empty() || !m.bodies.is_empty();
+    if m.rotors.is_empty() && !lumped {
+        return Err(err(
+            "rotor",
+            "the model has no [[rotor]] (nor lumped [[body]], [[dof]] or [[matrix]] parts)",
+        ));
     }
     let total: usize = m
         .rotors
@@ -317,7 +338,12 @@ fn bodies(m: &Model) -> Result<(), InputError> {
     Ok(())
 }
 
-fn rotor_node(m: &Model, f: &str, rotor: Option<&str>, node: usize) -> Result<usize, InputError> {
+pub(super) fn rotor_node(
+    m: &Model,
+    f: &str,
+    rotor: Option<&str>,
+    node: usize,
+) -> Result<usize, InputError> {
     let r = match m.rotor_index(rotor) {
         Some(r) => r,
         None => {
@@ -402,7 +428,21 @@ fn disks(m: &Model) -> Result<(), InputError> {
     Ok(())
 }
 
-fn point(m: &Model, f: &str, p: &Point) -> Result<(), InputError> {
+pub(super) fn point(m: &Model, f: &str, p: &Point) -> Result<(), InputError> {
+    if p.y.is_some() || p.z.is_some() {
+        if p.node.is_some() || p.body.is_some() || p.rotor.is_some() {
+            return Err(err(
+                f,
+                "give a point either as `node`/`body` or as DOF labels `y`/`z`, not both",
+            ));
+        }
+        for (dir, label) in [("y", &p.y), ("z", &p.z)] {
+            if let Some(l) = label {
+                super::validate_lumped::label(m, &format!("{f}.{dir}"), l)?;
+            }
+        }
+        return Ok(());
+    }
     match (p.node, &p.body) {
         (Some(_), Some(_)) => Err(err(f, "give either `node` or `body`, not both")),
         (None, None) => Err(err(f, "missing `node` or `body`")),
@@ -427,7 +467,7 @@ pub(crate) fn end_a(c: &Connection) -> Option<Point> {
         (None, Some(n)) => Some(Point {
             rotor: c.rotor.clone(),
             node: Some(n),
-            body: None,
+            ..Point::default()
         }),
         _ => None,
     }
@@ -575,8 +615,18 @@ fn table(f: &str, t: &CoefficientTable) -> Result<(), InputError> {
 fn run_sections(m: &Model) -> Result<(), InputError> {
     use super::{ExcitationKind, Method, Quantity};
     if let Some(sp) = &m.speed {
-        match (sp.rpm, &sp.ramp, &sp.table) {
-            (Some(r), None, None) => finite("speed.rpm", r)?,
+        if sp.rpm.is_some() && sp.rad_s.is_some() {
+            return Err(err(
+                "speed.rad_s",
+                "give the speed either in `rpm` or in `rad_s`, not both",
+            ));
+        }
+        let (constant, field) = match sp.rad_s {
+            Some(w) => (Some(w), "speed.rad_s"),
+            None => (sp.rpm, "speed.rpm"),
+        };
+        match (constant, &sp.ramp, &sp.table) {
+            (Some(r), None, None) => finite(field, r)?,
             (None, Some(r), None) => {
                 finite("speed.ramp.from_rpm", r.from_rpm)?;
                 finite("speed.ramp.to_rpm", r.to_rpm)?;
@@ -846,12 +896,19 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
             ));
         }
         if pointless {
-            if p.node.is_some() || p.body.is_some() || p.rotor.is_some() || p.direction.is_some() {
+            if p.node.is_some()
+                || p.body.is_some()
+                || p.rotor.is_some()
+                || p.direction.is_some()
+                || p.dof.is_some()
+            {
                 return Err(err(
                     format!("{f}.quantity"),
-                    "speed, angle and contact probes take no rotor, node, body or direction",
+                    "speed, angle and contact probes take no rotor, node, body, dof or direction",
                 ));
             }
+        } else if let Some(l) = &p.dof {
+            labelled(m, &f, l, p)?;
         } else {
             located(m, &f, &p.rotor, p.node, &p.body)?;
             direction(&f, p.body.is_some(), p.direction)?;
@@ -872,12 +929,33 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
     contacts(m)?;
     for (i, x) in m.initial.iter().enumerate() {
         let f = format!("initial[{i}]");
-        located(m, &f, &x.rotor, x.node, &x.body)?;
-        direction(&f, x.body.is_some(), Some(x.direction))?;
+        if let Some(l) = &x.dof {
+            if x.node.is_some() || x.body.is_some() || x.rotor.is_some() || x.direction.is_some() {
+                return Err(err(
+                    &f,
+                    "give the DOF either as `dof` or as `node`/`body` with `direction`, not both",
+                ));
+            }
+            super::validate_lumped::label(m, &format!("{f}.dof"), l)?;
+        } else {
+            located(m, &f, &x.rotor, x.node, &x.body)?;
+            direction(&f, x.body.is_some(), x.direction)?;
+        }
         finite(&format!("{f}.displacement"), x.displacement)?;
         finite(&format!("{f}.velocity"), x.velocity)?;
     }
     Ok(())
+}
+
+/// A probe at a DOF label: no other location fields.
+fn labelled(m: &Model, f: &str, l: &str, p: &super::ProbeSpec) -> Result<(), InputError> {
+    if p.node.is_some() || p.body.is_some() || p.rotor.is_some() || p.direction.is_some() {
+        return Err(err(
+            f,
+            "give the DOF either as `dof` or as `node`/`body` with `direction`, not both",
+        ));
+    }
+    super::validate_lumped::label(m, &format!("{f}.dof"), l)
 }
 
 /// A rotor node or a body given by separate fields.
@@ -895,6 +973,7 @@ fn located(
             rotor: rotor.clone(),
             node,
             body: body.clone(),
+            ..Point::default()
         },
     )
 }
@@ -928,7 +1007,43 @@ fn contacts(m: &Model) -> Result<(), InputError> {
                 format!("duplicate contact name `{name}`"),
             ));
         }
-        rotor_node(m, &f, c.rotor.as_deref(), c.node)?;
+        match (c.node, &c.body) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    &f,
+                    "give the rotor side either as `node` or as `body`, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(err(
+                    format!("{f}.node"),
+                    "missing `node` (the rotor node of the contact) or `body` (a lumped disc)",
+                ))
+            }
+            (Some(n), None) => {
+                rotor_node(m, &f, c.rotor.as_deref(), n)?;
+            }
+            (None, Some(b)) => {
+                if c.rotor.is_some() {
+                    return Err(err(format!("{f}.rotor"), "a body contact takes no rotor"));
+                }
+                if !m.bodies.iter().any(|x| &x.name == b) {
+                    return Err(err(format!("{f}.body"), format!("no body named `{b}`")));
+                }
+                if c.stator.as_deref() == Some(b.as_str()) {
+                    return Err(err(
+                        format!("{f}.stator"),
+                        "the stator is the rotor body itself",
+                    ));
+                }
+            }
+        }
+        if c.geometry != GeometryKind::Blades && (c.blades.is_some() || !c.gap_zones.is_empty()) {
+            return Err(err(
+                format!("{f}.blades"),
+                "`blades` and `gap_zones` belong to geometry = \"blades\"",
+            ));
+        }
         if let Some(b) = &c.stator {
             if m.stator_slot(b).is_none() {
                 return Err(err(
@@ -952,6 +1067,54 @@ fn contacts(m: &Model) -> Result<(), InputError> {
                 }
                 if !c.stops.is_empty() {
                     return Err(err(format!("{f}.stops"), "an annular contact has no stops"));
+                }
+            }
+            GeometryKind::Blades => {
+                match c.clearance {
+                    Some(x) => positive(&format!("{f}.clearance"), x)?,
+                    None => {
+                        return Err(err(
+                            format!("{f}.clearance"),
+                            "a blade contact needs `clearance` (the nominal blade–casing gap δ0)",
+                        ))
+                    }
+                }
+                match c.blades {
+                    Some(n) if n > 0 => {}
+                    _ => {
+                        return Err(err(
+                            format!("{f}.blades"),
+                            "a blade contact needs the number of blades `blades` ≥ 1",
+                        ))
+                    }
+                }
+                if !c.stops.is_empty() {
+                    return Err(err(format!("{f}.stops"), "a blade contact has no stops"));
+                }
+                for (k, z) in c.gap_zones.iter().enumerate() {
+                    let g = format!("{f}.gap_zones[{k}]");
+                    finite(&format!("{g}.location_deg"), z.location_deg)?;
+                    positive(&format!("{g}.range_deg"), z.range_deg)?;
+                    if z.range_deg > 180.0 {
+                        return Err(err(
+                            format!("{g}.range_deg"),
+                            format!(
+                                "must be ≤ 180 (the taper spans ±range), got {}",
+                                z.range_deg
+                            ),
+                        ));
+                    }
+                    non_negative(&format!("{g}.depth"), z.depth)?;
+                    if z.depth >= c.clearance.unwrap_or(0.0) {
+                        return Err(err(
+                            format!("{g}.depth"),
+                            format!(
+                                "a reduction of {} m closes the gap of {} m entirely",
+                                z.depth,
+                                c.clearance.unwrap_or(0.0)
+                            ),
+                        ));
+                    }
                 }
             }
             GeometryKind::Stops | GeometryKind::Pins => {

@@ -53,11 +53,7 @@ pub fn static_deflection(sys: &System) -> Result<StaticResult, SolveError> {
         .iter()
         .map(|c| {
             let v = c.coefficients.at(0.0);
-            let mut du = [x[c.a[0]], x[c.a[1]]];
-            if let Some(bd) = c.b {
-                du[0] -= x[bd[0]];
-                du[1] -= x[bd[1]];
-            }
+            let du = crate::system::relative(&c.a, &c.b, &x);
             Reaction {
                 name: c.name.clone(),
                 is_bearing: c.is_bearing,

@@ -3,7 +3,9 @@
 //! revolutions).
 //!
 //! Per recorded channel (not the speed and angle channels): `NAME.amplitude`
-//! (half the peak-to-peak), `NAME.mean`, `NAME.rms`. The orbit pair (the y,
+//! (half the peak-to-peak), `NAME.peak` (the largest |value|: paper 002's
+//! "amplitude" of an orbit offset by a loose pedestal), `NAME.mean`,
+//! `NAME.rms`. The orbit pair (the y,
 //! z displacement channels at the first contact's node, else the first two
 //! displacement channels): `orbit.max_radius`, `orbit.period` (the period of
 //! the once-per-revolution samples of y, 0 when none up to 8 is found within
@@ -77,7 +79,7 @@ impl Schema {
     pub fn new(model: &Model, sys: &System, probes: &[Probe]) -> Schema {
         let mut numbers = Vec::new();
         for p in probes.iter().filter(|p| measured(p)) {
-            for q in ["amplitude", "mean", "rms"] {
+            for q in ["amplitude", "peak", "mean", "rms"] {
                 numbers.push(format!("{}.{q}", p.name));
             }
         }
@@ -86,11 +88,7 @@ impl Schema {
             .collect();
         // the contact node's pair, else the first two displacement channels
         let at_contact = model.contacts.first().and_then(|c| {
-            let r = model.rotor_index(c.rotor.as_deref())?;
-            let (dy, dz) = (
-                sys.dofs.rotor_dof(r, c.node, 0),
-                sys.dofs.rotor_dof(r, c.node, 1),
-            );
+            let [dy, dz] = crate::solve::transient::contact_rotor_dofs(model, sys, c)?;
             let y = disp.iter().copied().find(|&i| probes[i].dof == dy)?;
             let z = disp.iter().copied().find(|&i| probes[i].dof == dz)?;
             Some((y, z))
@@ -166,6 +164,7 @@ impl Schema {
                 });
             let m = x.len().max(1) as f64;
             numbers.push(0.5 * (hi - lo));
+            numbers.push(hi.abs().max(lo.abs()));
             numbers.push(x.iter().sum::<f64>() / m);
             numbers.push((x.iter().map(|v| v * v).sum::<f64>() / m).sqrt());
         }

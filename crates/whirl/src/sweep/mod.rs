@@ -253,12 +253,16 @@ impl Sweep {
             m = path::set_number(&m, &p.path, v)?;
         }
         if let Some(w) = self.revolutions {
-            let rpm = m.speed.as_ref().and_then(|s| s.rpm).ok_or_else(|| {
-                InputError::field(
-                    "speed.rpm",
-                    "a window in revolutions needs a constant speed `speed.rpm`",
-                )
-            })?;
+            let rpm = m
+                .speed
+                .as_ref()
+                .and_then(|s| s.constant_rpm())
+                .ok_or_else(|| {
+                    InputError::field(
+                        "speed.rpm",
+                        "a window in revolutions needs a constant speed `speed.rpm`",
+                    )
+                })?;
             if rpm == 0.0 {
                 return Err(InputError::field(
                     "speed.rpm",
@@ -276,6 +280,16 @@ impl Sweep {
             s.record_from = w.discard * rev;
             if let (Some(n), Some(_)) = (w.steps_per_rev, s.dt) {
                 s.dt = Some(rev / n);
+            }
+            // the adaptive method records on a uniform grid (the extraction's
+            // spectra, means and Poincaré sections need one): `steps_per_rev`
+            // samples per revolution, else 100 unless the model sets its own
+            if s.method == crate::model::Method::Dopri5 {
+                match (w.steps_per_rev, s.output_dt) {
+                    (Some(n), _) => s.output_dt = Some(rev / n),
+                    (None, None) => s.output_dt = Some(rev / 100.0),
+                    (None, Some(_)) => {}
+                }
             }
             m.validate()?;
         }

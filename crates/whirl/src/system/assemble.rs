@@ -31,6 +31,13 @@ impl System {
         let bodies: Vec<String> = model.bodies.iter().map(|b| b.name.clone()).collect();
         let mut dofs = DofMap::new(names, nodes, bodies);
         dofs.add_pins(model.pins.iter().map(|p| p.name.clone()).collect());
+        dofs.add_scalars(
+            model
+                .scalar_dofs
+                .iter()
+                .map(|d| (d.name.clone(), d.direction.map(|x| x.index())))
+                .collect(),
+        );
         let n = dofs.n;
         let mut m = Triplets::new(n);
         let mut c = Triplets::new(n);
@@ -195,13 +202,8 @@ impl System {
                     .ok_or_else(|| assembly_error(field.clone(), "missing first end".into()))?;
                 let a = point_dofs(model, &dofs, &a)
                     .ok_or_else(|| assembly_error(field.clone(), "bad end".into()))?;
-                let b = match &con.b {
-                    Some(p) => Some(
-                        point_dofs(model, &dofs, p)
-                            .ok_or_else(|| assembly_error(field.clone(), "bad end b".into()))?,
-                    ),
-                    None => None,
-                };
+                let b = end_b(model, &dofs, con.b.as_ref())
+                    .ok_or_else(|| assembly_error(field.clone(), "bad end b".into()))?;
                 let coefficients = match &con.table {
                     None => Coefficients::Constant(
                         [
@@ -244,6 +246,8 @@ impl System {
             }
         }
 
+        total_mass += super::lumped::assemble(model, &dofs, [&mut m, &mut c, &mut g, &mut k])?;
+
         let mut gravity = vec![0.0; n];
         let m_sparse = m.build();
         if let Some(gr) = &model.gravity {
@@ -262,6 +266,13 @@ impl System {
                     {
                         *fv = gr.z
                     }
+                    super::DofOwner::Scalar { index } => {
+                        *fv = match dofs.scalar_dirs[index] {
+                            Some(Y) => gr.y,
+                            Some(Z) => gr.z,
+                            _ => 0.0,
+                        }
+                    }
                     _ => {}
                 }
             }
@@ -272,13 +283,27 @@ impl System {
             .unbalances
             .iter()
             .map(|u| {
-                let ri = model.rotor_index(u.rotor.as_deref()).unwrap_or(0);
+                let (y, z, speed_ratio) = match (&u.body, u.node) {
+                    (Some(b), _) => {
+                        let bi = model.bodies.iter().position(|x| &x.name == b).unwrap_or(0);
+                        (dofs.body_dof(bi, Y), dofs.body_dof(bi, Z), 1.0)
+                    }
+                    (None, node) => {
+                        let ri = model.rotor_index(u.rotor.as_deref()).unwrap_or(0);
+                        let node = node.unwrap_or(1);
+                        (
+                            dofs.rotor_dof(ri, node, Y),
+                            dofs.rotor_dof(ri, node, Z),
+                            model.rotors[ri].speed_ratio,
+                        )
+                    }
+                };
                 UnbalanceLoad {
-                    y: dofs.rotor_dof(ri, u.node, Y),
-                    z: dofs.rotor_dof(ri, u.node, Z),
+                    y,
+                    z,
                     me: u.magnitude,
                     phase: u.phase_deg.to_radians(),
-                    speed_ratio: model.rotors[ri].speed_ratio,
+                    speed_ratio,
                 }
             })
             .collect();
@@ -310,16 +335,35 @@ impl System {
     }
 }
 
-fn point_dofs(model: &Model, dofs: &DofMap, p: &Point) -> Option<[usize; 2]> {
+/// The (y, z) DOFs of a point (validated; None for a dangling reference).
+pub(crate) fn point_dofs(model: &Model, dofs: &DofMap, p: &Point) -> Option<super::End> {
+    if p.y.is_some() || p.z.is_some() {
+        let find = |l: &Option<String>| match l {
+            Some(l) => dofs.find(l).map(Some),
+            None => Some(None),
+        };
+        return Some([find(&p.y)?, find(&p.z)?]);
+    }
     match (&p.body, p.node) {
         (Some(b), _) => {
             let bi = model.bodies.iter().position(|x| &x.name == b)?;
-            Some([dofs.body_dof(bi, 0), dofs.body_dof(bi, 1)])
+            Some([Some(dofs.body_dof(bi, 0)), Some(dofs.body_dof(bi, 1))])
         }
         (None, Some(node)) => {
             let ri = model.rotor_index(p.rotor.as_deref())?;
-            Some([dofs.rotor_dof(ri, node, Y), dofs.rotor_dof(ri, node, Z)])
+            Some([
+                Some(dofs.rotor_dof(ri, node, Y)),
+                Some(dofs.rotor_dof(ri, node, Z)),
+            ])
         }
         _ => None,
+    }
+}
+
+/// The second end of a connection: a point, or ground when absent.
+pub(crate) fn end_b(model: &Model, dofs: &DofMap, p: Option<&Point>) -> Option<super::End> {
+    match p {
+        Some(p) => point_dofs(model, dofs, p),
+        None => Some([None, None]),
     }
 }

@@ -1,5 +1,6 @@
 //! DOF numbering: rotor nodes (y, z, θy, θz) rotor after rotor, then bodies
-//! (y, z), then pin stators (tip, root: axial displacements along the pin).
+//! (y, z), then pin stators (tip, root: axial displacements along the pin),
+//! then the named scalar DOFs of `[[dof]]`.
 
 use crate::elements::NODE_DOFS;
 
@@ -23,6 +24,11 @@ pub enum DofOwner {
         /// 0 = y (pin: tip), 1 = z (pin: root).
         dir: usize,
     },
+    /// A named scalar DOF (`[[dof]]`).
+    Scalar {
+        /// Index among the scalar DOFs.
+        index: usize,
+    },
 }
 
 /// Global DOF numbering.
@@ -42,6 +48,12 @@ pub struct DofMap {
     pub body_names: Vec<String>,
     /// Per body slot: a pin (axial tip/root DOFs) rather than a body (y, z).
     pub axial: Vec<bool>,
+    /// First DOF of the named scalar DOFs (= n when there are none).
+    pub scalar_offset: usize,
+    /// Names (labels) of the scalar DOFs.
+    pub scalar_names: Vec<String>,
+    /// Lateral direction of each scalar DOF (0 = y, 1 = z), when it has one.
+    pub scalar_dirs: Vec<Option<usize>>,
 }
 
 const DIR: [&str; 4] = ["y", "z", "ty", "tz"];
@@ -65,14 +77,42 @@ impl DofMap {
             body_offset,
             axial: vec![false; body_names.len()],
             body_names,
+            scalar_offset: n,
+            scalar_names: Vec::new(),
+            scalar_dirs: Vec::new(),
         }
     }
 
-    /// Append pin stators (two axial DOFs each) after the bodies.
+    /// Append pin stators (two axial DOFs each) after the bodies (before
+    /// any scalar DOFs).
     pub fn add_pins(&mut self, names: Vec<String>) {
+        debug_assert!(self.scalar_names.is_empty(), "pins come before scalar DOFs");
         self.n += 2 * names.len();
+        self.scalar_offset = self.n;
         self.axial.extend(names.iter().map(|_| true));
         self.body_names.extend(names);
+    }
+
+    /// Append named scalar DOFs (name, lateral direction if any) at the end.
+    pub fn add_scalars(&mut self, dofs: Vec<(String, Option<usize>)>) {
+        self.n += dofs.len();
+        for (name, dir) in dofs {
+            self.scalar_names.push(name);
+            self.scalar_dirs.push(dir);
+        }
+    }
+
+    /// Global DOF of scalar DOF `index`.
+    pub fn scalar_dof(&self, index: usize) -> usize {
+        self.scalar_offset + index
+    }
+
+    /// The global DOF whose [`label`](Self::label) is `label`.
+    pub fn find(&self, label: &str) -> Option<usize> {
+        if let Some(k) = self.scalar_names.iter().position(|s| s == label) {
+            return Some(self.scalar_dof(k));
+        }
+        (0..self.scalar_offset).find(|&d| self.label(d) == label)
     }
 
     /// Global DOF of rotor `rotor`, node `node` (1-based), direction `dir`.
@@ -87,6 +127,11 @@ impl DofMap {
 
     /// Owner of a global DOF.
     pub fn owner(&self, dof: usize) -> DofOwner {
+        if dof >= self.scalar_offset {
+            return DofOwner::Scalar {
+                index: dof - self.scalar_offset,
+            };
+        }
         if dof >= self.body_offset {
             let k = dof - self.body_offset;
             return DofOwner::Body {
@@ -117,6 +162,7 @@ impl DofMap {
                 format!("{}.{}", self.body_names[body], ["tip", "root"][dir])
             }
             DofOwner::Body { body, dir } => format!("{}.{}", self.body_names[body], DIR[dir]),
+            DofOwner::Scalar { index } => self.scalar_names[index].clone(),
         }
     }
 
@@ -125,6 +171,7 @@ impl DofMap {
         match self.owner(dof) {
             DofOwner::RotorNode { dir, .. } => dir < 2,
             DofOwner::Body { .. } => true,
+            DofOwner::Scalar { index } => self.scalar_dirs[index].is_some(),
         }
     }
 }

@@ -7,16 +7,19 @@
 //! where C_s, K_s come from speed-tabulated connections and G already holds
 //! each rotor's `speed_ratio`.
 
-mod assemble;
+pub(crate) mod assemble;
 mod dofs;
 pub mod excitation;
+mod lumped;
 pub mod speed;
 
 pub use dofs::{DofMap, DofOwner};
+pub use lumped::radial_coefficients;
 
 use crate::linalg::Sparse;
 
-/// Where a connection sits: the two DOFs (y, z) of each end; `b = None` is ground.
+/// Where a connection sits: the (y, z) DOFs of each end, `None` where that
+/// end is held by ground in that direction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearConnection {
     /// Name for outputs (`bearing1`, or the user's name).
@@ -24,11 +27,42 @@ pub struct LinearConnection {
     /// True for `[[bearing]]`, false for `[[link]]`.
     pub is_bearing: bool,
     /// (y, z) DOFs of end a.
-    pub a: [usize; 2],
-    /// (y, z) DOFs of end b, None for ground.
-    pub b: Option<[usize; 2]>,
+    pub a: End,
+    /// (y, z) DOFs of end b (`[None, None]`: ground).
+    pub b: End,
     /// Coefficients.
     pub coefficients: Coefficients,
+}
+
+/// The (y, z) DOFs of a point; `None` in a direction held by ground.
+pub type End = [Option<usize>; 2];
+
+/// Relative displacement (y, z) of end a to end b in `x` (ground = 0).
+pub fn relative(a: &End, b: &End, x: &[f64]) -> [f64; 2] {
+    let at = |e: &End, i: usize| e[i].map_or(0.0, |d| x[d]);
+    [at(a, 0) - at(b, 0), at(a, 1) - at(b, 1)]
+}
+
+/// Visit the entries of a 2×2 stiffness k and damping c acting on the
+/// relative displacement of `a` to `b`: `f(row, col, k, c)`.
+pub fn for_each_pair(
+    a: &End,
+    b: &End,
+    k: [[f64; 2]; 2],
+    c: [[f64; 2]; 2],
+    mut f: impl FnMut(usize, usize, f64, f64),
+) {
+    for i in 0..2 {
+        for j in 0..2 {
+            for (ri, si) in [(a[i], 1.0), (b[i], -1.0)] {
+                for (cj, sj) in [(a[j], 1.0), (b[j], -1.0)] {
+                    if let (Some(r), Some(col)) = (ri, cj) {
+                        f(r, col, si * sj * k[i][j], si * sj * c[i][j]);
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Stiffness/damping of a connection, ordered kyy, kyz, kzy, kzz, cyy, cyz, czy, czz.
@@ -79,24 +113,15 @@ impl Coefficients {
 impl LinearConnection {
     /// Visit the global stiffness and damping entries of this connection at
     /// speed `w`: `f(row, col, k, c)`.
-    pub fn for_each_entry(&self, w: f64, mut f: impl FnMut(usize, usize, f64, f64)) {
+    pub fn for_each_entry(&self, w: f64, f: impl FnMut(usize, usize, f64, f64)) {
         let v = self.coefficients.at(w);
         let k = [[v[0], v[1]], [v[2], v[3]]];
         let c = [[v[4], v[5]], [v[6], v[7]]];
-        for i in 0..2 {
-            for j in 0..2 {
-                f(self.a[i], self.a[j], k[i][j], c[i][j]);
-                if let Some(b) = self.b {
-                    f(self.a[i], b[j], -k[i][j], -c[i][j]);
-                    f(b[i], self.a[j], -k[i][j], -c[i][j]);
-                    f(b[i], b[j], k[i][j], c[i][j]);
-                }
-            }
-        }
+        for_each_pair(&self.a, &self.b, k, c, f);
     }
 }
 
-/// An unbalance load on a rotor node.
+/// An unbalance load on a rotor node or a spinning body.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnbalanceLoad {
     /// y DOF.

@@ -6,6 +6,7 @@
 
 pub mod contact;
 mod paper001;
+mod paper002;
 mod transient;
 
 use serde::Serialize;
@@ -120,6 +121,7 @@ pub fn cases() -> Vec<Case> {
     let mut c = transient::cases();
     c.extend(contact::cases());
     c.extend(paper001::cases());
+    c.extend(paper002::cases());
     c
 }
 

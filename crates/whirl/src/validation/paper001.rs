@@ -277,7 +277,8 @@ fn fixed_point_speed(model: &Model, sys: &System, w: f64, dt: f64) -> Result<Fix
         .contacts
         .first()
         .ok_or("fixed_point.toml has no [[contact]]")?
-        .node;
+        .node
+        .ok_or("fixed_point.toml's contact is not at a rotor node")?;
     let z_dof = sys.dofs.rotor_dof(0, node, 1);
     let q = crate::solve::unbalance::UnbalanceSolver::new(sys)
         .solve(w)

@@ -11,9 +11,17 @@
 //! - annular (radial clearance c): δ = |d| − c, n = d/|d|, κ = 1/|d|;
 //! - flat stop at angle θ (clearance c): δ = d·e − c, n = e = (cos θ, sin θ), κ = 0;
 //! - pin at angle θ touched by a rotor of radius R: pin point P = (R + c)e,
-//!   δ = R − |P − d|, n = (P − d)/|P − d|, κ = −1/|P − d|.
+//!   δ = R − |P − d|, n = (P − d)/|P − d|, κ = −1/|P − d|;
+//! - blade tips (paper 002 §2.1): N points turning with the rotor at
+//!   θ_i = φ_r + 2π(i − 1)/N (φ_r the rotor's spin angle), each a flat stop
+//!   facing the casing along e_i = (cos θ_i, sin θ_i) with the casing gap
+//!   g(θ_i) = c − Σ reductions of the gap zones (eq. 2): δ_i = d·e_i − g(θ_i)
+//!   (eqs. 3 and 5, with d relative to the casing), n = e_i, κ = 0.
 //!
-//! The penetration rate is δ̇ = nᵀḋ. The tangent t = (−n_z, n_y) is the
+//! The penetration rate is δ̇ = nᵀḋ; for blades it also has the part of the
+//! turning: δ̇_i = e_iᵀḋ + Ω_r (d·t_i + g_r'(θ_i)), t_i = ∂e_i/∂θ and g_r the
+//! gap reduction (a blade sweeping into a reduced-gap zone approaches the
+//! casing even when the disc is still). The tangent t = (−n_z, n_y) is the
 //! direction of the rotor's surface velocity from its spin (+x, right-hand
 //! rule), so the sliding velocity of the rotor surface relative to the
 //! stator at the contact point is v_rel = Ω_r R + tᵀḋ (Ω_r the rotor's own
@@ -67,6 +75,16 @@ pub enum Geometry {
         /// Rotor radius at the contact, m.
         radius: f64,
     },
+    /// N blade tips turning with the rotor against a casing with the
+    /// nominal gap `clearance`, reduced in `zones`.
+    Blades {
+        /// Number of blades N.
+        count: usize,
+        /// Nominal blade–casing gap δ0, m.
+        clearance: f64,
+        /// Zones of reduced gap.
+        zones: Vec<crate::model::GapZone>,
+    },
 }
 
 impl Geometry {
@@ -76,12 +94,59 @@ impl Geometry {
             Geometry::Annular { .. } => 1,
             Geometry::Stops { stops } => stops.len(),
             Geometry::Pins { pins, .. } => pins.len(),
+            Geometry::Blades { count, .. } => *count,
         }
     }
 
-    /// (δ, n, κ) of point i at relative displacement d.
-    fn point(&self, i: usize, d: [f64; 2]) -> (f64, [f64; 2], f64) {
+    /// Angle of blade i at rotor spin angle φ_r, rad.
+    fn blade_angle(count: usize, i: usize, phi: f64) -> f64 {
+        phi + std::f64::consts::TAU * i as f64 / count as f64
+    }
+
+    /// The casing gap at angle θ and the derivative of its reduction.
+    fn blade_gap(clearance: f64, zones: &[crate::model::GapZone], theta: f64) -> (f64, f64) {
+        let (mut red, mut dred) = (0.0, 0.0);
+        for z in zones {
+            let (r, dr) = z.reduction(theta);
+            red += r;
+            dred += dr;
+        }
+        (clearance - red, dred)
+    }
+
+    /// The part of point i's penetration rate from the rotor's turning, per
+    /// unit spin speed, and its gradient in d (zero but for blades).
+    fn turning_rate(&self, i: usize, d: [f64; 2], phi: f64) -> (f64, [f64; 2]) {
         match self {
+            Geometry::Blades {
+                count,
+                clearance,
+                zones,
+            } => {
+                let th = Self::blade_angle(*count, i, phi);
+                let (sn, cs) = th.sin_cos();
+                let t = [-sn, cs];
+                let (_, dred) = Self::blade_gap(*clearance, zones, th);
+                (d[0] * t[0] + d[1] * t[1] + dred, t)
+            }
+            _ => (0.0, [0.0; 2]),
+        }
+    }
+
+    /// (δ, n, κ) of point i at relative displacement d and rotor spin
+    /// angle φ_r (used by the blades only).
+    fn point(&self, i: usize, d: [f64; 2], phi: f64) -> (f64, [f64; 2], f64) {
+        match self {
+            Geometry::Blades {
+                count,
+                clearance,
+                zones,
+            } => {
+                let th = Self::blade_angle(*count, i, phi);
+                let (sn, cs) = th.sin_cos();
+                let (gap, _) = Self::blade_gap(*clearance, zones, th);
+                (d[0] * cs + d[1] * sn - gap, [cs, sn], 0.0)
+            }
             Geometry::Annular { clearance } => {
                 // √(y² + z²), not hypot: displacements are far from
                 // overflow, and libm's hypot was 8 % of a rub run
@@ -205,6 +270,8 @@ struct PointForce {
 /// Derivatives of a point's forces: ∂N/∂δ, ∂N/∂δ̇, the curvature κ,
 /// ∂T/∂N, ∂T/∂v_rel and the direct ∂T/∂d of the stick spring.
 struct PointSlopes {
+    /// ∂δ̇/∂d from the rotor's turning (blades), added to ḋᵀ∂n/∂d.
+    rate_d: [f64; 2],
     n_d: f64,
     n_r: f64,
     kappa: f64,
@@ -275,6 +342,7 @@ impl Contact {
             Geometry::Annular { clearance } => *clearance,
             Geometry::Stops { stops } => stops.iter().map(|s| s.1).fold(0.0, f64::max),
             Geometry::Pins { pins, .. } => pins.iter().map(|s| s.1).fold(0.0, f64::max),
+            Geometry::Blades { clearance, .. } => *clearance,
         };
         self.law.stiffness((0.01 * c).max(1e-7))
     }
@@ -347,11 +415,33 @@ impl Contact {
         dd: [f64; 2],
         omega: f64,
     ) -> Option<(PointForce, PointSlopes)> {
-        self.point_force_at(i, phi, d, dd, omega, self.geometry.point(i, d))
+        self.point_force_at(i, phi, d, dd, omega, self.geom(i, d, phi))
+    }
+
+    /// (δ, n, κ) of point i at reference spin angle `phi`.
+    fn geom(&self, i: usize, d: [f64; 2], phi: f64) -> (f64, [f64; 2], f64) {
+        self.geometry.point(i, d, self.speed_ratio * phi)
+    }
+
+    /// Penetration rate of point i with normal n (and its turning part's
+    /// gradient in d).
+    fn rate(
+        &self,
+        i: usize,
+        (d, dd): ([f64; 2], [f64; 2]),
+        (phi, omega): (f64, f64),
+        n: [f64; 2],
+    ) -> (f64, [f64; 2]) {
+        let (extra, grad) = self.geometry.turning_rate(i, d, self.speed_ratio * phi);
+        let w = self.speed_ratio * omega;
+        (
+            n[0] * dd[0] + n[1] * dd[1] + w * extra,
+            [w * grad[0], w * grad[1]],
+        )
     }
 
     /// [`point_force`](Self::point_force) given the point's geometry
-    /// (δ, n, κ) = `self.geometry.point(i, d)`.
+    /// (δ, n, κ) = `self.geom(i, d, phi)`.
     fn point_force_at(
         &self,
         i: usize,
@@ -361,7 +451,7 @@ impl Contact {
         omega: f64,
         (delta, n, kappa): (f64, [f64; 2], f64),
     ) -> Option<(PointForce, PointSlopes)> {
-        let rate = n[0] * dd[0] + n[1] * dd[1];
+        let (rate, rate_d) = self.rate(i, (d, dd), (phi, omega), n);
         let delta = self.shifted(i, delta);
         if delta <= 0.0 {
             return None;
@@ -415,6 +505,7 @@ impl Contact {
                 z,
             },
             PointSlopes {
+                rate_d,
                 n_d,
                 n_r,
                 kappa,
@@ -447,6 +538,7 @@ impl ForceElement for Contact {
             };
             let (n, t, nf, tf) = (p.n, p.t, p.normal, p.friction);
             let PointSlopes {
+                rate_d,
                 n_d,
                 n_r,
                 kappa,
@@ -466,8 +558,8 @@ impl ForceElement for Contact {
             let dt = [[-dn[1][0], -dn[1][1]], [dn[0][0], dn[0][1]]];
             // ∂δ̇/∂d = ḋᵀ ∂n/∂d ; ∂v_rel/∂d = ḋᵀ ∂t/∂d
             let drate = [
-                dd[0] * dn[0][0] + dd[1] * dn[1][0],
-                dd[0] * dn[0][1] + dd[1] * dn[1][1],
+                dd[0] * dn[0][0] + dd[1] * dn[1][0] + rate_d[0],
+                dd[0] * dn[0][1] + dd[1] * dn[1][1] + rate_d[1],
             ];
             let dvrel = [
                 dd[0] * dt[0][0] + dd[1] * dt[1][0],
@@ -532,7 +624,7 @@ impl ForceElement for Contact {
         let dd = self.relative_rate(s.v);
         let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
         for i in 0..self.geometry.points() {
-            let geom = self.geometry.point(i, d);
+            let geom = self.geom(i, d, s.phi);
             // the stick state first: it is evaluated with the history of
             // the step that is being committed
             if stick_slip {
@@ -548,7 +640,7 @@ impl ForceElement for Contact {
             }
             if delta <= 0.0 {
             } else if self.impact[i] == 0.0 {
-                let rate = n[0] * dd[0] + n[1] * dd[1];
+                let (rate, _) = self.rate(i, (d, dd), (s.phi, s.omega), n);
                 self.impact[i] = if rate > 0.0 { rate } else { f64::MIN_POSITIVE };
             }
         }
@@ -577,7 +669,7 @@ impl ForceElement for Contact {
         }
         let mut changed = 0;
         for i in 0..self.multiplier.len() {
-            let delta = self.geometry.point(i, d).0;
+            let delta = self.geom(i, d, s.phi).0;
             let lam = self.multiplier[i];
             let uzawa = (lam + eps * delta).max(0.0);
             if uzawa == 0.0 {
@@ -633,7 +725,7 @@ impl ForceElement for Contact {
             if (k + 1) * m > out.len() {
                 break;
             }
-            let (delta, n, _) = self.geometry.point(i, d);
+            let (delta, n, _) = self.geom(i, d, s.phi);
             if self.shifted(i, delta) <= 0.0 {
                 continue;
             }
@@ -670,7 +762,7 @@ impl ForceElement for Contact {
         let (mut nsum, mut tsum, mut torque) = (0.0, 0.0, 0.0);
         let mut pen = f64::NEG_INFINITY;
         for i in 0..self.geometry.points() {
-            let geom = self.geometry.point(i, d);
+            let geom = self.geom(i, d, s.phi);
             pen = pen.max(geom.0);
             if let Some((p, _)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) {
                 nsum += p.normal;
@@ -693,7 +785,7 @@ impl ForceElement for Contact {
     fn switches(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let d = self.relative(s.q);
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.geometry.point(i, d).0;
+            *o = self.geom(i, d, s.phi).0;
         }
     }
 
@@ -785,6 +877,18 @@ mod tests {
                 pins: vec![(0.5, 1e-4)],
                 radius: 0.02,
             },
+            // blade 0 at angle 0 (φ = 0) in the taper of a reduced-gap zone
+            // (|0 − 15°| between γ/2 and γ): the gap's slope and the
+            // turning part of the penetration rate enter the Jacobians
+            Geometry::Blades {
+                count: 3,
+                clearance: 1e-4,
+                zones: vec![crate::model::GapZone {
+                    location_deg: 15.0,
+                    range_deg: 20.0,
+                    depth: 2e-5,
+                }],
+            },
         ];
         for law in laws {
             for geom in geoms.clone() {
@@ -835,6 +939,7 @@ mod tests {
                             Geometry::Annular { .. } => 0.7,
                             Geometry::Stops { stops } => stops[0].0,
                             Geometry::Pins { pins, .. } => pins[0].0,
+                            Geometry::Blades { .. } => 0.0,
                         };
                         let r = 1.1e-4;
                         let mut q = vec![r * th.cos(), r * th.sin()];
@@ -851,6 +956,43 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn blade_gap_follows_paper_002_eq_2_and_the_blades_turn_with_the_rotor() {
+        use crate::model::GapZone;
+        let z = GapZone {
+            location_deg: 45.0,
+            range_deg: 20.0,
+            depth: 3e-3,
+        };
+        let d = |deg: f64| z.reduction(deg.to_radians()).0;
+        // segment 1: the full depth within ±γ/2 (also across the 2π wrap)
+        assert_eq!(d(45.0), 3e-3);
+        assert_eq!(d(54.9), 3e-3);
+        assert_eq!(d(45.0 + 360.0), 3e-3);
+        // segment 2: δ_max (0.5 − 0.5 cos(2π(θ − φ)/γ)); at |θ − φ| = 3γ/4 the
+        // cosine of 3π/2 vanishes: half the depth
+        assert!((d(60.0) - 1.5e-3).abs() < 1e-15);
+        assert!((d(30.0) - 1.5e-3).abs() < 1e-15);
+        // segment 3: none beyond γ
+        assert_eq!(d(65.1), 0.0);
+        assert_eq!(d(-135.0), 0.0);
+        // continuous at γ/2 and γ
+        assert!((d(55.0 + 1e-9) - 3e-3).abs() < 1e-12);
+        assert!(d(65.0 - 1e-9).abs() < 1e-12);
+        // blade i of N at φ + 2π i/N: with the disc displaced by r along
+        // 90°, the blade pointing at 90° penetrates r − δ0, the others less
+        let g = Geometry::Blades {
+            count: 4,
+            clearance: 1e-3,
+            zones: vec![],
+        };
+        let phi = std::f64::consts::FRAC_PI_2;
+        let (delta, n, _) = g.point(0, [0.0, 1.2e-3], phi);
+        assert!((delta - 0.2e-3).abs() < 1e-15 && (n[1] - 1.0).abs() < 1e-15);
+        let (delta2, _, _) = g.point(2, [0.0, 1.2e-3], phi);
+        assert!((delta2 + 2.2e-3).abs() < 1e-15);
     }
 
     #[test]

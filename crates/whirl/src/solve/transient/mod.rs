@@ -14,6 +14,7 @@ mod impact;
 pub mod newmark;
 pub mod rk4;
 pub mod setup;
+pub use setup::contact_rotor_dofs;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

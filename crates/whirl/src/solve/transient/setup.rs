@@ -9,8 +9,8 @@ use super::{Control, Loads, Probe, ProbeKind, TransientResult};
 use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
 use crate::forces::ForceElement;
 use crate::model::{
-    Direction, ExcitationKind, FrictionModel, GeometryKind, LawKind, Method, Model, Quantity,
-    StartState,
+    ContactSpec, Direction, ExcitationKind, FrictionModel, GeometryKind, LawKind, Method, Model,
+    Quantity, StartState,
 };
 use crate::system::excitation::{HalfSine, Harmonic};
 use crate::system::speed::SpeedProfile;
@@ -43,14 +43,81 @@ pub struct TransientRun {
     pub elements: Vec<Box<dyn ForceElement>>,
 }
 
+/// The nonlinear parts of the supports: the cubic term of every radial
+/// spring that has one, then every loose support, in file order.
+fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElement>>, InputError> {
+    use crate::forces::looseness::Looseness;
+    use crate::forces::radial::RadialCubic;
+    use crate::system::assemble::{end_b, point_dofs};
+    let mut out: Vec<Box<dyn ForceElement>> = Vec::new();
+    let gone = |f: String| err(f, "refers to a DOF that does not exist");
+    for (i, s) in model.radial_springs.iter().enumerate() {
+        let (kl, ka) = crate::system::radial_coefficients(model, s);
+        if ka == 0.0 {
+            continue;
+        }
+        let f = format!("radial_spring[{i}]");
+        let a = point_dofs(model, &sys.dofs, &s.a).ok_or_else(|| gone(format!("{f}.a")))?;
+        let b = end_b(model, &sys.dofs, s.b.as_ref()).ok_or_else(|| gone(format!("{f}.b")))?;
+        let name = s
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("radial_spring{}", i + 1));
+        out.push(Box::new(RadialCubic::new(&name, a, b, kl, ka)));
+    }
+    for (i, l) in model.looseness.iter().enumerate() {
+        let f = format!("looseness[{i}]");
+        let x = sys
+            .dofs
+            .find(&l.dof)
+            .ok_or_else(|| gone(format!("{f}.dof")))?;
+        let on = match &l.relative_to {
+            Some(r) => Some(
+                sys.dofs
+                    .find(r)
+                    .ok_or_else(|| gone(format!("{f}.relative_to")))?,
+            ),
+            None => None,
+        };
+        let name = l
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("looseness{}", i + 1));
+        out.push(Box::new(Looseness::new(
+            &name,
+            x,
+            on,
+            l.gap,
+            (l.loose_stiffness, l.loose_damping),
+            (l.locked_stiffness, l.locked_damping),
+        )));
+    }
+    Ok(out)
+}
+
+/// The (y, z) DOFs of a contact's rotor side: its rotor node or its body
+/// (None for a dangling reference; validated models have none).
+pub fn contact_rotor_dofs(model: &Model, sys: &System, c: &ContactSpec) -> Option<[usize; 2]> {
+    match (&c.body, c.node) {
+        (Some(b), _) => {
+            let bi = model.bodies.iter().position(|x| &x.name == b)?;
+            Some([sys.dofs.body_dof(bi, 0), sys.dofs.body_dof(bi, 1)])
+        }
+        (None, Some(node)) => {
+            let r = model.rotor_index(c.rotor.as_deref())?;
+            Some([
+                sys.dofs.rotor_dof(r, node, 0),
+                sys.dofs.rotor_dof(r, node, 1),
+            ])
+        }
+        (None, None) => None,
+    }
+}
+
 /// The contact element of `[[contact]]` number i (validated).
 fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
     let c = &model.contacts[i];
-    let r = model.rotor_index(c.rotor.as_deref()).unwrap_or(0);
-    let rotor = [
-        sys.dofs.rotor_dof(r, c.node, 0),
-        sys.dofs.rotor_dof(r, c.node, 1),
-    ];
+    let rotor = contact_rotor_dofs(model, sys, c).unwrap_or([0, 1]);
     // a body stator moves in (y, z); a pin stator along its axis (tip DOF)
     let slot = c.stator.as_ref().and_then(|b| model.stator_slot(b));
     let stator = slot.map(|(k, _)| [sys.dofs.body_dof(k, 0), sys.dofs.body_dof(k, 1)]);
@@ -68,6 +135,11 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
         GeometryKind::Pins => Geometry::Pins {
             pins: stops,
             radius,
+        },
+        GeometryKind::Blades => Geometry::Blades {
+            count: c.blades.unwrap_or(1),
+            clearance: c.clearance.unwrap_or(0.0),
+            zones: c.gap_zones.clone(),
         },
     };
     let (k, n, e) = (
@@ -120,7 +192,11 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
     if let (Some([tip, _]), Some((_, Some(axis)))) = (stator, slot) {
         el = el.on_pin(tip, axis);
     }
-    el.speed_ratio = model.rotors[r].speed_ratio;
+    // a body rotor (lumped disc) spins with the reference speed
+    el.speed_ratio = match (&c.body, model.rotor_index(c.rotor.as_deref())) {
+        (None, Some(r)) => model.rotors[r].speed_ratio,
+        _ => 1.0,
+    };
     el.offset = c.offset;
     let normal = el.normal_stiffness();
     if let (Friction::StickSlip { stiffness, .. }, None) = (&mut el.friction, c.stick_stiffness) {
@@ -168,11 +244,15 @@ fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
 fn dof(
     model: &Model,
     sys: &System,
-    rotor: &Option<String>,
+    (label, rotor): (&Option<String>, &Option<String>),
     node: Option<usize>,
     body: &Option<String>,
     dir: usize,
 ) -> usize {
+    if let Some(l) = label {
+        // validated: the label exists
+        return sys.dofs.find(l).unwrap_or(0);
+    }
     match (node, body) {
         (Some(n), _) => {
             let r = model.rotor_index(rotor.as_deref()).unwrap_or(0);
@@ -192,6 +272,7 @@ pub fn speed_profile(model: &Model) -> SpeedProfile {
     match &model.speed {
         None => SpeedProfile::Constant(0.0),
         Some(s) => match (s.rpm, &s.ramp, &s.table) {
+            _ if s.rad_s.is_some() => SpeedProfile::Constant(s.rad_s.unwrap_or(0.0)),
             (Some(r), _, _) => SpeedProfile::Constant(rad(r)),
             (_, Some(r), _) => SpeedProfile::Ramp {
                 t0: r.start,
@@ -328,8 +409,8 @@ impl TransientRun {
         for (i, x) in model.excitations.iter().enumerate() {
             let f = format!("excitation[{i}]");
             let (y, z) = (
-                dof(model, sys, &x.rotor, x.node, &x.body, 0),
-                dof(model, sys, &x.rotor, x.node, &x.body, 1),
+                dof(model, sys, (&None, &x.rotor), x.node, &x.body, 0),
+                dof(model, sys, (&None, &x.rotor), x.node, &x.body, 1),
             );
             let start = match (x.start, x.start_rev) {
                 (_, Some(r)) => time_of_rev(&speed, r, t_end, &format!("{f}.start_rev"))?,
@@ -371,9 +452,10 @@ impl TransientRun {
             }
         }
 
-        let elements: Vec<Box<dyn ForceElement>> = (0..model.contacts.len())
+        let mut elements: Vec<Box<dyn ForceElement>> = (0..model.contacts.len())
             .map(|i| Box::new(contact_element(model, sys, i)) as Box<dyn ForceElement>)
             .collect();
+        elements.extend(support_elements(model, sys)?);
         let element_probe = |e: usize, output: &str| {
             let names = elements[e].output_names();
             let o = names
@@ -413,7 +495,7 @@ impl TransientRun {
                     let d = dof(
                         model,
                         sys,
-                        &p.rotor,
+                        (&p.dof, &p.rotor),
                         p.node,
                         &p.body,
                         p.direction.map_or(0, Direction::index),
@@ -436,7 +518,8 @@ impl TransientRun {
             });
         }
         if probes.is_empty() {
-            // default: y and z at every disk and unbalance node, and the speed
+            // default: y and z at every disk and unbalance node (or body),
+            // the scalar DOFs, and the speed
             let mut dofs: Vec<usize> = sys
                 .disks
                 .iter()
@@ -448,6 +531,9 @@ impl TransientRun {
             for d in dofs {
                 probes.push(Probe::displacement(sys, d));
                 probes.push(Probe::displacement(sys, d + 1));
+            }
+            for k in 0..sys.dofs.scalar_names.len() {
+                probes.push(Probe::displacement(sys, sys.dofs.scalar_dof(k)));
             }
             probes.push(Probe {
                 name: "speed".into(),
@@ -492,7 +578,8 @@ impl TransientRun {
         if !model.initial.is_empty() {
             let (u0, v0) = initial.get_or_insert_with(|| (vec![0.0; sys.n()], vec![0.0; sys.n()]));
             for x in &model.initial {
-                let d = dof(model, sys, &x.rotor, x.node, &x.body, x.direction.index());
+                let dir = x.direction.map_or(0, Direction::index);
+                let d = dof(model, sys, (&x.dof, &x.rotor), x.node, &x.body, dir);
                 u0[d] += x.displacement;
                 v0[d] += x.velocity;
             }

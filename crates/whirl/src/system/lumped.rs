@@ -1,0 +1,110 @@
+//! Assembly of the lumped parts of a model: `[[dof]]` masses and ground
+//! springs, `[[matrix]]` blocks, and the linear references of the nonlinear
+//! supports — a radial spring's k_L and c (its cubic term is a force
+//! element), a loose support's locked state k₂, c₂ (the force element adds
+//! the loose state's difference). Linear analyses (modal, Campbell,
+//! unbalance response) therefore see the shaft's linear stiffness and the
+//! pedestal locked.
+
+use super::assemble::{end_b, point_dofs};
+use super::{for_each_pair, DofMap};
+use crate::linalg::Triplets;
+use crate::model::Model;
+use crate::InputError;
+
+fn missing(field: String) -> InputError {
+    InputError::field(field, "refers to a DOF that does not exist")
+}
+
+/// Add the lumped parts to [M, C, G, K]; returns the mass they add along
+/// lateral directions (for the total mass).
+pub(super) fn assemble(
+    model: &Model,
+    dofs: &DofMap,
+    [m, c, g, k]: [&mut Triplets; 4],
+) -> Result<f64, InputError> {
+    let mut mass = 0.0;
+    for (i, d) in model.scalar_dofs.iter().enumerate() {
+        let x = dofs.scalar_dof(i);
+        m.add(x, x, d.mass);
+        k.add(x, x, d.stiffness);
+        c.add(x, x, d.damping);
+        if d.direction.is_some() {
+            mass += d.mass;
+        }
+    }
+    for (bi, b) in model.matrices.iter().enumerate() {
+        let idx = b
+            .dofs
+            .iter()
+            .enumerate()
+            .map(|(l, label)| {
+                dofs.find(label)
+                    .ok_or_else(|| missing(format!("matrix[{bi}].dofs[{l}]")))
+            })
+            .collect::<Result<Vec<usize>, _>>()?;
+        for (target, a) in [
+            (&mut *m, &b.mass),
+            (&mut *c, &b.damping),
+            (&mut *g, &b.gyroscopic),
+            (&mut *k, &b.stiffness),
+        ] {
+            for (p, row) in a.iter().enumerate() {
+                for (q, v) in row.iter().enumerate() {
+                    target.add(idx[p], idx[q], *v);
+                }
+            }
+        }
+    }
+    for (i, s) in model.radial_springs.iter().enumerate() {
+        let f = format!("radial_spring[{i}]");
+        let a = point_dofs(model, dofs, &s.a).ok_or_else(|| missing(format!("{f}.a")))?;
+        let b = end_b(model, dofs, s.b.as_ref()).ok_or_else(|| missing(format!("{f}.b")))?;
+        let (kl, _) = radial_coefficients(model, s);
+        let kk = [[kl, 0.0], [0.0, kl]];
+        let cc = [[s.damping, 0.0], [0.0, s.damping]];
+        for_each_pair(&a, &b, kk, cc, |r, col, kv, cv| {
+            k.add(r, col, kv);
+            c.add(r, col, cv);
+        });
+    }
+    for (i, l) in model.looseness.iter().enumerate() {
+        let f = format!("looseness[{i}]");
+        let x = dofs
+            .find(&l.dof)
+            .ok_or_else(|| missing(format!("{f}.dof")))?;
+        let r = match &l.relative_to {
+            Some(r) => Some(
+                dofs.find(r)
+                    .ok_or_else(|| missing(format!("{f}.relative_to")))?,
+            ),
+            None => None,
+        };
+        let mut put = |p: usize, q: usize, sign: f64| {
+            k.add(p, q, sign * l.locked_stiffness);
+            c.add(p, q, sign * l.locked_damping);
+        };
+        put(x, x, 1.0);
+        if let Some(r) = r {
+            put(r, r, 1.0);
+            put(x, r, -1.0);
+            put(r, x, -1.0);
+        }
+    }
+    Ok(mass)
+}
+
+/// (k_L, k_α) of a radial spring: given, or from its shaft (eq. 22); k_α = 0
+/// when the geometric nonlinearity is switched off.
+pub fn radial_coefficients(model: &Model, s: &crate::model::RadialSpring) -> (f64, f64) {
+    let (kl, ka) = match &s.shaft {
+        Some(sh) => {
+            let e = model
+                .material(&sh.material)
+                .map_or(f64::NAN, |m| m.youngs_modulus);
+            sh.coefficients(e)
+        }
+        None => (s.stiffness.unwrap_or(0.0), s.cubic_stiffness.unwrap_or(0.0)),
+    };
+    (kl, if s.geometric_nonlinearity { ka } else { 0.0 })
+}
