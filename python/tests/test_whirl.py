@@ -4,9 +4,13 @@ The CLI binary for the comparisons is $WHIRL_BIN (default target/release/whirl).
 """
 
 import _thread
+import logging
 import os
 import pathlib
+import signal
 import subprocess
+import sys
+import textwrap
 import threading
 import time
 
@@ -110,7 +114,122 @@ def test_ctrl_c_interrupts_a_long_run():
     assert time.monotonic() - t0 < 5.0
 
 
-def test_cli_python_and_dask_sweeps_are_bit_identical(tmp_path):
+# a Python process running a long sweep into a store, one case per chunk:
+# two short cases (2400 rpm, ≈ 0.6 s each), then 200 long ones (300 rpm: the
+# same 3050 revolutions at the model's fixed step are 8× the steps, ≈ 4 s
+# each); it says "sweeping" before the sweep starts and "KeyboardInterrupt"
+# if the sweep raises it
+SWEEPER = textwrap.dedent("""
+    import signal, sys
+    import whirl
+    # the default handler also when started with SIGINT ignored (a
+    # background job of a non-interactive shell): Python would not install it
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    m = whirl.load(sys.argv[1])
+    speeds = [2400.0] * 2 + [300.0] * 200
+    print("sweeping", flush=True)
+    try:
+        whirl.sweep(m, [("speed.rpm", speeds)], listed=True, discard_revs=3000,
+                    record_revs=50, out=sys.argv[2], chunk=1, threads=2)
+    except KeyboardInterrupt:
+        print("KeyboardInterrupt", flush=True)
+        sys.exit(0)
+    print("finished", flush=True)
+    sys.exit(1)
+""")
+
+
+def test_ctrl_c_interrupts_a_long_sweep_and_keeps_the_stored_chunks(tmp_path):
+    out = tmp_path / "s"
+    child = subprocess.Popen([sys.executable, "-c", SWEEPER, str(JEFFCOTT), str(out)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "sweeping"
+        # a short case stored: the long ones have started, or are about to
+        parts = lambda: sorted((out / "results").glob("part-*.parquet"))
+        t0 = time.monotonic()
+        while not parts() and time.monotonic() - t0 < 60 and child.poll() is None:
+            time.sleep(0.01)
+        assert parts(), "no case stored within 60 s"
+        t0 = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        stdout, stderr = child.communicate(timeout=30)
+        waited = time.monotonic() - t0
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    assert "KeyboardInterrupt" in stdout, stdout + stderr
+    assert child.returncode == 0, stderr
+    # the running long cases stopped mid-run (the Ctrl-C check is every
+    # 50 ms; finishing one would take seconds)
+    assert waited < 2.0, f"{waited:.2f} s from SIGINT to exit"
+    # the store holds complete short cases only: the interrupted long ones
+    # are not rows (a rerun runs them), nothing is half-written
+    stored = table(out)
+    assert 1 <= stored.num_rows <= 2
+    assert stored.column("speed.rpm").to_pylist() == [2400.0] * stored.num_rows
+    assert set(stored.column("status").to_pylist()) == {"completed"}
+    assert not [f for f in (out / "results").iterdir() if f.name.startswith(".")]
+
+
+def test_the_shard_count_follows_the_task_size_rule(tmp_path):
+    D = whirl.distributed
+    # cases and lines: a grid, continued (one line per direction and point of
+    # the other parameters), a list of cases
+    g = [("a", [1.0] * 16), ("b", [1.0] * 4)]
+    assert D.sweep_size(g) == (64, 64)
+    assert D.sweep_size(g, continuation="up") == (64, 4)
+    assert D.sweep_size(g, continuation="both") == (128, 8)
+    assert D.sweep_size([("a", [1.0] * 5), ("b", [2.0] * 5)], listed=True) == (5, 5)
+    # the 64-case grid, 2 worker threads: 0.001 s cases are 0.064 s of work,
+    # one task; 0.01 s: 0.64 s, short of 1 s per worker but ≥ 0.1 s per
+    # worker: two tasks; 0.05 s: 3.2 s, two tasks (a multiple of the
+    # workers, ≥ 1 s each); 0.1 s: 6 tasks; 1 s: 64, one per line; 10 s: 64
+    for case_s, n in [(0.001, 1), (0.01, 2), (0.05, 2), (0.1, 6), (1.0, 64), (10.0, 64)]:
+        assert D.shard_count(case_s, 64, 64, 2) == n, case_s
+    assert D.shard_count(0.1, 64, 64, 2, target_task_seconds=0.5) == 12
+    assert D.shard_count(0.1, 64, 64, 2, threads=2) == 2   # 3.2 s per task thread pair
+    assert D.shard_count(1.0, 128, 8, 2) == 8               # at most one per line
+    assert D.shard_count(1.0, 64, 4, 16) == 4
+    assert D.shard_count(0.0, 64, 64, 2) == 1
+    with pytest.raises(whirl.InputError, match="target_task_seconds"):
+        D.shard_count(0.1, 64, 64, 2, target_task_seconds=0.0)
+    # the rule over a range: within [1, lines]; every task ≥ the target (or
+    # a single task); with work for every worker, a multiple of the workers
+    # (or every line)
+    for case_s in [1e-4, 3e-3, 0.02, 0.07, 0.3, 1.1, 7.0]:
+        for cases, lines in [(64, 64), (200, 200), (128, 8), (30, 3), (1, 1)]:
+            for workers in [1, 2, 3, 8, 50]:
+                for target in [0.25, 1.0, 4.0]:
+                    n = D.shard_count(case_s, cases, lines, workers, target)
+                    work = case_s * cases
+                    assert 1 <= n <= lines
+                    # every task ≥ the target, or a short sweep spread over
+                    # the workers with tasks ≥ 0.1 s
+                    assert n == 1 or work / n >= target or (
+                        n == min(workers, lines) and work / n >= 0.1 - 1e-12)
+                    if work / target >= workers:
+                        assert n == lines or (n >= workers and n % workers == 0)
+                    if work / target >= 2 * workers:
+                        assert n == lines or work / n < 2 * target   # not needlessly coarse
+    # bad arguments, and a first case the sweep cannot set up, fail on the
+    # client before a task is submitted (no client needed) or a file written
+    m, out = whirl.load(JEFFCOTT), tmp_path / "x"
+    for params, kw, msg in [
+        ([], {}, "nothing to sweep"),
+        (GRID, dict(continuation="sideways"), "continuation"),
+        (GRID, dict(tasks=0), "tasks"),
+        ([("speed.rpm", [1.0, 2.0]), ("contact[0].clearance", [1e-4])], dict(listed=True), "listed"),
+        ([("speed.rmp", [1000.0])], {}, r"speed\.rmp"),
+        ([("contact[0].clearance", [-1e-4, 1e-4])], {}, r"contact\[0\]\.clearance"),
+    ]:
+        with pytest.raises(whirl.InputError, match=msg):
+            D.sweep(m, params, None, str(out), **kw, **WINDOW)
+        assert not out.exists()
+
+
+def test_cli_python_and_dask_sweeps_are_bit_identical(tmp_path, caplog):
     cli = tmp_path / "cli"
     args = [BIN, "sweep", str(JEFFCOTT), "--quiet", "--out", str(cli)]
     for p, vals in GRID:
@@ -129,16 +248,33 @@ def test_cli_python_and_dask_sweeps_are_bit_identical(tmp_path):
     # the returned columns are the stored ones
     assert np.array_equal(np.asarray(cols["orbit.max_radius"]), a.column("orbit.max_radius").to_numpy(), equal_nan=True)
 
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client, LocalCluster, get_task_stream
 
-    dask_out = tmp_path / "dask"
+    def shard_tasks(ts):
+        return len({t["key"] for t in ts.data if str(t["key"]).startswith("_run_shard")})
+
+    dask_out, fine_out = tmp_path / "dask", tmp_path / "dask_fine"
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            n = whirl.distributed.sweep(m, GRID, client, str(dask_out), **WINDOW)
+            # the shard count the rule gives for the timed first case …
+            with caplog.at_level(logging.INFO, logger="whirl.distributed"), \
+                    get_task_stream(client) as ts:
+                n = whirl.distributed.sweep(m, GRID, client, str(dask_out), **WINDOW)
+            [plan] = [r for r in caplog.records if r.name == "whirl.distributed"]
+            cases, lines, per_case, workers, shards = plan.args
+            assert (cases, lines, workers) == (64, 64, 2)
+            assert shards == whirl.distributed.shard_count(per_case, 64, 64, 2)
+            assert shard_tasks(ts) == shards
+            # … and with tiny tasks one shard per case
+            with get_task_stream(client) as ts:
+                whirl.distributed.sweep(m, GRID, client, str(fine_out),
+                                        target_task_seconds=1e-9, **WINDOW)
+            assert shard_tasks(ts) == 64
     assert n == 64
-    assert same(a, table(dask_out))
-    for name in ("poincare", "spectra"):
-        assert same(table(cli, name), table(dask_out, name))
+    for d in (dask_out, fine_out):
+        assert same(a, table(d))
+        for name in ("poincare", "spectra"):
+            assert same(table(cli, name), table(d, name))
 
 
 def test_shards_resume_and_merge(tmp_path):

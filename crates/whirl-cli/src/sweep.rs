@@ -231,15 +231,10 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
     );
     man["shard"] = shard.map_or(serde_json::Value::Null, |(i, n)| json!([i, n]));
     let store = Store::open(out, &man).map_err(|e| Failure::Failed(e.to_string()))?;
-    let bar = ProgressBar::with_draw_target(Some(all.len() as u64), ProgressDrawTarget::hidden());
-    if !o.quiet {
-        bar.set_draw_target(ProgressDrawTarget::stderr());
-        if let Ok(s) = ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} cases  elapsed {elapsed}  ETA {eta}  {msg}",
-        ) {
-            bar.set_style(s);
-        }
-    }
+    let plan = whirl_io::sweep::plan(&store, &sweep, shard, chunk)
+        .map_err(|e| Failure::Failed(e.to_string()))?;
+    let bar = progress_bar(plan.this_shard, plan.skipped, o.quiet);
+    let stored = (plan.skipped > 0).then(|| format!("{} already stored", plan.skipped));
     let counts: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
     let started = Instant::now();
     let on_done = |r: &CaseResult| {
@@ -247,8 +242,10 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
         if let Ok(mut c) = counts.lock() {
             *c.entry(r.status.clone()).or_default() += 1;
             bar.set_message(
-                c.iter()
-                    .map(|(k, v)| format!("{k} {v}"))
+                stored
+                    .iter()
+                    .cloned()
+                    .chain(c.iter().map(|(k, v)| format!("{k} {v}")))
                     .collect::<Vec<_>>()
                     .join(", "),
             );
@@ -259,7 +256,7 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
         .build()
         .map_err(|e| Failure::Failed(format!("cannot start the worker threads: {e}")))?;
     let ran = pool.install(|| {
-        whirl_io::sweep::execute(&store, &sweep, &base, &schema, shard, chunk, &on_done, None)
+        whirl_io::sweep::execute(&store, &sweep, &base, &schema, &plan, &on_done, None)
     });
     bar.finish_and_clear();
     let ran = ran.map_err(|e| Failure::Failed(e.to_string()))?;
@@ -286,11 +283,14 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
         Vec::new()
     };
     if !o.quiet {
+        let of = match shard {
+            Some((i, n)) => format!(", {total_mine} in shard {i}/{n}"),
+            None => String::new(),
+        };
         say!(
-            "{}: {} cases ({} in this shard, {} already stored), ran {} in {:.2} s on {} threads: {}; wrote {}/results, {}/poincare",
+            "{}: {} cases{of} ({} already stored), ran {} in {:.2} s on {} threads: {}; wrote {}/results, {}/poincare",
             model_path.display(),
             all.len(),
-            total_mine,
             skipped,
             results.len(),
             wall,
@@ -310,6 +310,33 @@ pub fn sweep(model_path: &Path, out: &Path, o: &Options) -> Result<(), Failure> 
     Ok(())
 }
 
+/// The progress bar of a sweep of `total` cases (this shard's) of which
+/// `stored` are in the store already: those count as done from the start,
+/// and the ETA is estimated from the cases run now only. Hidden with
+/// `quiet` (and, by indicatif, when stderr is not a terminal).
+fn progress_bar(total: usize, stored: usize, quiet: bool) -> ProgressBar {
+    // at `stored` before it can draw: no frame ever shows fewer
+    let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::hidden())
+        .with_position(stored as u64);
+    if stored > 0 {
+        bar.set_message(format!("{stored} already stored"));
+    }
+    // the tick records the stored cases in the rate estimator, the reset
+    // forgets the rate that jump implies: the ETA comes from new work only
+    bar.tick();
+    bar.reset_eta();
+    if !quiet {
+        if let Ok(s) = ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} cases  elapsed {elapsed}  ETA {eta}  {msg}",
+        ) {
+            bar.set_style(s);
+        }
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+        bar.tick();
+    }
+    bar
+}
+
 /// `whirl merge`.
 pub fn merge(dirs: &[PathBuf], out: &Path, draw: bool) -> Result<(), Failure> {
     let n = merge_dirs(dirs, out).map_err(|e| Failure::Failed(e.to_string()))?;
@@ -324,4 +351,28 @@ pub fn merge(dirs: &[PathBuf], out: &Path, draw: bool) -> Result<(), Failure> {
         say!("figures in {}/plots: {}", out.display(), names.join(", "));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    #[test]
+    fn a_resumed_bar_counts_the_stored_cases_done_and_rates_only_the_new_ones() {
+        let t0 = Instant::now();
+        let bar = super::progress_bar(12, 8, true);
+        assert_eq!((bar.length(), bar.position()), (Some(12), 8));
+        std::thread::sleep(Duration::from_millis(200));
+        bar.inc(1);
+        let dt = t0.elapsed().as_secs_f64();
+        // one new case in dt: 1/dt cases/s and 3 left ⇒ ETA 3·dt; counting
+        // the 8 stored cases as this run's progress would give 9/dt and dt/3
+        let (rate, eta) = (bar.per_sec() * dt, bar.eta().as_secs_f64() / dt);
+        assert!((0.5..2.0).contains(&rate), "{rate} cases per dt");
+        assert!((1.5..6.0).contains(&eta), "ETA {eta} dt");
+        assert_eq!(bar.position(), 9);
+        // nothing stored: a plain bar from 0
+        let fresh = super::progress_bar(5, 0, true);
+        assert_eq!((fresh.length(), fresh.position()), (Some(5), 0));
+    }
 }

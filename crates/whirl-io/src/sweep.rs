@@ -456,24 +456,28 @@ pub struct Executed {
     pub results: Vec<CaseResult>,
 }
 
-/// Run the cases of `shard` (`(i, n)`: lines i, i + n, …; None: all) of a
-/// sweep that `store` does not hold yet, in chunks of `chunk` cases (a
-/// line of a continued sweep), writing each chunk as it completes. Runs on
-/// the current rayon pool; `progress(result)` is called per case from the
-/// workers. Interrupted cases (after `cancel`) are not stored.
-#[allow(clippy::too_many_arguments)]
-pub fn execute(
+/// The work of one run into a store ([`plan`]): the cases of a shard in
+/// chunks, less the chunks the store holds already.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Cases of this shard.
+    pub this_shard: usize,
+    /// Of those, already stored (skipped by [`execute`]).
+    pub skipped: usize,
+    /// The chunks still to run.
+    chunks: Vec<Vec<whirl::sweep::Case>>,
+}
+
+/// What a run of the cases of `shard` (`(i, n)`: lines i, i + n, …; None:
+/// all) of a sweep into `store` has to do: its chunks of `chunk` cases (a
+/// line of a continued sweep) that `store` does not hold yet. Known before
+/// anything runs, e.g. to start a progress bar at the stored cases.
+pub fn plan(
     store: &Store,
     sweep: &Sweep,
-    base: &whirl::model::Model,
-    schema: &Schema,
     shard: Option<(usize, usize)>,
     chunk: usize,
-    progress: &(dyn Fn(&CaseResult) + Sync),
-    cancel: Option<&whirl::sweep::Cancel>,
-) -> Result<Executed, StoreError> {
-    use std::collections::BTreeMap;
-    use std::sync::Mutex;
+) -> Result<Plan, StoreError> {
     let done = store.completed()?;
     let chunk = chunk.max(1);
     let mut chunks: Vec<Vec<whirl::sweep::Case>> = Vec::new();
@@ -497,6 +501,30 @@ pub fn execute(
     }
     let this_shard: usize = chunks.iter().map(Vec::len).sum();
     chunks.retain(|ch| !ch.iter().all(|c| done.contains(&c.id)));
+    let to_run: usize = chunks.iter().map(Vec::len).sum();
+    Ok(Plan {
+        this_shard,
+        skipped: this_shard - to_run,
+        chunks,
+    })
+}
+
+/// Run the chunks of `plan` (from [`plan`] on the same store, sweep, shard
+/// and chunk size), writing each chunk as it completes. Runs on the current
+/// rayon pool; `progress(result)` is called per case from the workers.
+/// Interrupted cases (after `cancel`) are not stored.
+pub fn execute(
+    store: &Store,
+    sweep: &Sweep,
+    base: &whirl::model::Model,
+    schema: &Schema,
+    plan: &Plan,
+    progress: &(dyn Fn(&CaseResult) + Sync),
+    cancel: Option<&whirl::sweep::Cancel>,
+) -> Result<Executed, StoreError> {
+    use std::collections::BTreeMap;
+    use std::sync::Mutex;
+    let chunks = &plan.chunks;
     let todo: Vec<whirl::sweep::Case> = chunks.iter().flatten().cloned().collect();
     let chunk_of: BTreeMap<usize, usize> = chunks
         .iter()
@@ -536,8 +564,8 @@ pub fn execute(
         return Err(e);
     }
     Ok(Executed {
-        this_shard,
-        skipped: this_shard - todo.len(),
+        this_shard: plan.this_shard,
+        skipped: plan.skipped,
         results,
     })
 }

@@ -416,14 +416,15 @@ fn sweep<'py>(
                     None => whirl_io::JsonValue::Null,
                 };
                 let store = whirl_io::sweep::Store::open(dir, &man).map_err(|e| e.to_string())?;
+                let plan =
+                    whirl_io::sweep::plan(&store, &sw2, shard, chunk).map_err(|e| e.to_string())?;
                 pool.install(|| {
                     whirl_io::sweep::execute(
                         &store,
                         &sw2,
                         &base,
                         &schema,
-                        shard,
-                        chunk,
+                        &plan,
                         &|_| {},
                         Some(&c2),
                     )

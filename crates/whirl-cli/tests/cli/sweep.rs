@@ -1,6 +1,7 @@
 //! `whirl sweep` / `whirl merge`: determinism over thread counts and
-//! shards, resume after SIGKILL, the Jeffcott rub hysteresis against the
-//! closed form, and bad arguments.
+//! shards, resume after SIGKILL (and what a resumed run reports, its
+//! progress bar on a terminal included), the Jeffcott rub hysteresis
+//! against the closed form, and bad arguments.
 
 use crate::common::{whirl, TempDir};
 use std::path::{Path, PathBuf};
@@ -36,9 +37,9 @@ fn tables(dirs: &[PathBuf]) -> (Bits, Bits, Bits) {
     )
 }
 
-fn sweep(out: &Path, extra: &[&str]) {
-    let o = out.display().to_string();
-    let mut args = vec![
+/// The arguments of the 4 × 3 test sweep into `out`, then `extra`.
+fn sweep_args(out: &Path, extra: &[&str]) -> Vec<String> {
+    [
         "sweep",
         JEFFCOTT,
         "--set",
@@ -50,10 +51,17 @@ fn sweep(out: &Path, extra: &[&str]) {
         "--record-revs",
         "5",
         "--out",
-        &o,
-        "--quiet",
-    ];
-    args.extend_from_slice(extra);
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .chain(extra.iter().map(|s| s.to_string()))
+    .collect()
+}
+
+fn sweep(out: &Path, extra: &[&str]) {
+    let mut args = sweep_args(out, extra);
+    args.push("--quiet".into());
     whirl(&args).expect_ok();
 }
 
@@ -184,6 +192,104 @@ fn a_killed_sweep_resumes_without_lost_or_duplicated_rows() {
     assert_eq!(
         tables(std::slice::from_ref(&full)),
         tables(std::slice::from_ref(&cut))
+    );
+}
+
+#[test]
+fn a_resumed_sweep_reports_the_stored_cases_and_runs_only_the_rest() {
+    let dir = TempDir::new("sweep_resume_counts");
+    let out = dir.join("r");
+    sweep(&out, &["--chunk", "4"]);
+    let whole = tables(std::slice::from_ref(&out));
+    // lose the middle chunk (cases 4–7), as a kill before it was stored would
+    std::fs::remove_file(out.join("results").join("part-00000004.parquet")).unwrap();
+    let r = whirl(sweep_args(&out, &["--chunk", "4"]));
+    let line = r.expect_ok();
+    assert!(
+        line.contains(": 12 cases (8 already stored), ran 4 in "),
+        "{line}"
+    );
+    assert!(line.contains("4 completed"), "{line}");
+    assert_eq!(tables(std::slice::from_ref(&out)), whole);
+    let run = crate::common::read_json(&out.join("run.json"));
+    assert_eq!(
+        (
+            &run["this_shard"],
+            &run["skipped_already_stored"],
+            &run["ran"]
+        ),
+        (&12.into(), &8.into(), &4.into())
+    );
+    // a shard counts its own cases: lines 1, 4, 7, 10 of the 12
+    let s = dir.join("s1");
+    sweep(&s, &["--shard", "1/3"]);
+    let r = whirl(sweep_args(&s, &["--shard", "1/3"]));
+    let line = r.expect_ok();
+    assert!(
+        line.contains(": 12 cases, 4 in shard 1/3 (4 already stored), ran 0 in "),
+        "{line}"
+    );
+}
+
+/// The frames `P/L cases` drawn by the progress bar in a terminal's output.
+fn bar_frames(text: &str) -> Vec<(u64, u64)> {
+    let mut frames = Vec::new();
+    for (at, _) in text.match_indices(" cases") {
+        let head = &text[..at];
+        let start = head
+            .rfind(|c: char| !(c.is_ascii_digit() || c == '/'))
+            .map_or(0, |i| i + 1);
+        if let Some((p, l)) = head[start..].split_once('/') {
+            if let (Ok(p), Ok(l)) = (p.parse(), l.parse()) {
+                frames.push((p, l));
+            }
+        }
+    }
+    frames
+}
+
+#[test]
+fn on_a_terminal_a_resumed_sweep_bar_starts_at_the_stored_cases() {
+    // indicatif draws only on a terminal: run the binary under util-linux
+    // `script`, which gives it a pseudo-terminal and copies what it draws
+    let script = std::process::Command::new("script")
+        .arg("--version")
+        .output();
+    if !script.is_ok_and(|o| o.status.success()) {
+        eprintln!("skipped: no util-linux `script` to provide a terminal");
+        return;
+    }
+    let dir = TempDir::new("sweep_resume_bar");
+    let out = dir.join("r");
+    sweep(&out, &["--chunk", "4"]);
+    std::fs::remove_file(out.join("results").join("part-00000004.parquet")).unwrap();
+    let quote = |s: &str| format!("'{}'", s.replace('\'', r"'\''"));
+    let cmd: Vec<String> = [env!("CARGO_BIN_EXE_whirl").to_string()]
+        .into_iter()
+        .chain(sweep_args(&out, &["--chunk", "4", "--threads", "1"]))
+        .map(|a| quote(&a))
+        .collect();
+    let o = std::process::Command::new("script")
+        .args(["-q", "-e", "-c", &cmd.join(" "), "/dev/null"])
+        .current_dir(crate::common::workspace_root())
+        .env("TERM", "xterm")
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}");
+    assert!(
+        text.contains("12 cases (8 already stored), ran 4"),
+        "{text}"
+    );
+    let frames = bar_frames(&text);
+    // the first frame is drawn before any case runs: 8 of 12 done
+    assert_eq!(frames.first(), Some(&(8, 12)), "{text:?}");
+    assert!(
+        frames
+            .iter()
+            .all(|&(p, l)| l == 12 && (8..=12).contains(&p)),
+        "{frames:?}"
     );
 }
 
