@@ -7,6 +7,7 @@ mod conventions;
 mod elements;
 mod input_errors;
 mod jeffcott;
+mod lumped;
 mod modal_fast_path;
 mod timoshenko;
 mod transient;

@@ -9,6 +9,7 @@
 //! a pure function of its arguments and the committed state, so that Newton
 //! iterations and rejected steps are safe.
 
+pub mod absorber;
 pub mod contact;
 pub mod looseness;
 pub mod radial;
@@ -93,6 +94,18 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
     }
     /// Values of the switching functions at a state.
     fn switches(&self, _s: &ElementState<'_>, _out: &mut [f64]) {}
+    /// Whether the element adds inertia that varies with time or state, a
+    /// local mass matrix M_e(t, q) ([`mass`](Self::mass)): the explicit
+    /// integrators then solve (M + P M_e Pᵀ) q̈ = f by a low-rank update of
+    /// the constant M's factorization (models without such elements keep
+    /// the plain path). Default: none.
+    fn has_mass(&self) -> bool {
+        false
+    }
+    /// The varying part of the element's mass matrix at a state (row-major
+    /// m×m, symmetric, arrives zeroed); its constant part belongs in the
+    /// structure's M. Its inertia force −M_e q̈ is booked as element work.
+    fn mass(&self, _s: &ElementState<'_>, _m: &mut [f64]) {}
     /// Largest stiffness the element can add (N/m), for step-size advice.
     fn max_stiffness(&self) -> f64 {
         0.0

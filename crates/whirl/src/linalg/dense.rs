@@ -63,3 +63,59 @@ pub fn real_eigen(a: &Mat<f64>) -> Result<(Vec<C64>, Mat<C64>), DenseError> {
 pub fn real_eigenvalues(a: &Mat<f64>) -> Result<Vec<C64>, DenseError> {
     a.eigenvalues().map_err(|_| DenseError::NoConvergence)
 }
+
+/// Solve the p×p system A x = b in place (A row-major, destroyed; b becomes
+/// x) by Gaussian elimination with partial pivoting. For the handful of
+/// DOFs of a low-rank mass update inside a right-hand-side evaluation: a
+/// dense factorization object would allocate on every call. A zero pivot
+/// leaves the remaining unknowns at 0 (the caller's system is I + M_l G,
+/// regular whenever M + P M_l Pᵀ is).
+pub fn solve_small(a: &mut [f64], b: &mut [f64], p: usize) {
+    for c in 0..p {
+        let piv = (c..p)
+            .max_by(|&i, &j| a[i * p + c].abs().total_cmp(&a[j * p + c].abs()))
+            .unwrap_or(c);
+        if a[piv * p + c] == 0.0 {
+            continue;
+        }
+        if piv != c {
+            for k in 0..p {
+                a.swap(c * p + k, piv * p + k);
+            }
+            b.swap(c, piv);
+        }
+        let d = a[c * p + c];
+        for r in c + 1..p {
+            let l = a[r * p + c] / d;
+            if l != 0.0 {
+                for k in c..p {
+                    a[r * p + k] -= l * a[c * p + k];
+                }
+                b[r] -= l * b[c];
+            }
+        }
+    }
+    for c in (0..p).rev() {
+        let d = a[c * p + c];
+        let s: f64 = (c + 1..p).map(|k| a[c * p + k] * b[k]).sum();
+        b[c] = if d == 0.0 { 0.0 } else { (b[c] - s) / d };
+    }
+}
+
+#[cfg(test)]
+mod small_tests {
+    #[test]
+    fn solve_small_matches_a_known_solution_with_pivoting() {
+        // x = (1, −2, 3) for a matrix whose first pivot is 0
+        let a0 = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 4.0, -1.0, 2.0];
+        let x = [1.0, -2.0, 3.0];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a0[i * 3 + j] * x[j]).sum())
+            .collect();
+        let mut a = a0.to_vec();
+        super::solve_small(&mut a, &mut b, 3);
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14);
+        }
+    }
+}

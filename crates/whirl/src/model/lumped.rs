@@ -161,3 +161,34 @@ pub struct Looseness {
 fn yes() -> bool {
     true
 }
+
+/// `[[absorber]]`: the nonlinear vibration absorber of paper 002 §2.3 — a
+/// mass sliding along a rod fixed in a spinning disc body, on a cubic
+/// spring `stiffness`·δ³ and a damper, its centre `offset` (r0) + δ from
+/// the disc centre. δ is the `[[dof]]` named by `dof`; the absorber adds
+/// its mass to the disc's y, z and to δ, and the time-varying coupling
+/// (docs/model-file.md has the derivation).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AbsorberSpec {
+    /// Name for outputs.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The disc: a `[[body]]` spinning at the reference speed.
+    pub body: String,
+    /// Label of the slide DOF δ (a `[[dof]]`).
+    pub dof: String,
+    /// Absorber mass m_N, kg.
+    pub mass: f64,
+    /// Cubic stiffness k_N, N/m³ (force k_N·δ³).
+    pub stiffness: f64,
+    /// Damping c_N, N·s/m.
+    #[serde(default)]
+    pub damping: f64,
+    /// Initial offset r0 of the absorber centre from the disc centre, m.
+    #[serde(default)]
+    pub offset: f64,
+    /// Direction of the rod at spin angle 0, degrees from +y towards +z.
+    #[serde(default)]
+    pub angle_deg: f64,
+}

@@ -20,7 +20,7 @@ mod validate;
 mod validate_lumped;
 
 pub use contact::{ContactSpec, FrictionModel, GapZone, GeometryKind, LawKind, Stop};
-pub use lumped::{Looseness, MatrixBlock, RadialSpring, ScalarDof, ShaftData};
+pub use lumped::{AbsorberSpec, Looseness, MatrixBlock, RadialSpring, ScalarDof, ShaftData};
 pub use run::{
     Direction, Excitation, ExcitationKind, Initial, Method, ProbeSpec, Quantity, Ramp, Solver,
     Speed, SpeedTable, StartState,
@@ -75,6 +75,9 @@ pub struct Model {
     /// Loose supports (piecewise-linear stiffness and damping).
     #[serde(default, rename = "looseness")]
     pub looseness: Vec<Looseness>,
+    /// Nonlinear vibration absorbers on spinning disc bodies.
+    #[serde(default, rename = "absorber")]
+    pub absorbers: Vec<AbsorberSpec>,
     /// Unbalances (mass × eccentricity at a node).
     #[serde(default, rename = "unbalance")]
     pub unbalances: Vec<Unbalance>,

@@ -284,7 +284,7 @@ pub struct ProbeSpec {
     #[serde(default)]
     pub contact: Option<String>,
     /// Contact output: `normal_force`, `tangential_force`, `penetration`,
-    /// `in_contact`, `friction_torque` (quantity `contact`).
+    /// `in_contact`, `friction_torque`, `contact_angle` (quantity `contact`).
     #[serde(default)]
     pub output: Option<String>,
 }

@@ -861,12 +861,13 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
                     format!("no contact named `{c}`"),
                 ));
             }
-            const OUTPUTS: [&str; 5] = [
+            const OUTPUTS: [&str; 6] = [
                 "normal_force",
                 "tangential_force",
                 "penetration",
                 "in_contact",
                 "friction_torque",
+                "contact_angle",
             ];
             match &p.output {
                 Some(o) if OUTPUTS.contains(&o.as_str()) => {}

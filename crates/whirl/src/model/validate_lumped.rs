@@ -223,5 +223,47 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
         non_negative(&format!("{f}.locked_stiffness"), l.locked_stiffness)?;
         non_negative(&format!("{f}.locked_damping"), l.locked_damping)?;
     }
+    for (i, a) in m.absorbers.iter().enumerate() {
+        let f = format!("absorber[{i}]");
+        if !m.bodies.iter().any(|b| b.name == a.body) {
+            return Err(err(
+                format!("{f}.body"),
+                format!("no body named `{}` (the absorber's disc)", a.body),
+            ));
+        }
+        if !m.scalar_dofs.iter().any(|d| d.name == a.dof) {
+            return Err(err(
+                format!("{f}.dof"),
+                format!("no [[dof]] named `{}` (the absorber's slide δ)", a.dof),
+            ));
+        }
+        if m.absorbers[..i].iter().any(|o| o.dof == a.dof) {
+            return Err(err(
+                format!("{f}.dof"),
+                format!("the slide `{}` belongs to an earlier absorber", a.dof),
+            ));
+        }
+        positive(&format!("{f}.mass"), a.mass)?;
+        non_negative(&format!("{f}.stiffness"), a.stiffness)?;
+        non_negative(&format!("{f}.damping"), a.damping)?;
+        non_negative(&format!("{f}.offset"), a.offset)?;
+        finite(&format!("{f}.angle_deg"), a.angle_deg)?;
+        if let Some(s) = &m.solver {
+            if s.method != super::Method::Rk4 && s.method != super::Method::Dopri5 {
+                return Err(err(
+                    "solver.method",
+                    "the absorber's mass turns with the disc (a time-varying mass matrix): it needs an explicit method, \"dopri5\" or \"rk4\" (paper 002 integrates with Runge–Kutta)",
+                ));
+            }
+        }
+        if let Some(sp) = &m.speed {
+            if sp.constant_rpm().is_none() {
+                return Err(err(
+                    "speed",
+                    "an absorber model runs at constant speed (`rpm` or `rad_s`): its equations here leave out the run-up term m·ρ·Ω̇",
+                ));
+            }
+        }
+    }
     Ok(())
 }

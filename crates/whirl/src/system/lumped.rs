@@ -91,6 +91,23 @@ pub(super) fn assemble(
             put(r, x, -1.0);
         }
     }
+    for (i, a) in model.absorbers.iter().enumerate() {
+        let f = format!("absorber[{i}]");
+        let bi = model
+            .bodies
+            .iter()
+            .position(|b| b.name == a.body)
+            .ok_or_else(|| missing(format!("{f}.body")))?;
+        let slide = dofs
+            .find(&a.dof)
+            .ok_or_else(|| missing(format!("{f}.dof")))?;
+        // the constant diagonal of the absorber's mass (the coupling turns
+        // with the disc: forces::absorber)
+        for d in [dofs.body_dof(bi, 0), dofs.body_dof(bi, 1), slide] {
+            m.add(d, d, a.mass);
+        }
+        mass += a.mass;
+    }
     Ok(mass)
 }
 

@@ -4,6 +4,7 @@
 //! the table; the integration tests assert that every row passes;
 //! `docs/validation.md` lists them with their sources.
 
+mod absorber;
 pub mod contact;
 mod paper001;
 mod paper002;
@@ -122,6 +123,7 @@ pub fn cases() -> Vec<Case> {
     c.extend(contact::cases());
     c.extend(paper001::cases());
     c.extend(paper002::cases());
+    c.extend(absorber::cases());
     c
 }
 

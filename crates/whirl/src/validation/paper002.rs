@@ -5,6 +5,10 @@
 //! vertical (z) displacement of the disc after the transient — through the
 //! same sweep path as `whirl sweep` (discard 250 revolutions, record 50).
 //!
+//! With the nonlinear vibration absorber (§4.2) the same sweeps compare the
+//! resonant peaks with and without it, and single runs at 152 and 143 rad/s
+//! check where the eight blades touch the casing (§3, Figs. 8–9).
+//!
 //! The paper sweeps 100–300 rad/s in 1 rad/s steps; the cases here sweep
 //! 140–175 rad/s, which holds the one resonance of every variant (the full
 //! sweep is `examples/rotor_casing_nes/README.md`'s command, and its peaks
@@ -15,6 +19,7 @@
 
 use super::{Case, Criterion, Row};
 use crate::model::Model;
+use crate::solve::transient::setup::TransientRun;
 use crate::sweep::{self, Param, Revolutions, Sweep};
 
 pub(super) fn cases() -> Vec<Case> {
@@ -30,6 +35,18 @@ pub(super) fn cases() -> Vec<Case> {
             description: "paper 002 with the cubic shaft stiffness k_α (eq. 22): the hardening shaft moves the resonance up and caps the peak",
             source: "paper 002, §3 and Fig. 6(a): resonance 160 rad/s (±2), peak 4.53 mm (±5 %)",
             run: cubic,
+        },
+        Case {
+            name: "paper002_absorber",
+            description: "paper 002 §4.2 with the nonlinear vibration absorber (η_m = 3, η_k = 2, β = π), loose pedestal, no rub: resonant disc and pedestal peaks (130–170 rad/s) and the disc amplitude at 250 rad/s, with and without the absorber",
+            source: "paper 002, §4.2, Figs. 11 and 13: the resonant peak reduced by 49 % (±5 points), the pedestal's peak at most 45 % of the no-absorber value (±5 points), at 250 rad/s the disc amplitude 0.28 → 0.03 mm (±15 %)",
+            run: absorber,
+        },
+        Case {
+            name: "paper002_rub",
+            description: "paper 002 §3 blade–casing rub (8 blades, gap 5 mm reduced by 3 mm around 45° ± 10°, tapering to ±20°), steady state (revolutions 250–300): where and how hard the blades touch, without and with the loose pedestal, at 152 and 143 rad/s",
+            source: "paper 002, §3, Figs. 8–9: at 152 rad/s partial rub only at the non-uniform gap; with looseness contact in more zones and a larger impact force; at 143 rad/s no rub without looseness, slight rub in the non-uniform gap with it",
+            run: rub,
         },
         Case {
             name: "paper002_pedestal_looseness",
@@ -52,10 +69,17 @@ fn example_model(name: &str) -> Result<Model, String> {
 /// (speed rad/s, largest |disc z| m) at every speed of `from..=to` (1 rad/s),
 /// each from rest, after 250 revolutions, over the next 50.
 pub(crate) fn response(file: &str, from: f64, to: f64) -> Result<Vec<(f64, f64)>, String> {
-    let model = example_model(file)?;
     let n = (to - from).round() as usize + 1;
+    let curve = columns(file, &format!("{from}:{to}:{n}"), &["disc.z.peak"])?;
+    Ok(curve.into_iter().map(|(w, v)| (w, v[0])).collect())
+}
+
+/// (speed rad/s, the `cols` values) of a sweep of `speed.rad_s` over `speeds`
+/// (the CLI's `--set` syntax), each from rest, 250 + 50 revolutions.
+fn columns(file: &str, speeds: &str, cols: &[&str]) -> Result<Vec<(f64, Vec<f64>)>, String> {
+    let model = example_model(file)?;
     let sw = Sweep {
-        params: vec![Param::parse(&format!("speed.rad_s={from}:{to}:{n}"))?],
+        params: vec![Param::parse(&format!("speed.rad_s={speeds}"))?],
         mode: sweep::Mode::Independent,
         revolutions: Some(Revolutions {
             discard: 250.0,
@@ -66,11 +90,16 @@ pub(crate) fn response(file: &str, from: f64, to: f64) -> Result<Vec<(f64, f64)>
         keep_series: false,
     };
     let schema = sweep::schema(&model).map_err(|e| e.to_string())?;
-    let col = schema
-        .numbers
+    let idx = cols
         .iter()
-        .position(|c| c == "disc.z.peak")
-        .ok_or("no disc.z.peak column")?;
+        .map(|c| {
+            schema
+                .numbers
+                .iter()
+                .position(|x| x == c)
+                .ok_or(format!("no {c} column"))
+        })
+        .collect::<Result<Vec<usize>, String>>()?;
     let results = sweep::run(&sw, &model, &schema, &sw.cases(), &|_| {}, None);
     results
         .iter()
@@ -81,9 +110,58 @@ pub(crate) fn response(file: &str, from: f64, to: f64) -> Result<Vec<(f64, f64)>
                     r.case.values[0], r.status, r.error
                 ));
             }
-            Ok((r.case.values[0], r.values.numbers[col]))
+            Ok((
+                r.case.values[0],
+                idx.iter().map(|&k| r.values.numbers[k]).collect(),
+            ))
         })
         .collect()
+}
+
+fn absorber() -> Result<Vec<Row>, String> {
+    const CASE: &str = "paper002_absorber";
+    let cols = ["disc.z.peak", "pedestal.peak"];
+    // the resonance region (the absorber moves it from 152 to 145 rad/s) and 250 rad/s
+    let speeds = "130:170:41";
+    let without = columns("looseness.toml", speeds, &cols)?;
+    let with = columns("absorber.toml", speeds, &cols)?;
+    let top = |c: &[(f64, Vec<f64>)], k: usize| c.iter().map(|(_, v)| v[k]).fold(0.0, f64::max);
+    let far0 = columns("looseness.toml", "250", &cols)?[0].1[0];
+    let far1 = columns("absorber.toml", "250", &cols)?[0].1[0];
+    Ok(vec![
+        Row::new(
+            CASE,
+            "reduction of the resonant disc peak, % (loose pedestal, no rub)",
+            49.0,
+            100.0 * (1.0 - top(&with, 0) / top(&without, 0)),
+            5.0,
+            Criterion::Absolute,
+        ),
+        Row::new(
+            CASE,
+            "pedestal peak with / without the absorber, %",
+            45.0,
+            100.0 * top(&with, 1) / top(&without, 1),
+            5.0,
+            Criterion::Absolute,
+        ),
+        Row::new(
+            CASE,
+            "disc amplitude at 250 rad/s without the absorber, mm",
+            0.28,
+            far0 * 1e3,
+            0.15,
+            Criterion::Relative,
+        ),
+        Row::new(
+            CASE,
+            "disc amplitude at 250 rad/s with the absorber, mm",
+            0.03,
+            far1 * 1e3,
+            0.15,
+            Criterion::Relative,
+        ),
+    ])
 }
 
 /// The speed and value of the largest response.
@@ -149,6 +227,155 @@ fn loose() -> Result<Vec<Row>, String> {
             a * 1e3,
             0.05,
             Criterion::Relative,
+        ),
+    ])
+}
+
+/// Steady-state blade contact of `file` at `w` rad/s: (contact fraction,
+/// largest normal force N, fraction of the in-contact samples whose
+/// contact angle is outside the reduced-gap zone's ±range, 25°–65°).
+fn blade_contact(file: &str, w: f64) -> Result<Contact, String> {
+    use crate::model::{ProbeSpec, Quantity};
+    let mut m = example_model(file)?;
+    let rev = std::f64::consts::TAU / w;
+    m.speed = Some(crate::model::Speed {
+        rad_s: Some(w),
+        ..Default::default()
+    });
+    let s = m.solver.as_mut().ok_or("no [solver]")?;
+    s.t_end = 300.0 * rev;
+    s.record_from = 250.0 * rev;
+    s.output_dt = Some(rev / 400.0);
+    m.probes = ["normal_force", "contact_angle"]
+        .iter()
+        .map(|o| ProbeSpec {
+            quantity: Quantity::Contact,
+            contact: Some("blades".into()),
+            output: Some((*o).into()),
+            ..ProbeSpec::default()
+        })
+        .collect();
+    let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
+    let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+    let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+    let stats = r.contact_stats.first().ok_or("no contact statistics")?;
+    let (force, angle) = (&r.channels[0].1, &r.channels[1].1);
+    let touching: Vec<f64> = force
+        .iter()
+        .zip(angle)
+        .filter(|(f, _)| **f > 0.0)
+        .map(|(_, a)| *a)
+        .collect();
+    let outside = touching
+        .iter()
+        .filter(|a| !(25.0..=65.0).contains(*a))
+        .count();
+    let share = |k: usize| {
+        if touching.is_empty() {
+            0.0
+        } else {
+            k as f64 / touching.len() as f64
+        }
+    };
+    // segment 2 of eq. 2: the taper, γ/2 < |θ − φ| < γ
+    let taper = touching
+        .iter()
+        .filter(|a| (10.0..20.0).contains(&(*a - 45.0).abs()))
+        .count();
+    Ok(Contact {
+        fraction: stats.fraction(),
+        max_normal: stats.max_normal,
+        outside: share(outside),
+        taper: share(taper),
+    })
+}
+
+/// Steady-state blade contact: contact fraction, largest normal force (N),
+/// shares of the in-contact samples outside the reduced-gap zone and in its
+/// taper (segment 2 of eq. 2).
+struct Contact {
+    fraction: f64,
+    max_normal: f64,
+    outside: f64,
+    taper: f64,
+}
+
+fn rub() -> Result<Vec<Row>, String> {
+    const CASE: &str = "paper002_rub";
+    let lock = blade_contact("rub.toml", 152.0)?;
+    let loose = blade_contact("looseness_rub.toml", 152.0)?;
+    let lock143 = blade_contact("rub.toml", 143.0)?;
+    let loose143 = blade_contact("looseness_rub.toml", 143.0)?;
+    let row = |q: &str, expected: f64, computed: f64, c: Criterion| {
+        Row::new(CASE, q, expected, computed, 0.0, c)
+    };
+    use Criterion::{Above, Absolute, Report};
+    Ok(vec![
+        row(
+            "152 rad/s, locked: contact fraction (rub)",
+            0.0,
+            lock.fraction,
+            Above,
+        ),
+        row(
+            "152 rad/s, locked: share of contact outside the reduced-gap zone",
+            0.0,
+            lock.outside,
+            Absolute,
+        ),
+        row(
+            "152 rad/s, loose: share of contact outside the reduced-gap zone",
+            0.0,
+            loose.outside,
+            Absolute,
+        ),
+        row(
+            "152 rad/s, locked: share of contact in the zone's taper (segment 2)",
+            0.0,
+            lock.taper,
+            Report,
+        ),
+        row(
+            "152 rad/s, loose: share of contact in the taper (segment 2), above locked",
+            lock.taper,
+            loose.taper,
+            Above,
+        ),
+        row(
+            "152 rad/s: largest impact force, loose (N) above locked",
+            lock.max_normal,
+            loose.max_normal,
+            Above,
+        ),
+        row(
+            "152 rad/s: contact fraction, loose above locked",
+            lock.fraction,
+            loose.fraction,
+            Above,
+        ),
+        row(
+            "143 rad/s, locked: contact fraction (no rub)",
+            0.0,
+            lock143.fraction,
+            Absolute,
+        ),
+        row(
+            "143 rad/s, loose: contact fraction (slight rub)",
+            0.0,
+            loose143.fraction,
+            Above,
+        ),
+        row(
+            "143 rad/s, loose: share of contact outside the reduced-gap zone",
+            0.0,
+            loose143.outside,
+            Absolute,
+        ),
+        row(
+            "143 rad/s, loose: largest impact force, N",
+            0.0,
+            loose143.max_normal,
+            Report,
         ),
     ])
 }

@@ -747,6 +747,7 @@ impl ForceElement for Contact {
             "penetration",
             "in_contact",
             "friction_torque",
+            "contact_angle",
         ]
         .iter()
         .map(|o| format!("{}.{o}", self.name))
@@ -755,14 +756,20 @@ impl ForceElement for Contact {
 
     /// Normal force N (sum over points), tangential (friction) force T
     /// (sum), largest penetration (negative: the smallest gap), contact
-    /// flag (1/0), friction torque on the rotor's spin (N·m).
+    /// flag (1/0), friction torque on the rotor's spin (N·m), and the
+    /// direction of the deepest point's normal (degrees in [0, 360) from +y
+    /// towards +z: where the rotor touches, or comes closest).
     fn outputs(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let d = self.relative(s.q);
         let dd = self.relative_rate(s.v);
         let (mut nsum, mut tsum, mut torque) = (0.0, 0.0, 0.0);
         let mut pen = f64::NEG_INFINITY;
+        let mut normal = [1.0, 0.0];
         for i in 0..self.geometry.points() {
             let geom = self.geom(i, d, s.phi);
+            if geom.0 > pen {
+                normal = geom.1;
+            }
             pen = pen.max(geom.0);
             if let Some((p, _)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) {
                 nsum += p.normal;
@@ -775,6 +782,7 @@ impl ForceElement for Contact {
         out[2] = pen;
         out[3] = if nsum > 0.0 { 1.0 } else { 0.0 };
         out[4] = torque;
+        out[5] = normal[1].atan2(normal[0]).to_degrees().rem_euclid(360.0);
     }
 
     fn n_switches(&self) -> usize {

@@ -18,8 +18,10 @@
 //! Written here because the integrator must call the force elements and
 //! their switching functions on the structural first-order form and report
 //! the events; error control is the standard mixed absolute/relative RMS
-//! norm with the usual step-size controller (factor 0.9·err^(−1/5), limited
-//! to [0.2, 5]).
+//! norm with the PI step-size controller of Hairer's DOPRI5 code
+//! (factor 0.9·err^(−0.17)·err_prev^(0.04), limited to [0.2, 10], no growth
+//! right after a rejection): on oscillating rotor responses it rejects far
+//! fewer steps than the plain err^(−1/5) rule.
 
 use super::rk4::{commit_element, Powers, Rhs};
 use super::{
@@ -315,6 +317,9 @@ pub fn dopri5(
     let mut next_break = 0usize;
     let mut t = 0.0;
     let mut h = o.h0.min(o.h_max);
+    // PI control (Hairer, Nørsett & Wanner, §IV.2; DOPRI5's β = 0.04)
+    let mut err_prev: f64 = 1e-4;
+    let mut rejected_last = false;
     let (mut steps, mut rejected) = (0usize, 0usize);
     let mut events = Vec::new();
     let capacity = o.output_dt.map_or(1024, |d| {
@@ -365,7 +370,8 @@ pub fn dopri5(
         let err = step(&mut rhs, elements, &mut st, t, hh, &u, &v, &a, o);
         if !err.is_finite() || err > 1.0 {
             rejected += 1;
-            h = hh * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+            h = hh * (0.9 * err.powf(-0.17)).clamp(0.2, 1.0);
+            rejected_last = true;
             if h.is_nan() || h <= 1e-14 * t.max(1e-9) {
                 status = RunStatus::Diverged;
                 diagnosis = Some(diagnose(
@@ -505,8 +511,12 @@ pub fn dopri5(
             rec.push(t, 0.0, &u, &v, &a, sp(t), elements);
         }
         if crossing.is_none() {
-            h = (hh * (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0)).min(o.h_max);
+            let e = err.max(1e-10);
+            let grow = (0.9 * e.powf(-0.17) * err_prev.powf(0.04)).clamp(0.2, 10.0);
+            h = (hh * if rejected_last { grow.min(1.0) } else { grow }).min(o.h_max);
+            err_prev = e.max(1e-4);
         }
+        rejected_last = false;
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
     let (times, channels, contact_stats) = rec.finish();

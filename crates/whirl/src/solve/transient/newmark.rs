@@ -393,6 +393,12 @@ pub fn newmark(
         });
     }
     check_elements(elements, n)?;
+    if let Some(e) = elements.iter().find(|e| e.has_mass()) {
+        return Err(SolveError::Argument {
+            name: e.name().into(),
+            reason: "an element with a time-varying mass (the absorber) needs an explicit method, dopri5 or rk4".into(),
+        });
+    }
     loads.check(n)?;
     let speed = &opts.speed;
     let a0 = 1.0 / (beta * h * h);

@@ -68,6 +68,133 @@ pub(super) struct Rhs<'a> {
     s: Vec<f64>,
     tmp: Vec<f64>,
     el: ElementScratch,
+    /// The low-rank update for elements with a varying mass (None: none).
+    mass: Option<MassUpdate>,
+}
+
+/// Elements with a varying mass M_e(t, q) on a few DOFs P: the explicit
+/// acceleration solves (M + P M_l Pᵀ) a = r with M's factorization and the
+/// Woodbury identity, a = a₀ − B (I + M_l G)⁻¹ M_l Pᵀa₀, a₀ = M⁻¹r,
+/// B = M⁻¹P and G = PᵀM⁻¹P computed once (valid for any M_l, singular or
+/// not, while M + P M_l Pᵀ is regular). p = |P| is a handful of DOFs, so an
+/// evaluation adds a p×p solve and p axpys — nothing for other models.
+struct MassUpdate {
+    /// Global DOFs P.
+    dofs: Vec<usize>,
+    /// Per mass element: its index and the position in `dofs` of each local DOF.
+    elements: Vec<(usize, Vec<usize>)>,
+    /// B = M⁻¹P, column j in global order.
+    b: Vec<Vec<f64>>,
+    /// G = PᵀM⁻¹P, row-major p×p.
+    g: Vec<f64>,
+    /// Work: M_l (p×p), the system matrix (p×p), the right side and the
+    /// local mass of one element.
+    ml: Vec<f64>,
+    sys: Vec<f64>,
+    y: Vec<f64>,
+    local: Vec<f64>,
+}
+
+impl MassUpdate {
+    fn new(
+        elements: &[Box<dyn ForceElement>],
+        n: usize,
+        solve: &mut dyn FnMut(&mut [f64]),
+    ) -> Option<MassUpdate> {
+        let mut dofs: Vec<usize> = Vec::new();
+        let mut list = Vec::new();
+        for (e, el) in elements.iter().enumerate().filter(|(_, el)| el.has_mass()) {
+            let pos = el
+                .dofs()
+                .iter()
+                .map(|&d| match dofs.iter().position(|&x| x == d) {
+                    Some(k) => k,
+                    None => {
+                        dofs.push(d);
+                        dofs.len() - 1
+                    }
+                })
+                .collect();
+            list.push((e, pos));
+        }
+        if list.is_empty() {
+            return None;
+        }
+        let p = dofs.len();
+        let mut b = Vec::with_capacity(p);
+        for &d in &dofs {
+            let mut col = vec![0.0; n];
+            col[d] = 1.0;
+            solve(&mut col);
+            b.push(col);
+        }
+        let mut g = vec![0.0; p * p];
+        for i in 0..p {
+            for j in 0..p {
+                g[i * p + j] = b[j][dofs[i]];
+            }
+        }
+        let largest = elements.iter().map(|e| e.dofs().len()).max().unwrap_or(0);
+        Some(MassUpdate {
+            dofs,
+            elements: list,
+            b,
+            g,
+            ml: vec![0.0; p * p],
+            sys: vec![0.0; p * p],
+            y: vec![0.0; p],
+            local: vec![0.0; largest * largest],
+        })
+    }
+
+    /// Correct a = M⁻¹r in place for the elements' mass at this state;
+    /// returns the power of their inertia −vᵀ P M_l Pᵀ a.
+    fn apply(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        scratch: &ElementScratch,
+        (t, phi, w): (f64, f64, f64),
+        v: &[f64],
+        a: &mut [f64],
+    ) -> f64 {
+        let p = self.dofs.len();
+        self.ml.iter_mut().for_each(|x| *x = 0.0);
+        for (e, pos) in &self.elements {
+            let k = pos.len();
+            let local = &mut self.local[..k * k];
+            local.iter_mut().for_each(|x| *x = 0.0);
+            elements[*e].mass(&scratch.state(*e, t, phi, w), local);
+            for (i, &pi) in pos.iter().enumerate() {
+                for (j, &pj) in pos.iter().enumerate() {
+                    self.ml[pi * p + pj] += local[i * k + j];
+                }
+            }
+        }
+        // (I + M_l G) y = M_l Pᵀa₀
+        for i in 0..p {
+            self.y[i] = (0..p).map(|j| self.ml[i * p + j] * a[self.dofs[j]]).sum();
+            for j in 0..p {
+                let mg: f64 = (0..p).map(|k| self.ml[i * p + k] * self.g[k * p + j]).sum();
+                self.sys[i * p + j] = mg + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        crate::linalg::dense::solve_small(&mut self.sys, &mut self.y, p);
+        for (j, col) in self.b.iter().enumerate() {
+            let yj = self.y[j];
+            if yj != 0.0 {
+                for (ai, bi) in a.iter_mut().zip(col) {
+                    *ai -= bi * yj;
+                }
+            }
+        }
+        // inertia power of the varying mass
+        let mut power = 0.0;
+        for i in 0..p {
+            let mi: f64 = (0..p).map(|j| self.ml[i * p + j] * a[self.dofs[j]]).sum();
+            power -= v[self.dofs[i]] * mi;
+        }
+        power
+    }
 }
 
 /// Powers at one stage: (load, elements, dissipation, circulatory), W.
@@ -100,14 +227,19 @@ impl Rhs<'_> {
                 p_el += self.el.f[e][l] * v[dof];
             }
         }
-        self.d.matvec_add(-1.0, v, &mut self.r);
+        // D v once: its part in the balance, and vᵀDv = vᵀCv (G is skew:
+        // vᵀGv = 0) is the dissipated power
+        self.tmp.iter_mut().for_each(|x| *x = 0.0);
+        self.d.matvec_add(1.0, v, &mut self.tmp);
+        let mut p_diss = 0.0;
+        for ((r, dv), vi) in self.r.iter_mut().zip(&self.tmp).zip(v) {
+            *r -= dv;
+            p_diss += dv * vi;
+        }
         if w != self.w_ref {
             self.sys.g.matvec_add(self.w_ref - w, v, &mut self.r);
         }
         self.sys.k.matvec_add(-1.0, u, &mut self.r);
-        self.tmp.iter_mut().for_each(|x| *x = 0.0);
-        self.sys.c.matvec_add(1.0, v, &mut self.tmp);
-        let p_diss: f64 = self.tmp.iter().zip(v).map(|(a, b)| a * b).sum();
         let p_circ = if self.k_skew.entries.is_empty() {
             0.0
         } else {
@@ -118,6 +250,9 @@ impl Rhs<'_> {
         self.pencil.layout.to_solver(&self.r, &mut self.s);
         self.mlu.solve_in_place(&mut self.s);
         self.pencil.layout.from_solver(&self.s, &mut a[..n]);
+        if let Some(mu) = self.mass.as_mut() {
+            p_el += mu.apply(elements, &self.el, (t, phi, w), v, &mut a[..n]);
+        }
         [p_load, p_el, p_diss, p_circ]
     }
 }
@@ -143,7 +278,14 @@ impl<'a> Rhs<'a> {
             hint: "every DOF needs mass".into(),
         })?;
         let (k_sym, k_skew) = sys.k.sym_skew();
+        let mut s = vec![0.0; n];
+        let mass = MassUpdate::new(elements, n, &mut |col: &mut [f64]| {
+            pencil.layout.to_solver(col, &mut s);
+            mlu.solve_in_place(&mut s);
+            pencil.layout.from_solver(&s, col);
+        });
         let rhs = Rhs {
+            mass,
             sys,
             d: Sparse::combine(1.0, &sys.c, w, &sys.g),
             k_skew,

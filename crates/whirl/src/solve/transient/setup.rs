@@ -46,6 +46,7 @@ pub struct TransientRun {
 /// The nonlinear parts of the supports: the cubic term of every radial
 /// spring that has one, then every loose support, in file order.
 fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElement>>, InputError> {
+    use crate::forces::absorber::Absorber;
     use crate::forces::looseness::Looseness;
     use crate::forces::radial::RadialCubic;
     use crate::system::assemble::{end_b, point_dofs};
@@ -90,6 +91,30 @@ fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElem
             l.gap,
             (l.loose_stiffness, l.loose_damping),
             (l.locked_stiffness, l.locked_damping),
+        )));
+    }
+    for (i, a) in model.absorbers.iter().enumerate() {
+        let f = format!("absorber[{i}]");
+        let bi = model
+            .bodies
+            .iter()
+            .position(|b| b.name == a.body)
+            .ok_or_else(|| gone(format!("{f}.body")))?;
+        let slide = sys
+            .dofs
+            .find(&a.dof)
+            .ok_or_else(|| gone(format!("{f}.dof")))?;
+        let name = a
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("absorber{}", i + 1));
+        out.push(Box::new(Absorber::new(
+            &name,
+            [sys.dofs.body_dof(bi, 0), sys.dofs.body_dof(bi, 1)],
+            slide,
+            (a.mass, a.stiffness, a.damping),
+            a.offset,
+            a.angle_deg.to_radians(),
         )));
     }
     Ok(out)
