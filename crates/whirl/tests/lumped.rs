@@ -32,6 +32,16 @@ fn paper002_blades_rub_only_at_the_reduced_gap() {
 }
 
 #[test]
+fn paper002_adaptive_and_rk4_at_the_paper_step_agree() {
+    assert_case("paper002_rk4_crosscheck");
+}
+
+#[test]
+fn paper002_rub_branch_at_the_paper_step_and_a_finer_one() {
+    assert_case("paper002_rub_branches");
+}
+
+#[test]
 fn absorber_slide_and_momentum() {
     assert_case("absorber_steady_slide");
     assert_case("absorber_momentum");

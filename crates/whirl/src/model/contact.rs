@@ -41,12 +41,18 @@ impl GapZone {
     pub fn reduction(&self, theta: f64) -> (f64, f64) {
         use std::f64::consts::{PI, TAU};
         let phi = self.location_deg.to_radians();
-        let gamma = self.range_deg.to_radians();
         // θ − φ wrapped into (−π, π]
         let mut x = (theta - phi).rem_euclid(TAU);
         if x > PI {
             x -= TAU;
         }
+        self.reduction_rel(x)
+    }
+
+    /// [`reduction`](Self::reduction) at x = θ − φ already in (−π, π].
+    pub fn reduction_rel(&self, x: f64) -> (f64, f64) {
+        use std::f64::consts::TAU;
+        let gamma = self.range_deg.to_radians();
         let a = x.abs();
         if a <= 0.5 * gamma {
             (self.depth, 0.0)

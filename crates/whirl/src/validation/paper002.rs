@@ -49,6 +49,18 @@ pub(super) fn cases() -> Vec<Case> {
             run: rub,
         },
         Case {
+            name: "paper002_rk4_crosscheck",
+            description: "paper 002 without rub: the steady disc peaks (tested) and pedestal peaks (reported) from the shipped adaptive DOPRI5 (rtol 1e-7) against RK4 at the paper's step 2π/(1000ω), at the resonances and at 250 rad/s",
+            source: "second method: fixed-step RK4 at 1000 steps per revolution, paper 002's own integrator (issue 7: agree to 0.5 %)",
+            run: rk4_crosscheck,
+        },
+        Case {
+            name: "paper002_rub_branches",
+            description: "paper 002 rub with the loose pedestal at 152 rad/s: DOPRI5 (rtol 1e-7) and RK4 at the paper's step 2π/(1000ω) land on the same steady state; RK4 at half that step lands on a coexisting one (reported)",
+            source: "second method: RK4 at paper 002's step; issue 7 asks to compare coexisting rub solutions at the paper's step and report when a finer step moves to another branch",
+            run: rub_branches,
+        },
+        Case {
             name: "paper002_pedestal_looseness",
             description: "paper 002 with the cubic shaft and the loose pedestal (eqs. 9–10, δ_L = 3 mm): resonance down, peak up",
             source: "paper 002, §3 and Fig. 6(b): resonance 152 rad/s (±2), peak 5.87 mm (±5 %)",
@@ -77,14 +89,34 @@ pub(crate) fn response(file: &str, from: f64, to: f64) -> Result<Vec<(f64, f64)>
 /// (speed rad/s, the `cols` values) of a sweep of `speed.rad_s` over `speeds`
 /// (the CLI's `--set` syntax), each from rest, 250 + 50 revolutions.
 fn columns(file: &str, speeds: &str, cols: &[&str]) -> Result<Vec<(f64, Vec<f64>)>, String> {
-    let model = example_model(file)?;
+    columns_by(file, speeds, cols, None)
+}
+
+/// [`columns`] with the shipped method (`rk4 = None`, sampled 400 times
+/// a revolution) or RK4 at
+/// `rk4 = Some(n)` steps per revolution (paper 002's own integration).
+fn columns_by(
+    file: &str,
+    speeds: &str,
+    cols: &[&str],
+    rk4: Option<f64>,
+) -> Result<Vec<(f64, Vec<f64>)>, String> {
+    let mut model = example_model(file)?;
+    if rk4.is_some() {
+        let s = model.solver.as_mut().ok_or("no [solver]")?;
+        s.method = crate::model::Method::Rk4;
+        s.dt = Some(1e-5); // replaced by revolution / n per case
+        (s.rtol, s.atol) = (None, None);
+    }
     let sw = Sweep {
         params: vec![Param::parse(&format!("speed.rad_s={speeds}"))?],
         mode: sweep::Mode::Independent,
         revolutions: Some(Revolutions {
             discard: 250.0,
             record: 50.0,
-            steps_per_rev: None,
+            // the adaptive runs record 400 samples per revolution: the
+            // largest sample is then within 3e-5 of a harmonic's peak
+            steps_per_rev: rk4.or(Some(400.0)),
         }),
         listed: false,
         keep_series: false,
@@ -235,6 +267,12 @@ fn loose() -> Result<Vec<Row>, String> {
 /// largest normal force N, fraction of the in-contact samples whose
 /// contact angle is outside the reduced-gap zone's ±range, 25°–65°).
 fn blade_contact(file: &str, w: f64) -> Result<Contact, String> {
+    blade_contact_by(file, w, None)
+}
+
+/// [`blade_contact`] with the shipped DOPRI5 (`rk4 = None`) or RK4 at
+/// `rk4 = Some(n)` steps per revolution.
+fn blade_contact_by(file: &str, w: f64, rk4: Option<usize>) -> Result<Contact, String> {
     use crate::model::{ProbeSpec, Quantity};
     let mut m = example_model(file)?;
     let rev = std::f64::consts::TAU / w;
@@ -245,7 +283,15 @@ fn blade_contact(file: &str, w: f64) -> Result<Contact, String> {
     let s = m.solver.as_mut().ok_or("no [solver]")?;
     s.t_end = 300.0 * rev;
     s.record_from = 250.0 * rev;
-    s.output_dt = Some(rev / 400.0);
+    match rk4 {
+        None => s.output_dt = Some(rev / 400.0),
+        Some(n) => {
+            s.method = crate::model::Method::Rk4;
+            s.dt = Some(rev / n as f64);
+            s.record_every = Some((n / 400).max(1));
+            (s.rtol, s.atol) = (None, None);
+        }
+    }
     m.probes = ["normal_force", "contact_angle"]
         .iter()
         .map(|o| ProbeSpec {
@@ -377,5 +423,55 @@ fn rub() -> Result<Vec<Row>, String> {
             loose143.max_normal,
             Report,
         ),
+    ])
+}
+
+fn rk4_crosscheck() -> Result<Vec<Row>, String> {
+    const CASE: &str = "paper002_rk4_crosscheck";
+    let cols = ["disc.z.peak", "pedestal.peak"];
+    let mut rows = Vec::new();
+    for (file, speeds) in [
+        ("base.toml", "160,250"),
+        ("looseness.toml", "152,250"),
+        ("absorber.toml", "145,250"),
+    ] {
+        let a = columns_by(file, speeds, &cols, None)?;
+        let b = columns_by(file, speeds, &cols, Some(1000.0))?;
+        for ((w, x), (_, y)) in a.iter().zip(&b) {
+            for (k, c) in cols.iter().enumerate() {
+                // the disc amplitudes are the issue's 0.5 % comparison; the
+                // pedestal's are reported: at 250 rad/s with the absorber its
+                // 5.8 µm peak carries 1–2 % integration error in both runs
+                // (RK4 at 2000 steps/rev and DOPRI5 at rtol 1e-9 agree on
+                // 5.743 µm; docs/validation.md)
+                let criterion = if k == 0 {
+                    Criterion::Relative
+                } else {
+                    Criterion::Report
+                };
+                rows.push(Row::new(
+                    CASE,
+                    format!("{file} at {w} rad/s: {c}, mm (RK4 value expected)"),
+                    y[k] * 1e3,
+                    x[k] * 1e3,
+                    5e-3,
+                    criterion,
+                ));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+fn rub_branches() -> Result<Vec<Row>, String> {
+    const CASE: &str = "paper002_rub_branches";
+    let a = blade_contact_by("looseness_rub.toml", 152.0, None)?;
+    let b = blade_contact_by("looseness_rub.toml", 152.0, Some(1000))?;
+    let c = blade_contact_by("looseness_rub.toml", 152.0, Some(2000))?;
+    Ok(vec![
+        Row::new(CASE, "largest impact force, N: DOPRI5 (RK4 1000/rev expected)", b.max_normal, a.max_normal, 1e-2, Criterion::Relative),
+        Row::new(CASE, "contact fraction: DOPRI5 (RK4 1000/rev expected)", b.fraction, a.fraction, 1e-2, Criterion::Relative),
+        Row::new(CASE, "largest impact force, N: RK4 2000/rev (another branch; RK4 1000/rev in the expected column)", b.max_normal, c.max_normal, 0.0, Criterion::Report),
+        Row::new(CASE, "contact fraction: RK4 2000/rev (another branch)", b.fraction, c.fraction, 0.0, Criterion::Report),
     ])
 }

@@ -76,7 +76,8 @@ pub enum Geometry {
         radius: f64,
     },
     /// N blade tips turning with the rotor against a casing with the
-    /// nominal gap `clearance`, reduced in `zones`.
+    /// nominal gap `clearance`, reduced in `zones` (build with
+    /// [`Geometry::blades`]).
     Blades {
         /// Number of blades N.
         count: usize,
@@ -84,10 +85,43 @@ pub enum Geometry {
         clearance: f64,
         /// Zones of reduced gap.
         zones: Vec<crate::model::GapZone>,
+        /// (cos, sin) of each blade's angle 2π i/N on the rotor.
+        offsets: Vec<[f64; 2]>,
+        /// Per zone: (cos, sin) of its centre and cos of its range (beyond
+        /// which it reduces nothing).
+        axes: Vec<([f64; 2], f64)>,
     },
 }
 
 impl Geometry {
+    /// Blade tips: `count` blades against a casing with gap `clearance`
+    /// reduced in `zones`; the blades' and zones' directions are computed
+    /// once, so an evaluation takes one sine and cosine of the spin angle
+    /// for all blades (trigonometry was half of a rub run's time).
+    pub fn blades(count: usize, clearance: f64, zones: Vec<crate::model::GapZone>) -> Geometry {
+        let offsets = (0..count)
+            .map(|i| {
+                let (s, c) = (std::f64::consts::TAU * i as f64 / count as f64).sin_cos();
+                [c, s]
+            })
+            .collect();
+        let axes = zones
+            .iter()
+            .map(|z| {
+                let (s, c) = z.location_deg.to_radians().sin_cos();
+                let range = z.range_deg.to_radians().min(std::f64::consts::PI);
+                ([c, s], range.cos())
+            })
+            .collect();
+        Geometry::Blades {
+            count,
+            clearance,
+            zones,
+            offsets,
+            axes,
+        }
+    }
+
     /// Number of contact points.
     pub fn points(&self) -> usize {
         match self {
@@ -98,75 +132,60 @@ impl Geometry {
         }
     }
 
-    /// Angle of blade i at rotor spin angle φ_r, rad.
-    fn blade_angle(count: usize, i: usize, phi: f64) -> f64 {
-        phi + std::f64::consts::TAU * i as f64 / count as f64
-    }
-
-    /// The casing gap at angle θ and the derivative of its reduction.
-    fn blade_gap(clearance: f64, zones: &[crate::model::GapZone], theta: f64) -> (f64, f64) {
-        let (mut red, mut dred) = (0.0, 0.0);
-        for z in zones {
-            let (r, dr) = z.reduction(theta);
-            red += r;
-            dred += dr;
-        }
-        (clearance - red, dred)
-    }
-
-    /// The part of point i's penetration rate from the rotor's turning, per
-    /// unit spin speed, and its gradient in d (zero but for blades).
-    fn turning_rate(&self, i: usize, d: [f64; 2], phi: f64) -> (f64, [f64; 2]) {
+    /// (δ, n, κ, w) of point i at relative displacement d and rotor spin
+    /// angle φ_r given as rot = (cos φ_r, sin φ_r) (used by the blades
+    /// only); w is the part of the penetration rate from the turning per
+    /// unit spin speed, d·t + g_r'(θ) (blades; 0 otherwise).
+    fn point(&self, i: usize, d: [f64; 2], rot: [f64; 2]) -> (f64, [f64; 2], f64, f64) {
         match self {
             Geometry::Blades {
-                count,
                 clearance,
                 zones,
+                offsets,
+                axes,
+                ..
             } => {
-                let th = Self::blade_angle(*count, i, phi);
-                let (sn, cs) = th.sin_cos();
-                let t = [-sn, cs];
-                let (_, dred) = Self::blade_gap(*clearance, zones, th);
-                (d[0] * t[0] + d[1] * t[1] + dred, t)
-            }
-            _ => (0.0, [0.0; 2]),
-        }
-    }
-
-    /// (δ, n, κ) of point i at relative displacement d and rotor spin
-    /// angle φ_r (used by the blades only).
-    fn point(&self, i: usize, d: [f64; 2], phi: f64) -> (f64, [f64; 2], f64) {
-        match self {
-            Geometry::Blades {
-                count,
-                clearance,
-                zones,
-            } => {
-                let th = Self::blade_angle(*count, i, phi);
-                let (sn, cs) = th.sin_cos();
-                let (gap, _) = Self::blade_gap(*clearance, zones, th);
-                (d[0] * cs + d[1] * sn - gap, [cs, sn], 0.0)
+                let o = offsets[i];
+                let e = [rot[0] * o[0] - rot[1] * o[1], rot[1] * o[0] + rot[0] * o[1]];
+                let (mut red, mut dred) = (0.0, 0.0);
+                for (z, (a, cos_range)) in zones.iter().zip(axes) {
+                    let c = e[0] * a[0] + e[1] * a[1];
+                    if c <= *cos_range {
+                        continue;
+                    }
+                    let sn = a[0] * e[1] - a[1] * e[0];
+                    let (r, dr) = z.reduction_rel(sn.atan2(c));
+                    red += r;
+                    dred += dr;
+                }
+                let t = [-e[1], e[0]];
+                (
+                    d[0] * e[0] + d[1] * e[1] - (clearance - red),
+                    e,
+                    0.0,
+                    d[0] * t[0] + d[1] * t[1] + dred,
+                )
             }
             Geometry::Annular { clearance } => {
                 // √(y² + z²), not hypot: displacements are far from
                 // overflow, and libm's hypot was 8 % of a rub run
                 let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if r == 0.0 {
-                    return (-clearance, [1.0, 0.0], 0.0);
+                    return (-clearance, [1.0, 0.0], 0.0, 0.0);
                 }
-                (r - clearance, [d[0] / r, d[1] / r], 1.0 / r)
+                (r - clearance, [d[0] / r, d[1] / r], 1.0 / r, 0.0)
             }
             Geometry::Stops { stops } => {
                 let (th, c) = stops[i];
                 let e = [th.cos(), th.sin()];
-                (d[0] * e[0] + d[1] * e[1] - c, e, 0.0)
+                (d[0] * e[0] + d[1] * e[1] - c, e, 0.0, 0.0)
             }
             Geometry::Pins { pins, radius } => {
                 let (th, c) = pins[i];
                 let p = [(radius + c) * th.cos(), (radius + c) * th.sin()];
                 let w = [p[0] - d[0], p[1] - d[1]];
                 let rho = (w[0] * w[0] + w[1] * w[1]).sqrt();
-                (radius - rho, [w[0] / rho, w[1] / rho], -1.0 / rho)
+                (radius - rho, [w[0] / rho, w[1] / rho], -1.0 / rho, 0.0)
             }
         }
     }
@@ -406,42 +425,34 @@ impl Contact {
         }
     }
 
-    /// Evaluate point i at spin angle `phi`; None when it is open.
-    fn point_force(
-        &self,
-        i: usize,
-        phi: f64,
-        d: [f64; 2],
-        dd: [f64; 2],
-        omega: f64,
-    ) -> Option<(PointForce, PointSlopes)> {
-        self.point_force_at(i, phi, d, dd, omega, self.geom(i, d, phi))
+    /// (cos, sin) of the rotor's own spin angle at reference angle `phi`.
+    fn rotation(&self, phi: f64) -> [f64; 2] {
+        if matches!(self.geometry, Geometry::Blades { .. }) {
+            let (s, c) = (self.speed_ratio * phi).sin_cos();
+            [c, s]
+        } else {
+            [1.0, 0.0]
+        }
     }
 
-    /// (δ, n, κ) of point i at reference spin angle `phi`.
-    fn geom(&self, i: usize, d: [f64; 2], phi: f64) -> (f64, [f64; 2], f64) {
-        self.geometry.point(i, d, self.speed_ratio * phi)
+    /// (δ, n, κ, w) of point i with the rotor at `rot` ([`rotation`](Self::rotation)).
+    fn geom(&self, i: usize, d: [f64; 2], rot: [f64; 2]) -> (f64, [f64; 2], f64, f64) {
+        self.geometry.point(i, d, rot)
     }
 
-    /// Penetration rate of point i with normal n (and its turning part's
-    /// gradient in d).
-    fn rate(
-        &self,
-        i: usize,
-        (d, dd): ([f64; 2], [f64; 2]),
-        (phi, omega): (f64, f64),
-        n: [f64; 2],
-    ) -> (f64, [f64; 2]) {
-        let (extra, grad) = self.geometry.turning_rate(i, d, self.speed_ratio * phi);
+    /// Penetration rate of a point with normal n and turning part w (and
+    /// the turning part's gradient in d, ω_r t for blades).
+    fn rate(&self, dd: [f64; 2], omega: f64, n: [f64; 2], turn: f64) -> (f64, [f64; 2]) {
+        let rate = n[0] * dd[0] + n[1] * dd[1];
+        if !matches!(self.geometry, Geometry::Blades { .. }) {
+            return (rate, [0.0; 2]);
+        }
         let w = self.speed_ratio * omega;
-        (
-            n[0] * dd[0] + n[1] * dd[1] + w * extra,
-            [w * grad[0], w * grad[1]],
-        )
+        (rate + w * turn, [-w * n[1], w * n[0]])
     }
 
-    /// [`point_force`](Self::point_force) given the point's geometry
-    /// (δ, n, κ) = `self.geom(i, d, phi)`.
+    /// Evaluate point i at spin angle `phi` given the point's geometry
+    /// (δ, n, κ, w) = `self.geom(i, d, self.rotation(phi))`.
     fn point_force_at(
         &self,
         i: usize,
@@ -449,9 +460,9 @@ impl Contact {
         d: [f64; 2],
         dd: [f64; 2],
         omega: f64,
-        (delta, n, kappa): (f64, [f64; 2], f64),
+        (delta, n, kappa, turn): (f64, [f64; 2], f64, f64),
     ) -> Option<(PointForce, PointSlopes)> {
-        let (rate, rate_d) = self.rate(i, (d, dd), (phi, omega), n);
+        let (rate, rate_d) = self.rate(dd, omega, n, turn);
         let delta = self.shifted(i, delta);
         if delta <= 0.0 {
             return None;
@@ -532,8 +543,10 @@ impl ForceElement for Contact {
         let mut f = [0.0; 2];
         let mut jd = [[0.0; 2]; 2];
         let mut jv = [[0.0; 2]; 2];
+        let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
-            let Some((p, sl)) = self.point_force(i, s.phi, d, dd, s.omega) else {
+            let geom = self.geom(i, d, rot);
+            let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) else {
                 continue;
             };
             let (n, t, nf, tf) = (p.n, p.t, p.normal, p.friction);
@@ -623,8 +636,9 @@ impl ForceElement for Contact {
         let d = self.relative(s.q);
         let dd = self.relative_rate(s.v);
         let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
+        let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
-            let geom = self.geom(i, d, s.phi);
+            let geom = self.geom(i, d, rot);
             // the stick state first: it is evaluated with the history of
             // the step that is being committed
             if stick_slip {
@@ -632,7 +646,7 @@ impl ForceElement for Contact {
                     .point_force_at(i, s.phi, d, dd, s.omega, geom)
                     .map_or(0.0, |(p, _)| p.z);
             }
-            let (delta, n, _) = geom;
+            let (delta, n, _, turn) = geom;
             // an opened point forgets its multiplier (none but for the
             // augmented Lagrangian)
             if self.shifted(i, delta) <= 0.0 {
@@ -640,7 +654,7 @@ impl ForceElement for Contact {
             }
             if delta <= 0.0 {
             } else if self.impact[i] == 0.0 {
-                let (rate, _) = self.rate(i, (d, dd), (s.phi, s.omega), n);
+                let (rate, _) = self.rate(dd, s.omega, n, turn);
                 self.impact[i] = if rate > 0.0 { rate } else { f64::MIN_POSITIVE };
             }
         }
@@ -668,8 +682,9 @@ impl ForceElement for Contact {
             self.secant.iter_mut().for_each(|x| x.1 = f64::NAN);
         }
         let mut changed = 0;
+        let rot = self.rotation(s.phi);
         for i in 0..self.multiplier.len() {
-            let delta = self.geom(i, d, s.phi).0;
+            let delta = self.geom(i, d, rot).0;
             let lam = self.multiplier[i];
             let uzawa = (lam + eps * delta).max(0.0);
             if uzawa == 0.0 {
@@ -721,11 +736,12 @@ impl ForceElement for Contact {
         let d = self.relative(s.q);
         let m = self.dofs.len();
         let mut k = 0;
+        let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
             if (k + 1) * m > out.len() {
                 break;
             }
-            let (delta, n, _) = self.geom(i, d, s.phi);
+            let (delta, n, _, _) = self.geom(i, d, rot);
             if self.shifted(i, delta) <= 0.0 {
                 continue;
             }
@@ -765,8 +781,9 @@ impl ForceElement for Contact {
         let (mut nsum, mut tsum, mut torque) = (0.0, 0.0, 0.0);
         let mut pen = f64::NEG_INFINITY;
         let mut normal = [1.0, 0.0];
+        let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
-            let geom = self.geom(i, d, s.phi);
+            let geom = self.geom(i, d, rot);
             if geom.0 > pen {
                 normal = geom.1;
             }
@@ -792,8 +809,9 @@ impl ForceElement for Contact {
     /// δ_i: positive in contact.
     fn switches(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let d = self.relative(s.q);
+        let rot = self.rotation(s.phi);
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.geom(i, d, s.phi).0;
+            *o = self.geom(i, d, rot).0;
         }
     }
 
@@ -888,15 +906,15 @@ mod tests {
             // blade 0 at angle 0 (φ = 0) in the taper of a reduced-gap zone
             // (|0 − 15°| between γ/2 and γ): the gap's slope and the
             // turning part of the penetration rate enter the Jacobians
-            Geometry::Blades {
-                count: 3,
-                clearance: 1e-4,
-                zones: vec![crate::model::GapZone {
+            Geometry::blades(
+                3,
+                1e-4,
+                vec![crate::model::GapZone {
                     location_deg: 15.0,
                     range_deg: 20.0,
                     depth: 2e-5,
                 }],
-            },
+            ),
         ];
         for law in laws {
             for geom in geoms.clone() {
@@ -991,15 +1009,11 @@ mod tests {
         assert!(d(65.0 - 1e-9).abs() < 1e-12);
         // blade i of N at φ + 2π i/N: with the disc displaced by r along
         // 90°, the blade pointing at 90° penetrates r − δ0, the others less
-        let g = Geometry::Blades {
-            count: 4,
-            clearance: 1e-3,
-            zones: vec![],
-        };
-        let phi = std::f64::consts::FRAC_PI_2;
-        let (delta, n, _) = g.point(0, [0.0, 1.2e-3], phi);
+        let g = Geometry::blades(4, 1e-3, vec![]);
+        let rot = [0.0, 1.0]; // φ = π/2
+        let (delta, n, _, _) = g.point(0, [0.0, 1.2e-3], rot);
         assert!((delta - 0.2e-3).abs() < 1e-15 && (n[1] - 1.0).abs() < 1e-15);
-        let (delta2, _, _) = g.point(2, [0.0, 1.2e-3], phi);
+        let (delta2, _, _, _) = g.point(2, [0.0, 1.2e-3], rot);
         assert!((delta2 + 2.2e-3).abs() < 1e-15);
     }
 

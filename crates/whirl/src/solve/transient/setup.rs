@@ -161,11 +161,11 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
             pins: stops,
             radius,
         },
-        GeometryKind::Blades => Geometry::Blades {
-            count: c.blades.unwrap_or(1),
-            clearance: c.clearance.unwrap_or(0.0),
-            zones: c.gap_zones.clone(),
-        },
+        GeometryKind::Blades => Geometry::blades(
+            c.blades.unwrap_or(1),
+            c.clearance.unwrap_or(0.0),
+            c.gap_zones.clone(),
+        ),
     };
     let (k, n, e) = (
         c.stiffness,
