@@ -1116,7 +1116,7 @@ mod augmented_tests {
     }
 
     fn normal(c: &Contact, q: &[f64], v: &[f64]) -> f64 {
-        let mut out = [0.0; 5];
+        let mut out = vec![0.0; c.output_names().len()];
         c.outputs(&state(q, v), &mut out);
         out[0]
     }
