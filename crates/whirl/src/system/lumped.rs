@@ -92,23 +92,34 @@ pub(super) fn assemble(
         }
     }
     for (i, a) in model.absorbers.iter().enumerate() {
-        let f = format!("absorber[{i}]");
-        let bi = model
-            .bodies
-            .iter()
-            .position(|b| b.name == a.body)
-            .ok_or_else(|| missing(format!("{f}.body")))?;
-        let slide = dofs
-            .find(&a.dof)
-            .ok_or_else(|| missing(format!("{f}.dof")))?;
+        let ([y, z], slide) = absorber_dofs(model, dofs, i)?;
         // the constant diagonal of the absorber's mass (the coupling turns
         // with the disc: forces::absorber)
-        for d in [dofs.body_dof(bi, 0), dofs.body_dof(bi, 1), slide] {
+        for d in [y, z, slide] {
             m.add(d, d, a.mass);
         }
         mass += a.mass;
     }
     Ok(mass)
+}
+
+/// The disc's (y, z) DOFs and the slide DOF of `[[absorber]]` number i.
+pub(crate) fn absorber_dofs(
+    model: &Model,
+    dofs: &DofMap,
+    i: usize,
+) -> Result<([usize; 2], usize), InputError> {
+    let a = &model.absorbers[i];
+    let f = format!("absorber[{i}]");
+    let bi = model
+        .bodies
+        .iter()
+        .position(|b| b.name == a.body)
+        .ok_or_else(|| missing(format!("{f}.body")))?;
+    let slide = dofs
+        .find(&a.dof)
+        .ok_or_else(|| missing(format!("{f}.dof")))?;
+    Ok(([dofs.body_dof(bi, 0), dofs.body_dof(bi, 1)], slide))
 }
 
 /// (k_L, k_α) of a radial spring: given, or from its shaft (eq. 22); k_α = 0

@@ -14,6 +14,7 @@ mod lumped;
 pub mod speed;
 
 pub use dofs::{DofMap, DofOwner};
+pub(crate) use lumped::absorber_dofs;
 pub use lumped::radial_coefficients;
 
 use crate::linalg::Sparse;

@@ -145,6 +145,14 @@ pub(crate) fn two_disk_rotor() -> Result<crate::system::System, String> {
     crate::build_system(&m).map_err(|e| e.to_string())
 }
 
+/// A model file of the repository's `examples/FOLDER/` (with its includes).
+pub(crate) fn example_model(folder: &str, name: &str) -> Result<crate::model::Model, String> {
+    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples"))
+        .join(folder)
+        .join(name);
+    crate::model::Model::from_file(&path).map_err(|e| e.to_string())
+}
+
 /// Build a system from model text.
 pub(crate) fn system_from_str(src: &str) -> Result<crate::system::System, String> {
     let m = crate::model::Model::from_toml_str(src, "<validation>").map_err(|e| e.to_string())?;

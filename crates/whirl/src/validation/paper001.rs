@@ -43,12 +43,7 @@ pub(super) fn cases() -> Vec<Case> {
 }
 
 fn example_model(name: &str) -> Result<Model, String> {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/rub_forms"
-    ))
-    .join(name);
-    Model::from_file(&path).map_err(|e| e.to_string())
+    super::example_model("rub_forms", name)
 }
 
 fn run_example(name: &str) -> Result<(crate::system::System, TransientResult), String> {

@@ -70,12 +70,7 @@ pub(super) fn cases() -> Vec<Case> {
 }
 
 fn example_model(name: &str) -> Result<Model, String> {
-    let path = std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/rotor_casing_nes"
-    ))
-    .join(name);
-    Model::from_file(&path).map_err(|e| e.to_string())
+    super::example_model("rotor_casing_nes", name)
 }
 
 /// (speed rad/s, largest |disc z| m) at every speed of `from..=to` (1 rad/s),

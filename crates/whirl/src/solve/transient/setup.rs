@@ -94,23 +94,14 @@ fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElem
         )));
     }
     for (i, a) in model.absorbers.iter().enumerate() {
-        let f = format!("absorber[{i}]");
-        let bi = model
-            .bodies
-            .iter()
-            .position(|b| b.name == a.body)
-            .ok_or_else(|| gone(format!("{f}.body")))?;
-        let slide = sys
-            .dofs
-            .find(&a.dof)
-            .ok_or_else(|| gone(format!("{f}.dof")))?;
+        let (disc, slide) = crate::system::absorber_dofs(model, &sys.dofs, i)?;
         let name = a
             .name
             .clone()
             .unwrap_or_else(|| format!("absorber{}", i + 1));
         out.push(Box::new(Absorber::new(
             &name,
-            [sys.dofs.body_dof(bi, 0), sys.dofs.body_dof(bi, 1)],
+            disc,
             slide,
             (a.mass, a.stiffness, a.damping),
             a.offset,
