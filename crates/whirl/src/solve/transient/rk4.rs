@@ -70,6 +70,31 @@ pub(super) struct Rhs<'a> {
     el: ElementScratch,
     /// The low-rank update for elements with a varying mass (None: none).
     mass: Option<MassUpdate>,
+    /// Small systems: M⁻¹, D and K as dense row-major n×n matrices (None
+    /// for larger ones, which take the sparse products and the banded
+    /// solve).
+    dense: Option<DenseRhs>,
+}
+
+/// Below this many DOFs the explicit right-hand side is dense: for a
+/// lumped model of a few DOFs three n×n products cost less than the sparse
+/// products, the band permutations and the banded solve (9× a plain
+/// hand-written RK4 on paper 002's 5-DOF system before, bench `paper002`).
+const DENSE_RHS_MAX: usize = 24;
+
+/// Dense M⁻¹, D (at the reference speed) and K of a small system.
+struct DenseRhs {
+    minv: Vec<f64>,
+    d: Vec<f64>,
+    k: Vec<f64>,
+}
+
+fn dense_of(a: &Sparse, n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n * n];
+    for &(i, j, v) in &a.entries {
+        out[i * n + j] += v;
+    }
+    out
 }
 
 /// Elements with a varying mass M_e(t, q) on a few DOFs P: the explicit
@@ -229,17 +254,31 @@ impl Rhs<'_> {
         }
         // D v once: its part in the balance, and vᵀDv = vᵀCv (G is skew:
         // vᵀGv = 0) is the dissipated power
-        self.tmp.iter_mut().for_each(|x| *x = 0.0);
-        self.d.matvec_add(1.0, v, &mut self.tmp);
         let mut p_diss = 0.0;
-        for ((r, dv), vi) in self.r.iter_mut().zip(&self.tmp).zip(v) {
-            *r -= dv;
-            p_diss += dv * vi;
+        if let Some(dn) = &self.dense {
+            for i in 0..n {
+                let (drow, krow) = (&dn.d[i * n..(i + 1) * n], &dn.k[i * n..(i + 1) * n]);
+                let mut dv = 0.0;
+                let mut ku = 0.0;
+                for j in 0..n {
+                    dv += drow[j] * v[j];
+                    ku += krow[j] * u[j];
+                }
+                self.r[i] -= dv + ku;
+                p_diss += dv * v[i];
+            }
+        } else {
+            self.tmp.iter_mut().for_each(|x| *x = 0.0);
+            self.d.matvec_add(1.0, v, &mut self.tmp);
+            for ((r, dv), vi) in self.r.iter_mut().zip(&self.tmp).zip(v) {
+                *r -= dv;
+                p_diss += dv * vi;
+            }
+            self.sys.k.matvec_add(-1.0, u, &mut self.r);
         }
         if w != self.w_ref {
             self.sys.g.matvec_add(self.w_ref - w, v, &mut self.r);
         }
-        self.sys.k.matvec_add(-1.0, u, &mut self.r);
         let p_circ = if self.k_skew.entries.is_empty() {
             0.0
         } else {
@@ -247,9 +286,16 @@ impl Rhs<'_> {
             self.k_skew.matvec_add(1.0, u, &mut self.tmp);
             self.tmp.iter().zip(v).map(|(a, b)| a * b).sum()
         };
-        self.pencil.layout.to_solver(&self.r, &mut self.s);
-        self.mlu.solve_in_place(&mut self.s);
-        self.pencil.layout.from_solver(&self.s, &mut a[..n]);
+        if let Some(dn) = &self.dense {
+            for (i, ai) in a[..n].iter_mut().enumerate() {
+                let row = &dn.minv[i * n..(i + 1) * n];
+                *ai = row.iter().zip(&self.r).map(|(m, r)| m * r).sum();
+            }
+        } else {
+            self.pencil.layout.to_solver(&self.r, &mut self.s);
+            self.mlu.solve_in_place(&mut self.s);
+            self.pencil.layout.from_solver(&self.s, &mut a[..n]);
+        }
         if let Some(mu) = self.mass.as_mut() {
             p_el += mu.apply(elements, &self.el, (t, phi, w), v, &mut a[..n]);
         }
@@ -279,12 +325,33 @@ impl<'a> Rhs<'a> {
         })?;
         let (k_sym, k_skew) = sys.k.sym_skew();
         let mut s = vec![0.0; n];
-        let mass = MassUpdate::new(elements, n, &mut |col: &mut [f64]| {
+        let mut solve = |col: &mut [f64]| {
             pencil.layout.to_solver(col, &mut s);
             mlu.solve_in_place(&mut s);
             pencil.layout.from_solver(&s, col);
+        };
+        let mass = MassUpdate::new(elements, n, &mut solve);
+        let dense = (n <= DENSE_RHS_MAX).then(|| {
+            // M⁻¹ column by column from the banded factorization
+            let mut minv = vec![0.0; n * n];
+            let mut col = vec![0.0; n];
+            for j in 0..n {
+                col.iter_mut().for_each(|x| *x = 0.0);
+                col[j] = 1.0;
+                solve(&mut col);
+                for i in 0..n {
+                    minv[i * n + j] = col[i];
+                }
+            }
+            let d = Sparse::combine(1.0, &sys.c, w, &sys.g);
+            DenseRhs {
+                minv,
+                d: dense_of(&d, n),
+                k: dense_of(&sys.k, n),
+            }
         });
         let rhs = Rhs {
+            dense,
             mass,
             sys,
             d: Sparse::combine(1.0, &sys.c, w, &sys.g),
