@@ -182,3 +182,36 @@ fn euler_bernoulli_limit() {
         }
     }
 }
+
+/// Pinned–pinned Rayleigh beam (Euler–Bernoulli with rotary inertia) under
+/// an axial force P (issue 7, axial preload): the sine modes stay exact and
+/// ω² = k²(EIk² + P)/(ρA + ρIk²), k = nπ/L; tension raises the frequency,
+/// compression lowers it, to zero at the Euler load P_cr = EIπ²/L².
+#[test]
+fn axial_preload_matches_the_pinned_pinned_closed_form() {
+    let a = PI * D * D / 4.0;
+    let i = PI * D.powi(4) / 64.0;
+    let p_cr = E * i * PI * PI / (L * L);
+    for (factor, n_el) in [(0.5, 20), (-0.5, 20), (-0.9, 24), (2.0, 20)] {
+        let p = factor * p_cr;
+        let src = shaft_d(n_el, false, G, D).replace(
+            &format!("n_elements = {n_el}"),
+            &format!("n_elements = {n_el}\naxial_force = {p}"),
+        );
+        let sys = system_from_str(&src);
+        let modes = whirl::solve::modal::modes(&sys, 0.0, 4).unwrap();
+        for n in 1..=2 {
+            let k = n as f64 * PI / L;
+            let w = (k * k * (E * i * k * k + p) / (RHO * a + RHO * i * k * k)).sqrt();
+            let f_exact = w / (2.0 * PI);
+            // modes come in pairs (y and z planes)
+            let f = modes.modes[2 * (n - 1)].natural_frequency_hz;
+            // 20 cubic elements: discretization error ~1e-7 for these modes;
+            // 1e-5 leaves room for the modal solver's own tolerance
+            assert!(
+                rel(f, f_exact) < 1e-5,
+                "P = {factor} P_cr, mode {n}: {f} vs {f_exact}"
+            );
+        }
+    }
+}

@@ -144,6 +144,32 @@ impl ShaftElement {
         (k, mt, mr)
     }
 
+    /// Geometric stiffness of an axial force P (N, tension > 0): the
+    /// consistent matrix of the cubic (Euler–Bernoulli) shape functions,
+    /// P/(30L)·[[36, 3L, −36, 3L], [3L, 4L², −3L, −L²], [−36, −3L, 36, −3L],
+    /// [3L, −L², −3L, 4L²]] per bending plane (Przemieniecki, *Theory of
+    /// Matrix Structural Analysis*, §15), from the axial force's work
+    /// ½∫P w'² dx; used for Timoshenko elements too, as is usual. Tension
+    /// stiffens, compression softens (buckling where K + K_G is singular).
+    pub fn geometric_stiffness(&self, axial_force: f64) -> Mat8 {
+        let l = self.length;
+        let c = axial_force / (30.0 * l);
+        let kg: Mat4 = [
+            [36.0 * c, 3.0 * l * c, -36.0 * c, 3.0 * l * c],
+            [3.0 * l * c, 4.0 * l * l * c, -3.0 * l * c, -l * l * c],
+            [-36.0 * c, -3.0 * l * c, 36.0 * c, -3.0 * l * c],
+            [3.0 * l * c, -l * l * c, -3.0 * l * c, 4.0 * l * l * c],
+        ];
+        let mut out = [[0.0; 8]; 8];
+        for i in 0..4 {
+            for j in 0..4 {
+                out[PLANE_A[i]][PLANE_A[j]] += kg[i][j];
+                out[PLANE_C[i]][PLANE_C[j]] += SIGN_C[i] * SIGN_C[j] * kg[i][j];
+            }
+        }
+        out
+    }
+
     /// The 8×8 element matrices in node coordinates.
     pub fn matrices(&self) -> ShaftMatrices {
         let (kp, mt, mr) = self.plane_matrices();

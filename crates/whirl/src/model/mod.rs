@@ -203,6 +203,11 @@ pub struct Section {
     /// Element-level proportional damping C_e = α M_e + β K_e.
     #[serde(default)]
     pub rayleigh: Option<Rayleigh>,
+    /// Axial force in the section, N (tension > 0, compression < 0): adds
+    /// the geometric stiffness (a vertical rotor hanging from its top
+    /// carries the weight below each section; default 0).
+    #[serde(default)]
+    pub axial_force: f64,
 }
 
 /// A rigid disk at a rotor node, by inertia values or by geometry.

@@ -247,6 +247,7 @@ fn rotors(m: &Model) -> Result<(), InputError> {
             let fs = format!("{f}.section[{k}]");
             positive(&format!("{fs}.length"), s.length)?;
             positive(&format!("{fs}.outer_diameter"), s.outer_diameter)?;
+            finite(&format!("{fs}.axial_force"), s.axial_force)?;
             non_negative(&format!("{fs}.inner_diameter"), s.inner_diameter)?;
             if s.inner_diameter >= s.outer_diameter {
                 return Err(err(

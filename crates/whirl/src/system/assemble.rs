@@ -74,7 +74,15 @@ impl System {
                     density: mat.density,
                     shear: rotor.shear_deformation,
                 };
-                let mats = el.matrices();
+                let mut mats = el.matrices();
+                if sec.axial_force != 0.0 {
+                    let kg = el.geometric_stiffness(sec.axial_force);
+                    for (row, add) in mats.stiffness.iter_mut().zip(kg) {
+                        for (x, a) in row.iter_mut().zip(add) {
+                            *x += a;
+                        }
+                    }
+                }
                 for _ in 0..sec.n_elements {
                     let base = dofs.rotor_dof(ri, node, 0);
                     for i in 0..2 * NODE_DOFS {
