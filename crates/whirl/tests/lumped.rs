@@ -42,6 +42,11 @@ fn paper002_rub_branch_at_the_paper_step_and_a_finer_one() {
 }
 
 #[test]
+fn paper002_energy_balance_closes() {
+    assert_case("paper002_energy");
+}
+
+#[test]
 fn absorber_slide_and_momentum() {
     assert_case("absorber_steady_slide");
     assert_case("absorber_momentum");

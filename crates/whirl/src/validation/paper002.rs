@@ -61,6 +61,12 @@ pub(super) fn cases() -> Vec<Case> {
             run: rub_branches,
         },
         Case {
+            name: "paper002_energy",
+            description: "paper 002's shipped runs over 300 revolutions (loose pedestal with rub at 152 rad/s, with the absorber at 145 rad/s, both at 152 rad/s): the energy balance input + element work = ΔT + ΔV + dissipated closes",
+            source: "energy conservation; the residual is DOPRI5's integration error of the work integrals (5th-order weights, rtol 1e-7): 1e-5 of the largest term",
+            run: energy,
+        },
+        Case {
             name: "paper002_pedestal_looseness",
             description: "paper 002 with the cubic shaft and the loose pedestal (eqs. 9–10, δ_L = 3 mm): resonance down, peak up",
             source: "paper 002, §3 and Fig. 6(b): resonance 152 rad/s (±2), peak 5.87 mm (±5 %)",
@@ -469,4 +475,34 @@ fn rub_branches() -> Result<Vec<Row>, String> {
         Row::new(CASE, "largest impact force, N: RK4 2000/rev (another branch; RK4 1000/rev in the expected column)", b.max_normal, c.max_normal, 0.0, Criterion::Report),
         Row::new(CASE, "contact fraction: RK4 2000/rev (another branch)", b.fraction, c.fraction, 0.0, Criterion::Report),
     ])
+}
+
+fn energy() -> Result<Vec<Row>, String> {
+    const CASE: &str = "paper002_energy";
+    let mut rows = Vec::new();
+    for (file, w) in [
+        ("looseness_rub.toml", 152.0),
+        ("absorber.toml", 145.0),
+        ("absorber_rub.toml", 152.0),
+    ] {
+        let mut m = example_model(file)?;
+        m.speed = Some(crate::model::Speed {
+            rad_s: Some(w),
+            ..Default::default()
+        });
+        let s = m.solver.as_mut().ok_or("no [solver]")?;
+        s.t_end = 300.0 * std::f64::consts::TAU / w;
+        let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
+        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+        rows.push(Row::new(
+            CASE,
+            format!("{file} at {w} rad/s: relative energy residual"),
+            0.0,
+            r.energy.relative_residual,
+            1e-5,
+            Criterion::Absolute,
+        ));
+    }
+    Ok(rows)
 }
