@@ -26,10 +26,11 @@ fn texts(t: &Table, name: &str) -> Option<Vec<String>> {
     }
 }
 
-/// Axis label of a parameter path: `speed.rpm` reads as spin speed.
+/// Axis label of a parameter path: `speed.rpm` and `speed.rad_s` read as spin speed.
 fn label(path: &str) -> String {
     match path {
         "speed.rpm" => "spin speed [rpm]".into(),
+        "speed.rad_s" => "spin speed [rad/s]".into(),
         p => p.to_string(),
     }
 }
@@ -174,11 +175,15 @@ pub fn sweep_figures(
         // up to 2.5× the highest running speed in a speed sweep (the
         // stored spectra reach 10×), else the stored range
         let mut fmax = f.iter().cloned().fold(0.0, f64::max);
-        if p0 == "speed.rpm" {
-            let top_rpm = x0.iter().cloned().fold(0.0, f64::max);
-            if top_rpm > 0.0 {
-                fmax = fmax.min(2.5 * top_rpm / 60.0);
-            }
+        // the highest running frequency, Hz
+        let top = x0.iter().cloned().fold(0.0, f64::max);
+        let f_top = match p0.as_str() {
+            "speed.rpm" => top / 60.0,
+            "speed.rad_s" => top / std::f64::consts::TAU,
+            _ => 0.0,
+        };
+        if f_top > 0.0 {
+            fmax = fmax.min(2.5 * f_top);
         }
         let case_col = floats(&res, "case").unwrap_or_default();
         if ids.len() >= 2 && fmax > 0.0 {
