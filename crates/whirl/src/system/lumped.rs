@@ -57,9 +57,7 @@ pub(super) fn assemble(
         }
     }
     for (i, s) in model.radial_springs.iter().enumerate() {
-        let f = format!("radial_spring[{i}]");
-        let a = point_dofs(model, dofs, &s.a).ok_or_else(|| missing(format!("{f}.a")))?;
-        let b = end_b(model, dofs, s.b.as_ref()).ok_or_else(|| missing(format!("{f}.b")))?;
+        let (a, b) = radial_ends(model, dofs, i)?;
         let (kl, _) = radial_coefficients(model, s);
         let kk = [[kl, 0.0], [0.0, kl]];
         let cc = [[s.damping, 0.0], [0.0, s.damping]];
@@ -69,17 +67,7 @@ pub(super) fn assemble(
         });
     }
     for (i, l) in model.looseness.iter().enumerate() {
-        let f = format!("looseness[{i}]");
-        let x = dofs
-            .find(&l.dof)
-            .ok_or_else(|| missing(format!("{f}.dof")))?;
-        let r = match &l.relative_to {
-            Some(r) => Some(
-                dofs.find(r)
-                    .ok_or_else(|| missing(format!("{f}.relative_to")))?,
-            ),
-            None => None,
-        };
+        let (x, r) = looseness_dofs(model, dofs, i)?;
         let mut put = |p: usize, q: usize, sign: f64| {
             k.add(p, q, sign * l.locked_stiffness);
             c.add(p, q, sign * l.locked_damping);
@@ -101,6 +89,40 @@ pub(super) fn assemble(
         mass += a.mass;
     }
     Ok(mass)
+}
+
+/// The two ends of `[[radial_spring]]` number i (b: ground when absent).
+pub(crate) fn radial_ends(
+    model: &Model,
+    dofs: &DofMap,
+    i: usize,
+) -> Result<(super::End, super::End), InputError> {
+    let s = &model.radial_springs[i];
+    let f = format!("radial_spring[{i}]");
+    let a = point_dofs(model, dofs, &s.a).ok_or_else(|| missing(format!("{f}.a")))?;
+    let b = end_b(model, dofs, s.b.as_ref()).ok_or_else(|| missing(format!("{f}.b")))?;
+    Ok((a, b))
+}
+
+/// The loose DOF of `[[looseness]]` number i and the DOF it hangs on (None: ground).
+pub(crate) fn looseness_dofs(
+    model: &Model,
+    dofs: &DofMap,
+    i: usize,
+) -> Result<(usize, Option<usize>), InputError> {
+    let l = &model.looseness[i];
+    let f = format!("looseness[{i}]");
+    let x = dofs
+        .find(&l.dof)
+        .ok_or_else(|| missing(format!("{f}.dof")))?;
+    let on = match &l.relative_to {
+        Some(r) => Some(
+            dofs.find(r)
+                .ok_or_else(|| missing(format!("{f}.relative_to")))?,
+        ),
+        None => None,
+    };
+    Ok((x, on))
 }
 
 /// The disc's (y, z) DOFs and the slide DOF of `[[absorber]]` number i.

@@ -14,8 +14,8 @@ mod lumped;
 pub mod speed;
 
 pub use dofs::{DofMap, DofOwner};
-pub(crate) use lumped::absorber_dofs;
 pub use lumped::radial_coefficients;
+pub(crate) use lumped::{absorber_dofs, looseness_dofs, radial_ends};
 
 use crate::linalg::Sparse;
 

@@ -435,11 +435,6 @@ impl Contact {
         }
     }
 
-    /// (δ, n, κ, w) of point i with the rotor at `rot` ([`rotation`](Self::rotation)).
-    fn geom(&self, i: usize, d: [f64; 2], rot: [f64; 2]) -> (f64, [f64; 2], f64, f64) {
-        self.geometry.point(i, d, rot)
-    }
-
     /// Penetration rate of a point with normal n and turning part w (and
     /// the turning part's gradient in d, ω_r t for blades).
     fn rate(&self, dd: [f64; 2], omega: f64, n: [f64; 2], turn: f64) -> (f64, [f64; 2]) {
@@ -452,7 +447,7 @@ impl Contact {
     }
 
     /// Evaluate point i at spin angle `phi` given the point's geometry
-    /// (δ, n, κ, w) = `self.geom(i, d, self.rotation(phi))`.
+    /// (δ, n, κ, w) = `self.geometry.point(i, d, self.rotation(phi))`.
     fn point_force_at(
         &self,
         i: usize,
@@ -545,7 +540,7 @@ impl ForceElement for Contact {
         let mut jv = [[0.0; 2]; 2];
         let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
-            let geom = self.geom(i, d, rot);
+            let geom = self.geometry.point(i, d, rot);
             let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) else {
                 continue;
             };
@@ -638,7 +633,7 @@ impl ForceElement for Contact {
         let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
         let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
-            let geom = self.geom(i, d, rot);
+            let geom = self.geometry.point(i, d, rot);
             // the stick state first: it is evaluated with the history of
             // the step that is being committed
             if stick_slip {
@@ -684,7 +679,7 @@ impl ForceElement for Contact {
         let mut changed = 0;
         let rot = self.rotation(s.phi);
         for i in 0..self.multiplier.len() {
-            let delta = self.geom(i, d, rot).0;
+            let delta = self.geometry.point(i, d, rot).0;
             let lam = self.multiplier[i];
             let uzawa = (lam + eps * delta).max(0.0);
             if uzawa == 0.0 {
@@ -741,7 +736,7 @@ impl ForceElement for Contact {
             if (k + 1) * m > out.len() {
                 break;
             }
-            let (delta, n, _, _) = self.geom(i, d, rot);
+            let (delta, n, _, _) = self.geometry.point(i, d, rot);
             if self.shifted(i, delta) <= 0.0 {
                 continue;
             }
@@ -783,7 +778,7 @@ impl ForceElement for Contact {
         let mut normal = [1.0, 0.0];
         let rot = self.rotation(s.phi);
         for i in 0..self.geometry.points() {
-            let geom = self.geom(i, d, rot);
+            let geom = self.geometry.point(i, d, rot);
             if geom.0 > pen {
                 normal = geom.1;
             }
@@ -811,7 +806,7 @@ impl ForceElement for Contact {
         let d = self.relative(s.q);
         let rot = self.rotation(s.phi);
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.geom(i, d, rot).0;
+            *o = self.geometry.point(i, d, rot).0;
         }
     }
 

@@ -331,6 +331,7 @@ impl<'a> Rhs<'a> {
             pencil.layout.from_solver(&s, col);
         };
         let mass = MassUpdate::new(elements, n, &mut solve);
+        let d = Sparse::combine(1.0, &sys.c, w, &sys.g);
         let dense = (n <= DENSE_RHS_MAX).then(|| {
             // M⁻¹ column by column from the banded factorization
             let mut minv = vec![0.0; n * n];
@@ -343,7 +344,6 @@ impl<'a> Rhs<'a> {
                     minv[i * n + j] = col[i];
                 }
             }
-            let d = Sparse::combine(1.0, &sys.c, w, &sys.g);
             DenseRhs {
                 minv,
                 d: dense_of(&d, n),
@@ -354,7 +354,7 @@ impl<'a> Rhs<'a> {
             dense,
             mass,
             sys,
-            d: Sparse::combine(1.0, &sys.c, w, &sys.g),
+            d,
             k_skew,
             pencil,
             mlu,

@@ -49,17 +49,13 @@ fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElem
     use crate::forces::absorber::Absorber;
     use crate::forces::looseness::Looseness;
     use crate::forces::radial::RadialCubic;
-    use crate::system::assemble::{end_b, point_dofs};
     let mut out: Vec<Box<dyn ForceElement>> = Vec::new();
-    let gone = |f: String| err(f, "refers to a DOF that does not exist");
     for (i, s) in model.radial_springs.iter().enumerate() {
         let (kl, ka) = crate::system::radial_coefficients(model, s);
         if ka == 0.0 {
             continue;
         }
-        let f = format!("radial_spring[{i}]");
-        let a = point_dofs(model, &sys.dofs, &s.a).ok_or_else(|| gone(format!("{f}.a")))?;
-        let b = end_b(model, &sys.dofs, s.b.as_ref()).ok_or_else(|| gone(format!("{f}.b")))?;
+        let (a, b) = crate::system::radial_ends(model, &sys.dofs, i)?;
         let name = s
             .name
             .clone()
@@ -67,19 +63,7 @@ fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElem
         out.push(Box::new(RadialCubic::new(&name, a, b, kl, ka)));
     }
     for (i, l) in model.looseness.iter().enumerate() {
-        let f = format!("looseness[{i}]");
-        let x = sys
-            .dofs
-            .find(&l.dof)
-            .ok_or_else(|| gone(format!("{f}.dof")))?;
-        let on = match &l.relative_to {
-            Some(r) => Some(
-                sys.dofs
-                    .find(r)
-                    .ok_or_else(|| gone(format!("{f}.relative_to")))?,
-            ),
-            None => None,
-        };
+        let (x, on) = crate::system::looseness_dofs(model, &sys.dofs, i)?;
         let name = l
             .name
             .clone()
@@ -114,19 +98,15 @@ fn support_elements(model: &Model, sys: &System) -> Result<Vec<Box<dyn ForceElem
 /// The (y, z) DOFs of a contact's rotor side: its rotor node or its body
 /// (None for a dangling reference; validated models have none).
 pub fn contact_rotor_dofs(model: &Model, sys: &System, c: &ContactSpec) -> Option<[usize; 2]> {
-    match (&c.body, c.node) {
-        (Some(b), _) => {
-            let bi = model.bodies.iter().position(|x| &x.name == b)?;
-            Some([sys.dofs.body_dof(bi, 0), sys.dofs.body_dof(bi, 1)])
-        }
-        (None, Some(node)) => {
-            let r = model.rotor_index(c.rotor.as_deref())?;
-            Some([
-                sys.dofs.rotor_dof(r, node, 0),
-                sys.dofs.rotor_dof(r, node, 1),
-            ])
-        }
-        (None, None) => None,
+    let point = crate::model::Point {
+        rotor: c.rotor.clone(),
+        node: c.node,
+        body: c.body.clone(),
+        ..Default::default()
+    };
+    match crate::system::assemble::point_dofs(model, &sys.dofs, &point)? {
+        [Some(y), Some(z)] => Some([y, z]),
+        _ => None,
     }
 }
 
@@ -287,16 +267,16 @@ pub fn speed_profile(model: &Model) -> SpeedProfile {
     let rad = crate::rpm_to_rad_s;
     match &model.speed {
         None => SpeedProfile::Constant(0.0),
-        Some(s) => match (s.rpm, &s.ramp, &s.table) {
-            _ if s.rad_s.is_some() => SpeedProfile::Constant(s.rad_s.unwrap_or(0.0)),
-            (Some(r), _, _) => SpeedProfile::Constant(rad(r)),
-            (_, Some(r), _) => SpeedProfile::Ramp {
+        Some(s) => match (s.rad_s, s.rpm, &s.ramp, &s.table) {
+            (Some(w), _, _, _) => SpeedProfile::Constant(w),
+            (_, Some(r), _, _) => SpeedProfile::Constant(rad(r)),
+            (_, _, Some(r), _) => SpeedProfile::Ramp {
                 t0: r.start,
                 t1: r.end,
                 w0: rad(r.from_rpm),
                 w1: rad(r.to_rpm),
             },
-            (_, _, Some(t)) => SpeedProfile::Table {
+            (_, _, _, Some(t)) => SpeedProfile::Table {
                 t: t.time.clone(),
                 w: t.rpm.iter().map(|&x| rad(x)).collect(),
             },
