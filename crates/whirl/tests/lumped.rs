@@ -113,6 +113,8 @@ mass = 1.0
         ("[[radial_spring]]\na = { body = \"disc\" }\n", "radial_spring[0].stiffness", "needs the linear stiffness"),
         ("[[matrix]]\ndofs = [\"p\", \"disc.y\"]\nmass = [[1.0]]\n", "matrix[0].mass", "must be 2 × 2"),
         ("[[matrix]]\ndofs = [\"p\", \"disc.y\"]\ngyroscopic = [[0.0, 1.0], [1.0, 0.0]]\n", "matrix[0].gyroscopic[1][0]", "skew-symmetric"),
+        ("[[matrix]]\ndofs = [\"p\", \"disc.y\"]\nspin_softening = [[0.0, 1.0], [0.5, 0.0]]\n", "matrix[0].spin_softening[1][0]", "symmetric"),
+        ("[[matrix]]\ndofs = [\"p\", \"disc.y\"]\nspin_softening = [[0.0, 0.0], [0.0, nan]]\n", "matrix[0].spin_softening[1][1]", "finite"),
         ("[[looseness]]\ndof = \"p\"\ngap = -1e-3\nloose_stiffness = 1.0\nlocked_stiffness = 2.0\n", "looseness[0].gap", "≥ 0"),
         ("[[dof]]\nname = \"a.b\"\n", "dof[1].name", "no `.`"),
         ("[[absorber]]\nbody = \"disc\"\ndof = \"p\"\nmass = 0.0\nstiffness = 1.0\n", "absorber[0].mass", "> 0"),
@@ -125,4 +127,153 @@ mass = 1.0
     // a lumped model needs no [[rotor]], and builds
     let sys = system_from_str(base);
     assert_eq!(sys.n(), 3);
+}
+
+/// A two-DOF isotropic rotor (mass m, support k, c) with a gyroscopic
+/// coupling g and spin softening k2 given as `[[matrix]]` blocks, in
+/// complex form s = y + iz: m s̈ + (c − igΩ) ṡ + (k − k2Ω²) s = m e Ω² e^{iΩt}.
+mod spin_softening {
+    use crate::common::system_from_str;
+    use num_complex::Complex64 as C;
+    use whirl::model::Model;
+    use whirl::solve::transient::setup::TransientRun;
+
+    const M: f64 = 2.0;
+    const K: f64 = 8.0e4;
+    const C_: f64 = 4.0;
+    const G: f64 = 1.5;
+    const K2: f64 = 1.2;
+    const ME: f64 = 1e-4;
+
+    fn toml(extra: &str) -> String {
+        format!(
+            r#"
+[meta]
+name = "spin softening"
+[[body]]
+name = "disc"
+mass = {M}
+ky = {K}
+kz = {K}
+cy = {C_}
+cz = {C_}
+[[matrix]]
+dofs = ["disc.y", "disc.z"]
+gyroscopic = [[0.0, {G}], [-{G}, 0.0]]
+spin_softening = [[{K2}, 0.0], [0.0, {K2}]]
+[[unbalance]]
+body = "disc"
+magnitude = {ME}
+{extra}
+"#
+        )
+    }
+
+    /// Roots λ of m λ² + (c − igΩ) λ + (k − k2Ω²) = 0 and their conjugates
+    /// (the real system's eigenvalues), as natural frequencies |λ|/2π, sorted.
+    fn closed_form_hz(w: f64) -> Vec<f64> {
+        let b = C::new(C_, -G * w);
+        let c = C::new(K - K2 * w * w, 0.0);
+        let disc = (b * b - 4.0 * M * c).sqrt();
+        let mut f: Vec<f64> = [(-b + disc) / (2.0 * M), (-b - disc) / (2.0 * M)]
+            .iter()
+            .flat_map(|l| [l.norm(), l.norm()])
+            .map(|x| x / std::f64::consts::TAU)
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+
+    /// Forward synchronous response |s| = m e Ω² / |k − k2Ω² − mΩ² + gΩ² + icΩ|.
+    fn closed_form_amplitude(w: f64) -> f64 {
+        ME * w * w / C::new(K - K2 * w * w - M * w * w + G * w * w, C_ * w).norm()
+    }
+
+    #[test]
+    fn modal_frequencies_follow_the_closed_form() {
+        let sys = system_from_str(&toml(""));
+        for w in [0.0, 80.0, 160.0, 230.0] {
+            let r = whirl::solve::modal::modes(&sys, w, 2).unwrap();
+            let mut f: Vec<f64> = r.modes.iter().map(|m| m.natural_frequency_hz).collect();
+            f.sort_by(f64::total_cmp);
+            let cf = closed_form_hz(w);
+            // each closed-form root appears once per conjugate pair
+            let cf: Vec<f64> = cf.iter().step_by(2).copied().collect();
+            assert_eq!(f.len(), cf.len(), "{w} rad/s: {f:?} vs {cf:?}");
+            for (a, b) in f.iter().zip(&cf) {
+                // eigenvalues of a 4×4 dense pencil: round-off level
+                assert!((a - b).abs() <= 1e-9 * b, "{w} rad/s: {a} vs {b}");
+            }
+            let rd = whirl::solve::modal::modes_dense(&sys, w, 2).unwrap();
+            let mut fd: Vec<f64> = rd.modes.iter().map(|m| m.natural_frequency_hz).collect();
+            fd.sort_by(f64::total_cmp);
+            for (a, b) in fd.iter().zip(&cf) {
+                assert!((a - b).abs() <= 1e-9 * b, "dense, {w} rad/s: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn unbalance_response_follows_the_closed_form() {
+        let sys = system_from_str(&toml(""));
+        let y = sys.dofs.find("disc.y").unwrap();
+        let mut s = whirl::solve::unbalance::UnbalanceSolver::new(&sys);
+        for w in [50.0, 150.0, 190.0, 260.0] {
+            let x = s.solve(w).unwrap()[y].norm();
+            let cf = closed_form_amplitude(w);
+            assert!((x - cf).abs() <= 1e-10 * cf, "{w} rad/s: {x} vs {cf}");
+        }
+    }
+
+    /// The transient integrators at constant speed settle on the closed-form
+    /// amplitude; a run-up closes its energy balance (the softening's work
+    /// off the reference speed is booked as circulatory).
+    #[test]
+    fn transient_runs_see_the_softened_stiffness() {
+        let w = 150.0;
+        let cf = closed_form_amplitude(w);
+        for solver in [
+            "method = \"rk4\"\ndt = 2e-4",
+            "method = \"dopri5\"\nrtol = 1e-9\natol = 1e-13\noutput_dt = 2e-4",
+            "method = \"newmark\"\ndt = 1e-4",
+        ] {
+            // ζ = c/(2√(km)) = 0.005: 12 s are > 10 decay times of the transient
+            let src = toml(&format!(
+                "[speed]\nrad_s = {w}\n[solver]\n{solver}\nt_end = 12.0\nrecord_from = 11.0\n[[probe]]\ndof = \"disc.y\"\n[[probe]]\ndof = \"disc.z\"\n"
+            ));
+            let m = Model::from_toml_str(&src, "t.toml").unwrap();
+            let sys = whirl::build_system(&m).unwrap();
+            let mut run = TransientRun::from_model(&m, &sys).unwrap();
+            let r = run.run(&sys).unwrap();
+            let (y, z) = (&r.channels[0].1, &r.channels[1].1);
+            let amp = y
+                .iter()
+                .zip(z)
+                .map(|(a, b)| a.hypot(*b))
+                .fold(0.0, f64::max);
+            // the transient left is e^{−10}·(its start) ≈ 5e-5 of the
+            // amplitude; Newmark's period error at Ωh = 0.015 moves the
+            // resonance detuning by ~2e-5: 1e-3 bounds both with margin
+            assert!((amp - cf).abs() <= 1e-3 * cf, "{solver}: {amp} vs {cf}");
+        }
+        for solver in [
+            "method = \"dopri5\"\nrtol = 1e-9\natol = 1e-13",
+            "method = \"newmark\"\ndt = 1e-4",
+            "method = \"rk4\"\ndt = 1e-4",
+        ] {
+            let src = toml(&format!(
+                "[speed]\nramp = {{ from_rpm = 0.0, to_rpm = 2500.0, end = 2.0 }}\n[solver]\n{solver}\nt_end = 2.5\n"
+            ));
+            let m = Model::from_toml_str(&src, "t.toml").unwrap();
+            let sys = whirl::build_system(&m).unwrap();
+            let mut run = TransientRun::from_model(&m, &sys).unwrap();
+            let r = run.run(&sys).unwrap();
+            let e = r.energy;
+            assert!(
+                e.circulatory.abs() > 1e-3 * e.input_work.abs(),
+                "{solver}: {e:?}"
+            );
+            assert!(e.relative_residual < 1e-6, "{solver}: {e:?}");
+        }
+    }
 }

@@ -63,6 +63,10 @@ pub struct MatrixBlock {
     /// N·s²/m): adds Ω·G to the damping.
     #[serde(default)]
     pub gyroscopic: Vec<Vec<f64>>,
+    /// Spin softening K_Ω² per (rad/s)² of the reference speed (symmetric,
+    /// N·s²/m): the stiffness at speed Ω is K − Ω²·K_Ω².
+    #[serde(default)]
+    pub spin_softening: Vec<Vec<f64>>,
 }
 
 /// A massless uniform shaft whose first simply-supported mode gives a radial

@@ -141,6 +141,7 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
             ("damping", &b.damping),
             ("stiffness", &b.stiffness),
             ("gyroscopic", &b.gyroscopic),
+            ("spin_softening", &b.spin_softening),
         ] {
             square(&format!("{f}.{name}"), a, n)?;
         }
@@ -151,6 +152,12 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
             -1.0,
             "skew-symmetric",
         )?;
+        symmetric(
+            &format!("{f}.spin_softening"),
+            &b.spin_softening,
+            1.0,
+            "symmetric",
+        )?;
         for (k, row) in b.mass.iter().enumerate() {
             if row[k] < 0.0 {
                 return Err(err(
@@ -159,13 +166,19 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
                 ));
             }
         }
-        if [&b.mass, &b.damping, &b.stiffness, &b.gyroscopic]
-            .iter()
-            .all(|a| a.is_empty())
+        if [
+            &b.mass,
+            &b.damping,
+            &b.stiffness,
+            &b.gyroscopic,
+            &b.spin_softening,
+        ]
+        .iter()
+        .all(|a| a.is_empty())
         {
             return Err(err(
                 &f,
-                "gives no matrix (mass, damping, stiffness or gyroscopic)",
+                "gives no matrix (mass, damping, stiffness, gyroscopic or spin_softening)",
             ));
         }
     }

@@ -255,6 +255,8 @@ pub struct ModalSolver<'a> {
     kr: Mat<f64>,
     cr: Mat<f64>,
     gr: Mat<f64>,
+    /// Spin softening projected on the basis.
+    k2r: Mat<f64>,
     pencil: Pencil,
     lu: BandedLu<C64>,
     sd_pos: Vec<usize>,
@@ -297,8 +299,9 @@ impl<'a> ModalSolver<'a> {
         let kr = project(&sys.k);
         let cr = project(&sys.c);
         let gr = project(&sys.g);
+        let k2r = project(&sys.k2);
         let extra = sys.speed_dependent_pattern();
-        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &extra);
+        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &extra);
         let sd_pos = extra
             .iter()
             .map(|&(i, j)| pencil.layout.index(i, j))
@@ -311,6 +314,7 @@ impl<'a> ModalSolver<'a> {
             kr,
             cr,
             gr,
+            k2r,
             pencil,
             lu,
             sd_pos,
@@ -325,7 +329,13 @@ impl<'a> ModalSolver<'a> {
         let one = C64::new(1.0, 0.0);
         self.pencil.fill(
             &mut self.lu,
-            &[lambda * lambda, lambda, lambda * speed, one],
+            &[
+                lambda * lambda,
+                lambda,
+                lambda * speed,
+                one,
+                C64::new(-speed * speed, 0.0),
+            ],
         );
         if self.sys.has_speed_dependence() {
             let mut k = 0;
@@ -411,6 +421,7 @@ impl<'a> ModalSolver<'a> {
         for p in 0..nb {
             for q in 0..nb {
                 dr[(p, q)] += speed * self.gr[(p, q)];
+                kr[(p, q)] -= speed * speed * self.k2r[(p, q)];
             }
         }
         if self.sys.has_speed_dependence() {

@@ -72,7 +72,7 @@ impl<'a> UnbalanceSolver<'a> {
     /// Prepare for `sys`.
     pub fn new(sys: &'a System) -> Self {
         let extra = sys.speed_dependent_pattern();
-        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &extra);
+        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &extra);
         let sd_pos = extra
             .iter()
             .map(|&(i, j)| pencil.layout.index(i, j))
@@ -101,7 +101,13 @@ impl<'a> UnbalanceSolver<'a> {
         let we = r * w;
         self.pencil.fill(
             &mut self.lu,
-            &[C64::new(-we * we, 0.0), i * we, i * we * w, one],
+            &[
+                C64::new(-we * we, 0.0),
+                i * we,
+                i * we * w,
+                one,
+                C64::new(-w * w, 0.0),
+            ],
         );
         if sys.has_speed_dependence() {
             let mut k = 0;

@@ -43,6 +43,7 @@ impl System {
         let mut c = Triplets::new(n);
         let mut g = Triplets::new(n);
         let mut k = Triplets::new(n);
+        let mut k2 = Triplets::new(n);
         let mut total_mass = 0.0;
         let mut node_x = Vec::with_capacity(nr);
         let mut elements_per_rotor = Vec::with_capacity(nr);
@@ -254,7 +255,8 @@ impl System {
             }
         }
 
-        total_mass += super::lumped::assemble(model, &dofs, [&mut m, &mut c, &mut g, &mut k])?;
+        total_mass +=
+            super::lumped::assemble(model, &dofs, [&mut m, &mut c, &mut g, &mut k, &mut k2])?;
 
         let mut gravity = vec![0.0; n];
         let m_sparse = m.build();
@@ -323,6 +325,7 @@ impl System {
             c: c.build(),
             g: g.build(),
             k: k.build(),
+            k2: k2.build(),
             connections,
             gravity,
             unbalances,

@@ -16,12 +16,12 @@ fn missing(field: String) -> InputError {
     InputError::field(field, "refers to a DOF that does not exist")
 }
 
-/// Add the lumped parts to [M, C, G, K]; returns the mass they add along
+/// Add the lumped parts to [M, C, G, K, K_Ω²]; returns the mass they add along
 /// lateral directions (for the total mass).
 pub(super) fn assemble(
     model: &Model,
     dofs: &DofMap,
-    [m, c, g, k]: [&mut Triplets; 4],
+    [m, c, g, k, k2]: [&mut Triplets; 5],
 ) -> Result<f64, InputError> {
     let mut mass = 0.0;
     for (i, d) in model.scalar_dofs.iter().enumerate() {
@@ -48,6 +48,7 @@ pub(super) fn assemble(
             (&mut *c, &b.damping),
             (&mut *g, &b.gyroscopic),
             (&mut *k, &b.stiffness),
+            (&mut *k2, &b.spin_softening),
         ] {
             for (p, row) in a.iter().enumerate() {
                 for (q, v) in row.iter().enumerate() {

@@ -169,6 +169,10 @@ pub struct System {
     pub g: Sparse,
     /// Constant stiffness (shaft elements, constant connections, body supports).
     pub k: Sparse,
+    /// Spin softening K_Ω² per (rad/s)² of the reference speed: the
+    /// stiffness at speed Ω is K − Ω²·K_Ω² (lumped `[[matrix]]` blocks only;
+    /// empty for FE models, whose inertial-frame elements have none).
+    pub k2: Sparse,
     /// All bearings and links (constant ones are also already in `k`, `c`).
     pub connections: Vec<LinearConnection>,
     /// Gravity load vector, N.
@@ -212,10 +216,20 @@ impl System {
         (k.build(), c.build())
     }
 
-    /// Total stiffness K + K_s(w).
+    /// Total stiffness K + K_s(w) − w²K_Ω².
     pub fn k_at(&self, w: f64) -> Sparse {
         let (ks, _) = self.speed_dependent(w);
-        Sparse::combine(1.0, &self.k, 1.0, &ks)
+        let k = Sparse::combine(1.0, &self.k, 1.0, &ks);
+        if self.has_spin_softening() {
+            Sparse::combine(1.0, &k, -w * w, &self.k2)
+        } else {
+            k
+        }
+    }
+
+    /// Whether the model has a spin-softening matrix K_Ω².
+    pub fn has_spin_softening(&self) -> bool {
+        self.k2.entries.iter().any(|&(_, _, v)| v != 0.0)
     }
 
     /// Total damping matrix including gyroscopics, C + C_s(w) + w G.
@@ -245,7 +259,7 @@ impl System {
             .any(|c| c.coefficients.is_speed_dependent())
     }
 
-    /// Add Rayleigh damping α M + β (K + K_s(0)) to `c`.
+    /// Add Rayleigh damping α M + β (K + K_s(0)) to `c` (K_Ω² vanishes at rest).
     pub fn apply_rayleigh(&mut self, alpha: f64, beta: f64) {
         let k0 = self.k_at(0.0);
         let r = Sparse::combine(alpha, &self.m, beta, &k0);

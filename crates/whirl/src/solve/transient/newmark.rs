@@ -411,9 +411,13 @@ pub fn newmark(
     // terms, which add (Ω − Ω_ref)·G at other speeds)
     let w_ref = speed.omega(0.0);
     let d = Sparse::combine(1.0, &sys.c, w_ref, &sys.g);
-    let (k_sym, k_skew) = sys.k.sym_skew();
+    // K at the reference speed, K − Ω_ref²K_Ω² (spin softening; other speeds
+    // add (Ω_ref² − Ω²)K_Ω² like the gyroscopic (Ω − Ω_ref)·G)
+    let soft = sys.has_spin_softening();
+    let k_ref = sys.k_at(w_ref);
+    let (k_sym, k_skew) = k_ref.sym_skew();
     let skew_free = k_skew.entries.is_empty();
-    let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k], &[]);
+    let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &[]);
     let lay = &pencil.layout;
     let coeffs = |w: f64| {
         [
@@ -421,6 +425,7 @@ pub fn newmark(
             (1.0 - af) * a1,
             (1.0 - af) * a1 * w,
             1.0 - af,
+            -(1.0 - af) * w * w,
         ]
     };
     let mut keff = BandedLu::<f64>::new(lay);
@@ -428,7 +433,7 @@ pub fn newmark(
     keff.factor()
         .map_err(|p| singular("Newmark effective matrix", sys, lay, p.row))?;
     let mut mlu = BandedLu::<f64>::new(lay);
-    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0]);
+    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
     mlu.factor()
         .map_err(|p| singular("mass matrix", sys, lay, p.row))?;
     let mut factorizations = 2usize;
@@ -454,8 +459,9 @@ pub fn newmark(
     };
     // rarely needed products (HHT/generalized-α terms, circulatory work)
     let d_p = permuted(&d, af != 0.0);
-    let k_p = permuted(&sys.k, af != 0.0);
+    let k_p = permuted(&k_ref, af != 0.0);
     let g_p = permuted(&sys.g, true);
+    let k2_p = permuted(&sys.k2, soft);
     let k_skew_p = permuted(&k_skew, !skew_free);
 
     let mut sol = vec![0.0; np];
@@ -482,7 +488,7 @@ pub fn newmark(
         tmp[dof] += fnl[j];
     }
     d.matvec_add(-1.0, &v0, &mut tmp);
-    sys.k.matvec_add(-1.0, &u0, &mut tmp);
+    k_ref.matvec_add(-1.0, &u0, &mut tmp);
     lay.to_solver(&tmp, &mut sol[..n]);
     mlu.solve_in_place(&mut sol[..n]);
     let mut acc0 = vec![0.0; n];
@@ -605,6 +611,9 @@ pub fn newmark(
                 g_p.matvec_add(-af * (w - w_ref), &v, &mut sol);
             }
             k_p.matvec_add(-af, &u, &mut sol);
+            if soft && w != w_ref {
+                k2_p.matvec_add(af * (w * w - w_ref * w_ref), &u, &mut sol);
+            }
         }
         BandMatrix::apply2_add(&mb, &xp, &db, &yp, &mut sol);
         keff.solve_in_place(&mut sol[..n]); // linear part u_L
@@ -744,9 +753,12 @@ pub fn newmark(
             w_nl += h * vbp[pad + p] * 0.5 * (fnl[j] + fnl_new[j]);
         }
         w_diss += h * c_quad.quad_form(&vbp);
-        if !skew_free || w1 != w {
-            // circulatory work: skew stiffness, and the gyroscopic term when
-            // Ω varies ((ΩGv)‾ ≠ Ω̄Gv̄)
+        let soft_varies = soft && (w != w_ref || w1 != w_ref);
+        if !skew_free || w1 != w || soft_varies {
+            // circulatory work: skew stiffness, the gyroscopic term when
+            // Ω varies ((ΩGv)‾ ≠ Ω̄Gv̄), and spin softening off the
+            // reference speed (its force (Ω² − Ω_ref²)K_Ω²u is not in the
+            // potential ½uᵀK(Ω_ref)u)
             work.iter_mut().for_each(|x| *x = 0.0);
             if !skew_free {
                 for i in 0..n {
@@ -757,6 +769,11 @@ pub fn newmark(
             if w1 != w {
                 g_p.matvec_add(0.5 * w, &v, &mut work);
                 g_p.matvec_add(0.5 * w1, &v_new, &mut work);
+            }
+            if soft_varies {
+                let r2 = w_ref * w_ref;
+                k2_p.matvec_add(-0.5 * (w * w - r2), &u, &mut work);
+                k2_p.matvec_add(-0.5 * (w1 * w1 - r2), &sol, &mut work);
             }
             w_circ += h * vbp[pad..pad + n]
                 .iter()

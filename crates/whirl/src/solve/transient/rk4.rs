@@ -57,6 +57,8 @@ impl Rk4Options {
 pub(super) struct Rhs<'a> {
     sys: &'a System,
     d: Sparse,
+    /// K at the reference speed, K − Ω_ref²K_Ω².
+    k: Sparse,
     k_skew: Sparse,
     pencil: Pencil,
     mlu: BandedLu<f64>,
@@ -274,16 +276,24 @@ impl Rhs<'_> {
                 *r -= dv;
                 p_diss += dv * vi;
             }
-            self.sys.k.matvec_add(-1.0, u, &mut self.r);
+            self.k.matvec_add(-1.0, u, &mut self.r);
         }
+        let soft = w != self.w_ref && self.sys.has_spin_softening();
         if w != self.w_ref {
             self.sys.g.matvec_add(self.w_ref - w, v, &mut self.r);
         }
-        let p_circ = if self.k_skew.entries.is_empty() {
+        let p_circ = if self.k_skew.entries.is_empty() && !soft {
             0.0
         } else {
+            // absorbed power: skew stiffness, and the spin softening's
+            // (Ω² − Ω_ref²)K_Ω²u off the reference speed (not in the potential)
             self.tmp.iter_mut().for_each(|x| *x = 0.0);
             self.k_skew.matvec_add(1.0, u, &mut self.tmp);
+            if soft {
+                let dw2 = w * w - self.w_ref * self.w_ref;
+                self.sys.k2.matvec_add(dw2, u, &mut self.r);
+                self.sys.k2.matvec_add(-dw2, u, &mut self.tmp);
+            }
             self.tmp.iter().zip(v).map(|(a, b)| a * b).sum()
         };
         if let Some(dn) = &self.dense {
@@ -323,7 +333,8 @@ impl<'a> Rhs<'a> {
             what: "mass matrix".into(),
             hint: "every DOF needs mass".into(),
         })?;
-        let (k_sym, k_skew) = sys.k.sym_skew();
+        let k = sys.k_at(w);
+        let (k_sym, k_skew) = k.sym_skew();
         let mut s = vec![0.0; n];
         let mut solve = |col: &mut [f64]| {
             pencil.layout.to_solver(col, &mut s);
@@ -347,7 +358,7 @@ impl<'a> Rhs<'a> {
             DenseRhs {
                 minv,
                 d: dense_of(&d, n),
-                k: dense_of(&sys.k, n),
+                k: dense_of(&k, n),
             }
         });
         let rhs = Rhs {
@@ -355,6 +366,7 @@ impl<'a> Rhs<'a> {
             mass,
             sys,
             d,
+            k,
             k_skew,
             pencil,
             mlu,
