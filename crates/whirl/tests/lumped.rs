@@ -47,6 +47,21 @@ fn paper002_energy_balance_closes() {
 }
 
 #[test]
+fn paper000_model_frequencies_and_derivation() {
+    assert_case("paper000_model");
+}
+
+#[test]
+fn paper000_gap_thresholds() {
+    assert_case("paper000_thresholds");
+}
+
+#[test]
+fn paper000_transient_touches_the_casing_with_87_not_80_g_mm() {
+    assert_case("paper000_rub");
+}
+
+#[test]
 fn absorber_slide_and_momentum() {
     assert_case("absorber_steady_slide");
     assert_case("absorber_momentum");

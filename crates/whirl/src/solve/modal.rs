@@ -211,17 +211,29 @@ pub fn make_mode(sys: &System, lambda: C64, mut x: Vec<C64>) -> Mode {
 
 /// Whirl direction of a complex mode shape (λ with Im > 0): at each rotor
 /// node y + iz = a_f e^{iωt} + a_b e^{−iωt} with |a_f| = |Y + iZ|/2,
-/// |a_b| = |Y − iZ|/2.
+/// |a_b| = |Y − iZ|/2. A lumped model without FE rotors is classified by
+/// its `[[body]]` points (y, z) instead.
 pub fn classify_whirl(sys: &System, x: &[C64]) -> (Whirl, f64) {
     let i = C64::new(0.0, 1.0);
-    let mut per_node = Vec::new();
-    for r in 0..sys.dofs.rotor_nodes.len() {
-        for node in 1..=sys.dofs.rotor_nodes[r] {
-            let y = x[sys.dofs.rotor_dof(r, node, 0)];
-            let z = x[sys.dofs.rotor_dof(r, node, 1)];
-            per_node.push(((y + i * z).norm(), (y - i * z).norm()));
+    let d = &sys.dofs;
+    let mut points = Vec::new();
+    for r in 0..d.rotor_nodes.len() {
+        for node in 1..=d.rotor_nodes[r] {
+            points.push((d.rotor_dof(r, node, 0), d.rotor_dof(r, node, 1)));
         }
     }
+    if points.is_empty() {
+        for b in (0..d.body_names.len()).filter(|&b| !d.axial[b]) {
+            points.push((d.body_dof(b, 0), d.body_dof(b, 1)));
+        }
+    }
+    let per_node: Vec<(f64, f64)> = points
+        .iter()
+        .map(|&(py, pz)| {
+            let (y, z) = (x[py], x[pz]);
+            ((y + i * z).norm(), (y - i * z).norm())
+        })
+        .collect();
     let rmax = per_node.iter().fold(0.0f64, |m, &(f, b)| m.max(f + b));
     let (mut nf, mut nb, mut ef, mut eb) = (0, 0, 0.0, 0.0);
     for &(f, b) in &per_node {

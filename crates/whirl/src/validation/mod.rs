@@ -6,6 +6,7 @@
 
 mod absorber;
 pub mod contact;
+pub mod paper000;
 mod paper001;
 mod paper002;
 mod transient;
@@ -123,6 +124,7 @@ pub fn cases() -> Vec<Case> {
     c.extend(contact::cases());
     c.extend(paper001::cases());
     c.extend(paper002::cases());
+    c.extend(paper000::cases());
     c.extend(absorber::cases());
     c
 }
