@@ -11,6 +11,7 @@
 //! nodes.
 
 mod contact;
+pub mod drive;
 mod include;
 mod locate;
 mod lumped;
