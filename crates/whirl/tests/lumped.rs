@@ -62,6 +62,11 @@ fn paper000_transient_touches_the_casing_with_87_not_80_g_mm() {
 }
 
 #[test]
+fn paper004_rig_lateral_modes_match_the_cantilever_tip_model() {
+    assert_case("paper004_rig_modes");
+}
+
+#[test]
 fn absorber_slide_and_momentum() {
     assert_case("absorber_steady_slide");
     assert_case("absorber_momentum");

@@ -9,6 +9,7 @@ pub mod contact;
 pub mod paper000;
 mod paper001;
 mod paper002;
+mod paper004;
 mod transient;
 
 use serde::Serialize;
@@ -125,6 +126,7 @@ pub fn cases() -> Vec<Case> {
     c.extend(paper001::cases());
     c.extend(paper002::cases());
     c.extend(paper000::cases());
+    c.extend(paper004::cases());
     c.extend(absorber::cases());
     c
 }

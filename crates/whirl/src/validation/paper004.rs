@@ -1,0 +1,205 @@
+//! Paper 004 (rotor–stator contact with a non-ideal drive): the test rig's
+//! lateral system, `examples/backup_bearing/rig.toml` — a rigid disc on a
+//! massless clamped–free shaft (Table 1) — against the closed-form
+//! cantilever-tip model, at rest and at the inverter's 10 Hz.
+
+use super::{Case, Criterion, Row};
+use crate::solve::modal::Whirl;
+use std::f64::consts::{PI, TAU};
+
+/// Table 1 of paper 004 (SI units).
+struct Rig {
+    e: f64,
+    d: f64,
+    l: f64,
+    m: f64,
+    i_d: f64,
+    i_p: f64,
+}
+
+const RIG: Rig = Rig {
+    e: 2.1e11,
+    d: 0.008,
+    l: 0.62,
+    m: 2.46,
+    i_d: 1.87e-3,
+    i_p: 3.08e-3,
+};
+
+impl Rig {
+    /// Tip stiffness (k_yy, k_yΓ, k_ΓΓ) of the clamped–free massless shaft.
+    fn tip(&self) -> (f64, f64, f64) {
+        let a = self.e * PI * self.d.powi(4) / 64.0 / self.l.powi(3);
+        (12.0 * a, -6.0 * a * self.l, 4.0 * a * self.l * self.l)
+    }
+
+    /// Undamped whirl frequencies (rad/s) at spin `w`: the positive roots of
+    /// (k₁₁ − mω²)(k₂₂ − I_dω² + s·I_pΩω) − k₁₂² = 0, s = +1 forward
+    /// (e^{iωt} in y + iz), −1 backward; by sign changes on a fine grid and
+    /// bisection.
+    fn whirl_frequencies(&self, w: f64, s: f64) -> Vec<f64> {
+        let (k11, k12, k22) = self.tip();
+        let f = |x: f64| {
+            (k11 - self.m * x * x) * (k22 - self.i_d * x * x + s * self.i_p * w * x) - k12 * k12
+        };
+        let mut roots = Vec::new();
+        let (mut x0, step) = (1e-3, 1e-2);
+        while x0 < 2000.0 {
+            let x1 = x0 + step;
+            if f(x0).signum() != f(x1).signum() {
+                let (mut lo, mut hi) = (x0, x1);
+                for _ in 0..80 {
+                    let mid = 0.5 * (lo + hi);
+                    if f(lo).signum() == f(mid).signum() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                roots.push(0.5 * (lo + hi));
+            }
+            x0 = x1;
+        }
+        roots
+    }
+}
+
+pub(super) fn cases() -> Vec<Case> {
+    vec![Case {
+        name: "paper004_rig_modes",
+        description: "paper 004 rig (examples/backup_bearing/rig.toml, damping off): lateral natural frequencies at rest and the forward/backward whirl frequencies at 10 Hz from whirl's modal analysis; the same rotor as a whirl FE model (Euler–Bernoulli elements of negligible mass, clamped by stiff springs)",
+        source: "closed-form cantilever-tip model (Table 1; k_yy = 12EI/L³, k_yΓ = −6EI/L², k_ΓΓ = 4EI/L, disc m_d, I_d, I_p): det = 0 of the 2×2 per whirl direction (issue 8: agree to 0.1 %)",
+        run: rig_modes,
+    }]
+}
+
+/// (frequency rad/s, whirl) of the model's modes at `rpm`, damping removed.
+fn modes(m: &crate::model::Model, rpm: f64) -> Result<Vec<(f64, Whirl)>, String> {
+    let sys = crate::build_system(m).map_err(|e| e.to_string())?;
+    let r =
+        crate::solve::modal::modes(&sys, crate::rpm_to_rad_s(rpm), 8).map_err(|e| e.to_string())?;
+    let mut v: Vec<(f64, Whirl)> = r
+        .modes
+        .iter()
+        .map(|m| (m.natural_frequency_hz * TAU, m.whirl))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(v)
+}
+
+fn rig_modes() -> Result<Vec<Row>, String> {
+    const CASE: &str = "paper004_rig_modes";
+    let mut m = super::example_model("backup_bearing", "rig.toml")?;
+    for b in &mut m.bodies {
+        b.cy = 0.0;
+        b.cz = 0.0;
+    }
+    let mut rows = Vec::new();
+    // at rest: each root twice (y and z planes)
+    let rest = RIG.whirl_frequencies(0.0, 1.0);
+    let at_rest = modes(&m, 0.0)?;
+    let fe = modes_fe(0.0)?;
+    for (i, &cf) in rest.iter().enumerate() {
+        for (what, list, tol) in [("rig.toml", &at_rest, 1e-9), ("FE model", &fe, 1e-6)] {
+            let got: Vec<f64> = list
+                .iter()
+                .map(|x| x.0)
+                .filter(|&x| (x / cf - 1.0).abs() < 0.05)
+                .collect();
+            // the nearest two (one per plane)
+            for (p, g) in got.iter().take(2).enumerate() {
+                rows.push(Row::new(
+                    CASE,
+                    format!("{what} at rest: mode {} ({}), rad/s", i + 1, ["y", "z"][p]),
+                    cf,
+                    *g,
+                    tol,
+                    Criterion::Relative,
+                ));
+            }
+            if got.len() < 2 {
+                return Err(format!("{what}: mode near {cf} rad/s missing: {list:?}"));
+            }
+        }
+    }
+    // at 10 Hz: forward and backward roots, matched with whirl's classification
+    let w = TAU * 10.0;
+    // (the FE model checks the tilt-coupling signs of both planes: with one
+    // of them flipped the gyroscopic coupling would split the wrong way)
+    let spun = modes(&m, 600.0)?;
+    let spun_fe = modes_fe(600.0)?;
+    for (s, dir, name) in [
+        (1.0, Whirl::Forward, "forward"),
+        (-1.0, Whirl::Backward, "backward"),
+    ] {
+        for (i, cf) in RIG.whirl_frequencies(w, s).iter().enumerate() {
+            for (what, list, tol) in [("rig.toml", &spun, 1e-9), ("FE model", &spun_fe, 1e-6)] {
+                let got = list
+                    .iter()
+                    .filter(|x| x.1 == dir)
+                    .map(|x| x.0)
+                    .min_by(|a, b| (a - cf).abs().total_cmp(&(b - cf).abs()))
+                    .unwrap_or(f64::NAN);
+                rows.push(Row::new(
+                    CASE,
+                    format!(
+                        "{what} at 10 Hz: {name} whirl {} (classified {name}), rad/s",
+                        i + 1
+                    ),
+                    *cf,
+                    got,
+                    tol,
+                    Criterion::Relative,
+                ));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// The rig as a whirl FE rotor: 8 Euler–Bernoulli elements of density
+/// 1e-6 of steel's (shaft mass 2.4e-7 of the disc's), clamped at node 1 by
+/// 1e12 N/m and N·m/rad springs, the disc at the tip.
+fn modes_fe(rpm: f64) -> Result<Vec<(f64, Whirl)>, String> {
+    let src = format!(
+        r#"
+[meta]
+name = "paper004_fe"
+[[material]]
+name = "light steel"
+density = 7.85e-3
+youngs_modulus = {e}
+poisson_ratio = 0.3
+[[rotor]]
+material = "light steel"
+shear_deformation = false
+[[rotor.section]]
+length = {l}
+outer_diameter = {d}
+n_elements = 8
+[[disk]]
+node = 9
+mass = {m}
+diametral_inertia = {id}
+polar_inertia = {ip}
+[[bearing]]
+name = "clamp"
+node = 1
+kyy = 1e12
+kzz = 1e12
+[[link]]
+name = "clamp_tilt"
+a = {{ y = "rotor.n1.ty", z = "rotor.n1.tz" }}
+kyy = 1e12
+kzz = 1e12
+"#,
+        e = RIG.e,
+        l = RIG.l,
+        d = RIG.d,
+        m = RIG.m,
+        id = RIG.i_d,
+        ip = RIG.i_p
+    );
+    let m = crate::model::Model::from_toml_str(&src, "<paper004 FE>").map_err(|e| e.to_string())?;
+    modes(&m, rpm)
+}
