@@ -67,6 +67,11 @@ fn paper004_rig_lateral_modes_match_the_cantilever_tip_model() {
 }
 
 #[test]
+fn sommerfeld_capture_below_resonance_and_passage() {
+    assert_case("sommerfeld_capture");
+}
+
+#[test]
 fn absorber_slide_and_momentum() {
     assert_case("absorber_steady_slide");
     assert_case("absorber_momentum");

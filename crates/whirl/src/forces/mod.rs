@@ -11,6 +11,7 @@
 
 pub mod absorber;
 pub mod contact;
+pub mod drive;
 pub mod looseness;
 pub mod radial;
 

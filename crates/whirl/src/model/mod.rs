@@ -91,6 +91,9 @@ pub struct Model {
     /// Imposed speed of transient runs.
     #[serde(default)]
     pub speed: Option<Speed>,
+    /// Non-ideal drive: the spin is a state driven by a motor (instead of `[speed]`).
+    #[serde(default)]
+    pub drive: Option<drive::Drive>,
     /// Integrator and settings of transient runs.
     #[serde(default)]
     pub solver: Option<Solver>,

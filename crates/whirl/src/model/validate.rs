@@ -93,6 +93,21 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
     }
     super::validate_lumped::validate(m)?;
     run_sections(m)?;
+    if let Some(d) = &m.drive {
+        d.build()?;
+        if m.speed.is_some() {
+            return Err(err(
+                "drive",
+                "a non-ideal drive makes the spin a state: give [speed] (imposed) or [drive], not both",
+            ));
+        }
+        if let Some(i) = m.scalar_dofs.iter().position(|d| d.name == "spin") {
+            return Err(err(
+                format!("dof[{i}].name"),
+                "`spin` is the drive's spin angle: choose another name",
+            ));
+        }
+    }
     if let Some(d) = &m.damping {
         match (&d.rayleigh, &d.modal) {
             (Some(_), Some(_)) => {

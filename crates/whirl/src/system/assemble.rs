@@ -3,7 +3,7 @@
 //! coefficients (modal-ratio Rayleigh is resolved later by the solver layer,
 //! because it needs the system's own critical speeds).
 
-use super::{Coefficients, DiskInfo, DofMap, LinearConnection, System, UnbalanceLoad};
+use super::{Coefficients, DiskInfo, DofMap, LinearConnection, System, UnbalanceLoad, SPIN_LABEL};
 use crate::elements::disk::DiskInertia;
 use crate::elements::shaft::ShaftElement;
 use crate::elements::{NODE_DOFS, Y, Z};
@@ -31,13 +31,16 @@ impl System {
         let bodies: Vec<String> = model.bodies.iter().map(|b| b.name.clone()).collect();
         let mut dofs = DofMap::new(names, nodes, bodies);
         dofs.add_pins(model.pins.iter().map(|p| p.name.clone()).collect());
-        dofs.add_scalars(
-            model
-                .scalar_dofs
-                .iter()
-                .map(|d| (d.name.clone(), d.direction.map(|x| x.index())))
-                .collect(),
-        );
+        let mut scalars: Vec<(String, Option<usize>)> = model
+            .scalar_dofs
+            .iter()
+            .map(|d| (d.name.clone(), d.direction.map(|x| x.index())))
+            .collect();
+        // a non-ideal drive: the spin angle φ is the last DOF, label `spin`
+        if model.drive.is_some() {
+            scalars.push((SPIN_LABEL.into(), None));
+        }
+        dofs.add_scalars(scalars);
         let n = dofs.n;
         let mut m = Triplets::new(n);
         let mut c = Triplets::new(n);
@@ -257,6 +260,12 @@ impl System {
 
         total_mass +=
             super::lumped::assemble(model, &dofs, [&mut m, &mut c, &mut g, &mut k, &mut k2])?;
+        if let Some(d) = &model.drive {
+            // the spin's inertia J (validated > 0)
+            if let Some(spin) = dofs.find(SPIN_LABEL) {
+                m.add(spin, spin, d.inertia.unwrap_or(0.0));
+            }
+        }
 
         let mut gravity = vec![0.0; n];
         let m_sparse = m.build();

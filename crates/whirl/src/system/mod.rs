@@ -19,6 +19,9 @@ pub(crate) use lumped::{absorber_dofs, looseness_dofs, radial_ends};
 
 use crate::linalg::Sparse;
 
+/// Label of the spin-angle DOF of a non-ideal drive (`[drive]`).
+pub const SPIN_LABEL: &str = "spin";
+
 /// Where a connection sits: the (y, z) DOFs of each end, `None` where that
 /// end is held by ground in that direction.
 #[derive(Debug, Clone, PartialEq)]

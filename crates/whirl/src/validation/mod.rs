@@ -6,6 +6,7 @@
 
 mod absorber;
 pub mod contact;
+mod drive;
 pub mod paper000;
 mod paper001;
 mod paper002;
@@ -127,6 +128,7 @@ pub fn cases() -> Vec<Case> {
     c.extend(paper002::cases());
     c.extend(paper000::cases());
     c.extend(paper004::cases());
+    c.extend(drive::cases());
     c.extend(absorber::cases());
     c
 }

@@ -274,6 +274,10 @@ pub struct Contact {
     /// (NaN before the first: no stick history yet).
     d_commit: [f64; 2],
     phi_commit: f64,
+    /// A non-ideal drive's spin DOF is the last local DOF: the friction
+    /// torque acts on it (its Jacobian row and column are not formed: the
+    /// drive runs on the explicit integrators only).
+    spin: bool,
 }
 
 /// Per-point state of an evaluation: normal n, tangent t, normal force N,
@@ -332,6 +336,7 @@ impl Contact {
             secant: vec![(0.0, f64::NAN); points],
             d_commit: [f64::NAN; 2],
             phi_commit: f64::NAN,
+            spin: false,
         }
     }
 
@@ -375,9 +380,22 @@ impl Contact {
         self
     }
 
+    /// Let the friction torque act on a drive's spin DOF `spin` (global),
+    /// appended as the last local DOF.
+    pub fn on_spin(mut self, spin: usize) -> Contact {
+        self.dofs.push(spin);
+        self.spin = true;
+        self
+    }
+
+    /// Local DOFs of rotor and stator (without the spin DOF).
+    fn structural(&self) -> usize {
+        self.dofs.len() - usize::from(self.spin)
+    }
+
     /// Stator displacement (y, z) from the local stator values.
     fn stator(&self, x: &[f64]) -> [f64; 2] {
-        match x.len() {
+        match self.structural() {
             4 => [x[2], x[3]],
             3 => [x[2] * self.axis[0], x[2] * self.axis[1]],
             _ => [0.0; 2],
@@ -386,7 +404,7 @@ impl Contact {
 
     /// S[a][k]: ∂(stator displacement a)/∂(stator DOF k).
     fn stator_map(&self, a: usize, k: usize) -> f64 {
-        match self.dofs.len() {
+        match self.structural() {
             3 => self.axis[a],
             _ => f64::from(u8::from(a == k)),
         }
@@ -536,6 +554,7 @@ impl ForceElement for Contact {
         let dd = self.relative_rate(s.v);
         let m = self.dofs.len();
         let mut f = [0.0; 2];
+        let mut torque = 0.0;
         let mut jd = [[0.0; 2]; 2];
         let mut jv = [[0.0; 2]; 2];
         let rot = self.rotation(s.phi);
@@ -577,6 +596,7 @@ impl ForceElement for Contact {
             // ∂f/∂d = −n ∂Nᵀ − N ∂n − t (T_N ∂N + T_v ∂v_rel)ᵀ − T ∂t
             // ∂f/∂ḋ = −(n + T_N t) N_r nᵀ − T_v t tᵀ
             let dnf = [n_d * n[0] + n_r * drate[0], n_d * n[1] + n_r * drate[1]];
+            torque += tf;
             for a in 0..2 {
                 f[a] -= nf * n[a] + tf * t[a];
                 for b in 0..2 {
@@ -594,8 +614,13 @@ impl ForceElement for Contact {
                 out.dfdv[a * m + b] = jv[a][b];
             }
         }
+        // the friction torque on a drive's spin: −r R ΣT
+        if self.spin {
+            out.f[m - 1] = -self.speed_ratio * self.radius * torque;
+        }
+        let ms = self.structural();
         // the stator (u_s = S q_s) gets −Sᵀf: blocks −J S, −SᵀJ, SᵀJ S
-        for k in 0..m - 2 {
+        for k in 0..ms - 2 {
             out.f[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>();
             for a in 0..2 {
                 let (mut js, mut vs) = (0.0, 0.0);
@@ -613,7 +638,7 @@ impl ForceElement for Contact {
                 out.dfdq[(2 + k) * m + a] = -sj;
                 out.dfdv[(2 + k) * m + a] = -sv;
             }
-            for l in 0..m - 2 {
+            for l in 0..ms - 2 {
                 let (mut sjs, mut svs) = (0.0, 0.0);
                 for a in 0..2 {
                     for b in 0..2 {
@@ -743,7 +768,8 @@ impl ForceElement for Contact {
             let row = &mut out[k * m..(k + 1) * m];
             row[0] = n[0];
             row[1] = n[1];
-            for (l, x) in row[2..].iter_mut().enumerate() {
+            let ms = self.structural();
+            for (l, x) in row[2..ms].iter_mut().enumerate() {
                 *x = -(self.stator_map(0, l) * n[0] + self.stator_map(1, l) * n[1]);
             }
             k += 1;

@@ -25,7 +25,7 @@
 
 use super::rk4::{commit_element, Powers, Rhs};
 use super::{
-    bad_dof, diagnose, spin, Control, EnergyBalance, Event, Loads, Method, Probe, ProbeKind,
+    bad_dof_spin, diagnose, spin, Control, EnergyBalance, Event, Loads, Method, Probe, ProbeKind,
     RunStatus, Ticker, TransientResult,
 };
 use crate::forces::{ElementState, ForceElement};
@@ -61,6 +61,9 @@ pub struct DopriOptions {
     pub displacement_limit: f64,
     /// Progress and cancellation.
     pub control: Control,
+    /// A non-ideal drive's spin DOF: the spin angle and speed come from the
+    /// state instead of `speed` (which must then be 0).
+    pub spin_dof: Option<usize>,
 }
 
 impl DopriOptions {
@@ -80,6 +83,7 @@ impl DopriOptions {
             record_from: 0.0,
             displacement_limit: 1.0,
             control: Control::default(),
+            spin_dof: None,
         }
     }
 }
@@ -240,7 +244,7 @@ fn switch_values(
     u: &[f64],
     v: &[f64],
     t: f64,
-    speed: &SpeedProfile,
+    (speed, spin_dof): (&SpeedProfile, Option<usize>),
     buf: &mut Vec<f64>,
     q: &mut Vec<f64>,
     qv: &mut Vec<f64>,
@@ -253,7 +257,10 @@ fn switch_values(
         qv.extend(e.dofs().iter().map(|&d| v[d]));
         let start = buf.len();
         buf.resize(start + e.n_switches(), 0.0);
-        let (phi, w, _) = spin(speed, t);
+        let (phi, w, _) = match spin_dof {
+            Some(k) => (u[k], v[k], 0.0),
+            None => spin(speed, t),
+        };
         e.switches(
             &ElementState {
                 t,
@@ -290,7 +297,7 @@ pub fn dopri5(
         });
     }
     let speed = &o.speed;
-    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, speed)?;
+    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, speed, o.spin_dof)?;
     let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut st = Stages {
         p: [[0.0; 4]; 7],
@@ -308,7 +315,16 @@ pub fn dopri5(
     let mut work: Powers = [0.0; 4];
     let (mut g0, mut g1) = (Vec::new(), Vec::new());
     let (mut qb, mut qvb) = (Vec::new(), Vec::new());
-    switch_values(elements, &u, &v, 0.0, speed, &mut g0, &mut qb, &mut qvb);
+    switch_values(
+        elements,
+        &u,
+        &v,
+        0.0,
+        (speed, o.spin_dof),
+        &mut g0,
+        &mut qb,
+        &mut qvb,
+    );
     let names: Vec<(String, usize)> = elements
         .iter()
         .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
@@ -326,12 +342,12 @@ pub fn dopri5(
         ((o.t_end - o.record_from).max(0.0) / d) as usize + 2
     });
     let mut rec = super::Recorder::new(probes, o.record_from, capacity, n, elements)?;
-    let sp = |t: f64| (speed.angle(t), speed.omega(t));
+    let s0 = rhs.spin_pair(0.0, &u, &v);
     for el in elements.iter_mut() {
-        commit_element(el.as_mut(), &u, &v, 0.0, sp(0.0), &mut rhs);
+        commit_element(el.as_mut(), &u, &v, 0.0, s0, &mut rhs);
     }
-    rec.observe(0.0, 0.0, &u, &v, sp(0.0), elements);
-    rec.push(0.0, 0.0, &u, &v, &a, sp(0.0), elements);
+    rec.observe(0.0, 0.0, &u, &v, s0, elements);
+    rec.push(0.0, 0.0, &u, &v, &a, s0, elements);
     let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
     let (mut ui, mut vi, mut ai) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut next_out = 1usize; // index of the next grid output time
@@ -392,7 +408,7 @@ pub fn dopri5(
             &st.u1,
             &st.v1,
             t + hh,
-            speed,
+            (speed, o.spin_dof),
             &mut g1,
             &mut qb,
             &mut qvb,
@@ -419,7 +435,7 @@ pub fn dopri5(
                     &st.u1,
                     &st.v1,
                     t + tau,
-                    speed,
+                    (speed, o.spin_dof),
                     &mut g1,
                     &mut qb,
                     &mut qvb,
@@ -450,7 +466,7 @@ pub fn dopri5(
                 &st.u1,
                 &st.v1,
                 t + taken,
-                speed,
+                (speed, o.spin_dof),
                 &mut g1,
                 &mut qb,
                 &mut qvb,
@@ -462,7 +478,7 @@ pub fn dopri5(
                 direction: if g1[k] > 0.0 { 1 } else { -1 },
             });
         }
-        if let Some(dof) = bad_dof(&st.u1, o.displacement_limit) {
+        if let Some(dof) = bad_dof_spin(&st.u1, o.displacement_limit, o.spin_dof) {
             status = RunStatus::Diverged;
             diagnosis = Some(diagnose(
                 sys,
@@ -492,7 +508,8 @@ pub fn dopri5(
                 if want_acc && t_out + 1e-12 * dt_out >= o.record_from {
                     rhs.eval(elements, t_out, &ui, &vi, &mut ai);
                 }
-                rec.push(t_out, 1e-12 * dt_out, &ui, &vi, &ai, sp(t_out), elements);
+                let so = rhs.spin_pair(t_out, &ui, &vi);
+                rec.push(t_out, 1e-12 * dt_out, &ui, &vi, &ai, so, elements);
                 next_out += 1;
             }
         }
@@ -502,13 +519,14 @@ pub fn dopri5(
         v.copy_from_slice(&st.v1);
         p0 = rhs.eval(elements, t, &u, &v, &mut a);
         std::mem::swap(&mut g0, &mut g1);
+        let s1 = rhs.spin_pair(t, &u, &v);
         for el in elements.iter_mut() {
-            commit_element(el.as_mut(), &u, &v, t, sp(t), &mut rhs);
+            commit_element(el.as_mut(), &u, &v, t, s1, &mut rhs);
         }
-        rec.observe(t, taken, &u, &v, sp(t), elements);
+        rec.observe(t, taken, &u, &v, s1, elements);
         steps += 1;
         if o.output_dt.is_none() {
-            rec.push(t, 0.0, &u, &v, &a, sp(t), elements);
+            rec.push(t, 0.0, &u, &v, &a, s1, elements);
         }
         if crossing.is_none() {
             let e = err.max(1e-10);

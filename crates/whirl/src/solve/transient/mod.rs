@@ -566,6 +566,16 @@ pub(crate) fn bad_dof(u: &[f64], limit: f64) -> Option<usize> {
     u.iter().position(|x| x.is_nan() || x.abs() > limit)
 }
 
+/// [`bad_dof`] except that a drive's spin angle (the last DOF, unbounded)
+/// only has to be finite.
+pub(crate) fn bad_dof_spin(u: &[f64], limit: f64, spin_dof: Option<usize>) -> Option<usize> {
+    match spin_dof {
+        Some(k) => bad_dof(&u[..k], limit)
+            .or_else(|| u[k..].iter().position(|x| !x.is_finite()).map(|p| p + k)),
+        None => bad_dof(u, limit),
+    }
+}
+
 /// Which integrator a diagnosis is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Method {

@@ -9,8 +9,8 @@
 //! with the same RK4 weights, so the balance closes to the method's order.
 
 use super::{
-    bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, ProbeKind, RunStatus,
-    Ticker, TransientResult,
+    bad_dof_spin, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, ProbeKind,
+    RunStatus, Ticker, TransientResult,
 };
 use crate::forces::{ElementScratch, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
@@ -36,6 +36,9 @@ pub struct Rk4Options {
     pub displacement_limit: f64,
     /// Progress and cancellation.
     pub control: Control,
+    /// A non-ideal drive's spin DOF: the spin angle and speed come from the
+    /// state instead of `speed` (which must then be 0).
+    pub spin_dof: Option<usize>,
 }
 
 impl Rk4Options {
@@ -49,6 +52,7 @@ impl Rk4Options {
             record_from: 0.0,
             displacement_limit: 1.0,
             control: Control::default(),
+            spin_dof: None,
         }
     }
 }
@@ -59,6 +63,8 @@ pub(super) struct Rhs<'a> {
     d: Sparse,
     /// K at the reference speed, K − Ω_ref²K_Ω².
     k: Sparse,
+    /// The spin DOF of a non-ideal drive (the spin is then a state).
+    spin_dof: Option<usize>,
     k_skew: Sparse,
     pencil: Pencil,
     mlu: BandedLu<f64>,
@@ -228,6 +234,22 @@ impl MassUpdate {
 pub(super) type Powers = [f64; 4];
 
 impl Rhs<'_> {
+    /// Spin angle, speed and acceleration at (t, u, v): the imposed profile,
+    /// or a drive's spin DOF (its acceleration is unknown before the solve
+    /// and unused: the loads hold no unbalance then).
+    pub(super) fn spin(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64, f64) {
+        match self.spin_dof {
+            Some(k) => (u[k], v[k], 0.0),
+            None => spin(self.speed, t),
+        }
+    }
+
+    /// (φ, Ω) at (t, u, v), for commits and recording.
+    pub(super) fn spin_pair(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64) {
+        let (p, w, _) = self.spin(t, u, v);
+        (p, w)
+    }
+
     /// a = M⁻¹(f + f_nl − D v − K u); returns the stage powers.
     pub(super) fn eval(
         &mut self,
@@ -238,7 +260,7 @@ impl Rhs<'_> {
         a: &mut [f64],
     ) -> Powers {
         let n = u.len();
-        let (phi, w, wd) = spin(self.speed, t);
+        let (phi, w, wd) = self.spin(t, u, v);
         self.loads.eval(t, phi, w, wd, &mut self.f);
         let p_load: f64 = self.f.iter().zip(v).map(|(f, v)| f * v).sum();
         self.r.copy_from_slice(&self.f);
@@ -321,6 +343,7 @@ impl<'a> Rhs<'a> {
         loads: &'a Loads,
         elements: &[Box<dyn ForceElement>],
         speed: &'a SpeedProfile,
+        spin_dof: Option<usize>,
     ) -> Result<(Self, Sparse), SolveError> {
         let n = sys.n();
         super::newmark::check_elements(elements, n)?;
@@ -367,6 +390,7 @@ impl<'a> Rhs<'a> {
             sys,
             d,
             k,
+            spin_dof,
             k_skew,
             pencil,
             mlu,
@@ -409,7 +433,7 @@ pub fn rk4(
         });
     }
     let clock = std::time::Instant::now();
-    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, &opts.speed)?;
+    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, &opts.speed, opts.spin_dof)?;
     let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut etmp = vec![0.0; n];
     let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
@@ -427,12 +451,12 @@ pub fn rk4(
     )?;
     let mut acc = vec![0.0; n];
     rhs.eval(elements, 0.0, &u, &v, &mut acc);
-    let sp = |t: f64| (opts.speed.angle(t), opts.speed.omega(t));
+    let s0 = rhs.spin_pair(0.0, &u, &v);
     for el in elements.iter_mut() {
-        commit_element(el.as_mut(), &u, &v, 0.0, sp(0.0), &mut rhs);
+        commit_element(el.as_mut(), &u, &v, 0.0, s0, &mut rhs);
     }
-    rec.observe(0.0, 0.0, &u, &v, sp(0.0), elements);
-    rec.push(0.0, 1e-12 * h, &u, &v, &acc, sp(0.0), elements);
+    rec.observe(0.0, 0.0, &u, &v, s0, elements);
+    rec.push(0.0, 1e-12 * h, &u, &v, &acc, s0, elements);
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
     let (mut status, mut diagnosis, mut done) = (RunStatus::Completed, None, 0usize);
     for k in 0..steps {
@@ -461,7 +485,7 @@ pub fn rk4(
         for i in 0..n {
             us[i] = u[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
         }
-        if let Some(dof) = bad_dof(&us, opts.displacement_limit) {
+        if let Some(dof) = bad_dof_spin(&us, opts.displacement_limit, opts.spin_dof) {
             status = RunStatus::Diverged;
             diagnosis = Some(diagnose(
                 sys,
@@ -487,15 +511,16 @@ pub fn rk4(
             work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
         }
         done = k + 1;
+        let s1 = rhs.spin_pair(t + h, &u, &v);
         for el in elements.iter_mut() {
-            commit_element(el.as_mut(), &u, &v, t + h, sp(t + h), &mut rhs);
+            commit_element(el.as_mut(), &u, &v, t + h, s1, &mut rhs);
         }
-        rec.observe(t + h, h, &u, &v, sp(t + h), elements);
+        rec.observe(t + h, h, &u, &v, s1, elements);
         if (k + 1) % opts.record_every == 0 {
             if probes.iter().any(|p| p.kind == ProbeKind::Acceleration) {
                 rhs.eval(elements, t + h, &u, &v, &mut acc);
             }
-            rec.push(t + h, 1e-12 * h, &u, &v, &acc, sp(t + h), elements);
+            rec.push(t + h, 1e-12 * h, &u, &v, &acc, s1, elements);
         }
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);

@@ -314,6 +314,22 @@ fn time_of_rev(sp: &SpeedProfile, rev: f64, t_end: f64, field: &str) -> Result<f
     Ok(hi)
 }
 
+/// The spin speed (`speed`) or angle probe: from the imposed profile, or
+/// the velocity / displacement of the drive's spin DOF.
+fn spin_probe(spin_dof: Option<usize>, name: &str, speed: bool) -> Probe {
+    let kind = match (spin_dof, speed) {
+        (None, true) => ProbeKind::Speed,
+        (None, false) => ProbeKind::Angle,
+        (Some(_), true) => ProbeKind::Velocity,
+        (Some(_), false) => ProbeKind::Displacement,
+    };
+    Probe {
+        name: name.into(),
+        dof: spin_dof.unwrap_or(0),
+        kind,
+    }
+}
+
 impl TransientRun {
     /// Build the run of a validated model on its assembled system. Errors
     /// name the field (the caller adds file and position).
@@ -368,6 +384,22 @@ impl TransientRun {
                 Integrator::Dopri(o)
             }
         };
+        let drive = model.drive.as_ref().map(|d| d.build()).transpose()?;
+        let spin_dof = drive
+            .as_ref()
+            .and_then(|_| sys.dofs.find(crate::system::SPIN_LABEL));
+        let mut integrator = integrator;
+        match &mut integrator {
+            Integrator::Rk4(o) => o.spin_dof = spin_dof,
+            Integrator::Dopri(o) => o.spin_dof = spin_dof,
+            Integrator::Implicit(_) => {}
+        }
+        if drive.is_some() && matches!(integrator, Integrator::Implicit(_)) {
+            return Err(err(
+                "solver.method",
+                "a non-ideal drive ([drive]) needs an explicit method, \"dopri5\" or \"rk4\" (the implicit integrators do not take the spin as a state yet)",
+            ));
+        }
         if let Integrator::Implicit(o) = &integrator {
             if o.dt > t_end {
                 return Err(err(
@@ -449,9 +481,42 @@ impl TransientRun {
         }
 
         let mut elements: Vec<Box<dyn ForceElement>> = (0..model.contacts.len())
-            .map(|i| Box::new(contact_element(model, sys, i)) as Box<dyn ForceElement>)
+            .map(|i| {
+                let c = contact_element(model, sys, i);
+                // a drive's spin feels the friction torque
+                Box::new(match spin_dof {
+                    Some(k) => c.on_spin(k),
+                    None => c,
+                }) as Box<dyn ForceElement>
+            })
             .collect();
         elements.extend(support_elements(model, sys)?);
+        if let (Some(d), Some(spin)) = (&drive, spin_dof) {
+            // the unbalances move from the loads into the drive (their φ̈
+            // term is a mass coupling once the spin is a state)
+            if let Some(i) = model
+                .unbalances
+                .iter()
+                .position(|u| u.change_time.is_some() || u.change_rev.is_some())
+            {
+                return Err(err(
+                    format!("unbalance[{i}].change_time"),
+                    "a sudden unbalance change is not supported with a non-ideal drive ([drive])",
+                ));
+            }
+            let unb: Vec<(f64, f64, f64, usize, usize)> = loads
+                .unbalances
+                .drain(..)
+                .map(|u| (u.me, u.phase, u.speed_ratio, u.y, u.z))
+                .collect();
+            elements.push(Box::new(crate::forces::drive::DriveElement::new(
+                spin,
+                d.motor.clone(),
+                d.load_torque,
+                d.viscous_torque,
+                &unb,
+            )));
+        }
         let element_probe = |e: usize, output: &str| {
             let names = elements[e].output_names();
             let o = names
@@ -477,16 +542,8 @@ impl TransientRun {
                         .unwrap_or(0);
                     element_probe(e, p.output.as_deref().unwrap_or("normal_force"))
                 }
-                Quantity::Speed => Probe {
-                    name: "speed".into(),
-                    dof: 0,
-                    kind: ProbeKind::Speed,
-                },
-                Quantity::Angle => Probe {
-                    name: "angle".into(),
-                    dof: 0,
-                    kind: ProbeKind::Angle,
-                },
+                Quantity::Speed => spin_probe(spin_dof, "speed", true),
+                Quantity::Angle => spin_probe(spin_dof, "angle", false),
                 q => {
                     let d = dof(
                         model,
@@ -531,11 +588,12 @@ impl TransientRun {
             for k in 0..sys.dofs.scalar_names.len() {
                 probes.push(Probe::displacement(sys, sys.dofs.scalar_dof(k)));
             }
-            probes.push(Probe {
-                name: "speed".into(),
-                dof: 0,
-                kind: ProbeKind::Speed,
-            });
+            if spin_dof.is_none() {
+                probes.push(spin_probe(None, "speed", true));
+            } else {
+                // the spin DOF's angle is already a scalar channel; its speed
+                probes.push(spin_probe(spin_dof, "speed", true));
+            }
             // contacts: normal force and penetration; a moving stator's acceleration
             for (i, c) in model.contacts.iter().enumerate() {
                 probes.push(element_probe(i, "normal_force"));
@@ -571,6 +629,10 @@ impl TransientRun {
             StartState::Rest => None,
             StartState::Steady => Some(steady_state(sys, speed.omega(0.0))?),
         };
+        if let (Some(d), Some(spin)) = (&drive, spin_dof) {
+            let (_, v0) = initial.get_or_insert_with(|| (vec![0.0; sys.n()], vec![0.0; sys.n()]));
+            v0[spin] = d.initial_speed;
+        }
         if !model.initial.is_empty() {
             let (u0, v0) = initial.get_or_insert_with(|| (vec![0.0; sys.n()], vec![0.0; sys.n()]));
             for x in &model.initial {
