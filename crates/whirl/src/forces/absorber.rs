@@ -75,7 +75,7 @@ impl Absorber {
     }
 
     fn frame(&self, phi: f64) -> ([f64; 2], [f64; 2]) {
-        let (s, c) = (self.speed_ratio * phi + self.angle).sin_cos();
+        let (s, c) = super::spin::sin_cos(self.speed_ratio * phi + self.angle);
         ([c, s], [-s, c])
     }
 }
@@ -100,6 +100,9 @@ impl ForceElement for Absorber {
         out.f[0] = cen * e[0] - cor * t[0];
         out.f[1] = cen * e[1] - cor * t[1];
         out.f[2] = cen - self.stiffness * delta.powi(3) - self.damping * rate;
+        if !out.jacobians() {
+            return;
+        }
         // Jacobians (row-major 3×3): only the slide DOF's column
         let k_cen = m * w * w;
         out.dfdq[2] = k_cen * e[0];

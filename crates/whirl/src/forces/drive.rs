@@ -109,14 +109,20 @@ impl ForceElement for DriveElement {
         let k = self.dofs.len();
         let (phi, w) = (s.q[0], s.v[0]);
         let (t, dt) = self.motor.torque(w);
+        let jac = out.jacobians();
         out.f[0] += t - self.load_torque - self.viscous * w;
-        out.dfdv[0] += dt - self.viscous;
+        if jac {
+            out.dfdv[0] += dt - self.viscous;
+        }
         for u in &self.unbalances {
             let (sn, cs) = (u.ratio * phi + u.phase).sin_cos();
             let a = u.me * u.ratio * u.ratio;
             // centrifugal m e r² φ̇² (cos, sin) and its Jacobians
             out.f[u.y] += a * w * w * cs;
             out.f[u.z] += a * w * w * sn;
+            if !jac {
+                continue;
+            }
             out.dfdq[u.y * k] += -a * w * w * sn * u.ratio;
             out.dfdq[u.z * k] += a * w * w * cs * u.ratio;
             out.dfdv[u.y * k] += 2.0 * a * w * cs;

@@ -94,6 +94,12 @@ impl ForceElement for Looseness {
         };
         let m = self.dofs.len();
         let sign = [1.0, -1.0];
+        if !out.jacobians() {
+            for (fp, sp) in out.f.iter_mut().zip(sign) {
+                *fp = sp * f;
+            }
+            return;
+        }
         for p in 0..m {
             out.f[p] = sign[p] * f;
             for q in 0..m {

@@ -14,6 +14,7 @@ pub mod contact;
 pub mod drive;
 pub mod looseness;
 pub mod radial;
+pub mod spin;
 
 /// What an element sees: time, spin, and its local DOF values (in the order
 /// of [`ForceElement::dofs`]).
@@ -33,6 +34,11 @@ pub struct ElementState<'a> {
 
 /// Where an element writes: force on the structure (length m) and the
 /// Jacobians ∂f/∂q, ∂f/∂q̇ (row-major m×m). Buffers arrive zeroed.
+///
+/// The explicit integrators need the force only: they pass empty Jacobian
+/// buffers, and an element then skips its Jacobians
+/// ([`jacobians`](Self::jacobians) is false). The force must not depend on
+/// whether the Jacobians are asked for.
 #[derive(Debug)]
 pub struct ElementOutput<'a> {
     /// Force on the structure at the element's DOFs.
@@ -41,6 +47,15 @@ pub struct ElementOutput<'a> {
     pub dfdq: &'a mut [f64],
     /// ∂f/∂q̇, row-major.
     pub dfdv: &'a mut [f64],
+}
+
+impl ElementOutput<'_> {
+    /// Whether the caller asks for the Jacobians (false: `dfdq` and `dfdv`
+    /// are empty, write the force only).
+    #[inline]
+    pub fn jacobians(&self) -> bool {
+        !self.dfdq.is_empty()
+    }
 }
 
 /// A nonlinear force element.
@@ -174,5 +189,145 @@ impl ElementScratch {
                 dfdv: &mut self.dfdv[e],
             },
         );
+    }
+
+    /// As [`eval`](Self::eval), the force only (`f[e]`; the Jacobian
+    /// buffers are left as they are): what the explicit integrators need.
+    pub fn eval_force(&mut self, e: usize, el: &dyn ForceElement, t: f64, phi: f64, omega: f64) {
+        self.f[e].fill(0.0);
+        el.eval(
+            &ElementState {
+                t,
+                phi,
+                omega,
+                q: &self.q[e],
+                v: &self.v[e],
+            },
+            &mut ElementOutput {
+                f: &mut self.f[e],
+                dfdq: &mut [],
+                dfdv: &mut [],
+            },
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
+    use super::*;
+
+    /// The explicit integrators' forces-only evaluation (empty Jacobian
+    /// buffers) gives bit for bit the force of the full one, for every
+    /// element kind, in and out of contact.
+    #[test]
+    fn force_only_evaluation_gives_the_full_evaluations_force() {
+        let zone = crate::model::GapZone {
+            location_deg: 15.0,
+            range_deg: 20.0,
+            depth: 2e-5,
+        };
+        let law = NormalLaw::Penalty {
+            k: 8e7,
+            c: 200.0,
+            mode: DampingMode::Floor,
+        };
+        let fr = Friction::Tanh {
+            mu: 0.3,
+            velocity: 0.05,
+        };
+        let elements: Vec<Box<dyn ForceElement>> = vec![
+            Box::new(Contact::new(
+                "blades",
+                [0, 1],
+                Some([2, 3]),
+                Geometry::blades(3, 1e-4, vec![zone]),
+                law,
+                fr,
+                0.02,
+            )),
+            Box::new(
+                Contact::new(
+                    "pin",
+                    [0, 1],
+                    Some([2, 3]),
+                    Geometry::Annular { clearance: 1e-4 },
+                    law,
+                    fr,
+                    0.02,
+                )
+                .on_pin(2, [0.8, 0.6]),
+            ),
+            Box::new(radial::RadialCubic::new(
+                "shaft",
+                [Some(0), Some(1)],
+                [None, Some(2)],
+                2e6,
+                2e10,
+            )),
+            Box::new(looseness::Looseness::new(
+                "loose",
+                0,
+                Some(1),
+                3e-5,
+                (1e7, 350.0),
+                (2.2e8, 500.0),
+            )),
+            Box::new(absorber::Absorber::new(
+                "nes",
+                [0, 1],
+                2,
+                (0.5, 1e9, 3.0),
+                0.05,
+                0.4,
+            )),
+        ];
+        // states in contact (blade 0 and the ring penetrated), in the
+        // loose band, and clear of everything
+        let states: [([f64; 4], [f64; 4], f64); 3] = [
+            (
+                [1.1e-4, 0.2e-4, 1e-6, -2e-6],
+                [0.03, -0.02, 0.01, 0.004],
+                0.0,
+            ),
+            ([1.5e-5, 1e-6, 2e-6, 0.0], [0.01, 0.2, -0.1, 0.0], 0.3),
+            ([1e-6, -1e-6, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], 2.0),
+        ];
+        for el in &elements {
+            let m = el.dofs().len();
+            let mut touched = false;
+            for (q, v, phi) in &states {
+                let s = ElementState {
+                    t: 0.1,
+                    phi: *phi,
+                    omega: 120.0,
+                    q: &q[..m],
+                    v: &v[..m],
+                };
+                let (mut f, mut jq, mut jv) = (vec![0.0; m], vec![0.0; m * m], vec![0.0; m * m]);
+                el.eval(
+                    &s,
+                    &mut ElementOutput {
+                        f: &mut f,
+                        dfdq: &mut jq,
+                        dfdv: &mut jv,
+                    },
+                );
+                let mut g = vec![0.0; m];
+                el.eval(
+                    &s,
+                    &mut ElementOutput {
+                        f: &mut g,
+                        dfdq: &mut [],
+                        dfdv: &mut [],
+                    },
+                );
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&f), bits(&g), "{} at {q:?}", el.name());
+                touched |= f.iter().any(|x| *x != 0.0);
+            }
+            // every element exerts a force in at least one state
+            assert!(touched, "{}", el.name());
+        }
     }
 }

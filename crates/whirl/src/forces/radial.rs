@@ -72,6 +72,12 @@ impl ForceElement for RadialCubic {
         let r2 = d[0] * d[0] + d[1] * d[1];
         let k = self.cubic;
         let fa = [-k * r2 * d[0], -k * r2 * d[1]];
+        if !out.jacobians() {
+            for (p, &(dp, sp)) in self.map.iter().enumerate() {
+                out.f[p] = sp * fa[dp];
+            }
+            return;
+        }
         let ja = [
             [-k * (r2 + 2.0 * d[0] * d[0]), -k * 2.0 * d[0] * d[1]],
             [-k * 2.0 * d[1] * d[0], -k * (r2 + 2.0 * d[1] * d[1])],

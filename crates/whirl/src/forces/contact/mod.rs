@@ -87,9 +87,10 @@ pub enum Geometry {
         zones: Vec<crate::model::GapZone>,
         /// (cos, sin) of each blade's angle 2π i/N on the rotor.
         offsets: Vec<[f64; 2]>,
-        /// Per zone: (cos, sin) of its centre and cos of its range (beyond
-        /// which it reduces nothing).
-        axes: Vec<([f64; 2], f64)>,
+        /// Per zone: (cos, sin) of its centre, cos of its range (beyond
+        /// which it reduces nothing) and cos of half its range (within
+        /// which it reduces the gap by its full depth).
+        axes: Vec<([f64; 2], f64, f64)>,
     },
 }
 
@@ -109,8 +110,9 @@ impl Geometry {
             .iter()
             .map(|z| {
                 let (s, c) = z.location_deg.to_radians().sin_cos();
-                let range = z.range_deg.to_radians().min(std::f64::consts::PI);
-                ([c, s], range.cos())
+                let range = z.range_deg.to_radians();
+                let pi = std::f64::consts::PI;
+                ([c, s], range.min(pi).cos(), (0.5 * range).min(pi).cos())
             })
             .collect();
         Geometry::Blades {
@@ -136,6 +138,7 @@ impl Geometry {
     /// angle φ_r given as rot = (cos φ_r, sin φ_r) (used by the blades
     /// only); w is the part of the penetration rate from the turning per
     /// unit spin speed, d·t + g_r'(θ) (blades; 0 otherwise).
+    #[inline]
     fn point(&self, i: usize, d: [f64; 2], rot: [f64; 2]) -> (f64, [f64; 2], f64, f64) {
         match self {
             Geometry::Blades {
@@ -148,9 +151,15 @@ impl Geometry {
                 let o = offsets[i];
                 let e = [rot[0] * o[0] - rot[1] * o[1], rot[1] * o[0] + rot[0] * o[1]];
                 let (mut red, mut dred) = (0.0, 0.0);
-                for (z, (a, cos_range)) in zones.iter().zip(axes) {
+                for (z, (a, cos_range, cos_half)) in zones.iter().zip(axes) {
                     let c = e[0] * a[0] + e[1] * a[1];
                     if c <= *cos_range {
+                        continue;
+                    }
+                    if c >= *cos_half {
+                        // the flat part: the full depth, no slope (as
+                        // reduction_rel there, without the angle's atan2)
+                        red += z.depth;
                         continue;
                     }
                     let sn = a[0] * e[1] - a[1] * e[0];
@@ -446,7 +455,7 @@ impl Contact {
     /// (cos, sin) of the rotor's own spin angle at reference angle `phi`.
     fn rotation(&self, phi: f64) -> [f64; 2] {
         if matches!(self.geometry, Geometry::Blades { .. }) {
-            let (s, c) = (self.speed_ratio * phi).sin_cos();
+            let (s, c) = super::spin::sin_cos(self.speed_ratio * phi);
             [c, s]
         } else {
             [1.0, 0.0]
@@ -475,11 +484,12 @@ impl Contact {
         omega: f64,
         (delta, n, kappa, turn): (f64, [f64; 2], f64, f64),
     ) -> Option<(PointForce, PointSlopes)> {
-        let (rate, rate_d) = self.rate(dd, omega, n, turn);
+        // open points (most blades, most of the time) return first
         let delta = self.shifted(i, delta);
         if delta <= 0.0 {
             return None;
         }
+        let (rate, rate_d) = self.rate(dd, omega, n, turn);
         let latched = self.impact[i] > 0.0;
         let imp = self.impact_velocity(i, rate);
         let (nf, n_d, mut n_r) = self.law.force(delta, rate, imp);
@@ -558,12 +568,20 @@ impl ForceElement for Contact {
         let mut jd = [[0.0; 2]; 2];
         let mut jv = [[0.0; 2]; 2];
         let rot = self.rotation(s.phi);
+        let jac = out.jacobians();
         for i in 0..self.geometry.points() {
             let geom = self.geometry.point(i, d, rot);
             let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) else {
                 continue;
             };
             let (n, t, nf, tf) = (p.n, p.t, p.normal, p.friction);
+            torque += tf;
+            if !jac {
+                for a in 0..2 {
+                    f[a] -= nf * n[a] + tf * t[a];
+                }
+                continue;
+            }
             let PointSlopes {
                 rate_d,
                 n_d,
@@ -596,7 +614,6 @@ impl ForceElement for Contact {
             // ∂f/∂d = −n ∂Nᵀ − N ∂n − t (T_N ∂N + T_v ∂v_rel)ᵀ − T ∂t
             // ∂f/∂ḋ = −(n + T_N t) N_r nᵀ − T_v t tᵀ
             let dnf = [n_d * n[0] + n_r * drate[0], n_d * n[1] + n_r * drate[1]];
-            torque += tf;
             for a in 0..2 {
                 f[a] -= nf * n[a] + tf * t[a];
                 for b in 0..2 {
@@ -608,17 +625,23 @@ impl ForceElement for Contact {
         }
         out.f[0] = f[0];
         out.f[1] = f[1];
+        // the friction torque on a drive's spin: −r R ΣT
+        if self.spin {
+            out.f[m - 1] = -self.speed_ratio * self.radius * torque;
+        }
+        let ms = self.structural();
+        if !jac {
+            for k in 0..ms - 2 {
+                out.f[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>();
+            }
+            return;
+        }
         for a in 0..2 {
             for b in 0..2 {
                 out.dfdq[a * m + b] = jd[a][b];
                 out.dfdv[a * m + b] = jv[a][b];
             }
         }
-        // the friction torque on a drive's spin: −r R ΣT
-        if self.spin {
-            out.f[m - 1] = -self.speed_ratio * self.radius * torque;
-        }
-        let ms = self.structural();
         // the stator (u_s = S q_s) gets −Sᵀf: blocks −J S, −SᵀJ, SᵀJ S
         for k in 0..ms - 2 {
             out.f[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>();

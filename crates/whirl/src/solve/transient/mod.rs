@@ -135,18 +135,11 @@ impl Loads {
         } else {
             f.copy_from_slice(&self.constant);
         }
-        // unbalances at the same angle (in-phase disks) share one sin_cos
-        let mut memo: Option<(f64, (f64, f64))> = None;
+        // unbalances at the same angle (in-phase disks), the elements that
+        // turn with the rotor and repeated stage times share one sin_cos
         for u in &self.unbalances {
             let (me, ang) = u.magnitude_angle(t, phi);
-            let sc = match memo {
-                Some((a, sc)) if a.to_bits() == ang.to_bits() => sc,
-                _ => {
-                    let sc = ang.sin_cos();
-                    memo = Some((ang, sc));
-                    sc
-                }
-            };
+            let sc = crate::forces::spin::sin_cos(ang);
             let (fy, fz) = u.force_at(me, sc, w, wdot);
             f[u.y] += fy;
             f[u.z] += fz;

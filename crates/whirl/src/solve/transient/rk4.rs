@@ -82,6 +82,8 @@ pub(super) struct Rhs<'a> {
     /// for larger ones, which take the sparse products and the banded
     /// solve).
     dense: Option<DenseRhs>,
+    /// The dense D and K by their nonzeros.
+    dk: DkRows,
 }
 
 /// Below this many DOFs the explicit right-hand side is dense: for a
@@ -90,11 +92,41 @@ pub(super) struct Rhs<'a> {
 /// hand-written RK4 on paper 002's 5-DOF system before, bench `paper002`).
 const DENSE_RHS_MAX: usize = 24;
 
-/// Dense M⁻¹, D (at the reference speed) and K of a small system.
+/// M⁻¹ by its nonzeros (i, j, value) in row order (diagonal for a lumped
+/// model: a fifth of the dense product's work on paper 002's 5 DOFs), D (at
+/// the reference speed) and K as dense row-major n×n matrices of a small
+/// system.
 struct DenseRhs {
-    minv: Vec<f64>,
+    minv: Vec<(usize, usize, f64)>,
     d: Vec<f64>,
     k: Vec<f64>,
+}
+
+/// The rows of a [`DenseRhs`]'s D and K by their nonzero columns: row i is
+/// (j, d_ij, k_ij) for `entries[ends[i − 1]..ends[i]]` (paper 002: 7 of
+/// the 25; empty without a dense right-hand side).
+#[derive(Default)]
+struct DkRows {
+    entries: Vec<(usize, f64, f64)>,
+    ends: Vec<usize>,
+}
+
+impl DkRows {
+    fn of(dense: Option<&DenseRhs>, n: usize) -> DkRows {
+        let mut rows = DkRows::default();
+        if let Some(dn) = dense {
+            for i in 0..n {
+                for j in 0..n {
+                    let (dij, kij) = (dn.d[i * n + j], dn.k[i * n + j]);
+                    if dij != 0.0 || kij != 0.0 {
+                        rows.entries.push((j, dij, kij));
+                    }
+                }
+                rows.ends.push(rows.entries.len());
+            }
+        }
+        rows
+    }
 }
 
 fn dense_of(a: &Sparse, n: usize) -> Vec<f64> {
@@ -266,28 +298,32 @@ impl Rhs<'_> {
         self.r.copy_from_slice(&self.f);
         let mut p_el = 0.0;
         for (e, el) in elements.iter().enumerate() {
-            for (l, &dof) in el.dofs().iter().enumerate() {
-                self.el.q[e][l] = u[dof];
-                self.el.v[e][l] = v[dof];
+            let dofs = el.dofs();
+            let (q, qv) = (&mut self.el.q[e], &mut self.el.v[e]);
+            for ((q, qv), &dof) in q.iter_mut().zip(qv.iter_mut()).zip(dofs) {
+                *q = u[dof];
+                *qv = v[dof];
             }
-            self.el.eval(e, el.as_ref(), t, phi, w);
-            for (l, &dof) in el.dofs().iter().enumerate() {
-                self.r[dof] += self.el.f[e][l];
-                p_el += self.el.f[e][l] * v[dof];
+            // the force only: explicit methods need no Jacobians
+            self.el.eval_force(e, el.as_ref(), t, phi, w);
+            for (f, &dof) in self.el.f[e].iter().zip(dofs) {
+                self.r[dof] += f;
+                p_el += f * v[dof];
             }
         }
         // D v once: its part in the balance, and vᵀDv = vᵀCv (G is skew:
         // vᵀGv = 0) is the dissipated power
         let mut p_diss = 0.0;
-        if let Some(dn) = &self.dense {
-            for i in 0..n {
-                let (drow, krow) = (&dn.d[i * n..(i + 1) * n], &dn.k[i * n..(i + 1) * n]);
+        if self.dense.is_some() {
+            let mut start = 0;
+            for (i, &end) in self.dk.ends.iter().enumerate() {
                 let mut dv = 0.0;
                 let mut ku = 0.0;
-                for j in 0..n {
-                    dv += drow[j] * v[j];
-                    ku += krow[j] * u[j];
+                for &(j, dij, kij) in &self.dk.entries[start..end] {
+                    dv += dij * v[j];
+                    ku += kij * u[j];
                 }
+                start = end;
                 self.r[i] -= dv + ku;
                 p_diss += dv * v[i];
             }
@@ -319,9 +355,9 @@ impl Rhs<'_> {
             self.tmp.iter().zip(v).map(|(a, b)| a * b).sum()
         };
         if let Some(dn) = &self.dense {
-            for (i, ai) in a[..n].iter_mut().enumerate() {
-                let row = &dn.minv[i * n..(i + 1) * n];
-                *ai = row.iter().zip(&self.r).map(|(m, r)| m * r).sum();
+            a[..n].fill(0.0);
+            for &(i, j, m) in &dn.minv {
+                a[i] += m * self.r[j];
             }
         } else {
             self.pencil.layout.to_solver(&self.r, &mut self.s);
@@ -378,6 +414,10 @@ impl<'a> Rhs<'a> {
                     minv[i * n + j] = col[i];
                 }
             }
+            let minv = (0..n * n)
+                .filter(|&ij| minv[ij] != 0.0)
+                .map(|ij| (ij / n, ij % n, minv[ij]))
+                .collect();
             DenseRhs {
                 minv,
                 d: dense_of(&d, n),
@@ -402,6 +442,11 @@ impl<'a> Rhs<'a> {
             s: vec![0.0; n],
             tmp: vec![0.0; n],
             el: ElementScratch::new(elements),
+            dk: DkRows::default(),
+        };
+        let rhs = Rhs {
+            dk: DkRows::of(rhs.dense.as_ref(), n),
+            ..rhs
         };
         Ok((rhs, k_sym))
     }
@@ -458,33 +503,25 @@ pub fn rk4(
     rec.observe(0.0, 0.0, &u, &v, s0, elements);
     rec.push(0.0, 1e-12 * h, &u, &v, &acc, s0, elements);
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
+    let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
     let (mut status, mut diagnosis, mut done) = (RunStatus::Completed, None, 0usize);
     for k in 0..steps {
-        let t = k as f64 * h;
+        // t + h, not (k + 1)·h: the latter moves RK4 results by round-off,
+        // which flips paper002_rk4_crosscheck's sensitive absorber case
+        let (t, t1) = (k as f64 * h, k as f64 * h + h);
         if ticker.tick(t) {
             status = RunStatus::Interrupted;
             diagnosis = Some(format!("interrupted at t = {t:.6e} s"));
             break;
         }
         let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
-        for i in 0..n {
-            us[i] = u[i] + 0.5 * h * v[i];
-            v2[i] = v[i] + 0.5 * h * a1[i];
-        }
+        stage(&mut us, &mut v2, (&u, &v), (&v, &a1), 0.5 * h);
         let p2 = rhs.eval(elements, t + 0.5 * h, &us, &v2, &mut a2);
-        for i in 0..n {
-            us[i] = u[i] + 0.5 * h * v2[i];
-            v3[i] = v[i] + 0.5 * h * a2[i];
-        }
+        stage(&mut us, &mut v3, (&u, &v), (&v2, &a2), 0.5 * h);
         let p3 = rhs.eval(elements, t + 0.5 * h, &us, &v3, &mut a3);
-        for i in 0..n {
-            us[i] = u[i] + h * v3[i];
-            v4[i] = v[i] + h * a3[i];
-        }
-        let p4 = rhs.eval(elements, t + h, &us, &v4, &mut a4);
-        for i in 0..n {
-            us[i] = u[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-        }
+        stage(&mut us, &mut v4, (&u, &v), (&v3, &a3), h);
+        let p4 = rhs.eval(elements, t1, &us, &v4, &mut a4);
+        combine(&mut us, &u, [&v, &v2, &v3, &v4], h);
         if let Some(dof) = bad_dof_spin(&us, opts.displacement_limit, opts.spin_dof) {
             status = RunStatus::Diverged;
             diagnosis = Some(diagnose(
@@ -492,7 +529,7 @@ pub fn rk4(
                 elements,
                 Method::Rk4,
                 h,
-                t + h,
+                t1,
                 &format!(
                     "displacement {:.3e} at {} (non-finite or beyond the limit {:.3e})",
                     us[dof],
@@ -503,24 +540,22 @@ pub fn rk4(
             break;
         }
         std::mem::swap(&mut u, &mut us);
-        for i in 0..n {
-            vs[i] = v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
-        }
+        combine(&mut vs, &v, [&a1, &a2, &a3, &a4], h);
         std::mem::swap(&mut v, &mut vs);
         for q in 0..4 {
             work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
         }
         done = k + 1;
-        let s1 = rhs.spin_pair(t + h, &u, &v);
+        let s1 = rhs.spin_pair(t1, &u, &v);
         for el in elements.iter_mut() {
-            commit_element(el.as_mut(), &u, &v, t + h, s1, &mut rhs);
+            commit_element(el.as_mut(), &u, &v, t1, s1, &mut rhs);
         }
-        rec.observe(t + h, h, &u, &v, s1, elements);
+        rec.observe(t1, h, &u, &v, s1, elements);
         if (k + 1) % opts.record_every == 0 {
-            if probes.iter().any(|p| p.kind == ProbeKind::Acceleration) {
-                rhs.eval(elements, t + h, &u, &v, &mut acc);
+            if want_acc {
+                rhs.eval(elements, t1, &u, &v, &mut acc);
             }
-            rec.push(t + h, 1e-12 * h, &u, &v, &acc, s1, elements);
+            rec.push(t1, 1e-12 * h, &u, &v, &acc, s1, elements);
         }
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
@@ -545,6 +580,38 @@ pub fn rk4(
         energy: EnergyBalance::close(work, e0, e1),
         final_state: (u, v, acc),
     })
+}
+
+/// An RK4 stage state (u + c·du, v + c·dv) into (us, vs).
+fn stage(
+    us: &mut [f64],
+    vs: &mut [f64],
+    (u, v): (&[f64], &[f64]),
+    (du, dv): (&[f64], &[f64]),
+    c: f64,
+) {
+    for ((((us, vs), u), v), (du, dv)) in us
+        .iter_mut()
+        .zip(vs.iter_mut())
+        .zip(u)
+        .zip(v)
+        .zip(du.iter().zip(dv))
+    {
+        *us = u + c * du;
+        *vs = v + c * dv;
+    }
+}
+
+/// The RK4 update y + h/6 (k₁ + 2k₂ + 2k₃ + k₄) into `out`.
+fn combine(out: &mut [f64], y: &[f64], [k1, k2, k3, k4]: [&[f64]; 4], h: f64) {
+    let iter = out
+        .iter_mut()
+        .zip(y)
+        .zip(k1.iter().zip(k2))
+        .zip(k3.iter().zip(k4));
+    for (((o, y), (k1, k2)), (k3, k4)) in iter {
+        *o = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
 }
 
 /// Commit one element's history at an accepted state, through the Rhs
