@@ -284,12 +284,10 @@ fn file_vs_derivation(file: &Model) -> Result<f64, String> {
     Ok(worst)
 }
 
-/// Undamped natural frequencies at rest, rad/s, one per plane pair.
-fn undamped(m: &Model) -> Result<Vec<f64>, String> {
-    let mut m = m.clone();
-    m.scalar_dofs.iter_mut().for_each(|d| d.damping = 0.0);
-    let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
-    let r = crate::solve::modal::modes(&sys, 0.0, 6).map_err(|e| e.to_string())?;
+/// Natural frequencies at rest, rad/s, sorted, one per pair of equal ones
+/// (the y and z planes).
+fn frequencies_at_rest(sys: &crate::system::System, n: usize) -> Result<Vec<f64>, String> {
+    let r = crate::solve::modal::modes(sys, 0.0, n).map_err(|e| e.to_string())?;
     let mut w: Vec<f64> = r
         .modes
         .iter()
@@ -298,6 +296,14 @@ fn undamped(m: &Model) -> Result<Vec<f64>, String> {
     w.sort_by(f64::total_cmp);
     w.dedup_by(|a, b| (*a - *b).abs() < 1e-6 * *b);
     Ok(w)
+}
+
+/// Undamped natural frequencies at rest, rad/s, one per plane pair.
+fn undamped(m: &Model) -> Result<Vec<f64>, String> {
+    let mut m = m.clone();
+    m.scalar_dofs.iter_mut().for_each(|d| d.damping = 0.0);
+    let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
+    frequencies_at_rest(&sys, 6)
 }
 
 /// The same physical rotor as an FE model: 32 Timoshenko elements (8
@@ -345,15 +351,7 @@ fn model_case() -> Result<Vec<Row>, String> {
     if w.len() < 3 {
         return Err(format!("expected three frequency pairs, got {w:?}"));
     }
-    let fe = system_fe()?;
-    let rf = crate::solve::modal::modes(&fe, 0.0, 12).map_err(|e| e.to_string())?;
-    let mut wf: Vec<f64> = rf
-        .modes
-        .iter()
-        .map(|m| m.natural_frequency_hz * std::f64::consts::TAU)
-        .collect();
-    wf.sort_by(f64::total_cmp);
-    wf.dedup_by(|a, b| (*a - *b).abs() < 1e-6 * *b);
+    let wf = frequencies_at_rest(&system_fe()?, 12)?;
     for (i, (&paper, &whirl)) in PAPER_FREQUENCIES.iter().zip(&w).enumerate() {
         rows.push(Row::new(
             CASE,
