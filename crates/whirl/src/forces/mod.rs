@@ -281,17 +281,50 @@ mod tests {
                 0.05,
                 0.4,
             )),
+            // a ring on a stator body whose friction torque acts on a
+            // drive's spin DOF (the fifth local DOF)
+            Box::new(
+                Contact::new(
+                    "ring_on_spin",
+                    [0, 1],
+                    Some([2, 3]),
+                    Geometry::Annular { clearance: 1e-4 },
+                    law,
+                    fr,
+                    0.02,
+                )
+                .on_spin(4),
+            ),
+            Box::new(drive::DriveElement::new(
+                4,
+                crate::model::drive::Motor::Linear {
+                    stall_torque: 0.5,
+                    no_load_speed: 100.0,
+                },
+                0.01,
+                1e-3,
+                &[(1e-4, 0.2, 1.0, 0, 1)],
+            )),
         ];
         // states in contact (blade 0 and the ring penetrated), in the
         // loose band, and clear of everything
-        let states: [([f64; 4], [f64; 4], f64); 3] = [
+        // (the fifth entry is a spin angle and speed)
+        let states: [([f64; 5], [f64; 5], f64); 3] = [
             (
-                [1.1e-4, 0.2e-4, 1e-6, -2e-6],
-                [0.03, -0.02, 0.01, 0.004],
+                [1.1e-4, 0.2e-4, 1e-6, -2e-6, 0.3],
+                [0.03, -0.02, 0.01, 0.004, 40.0],
                 0.0,
             ),
-            ([1.5e-5, 1e-6, 2e-6, 0.0], [0.01, 0.2, -0.1, 0.0], 0.3),
-            ([1e-6, -1e-6, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], 2.0),
+            (
+                [1.5e-5, 1e-6, 2e-6, 0.0, 1.0],
+                [0.01, 0.2, -0.1, 0.0, 50.0],
+                0.3,
+            ),
+            (
+                [1e-6, -1e-6, 0.0, 0.0, 2.0],
+                [0.0, 0.0, 0.0, 0.0, 60.0],
+                2.0,
+            ),
         ];
         for el in &elements {
             let m = el.dofs().len();
