@@ -172,41 +172,50 @@ impl ElementScratch {
     /// Evaluate element `e` at the local state in `q[e]`, `v[e]`: the
     /// outputs are zeroed first, as [`ElementOutput`] promises.
     pub fn eval(&mut self, e: usize, el: &dyn ForceElement, t: f64, phi: f64, omega: f64) {
-        self.f[e].iter_mut().for_each(|x| *x = 0.0);
-        self.dfdq[e].iter_mut().for_each(|x| *x = 0.0);
-        self.dfdv[e].iter_mut().for_each(|x| *x = 0.0);
-        el.eval(
-            &ElementState {
-                t,
-                phi,
-                omega,
-                q: &self.q[e],
-                v: &self.v[e],
-            },
-            &mut ElementOutput {
-                f: &mut self.f[e],
-                dfdq: &mut self.dfdq[e],
-                dfdv: &mut self.dfdv[e],
-            },
-        );
+        self.run(e, el, (t, phi, omega), true);
     }
 
     /// As [`eval`](Self::eval), the force only (`f[e]`; the Jacobian
     /// buffers are left as they are): what the explicit integrators need.
     pub fn eval_force(&mut self, e: usize, el: &dyn ForceElement, t: f64, phi: f64, omega: f64) {
-        self.f[e].fill(0.0);
+        self.run(e, el, (t, phi, omega), false);
+    }
+
+    /// One evaluation, with the Jacobians or the force only.
+    fn run(
+        &mut self,
+        e: usize,
+        el: &dyn ForceElement,
+        (t, phi, omega): (f64, f64, f64),
+        jac: bool,
+    ) {
+        let ElementScratch {
+            q,
+            v,
+            f,
+            dfdq,
+            dfdv,
+        } = self;
+        f[e].fill(0.0);
+        let (jq, jv): (&mut [f64], &mut [f64]) = if jac {
+            dfdq[e].fill(0.0);
+            dfdv[e].fill(0.0);
+            (&mut dfdq[e], &mut dfdv[e])
+        } else {
+            (&mut [], &mut [])
+        };
         el.eval(
             &ElementState {
                 t,
                 phi,
                 omega,
-                q: &self.q[e],
-                v: &self.v[e],
+                q: &q[e],
+                v: &v[e],
             },
             &mut ElementOutput {
-                f: &mut self.f[e],
-                dfdq: &mut [],
-                dfdv: &mut [],
+                f: &mut f[e],
+                dfdq: jq,
+                dfdv: jv,
             },
         );
     }

@@ -65,6 +65,8 @@ pub(super) struct Rhs<'a> {
     k: Sparse,
     /// The spin DOF of a non-ideal drive (the spin is then a state).
     spin_dof: Option<usize>,
+    /// Whether the system has a spin-softening K_Ω² (checked once).
+    soft: bool,
     k_skew: Sparse,
     pencil: Pencil,
     mlu: BandedLu<f64>,
@@ -336,7 +338,7 @@ impl Rhs<'_> {
             }
             self.k.matvec_add(-1.0, u, &mut self.r);
         }
-        let soft = w != self.w_ref && self.sys.has_spin_softening();
+        let soft = self.soft && w != self.w_ref;
         if w != self.w_ref {
             self.sys.g.matvec_add(self.w_ref - w, v, &mut self.r);
         }
@@ -431,6 +433,7 @@ impl<'a> Rhs<'a> {
             d,
             k,
             spin_dof,
+            soft: sys.has_spin_softening(),
             k_skew,
             pencil,
             mlu,
