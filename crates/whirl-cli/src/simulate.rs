@@ -351,6 +351,11 @@ fn write_outputs(
             "delta_potential_j": e.delta_potential,
             "dissipated_j": e.dissipated,
             "circulatory_j": e.circulatory,
+            "element_work_by_element_j": r
+                .element_works
+                .iter()
+                .map(|(k, w)| (k.clone(), json_number(*w)))
+                .collect::<serde_json::Map<_, _>>(),
         },
         "samples": r.t.len(),
         "solver": settings

@@ -72,6 +72,16 @@ fn sommerfeld_capture_below_resonance_and_passage() {
 }
 
 #[test]
+fn paper004_backup_bearing_cases_dry_greased_pins() {
+    assert_case("paper004_backup");
+}
+
+#[test]
+fn spin_sticks_and_slips_by_paper004_eq20_at_the_closed_form_times() {
+    assert_case("spin_stick");
+}
+
+#[test]
 fn absorber_slide_and_momentum() {
     assert_case("absorber_steady_slide");
     assert_case("absorber_momentum");

@@ -98,6 +98,7 @@ bad_input_cases! {
     contact_friction_without_radius => ("contact[0].radius", "friction needs the rotor radius"),
     contact_stick_stiffness_without_stick_slip => ("contact[0].stick_stiffness", "only friction_model = \"stick_slip\""),
     contact_slip_velocity_with_stick_slip => ("contact[0].slip_velocity", "has no regularisation velocity"),
+    contact_slip_velocity_with_spin_coulomb => ("contact[0].slip_velocity", "\"spin_coulomb\" has no regularisation velocity"),
     pin_negative_length => ("pin[0].length", "must be > 0, got -0.03"),
     pin_unknown_material => ("pin[0].material", "no material named `bronze`"),
     pin_duplicate_name => ("pin[0].name", "duplicate stator name `stator`"),

@@ -110,6 +110,13 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
     }
     /// Values of the switching functions at a state.
     fn switches(&self, _s: &ElementState<'_>, _out: &mut [f64]) {}
+    /// Whether the element holds a non-ideal drive's spin at rest (paper
+    /// 004 eq. 20's stick, [`contact::Contact::with_spin_stick`]): the
+    /// explicit integrators then keep φ̇ = 0 and solve the accelerations
+    /// with φ̈ = 0 as a constraint. Changes only at commits. Default: no.
+    fn holds_spin(&self) -> bool {
+        false
+    }
     /// Whether the element adds inertia that varies with time or state, a
     /// local mass matrix M_e(t, q) ([`mass`](Self::mass)): the explicit
     /// integrators then solve (M + P M_e Pᵀ) q̈ = f by a low-rank update of

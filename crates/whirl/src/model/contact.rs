@@ -98,6 +98,11 @@ pub enum FrictionModel {
     Linear,
     /// Stick–slip: elastic stick up to μN (stiffness `stick_stiffness`), Coulomb slip beyond.
     StickSlip,
+    /// Paper 004 eqs. 17–20 as published: μN sign(φ̇), the direction set by
+    /// the spin alone, with eq. 20's stick rule on a non-ideal drive's spin.
+    SpinCoulomb,
+    /// The regularised variant: μN tanh(R φ̇ / v_s), the spin alone.
+    SpinTanh,
 }
 
 /// One stop or pin.

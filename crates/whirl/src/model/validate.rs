@@ -1264,6 +1264,12 @@ fn contacts(m: &Model) -> Result<(), InputError> {
                     "friction_model = \"stick_slip\" has no regularisation velocity (it sticks through `stick_stiffness`)",
                 ));
             }
+            if c.friction_model == FrictionModel::SpinCoulomb {
+                return Err(err(
+                    format!("{f}.slip_velocity"),
+                    "friction_model = \"spin_coulomb\" has no regularisation velocity (its stick rule is exact; \"spin_tanh\" is the regularised variant)",
+                ));
+            }
             positive(&format!("{f}.slip_velocity"), v)?;
         }
         if let Some(k) = c.stick_stiffness {

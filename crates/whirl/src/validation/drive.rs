@@ -13,6 +13,11 @@ pub(super) fn cases() -> Vec<Case> {
         description: "unbalanced rotor (M = 10 kg, k = 1e5 N/m, c = 20 N·s/m, m e = 0.01 kg·m, J = 1 kg·m²) run up from rest by T₀(1 − Ω/Ω₀), T₀ = 8 N·m (examples/drive/sommerfeld.toml, DOPRI5, 60 s): with Ω₀ = 200 rad/s captured at the lower stable root below resonance, with Ω₀ = 400 rad/s through resonance to the upper root; energy balance of the runs",
         source: "stationary speeds: T₀(1 − Ω/Ω₀) = L(Ω) = (m e)² c Ω⁵ / ((k − MΩ²)² + (cΩ)²) (the damping's power per rad/s of the synchronous circular whirl), stable where d(H − L)/dΩ < 0; roots by bisection",
         run: sommerfeld,
+    }, Case {
+        name: "spin_stick",
+        description: "paper 004's friction law on a non-ideal drive (examples/drive/spin_stick.toml, DOPRI5, 2 s): a disc pressed onto a flat stop by F(t) = 30 + 25 cos 2πt N, spun by T₀ = 0.05 N·m against μRN (μ = 0.2, R = 0.05 m): the spin stops and sticks (eq. 20), slips when μRN < T₀, sticks again — transition times, the held spin and torque, the motor's work",
+        source: "closed form: N(t) = k_c(F₀ − k c)/(k + k_c) + Re(k_c F₁ e^{iωt}/(k + k_c − mω² + icω)) (the linear contact's harmonic steady state), J φ̈ = T₀ − μRN(t) while slipping, integrated in closed form; roots by bisection. Motor work T₀·Δφ (constant torque)",
+        run: spin_stick,
     }]
 }
 
@@ -120,5 +125,203 @@ fn sommerfeld() -> Result<Vec<Row>, String> {
             Criterion::Absolute,
         ));
     }
+    Ok(rows)
+}
+
+/// The closed form of `examples/drive/spin_stick.toml`: N(t) and the slip
+/// integral ∫(T₀ − μRN) dt.
+struct StickForm {
+    /// (T₀, μR, J, ω₀).
+    drive: (f64, f64, f64, f64),
+    /// N(t) = a + b cos(ωt + θ).
+    a: f64,
+    b: f64,
+    theta: f64,
+    omega: f64,
+}
+
+impl StickForm {
+    fn new() -> StickForm {
+        // the shipped file's values
+        let (m, k, c, kc, clearance) = (1.0, 1e4, 100.0, 1e6, 1e-4);
+        let (f0, f1, omega) = (30.0, 25.0, 2.0 * std::f64::consts::PI);
+        let a = kc * (f0 - k * clearance) / (k + kc);
+        // B = k_c F₁ / (K − mω² + icω), K = k + k_c
+        let (re, im) = (k + kc - m * omega * omega, c * omega);
+        let den = re * re + im * im;
+        let (br, bi) = (kc * f1 * re / den, -kc * f1 * im / den);
+        StickForm {
+            drive: (0.05, 0.2 * 0.05, 1e-3, 20.0),
+            a,
+            b: br.hypot(bi),
+            theta: bi.atan2(br),
+            omega,
+        }
+    }
+
+    fn normal(&self, t: f64) -> f64 {
+        self.a + self.b * (self.omega * t + self.theta).cos()
+    }
+
+    /// ∫_{ta}^{t} (T₀ − μRN) dτ.
+    fn slip(&self, ta: f64, t: f64) -> f64 {
+        let (t0, mur, _, _) = self.drive;
+        let s = |x: f64| (self.omega * x + self.theta).sin() / self.omega;
+        (t0 - mur * self.a) * (t - ta) - mur * self.b * (s(t) - s(ta))
+    }
+
+    /// The first root of `f` after `from` (a sign change on a 1e-4 s grid,
+    /// then bisection).
+    fn root(from: f64, f: impl Fn(f64) -> f64) -> f64 {
+        let h = 1e-4;
+        let mut a = from + 1e-9;
+        let fa = f(a);
+        for _ in 0..100_000 {
+            let b = a + h;
+            if f(b).signum() != fa.signum() {
+                let (mut lo, mut hi) = (a, b);
+                for _ in 0..80 {
+                    let mid = 0.5 * (lo + hi);
+                    if f(mid).signum() == fa.signum() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return 0.5 * (lo + hi);
+            }
+            a = b;
+        }
+        f64::NAN
+    }
+
+    /// Stick, slip, stick, slip, stick times.
+    fn transitions(&self) -> [f64; 5] {
+        let (t0, mur, j, w0) = self.drive;
+        let t1 = Self::root(0.0, |t| j * w0 + self.slip(0.0, t));
+        let t2 = Self::root(t1, |t| mur * self.normal(t) - t0);
+        // φ̇ rises from 0 at t2 and returns to 0 at t3
+        let t3 = Self::root(t2 + 1e-3, |t| self.slip(t2, t));
+        // then periodic (period 1 s) from t2 on
+        let t4 = Self::root(t3, |t| mur * self.normal(t) - t0);
+        let t5 = Self::root(t4 + 1e-3, |t| self.slip(t4, t));
+        [t1, t2, t3, t4, t5]
+    }
+}
+
+fn spin_stick() -> Result<Vec<Row>, String> {
+    const CASE: &str = "spin_stick";
+    let m: Model = super::example_model("drive", "spin_stick.toml")?;
+    let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
+    let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+    let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, "spin_stick")?;
+    let form = StickForm::new();
+    let expected = form.transitions();
+    let events: Vec<f64> = r
+        .events
+        .iter()
+        .filter(|e| e.element == "stop" && e.index == 1)
+        .map(|e| e.t)
+        .collect();
+    let mut rows = vec![Row::new(
+        CASE,
+        "stick/slip transitions located as events in 2 s",
+        5.0,
+        events.len() as f64,
+        0.0,
+        Criterion::Absolute,
+    )];
+    let what = ["sticks", "slips", "sticks", "slips", "sticks"];
+    for (i, (&e, w)) in expected.iter().zip(what).enumerate() {
+        rows.push(Row::new(
+            CASE,
+            format!("transition {}: the spin {w} at t, s", i + 1),
+            e,
+            events.get(i).copied().unwrap_or(f64::NAN),
+            // the closed form leaves out the start's decaying contact
+            // transient (the harmonic steady state differs from the static
+            // start by mω²/K ≈ 4e-5 of F₁, ζ = 0.05 at 160 Hz) — below 1e-6
+            // of a transition time; the integration is at rtol 1e-9
+            1e-6,
+            Criterion::Relative,
+        ));
+    }
+    let channel = |name: &str| -> Result<&Vec<f64>, String> {
+        r.channels
+            .iter()
+            .find(|(p, _)| p.name == name)
+            .map(|c| &c.1)
+            .ok_or_else(|| format!("no channel {name}"))
+    };
+    let (speed, torque, angle) = (
+        channel("speed")?,
+        channel("stop.friction_torque")?,
+        channel("angle")?,
+    );
+    // samples strictly inside the first two stuck intervals
+    let stuck: Vec<usize> = (0..r.t.len())
+        .filter(|&i| {
+            let t = r.t[i];
+            (t > expected[0] + 1e-3 && t < expected[1] - 1e-3)
+                || (t > expected[2] + 1e-3 && t < expected[3] - 1e-3)
+        })
+        .collect();
+    let held = stuck.iter().map(|&i| speed[i].abs()).fold(0.0, f64::max);
+    rows.push(Row::new(
+        CASE,
+        format!("largest |φ̇| while stuck ({} samples), rad/s", stuck.len()),
+        0.0,
+        if stuck.is_empty() { f64::NAN } else { held },
+        0.0,
+        Criterion::Absolute,
+    ));
+    let off = stuck
+        .iter()
+        .map(|&i| (torque[i] + form.drive.0).abs())
+        .fold(0.0, f64::max);
+    rows.push(Row::new(
+        CASE,
+        "largest |friction torque + T₀| while stuck (eq. 20: F_f = F_motor), N·m",
+        0.0,
+        off,
+        1e-15,
+        Criterion::Absolute,
+    ));
+    let dphi = angle.last().copied().unwrap_or(f64::NAN) - angle[0];
+    let motor = r
+        .element_works
+        .iter()
+        .find(|(n, _)| n == "drive")
+        .map_or(f64::NAN, |w| w.1);
+    rows.push(Row::new(
+        CASE,
+        "motor work (the drive element's) = T₀·Δφ, J",
+        form.drive.0 * dphi,
+        motor,
+        // the 5th-order quadrature of T₀φ̇ against the exact integral T₀Δφ
+        1e-9,
+        Criterion::Relative,
+    ));
+    let contact = r
+        .element_works
+        .iter()
+        .find(|(n, _)| n == "stop")
+        .map_or(f64::NAN, |w| w.1);
+    rows.push(Row::new(
+        CASE,
+        "friction and contact work (the stop's), J (reported; negative: dissipated)",
+        0.0,
+        contact,
+        0.0,
+        Criterion::Report,
+    ));
+    rows.push(Row::new(
+        CASE,
+        "relative energy residual: motor + contact work = ΔT + ΔV + damping",
+        0.0,
+        r.energy.relative_residual,
+        1e-9,
+        Criterion::Absolute,
+    ));
     Ok(rows)
 }

@@ -70,7 +70,284 @@ pub(super) fn cases() -> Vec<Case> {
         description: "paper 004 rig (examples/backup_bearing/rig.toml, damping off): lateral natural frequencies at rest and the forward/backward whirl frequencies at 10 Hz from whirl's modal analysis; the same rotor as a whirl FE model (Euler–Bernoulli elements of negligible mass, clamped by stiff springs)",
         source: "closed-form cantilever-tip model (Table 1; k_yy = 12EI/L³, k_yΓ = −6EI/L², k_ΓΓ = 4EI/L, disc m_d, I_d, I_p): det = 0 of the 2×2 per whirl direction (issue 8: agree to 0.1 %)",
         run: rig_modes,
+    }, Case {
+        name: "paper004_backup",
+        description: "paper 004's three backup-bearing cases (examples/backup_bearing/: dry and greased annular guide, four pins; non-ideal AC motor of eq. 21, Lankarani–Nikravesh contact, 10 s, DOPRI5) with the published friction law (eqs. 17–20, *_paper_law.toml) and with friction at the contact point's sliding velocity (dry/greased/pins.toml): spin history, whirl direction over the last second, contact fraction and impacts, largest penetration, energy balance split into motor and contact work, steps and events",
+        source: "paper 004 §4 (Figs. 13–19) and issue 8: dry — spin near zero within seconds, backward whirl/whip; pins — inside the square, intermittent contact, spin within a few percent; greased — the paper reports forward full annular whirl with the spin slightly reduced (reported, not required: docs/validation.md explains why the published model does not give it)",
+        run: backup,
     }]
+}
+
+/// What a paper-004 run shows.
+struct BackupRun {
+    file: &'static str,
+    /// Spin speed at the start, its minimum, at the end (rad/s), and when
+    /// it first fell below 1 Hz (None: never) or else reached its minimum.
+    spin: (f64, f64, f64, Result<f64, f64>),
+    /// Mean whirl speed over the last second (rad/s, + forward) and the
+    /// mean orbital angular momentum per mass (y ż − z ẏ, m²/s).
+    whirl: (f64, f64),
+    /// Contact fraction, impacts, largest normal force (N), largest
+    /// penetration (m).
+    contact: (f64, usize, f64, f64),
+    /// Largest |y|, |z| of the orbit, m.
+    extent: f64,
+    /// Motor (drive element) and contact work, J; relative residual.
+    energy: (f64, f64, f64),
+    steps: usize,
+    events: usize,
+}
+
+fn backup_run(file: &'static str) -> Result<BackupRun, String> {
+    let m = super::example_model("backup_bearing", file)?;
+    let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
+    let mut run = crate::solve::transient::setup::TransientRun::from_model(&m, &sys)
+        .map_err(|e| e.to_string())?;
+    let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+    let channel = |suffix: &str| -> Result<&Vec<f64>, String> {
+        r.channels
+            .iter()
+            .find(|(p, _)| p.name.ends_with(suffix))
+            .map(|c| &c.1)
+            .ok_or_else(|| format!("{file}: no channel *{suffix}"))
+    };
+    let (y, z, w) = (channel("disc.y")?, channel("disc.z")?, channel("speed")?);
+    let (pen, t) = (channel("penetration")?, &r.t);
+    let n = t.len();
+    let (imin, wmin) =
+        w.iter().copied().enumerate().fold(
+            (0, f64::INFINITY),
+            |a, (i, x)| if x < a.1 { (i, x) } else { a },
+        );
+    let below = t
+        .iter()
+        .zip(w)
+        .find(|(_, &s)| s < TAU)
+        .map(|(&t, _)| t)
+        .ok_or(t[imin]);
+    // last second: the swept area rate and the unwrapped whirl angle
+    let from = t.partition_point(|&x| x < t[n - 1] - 1.0);
+    let (mut area, mut turn) = (0.0, 0.0);
+    for i in from..n - 1 {
+        area += y[i] * z[i + 1] - z[i] * y[i + 1];
+        let (a0, a1) = (z[i].atan2(y[i]), z[i + 1].atan2(y[i + 1]));
+        turn += (a1 - a0 + PI).rem_euclid(TAU) - PI;
+    }
+    let span = t[n - 1] - t[from];
+    let stats = r.contact_stats.first().ok_or("no contact statistics")?;
+    let work = |name: &str| {
+        r.element_works
+            .iter()
+            .find(|(k, _)| k == name)
+            .map_or(f64::NAN, |w| w.1)
+    };
+    Ok(BackupRun {
+        file,
+        spin: (w[0], wmin, w[n - 1], below),
+        whirl: (turn / span, area / span),
+        contact: (
+            stats.in_contact / stats.observed,
+            stats.impacts,
+            stats.max_normal,
+            pen.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ),
+        extent: y.iter().chain(z).fold(0.0f64, |a, &b| a.max(b.abs())),
+        energy: (work("drive"), work(&stats.name), r.energy.relative_residual),
+        steps: r.steps,
+        events: r.events.len(),
+    })
+}
+
+fn backup() -> Result<Vec<Row>, String> {
+    use rayon::prelude::*;
+    const CASE: &str = "paper004_backup";
+    let files = [
+        "dry_paper_law.toml",
+        "greased_paper_law.toml",
+        "pins_paper_law.toml",
+        "dry.toml",
+        "greased.toml",
+        "pins.toml",
+    ];
+    let runs: Vec<BackupRun> = files
+        .par_iter()
+        .map(|f| backup_run(f))
+        .collect::<Result<_, _>>()?;
+    let mut rows = Vec::new();
+    let mut row = |q: String, e: f64, c: f64, tol: f64, cr: Criterion| {
+        rows.push(Row::new(CASE, q, e, c, tol, cr));
+    };
+    for r in &runs {
+        let f = r.file;
+        let (w0, wmin, wend, below) = r.spin;
+        let kind = f.split(['_', '.']).next().unwrap_or(f);
+        match kind {
+            "dry" => {
+                // "within seconds of the impact"
+                row(
+                    format!("{f}: spin first below 1 Hz at t, s"),
+                    2.0,
+                    below.unwrap_or(f64::NAN),
+                    0.0,
+                    Criterion::Below,
+                );
+                row(
+                    format!("{f}: whirl over the last second, rad/s (backward: < 0)"),
+                    0.0,
+                    r.whirl.0,
+                    0.0,
+                    Criterion::Below,
+                );
+                row(
+                    format!("{f}: orbital angular momentum y ż − z ẏ, last second, m²/s (< 0)"),
+                    0.0,
+                    r.whirl.1,
+                    0.0,
+                    Criterion::Below,
+                );
+            }
+            "greased" => {
+                match below {
+                    Ok(t) => row(
+                        format!(
+                            "{f}: spin first below 1 Hz at t, s (paper: only slightly reduced)"
+                        ),
+                        0.0,
+                        t,
+                        0.0,
+                        Criterion::Report,
+                    ),
+                    Err(t) => row(
+                        format!("{f}: spin never below 1 Hz; its minimum at t, s"),
+                        0.0,
+                        t,
+                        0.0,
+                        Criterion::Report,
+                    ),
+                }
+                row(
+                    format!("{f}: whirl over the last second, rad/s (paper: forward, i.e. > 0)"),
+                    0.0,
+                    r.whirl.0,
+                    0.0,
+                    Criterion::Report,
+                );
+            }
+            _ => {
+                row(
+                    format!("{f}: lowest spin / initial spin (within a few percent)"),
+                    0.95,
+                    wmin / w0,
+                    0.0,
+                    Criterion::Above,
+                );
+                row(
+                    format!("{f}: contact fraction (intermittent: < 0.5)"),
+                    0.5,
+                    r.contact.0,
+                    0.0,
+                    Criterion::Below,
+                );
+                row(
+                    format!("{f}: impacts (intermittent: more than one)"),
+                    1.0,
+                    r.contact.1 as f64,
+                    0.0,
+                    Criterion::Above,
+                );
+                // the square of half-width c, entered by the penetration at most
+                // ≤ 0 up to round-off: the orbit's extreme is a deepest impact
+                row(format!("{f}: largest |y|, |z| − (clearance + largest penetration), m (inside the square: ≤ 0)"), 1e-15, r.extent - (0.5e-3 + r.contact.3), 0.0, Criterion::Below);
+                row(
+                    format!("{f}: whirl over the last second, rad/s (reported)"),
+                    0.0,
+                    r.whirl.0,
+                    0.0,
+                    Criterion::Report,
+                );
+            }
+        }
+        row(
+            format!("{f}: lowest spin speed, rad/s (start {w0:.3})"),
+            0.0,
+            wmin,
+            0.0,
+            Criterion::Report,
+        );
+        row(
+            format!("{f}: spin speed at 10 s, rad/s"),
+            0.0,
+            wend,
+            0.0,
+            Criterion::Report,
+        );
+        if kind != "pins" {
+            row(
+                format!("{f}: contact fraction"),
+                0.0,
+                r.contact.0,
+                0.0,
+                Criterion::Report,
+            );
+            row(
+                format!("{f}: impacts"),
+                0.0,
+                r.contact.1 as f64,
+                0.0,
+                Criterion::Report,
+            );
+        }
+        row(
+            format!("{f}: largest penetration, m"),
+            0.0,
+            r.contact.3,
+            0.0,
+            Criterion::Report,
+        );
+        row(
+            format!("{f}: largest normal force, N"),
+            0.0,
+            r.contact.2,
+            0.0,
+            Criterion::Report,
+        );
+        row(
+            format!("{f}: motor work, J"),
+            0.0,
+            r.energy.0,
+            0.0,
+            Criterion::Report,
+        );
+        row(
+            format!("{f}: contact (friction and impact) work, J"),
+            0.0,
+            r.energy.1,
+            0.0,
+            Criterion::Report,
+        );
+        row(
+            format!("{f}: relative energy residual (issue 8: < 1e-4)"),
+            0.0,
+            r.energy.2,
+            1e-4,
+            Criterion::Absolute,
+        );
+        row(
+            format!("{f}: steps"),
+            0.0,
+            r.steps as f64,
+            0.0,
+            Criterion::Report,
+        );
+        row(
+            format!("{f}: events"),
+            0.0,
+            r.events as f64,
+            0.0,
+            Criterion::Report,
+        );
+    }
+    Ok(rows)
 }
 
 /// (frequency rad/s, whirl) of the model's modes at `rpm`, damping removed.

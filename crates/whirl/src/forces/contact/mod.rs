@@ -227,6 +227,22 @@ pub enum Friction {
         /// Tangential stick stiffness k_t, N/m.
         stiffness: f64,
     },
+    /// Paper 004 eqs. 17–20 as published: Coulomb friction whose direction
+    /// is the spin's alone, T = μN sign(rφ̇) (the lateral sliding tᵀḋ of
+    /// the contact point does not enter), and eq. 20's stick rule on the
+    /// spin of a non-ideal drive (see the module docs).
+    SpinCoulomb {
+        /// Friction coefficient μ.
+        mu: f64,
+    },
+    /// The regularised variant of [`Friction::SpinCoulomb`]:
+    /// T = μN tanh(rRφ̇/v_s), no stick state.
+    SpinTanh {
+        /// Friction coefficient μ.
+        mu: f64,
+        /// Regularisation velocity v_s, m/s.
+        velocity: f64,
+    },
 }
 
 impl Friction {
@@ -234,8 +250,10 @@ impl Friction {
     /// which [`Contact`] evaluates from its stick state).
     fn coefficient(&self, v: f64) -> (f64, f64) {
         match *self {
-            Friction::None | Friction::StickSlip { .. } => (0.0, 0.0),
-            Friction::Tanh { mu, velocity } => {
+            Friction::None | Friction::StickSlip { .. } | Friction::SpinCoulomb { .. } => {
+                (0.0, 0.0)
+            }
+            Friction::Tanh { mu, velocity } | Friction::SpinTanh { mu, velocity } => {
                 let th = (v / velocity).tanh();
                 (mu * th, mu * (1.0 - th * th) / velocity)
             }
@@ -248,6 +266,15 @@ impl Friction {
                 }
             }
         }
+    }
+
+    /// Whether the sliding velocity is the spin's surface speed rRφ̇ alone
+    /// (paper 004's law), not the contact point's rRφ̇ + tᵀḋ.
+    pub fn spin_only(&self) -> bool {
+        matches!(
+            self,
+            Friction::SpinCoulomb { .. } | Friction::SpinTanh { .. }
+        )
     }
 }
 
@@ -287,6 +314,14 @@ pub struct Contact {
     /// torque acts on it (its Jacobian row and column are not formed: the
     /// drive runs on the explicit integrators only).
     spin: bool,
+    /// Paper 004 eq. 20 on a drive's spin ([`Friction::SpinCoulomb`] only):
+    /// the drive torque at rest T_h = T_motor(0) − T_load that a stuck
+    /// spin's friction holds (None: no stick rule).
+    hold: Option<f64>,
+    /// Whether the spin is stuck (eq. 20's φ̇ = 0 branch) since the last commit.
+    locked: bool,
+    /// Sign of the spin's slip rφ̇ at the last commit (0 before the first).
+    slip_dir: f64,
 }
 
 /// Per-point state of an evaluation: normal n, tangent t, normal force N,
@@ -346,6 +381,9 @@ impl Contact {
             d_commit: [f64::NAN; 2],
             phi_commit: f64::NAN,
             spin: false,
+            hold: None,
+            locked: false,
+            slip_dir: 0.0,
         }
     }
 
@@ -395,6 +433,102 @@ impl Contact {
         self.dofs.push(spin);
         self.spin = true;
         self
+    }
+
+    /// Paper 004 eq. 20 on the spin (after [`on_spin`](Self::on_spin), with
+    /// [`Friction::SpinCoulomb`]; otherwise no effect): when rφ̇ reaches zero
+    /// and the available friction torque μ|r|RΣN is at least the drive's
+    /// torque at rest `held` = T_motor(0) − T_load, the spin sticks — the
+    /// integrator holds φ̇ = 0 ([`ForceElement::holds_spin`]) and the
+    /// friction torque equals `held` — until μ|r|RΣN falls below |held|,
+    /// when it slips again with T = μN sign(held).
+    pub fn with_spin_stick(mut self, held: f64) -> Contact {
+        if self.spin && matches!(self.friction, Friction::SpinCoulomb { .. }) {
+            self.hold = Some(held);
+        }
+        self
+    }
+
+    /// Whether the spin is stuck (paper 004 eq. 20).
+    pub fn spin_locked(&self) -> bool {
+        self.locked
+    }
+
+    /// ΣN over the points at (d, ḋ), for the stick rule.
+    fn normal_sum(&self, phi: f64, d: [f64; 2], dd: [f64; 2], omega: f64) -> f64 {
+        let rot = self.rotation(phi);
+        (0..self.geometry.points())
+            .filter_map(|i| {
+                let geom = self.geometry.point(i, d, rot);
+                self.point_force_at(i, phi, d, dd, omega, geom, 0.0)
+                    .map(|(p, _)| p.normal)
+            })
+            .sum()
+    }
+
+    /// The stuck spin's friction coefficient T_i/N_i = held/(rRΣN) at
+    /// (d, ḋ) (0 when not stuck): every point carries its share N_i/ΣN of
+    /// the held torque.
+    fn lock_coefficient(&self, phi: f64, d: [f64; 2], dd: [f64; 2], omega: f64) -> f64 {
+        match (self.locked, self.hold) {
+            (true, Some(held)) => {
+                let sum = self.normal_sum(phi, d, dd, omega);
+                if sum > 0.0 {
+                    held / (self.speed_ratio * self.radius * sum)
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Eq. 20's transitions at a committed state: a slipping spin whose
+    /// slip rφ̇ reached zero or reversed sticks if the friction available,
+    /// μ|r|RΣN, can hold the drive's torque at rest; a stuck spin slips
+    /// once it cannot (the integrator then releases φ̇ from zero).
+    fn commit_spin_stick(&mut self, s: &ElementState<'_>, d: [f64; 2], dd: [f64; 2]) {
+        let (Some(held), Friction::SpinCoulomb { mu }) = (self.hold, self.friction) else {
+            return;
+        };
+        let w = self.speed_ratio * s.omega;
+        let capacity =
+            mu * (self.speed_ratio * self.radius).abs() * self.normal_sum(s.phi, d, dd, s.omega);
+        let stopped = w == 0.0 || self.slip_dir * w < 0.0;
+        if self.locked {
+            if capacity < held.abs() {
+                self.locked = false;
+                self.slip_dir = if held < 0.0 { -1.0 } else { 1.0 };
+            }
+        } else if stopped && capacity >= held.abs() {
+            self.locked = true;
+        } else if w != 0.0 {
+            self.slip_dir = w.signum();
+        } else {
+            self.slip_dir = if held < 0.0 { -1.0 } else { 1.0 };
+        }
+    }
+
+    /// Switching function of the stick rule: slipping, the spin's slip
+    /// rφ̇ along its committed direction (zero exactly only at a release,
+    /// taken as the slipping side); stuck, the margin μ|r|RΣN − |held|.
+    fn stick_switch(&self, s: &ElementState<'_>) -> f64 {
+        let (Some(held), Friction::SpinCoulomb { mu }) = (self.hold, self.friction) else {
+            return 1.0;
+        };
+        let w = self.speed_ratio * s.omega;
+        if self.locked {
+            let d = self.relative(s.q);
+            let dd = self.relative_rate(s.v);
+            let sum = self.normal_sum(s.phi, d, dd, s.omega);
+            mu * (self.speed_ratio * self.radius).abs() * sum - held.abs()
+        } else if w == 0.0 {
+            f64::MIN_POSITIVE
+        } else if self.slip_dir == 0.0 {
+            w.abs()
+        } else {
+            self.slip_dir * w
+        }
     }
 
     /// Local DOFs of rotor and stator (without the spin DOF).
@@ -474,7 +608,9 @@ impl Contact {
     }
 
     /// Evaluate point i at spin angle `phi` given the point's geometry
-    /// (δ, n, κ, w) = `self.geometry.point(i, d, self.rotation(phi))`.
+    /// (δ, n, κ, w) = `self.geometry.point(i, d, self.rotation(phi))`;
+    /// `lock` is the stuck spin's T/N ([`Self::lock_coefficient`]).
+    #[allow(clippy::too_many_arguments)] // the point's whole kinematic state
     fn point_force_at(
         &self,
         i: usize,
@@ -483,6 +619,7 @@ impl Contact {
         dd: [f64; 2],
         omega: f64,
         (delta, n, kappa, turn): (f64, [f64; 2], f64, f64),
+        lock: f64,
     ) -> Option<(PointForce, PointSlopes)> {
         // open points (most blades, most of the time) return first
         let delta = self.shifted(i, delta);
@@ -497,7 +634,13 @@ impl Contact {
             n_r = 0.0;
         }
         let t = [-n[1], n[0]];
-        let v_rel = self.speed_ratio * omega * self.radius + t[0] * dd[0] + t[1] * dd[1];
+        // paper 004's law slides at the spin's surface speed alone
+        let lateral = if self.friction.spin_only() {
+            0.0
+        } else {
+            t[0] * dd[0] + t[1] * dd[1]
+        };
+        let v_rel = self.speed_ratio * omega * self.radius + lateral;
         let (friction, z, t_n, t_v, t_d) = match self.friction {
             Friction::StickSlip { mu, stiffness } => {
                 // slip increment since the last commit (none before it)
@@ -524,6 +667,22 @@ impl Contact {
                     let sg = z.signum();
                     (limit * sg, sg * limit / stiffness, mu * sg, 0.0, [0.0; 2])
                 }
+            }
+            Friction::SpinCoulomb { mu } => {
+                // with the stick rule the slip keeps its committed direction
+                // through a step (smooth for the error control); the switch
+                // rφ̇·dir locates where it reaches zero
+                let c = if self.locked {
+                    lock
+                } else if self.hold.is_some() && self.slip_dir != 0.0 {
+                    mu * self.slip_dir
+                } else if v_rel != 0.0 {
+                    mu * v_rel.signum()
+                } else {
+                    // eq. 20 at φ̇ = 0: friction opposes the drive torque
+                    mu * self.hold.map_or(0.0, f64::signum)
+                };
+                (c * nf, 0.0, c, 0.0, [0.0; 2])
             }
             _ => {
                 let (mu_s, mu_ds) = self.friction.coefficient(v_rel);
@@ -569,9 +728,12 @@ impl ForceElement for Contact {
         let mut jv = [[0.0; 2]; 2];
         let rot = self.rotation(s.phi);
         let jac = out.jacobians();
+        let lock = self.lock_coefficient(s.phi, d, dd, s.omega);
+        // paper 004's law: no dependence of T on the lateral sliding tᵀḋ
+        let lat = if self.friction.spin_only() { 0.0 } else { 1.0 };
         for i in 0..self.geometry.points() {
             let geom = self.geometry.point(i, d, rot);
-            let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) else {
+            let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom, lock) else {
                 continue;
             };
             let (n, t, nf, tf) = (p.n, p.t, p.normal, p.friction);
@@ -607,8 +769,8 @@ impl ForceElement for Contact {
                 dd[0] * dn[0][1] + dd[1] * dn[1][1] + rate_d[1],
             ];
             let dvrel = [
-                dd[0] * dt[0][0] + dd[1] * dt[1][0],
-                dd[0] * dt[0][1] + dd[1] * dt[1][1],
+                lat * (dd[0] * dt[0][0] + dd[1] * dt[1][0]),
+                lat * (dd[0] * dt[0][1] + dd[1] * dt[1][1]),
             ];
             // f = −N n − T t with T = T(N, v_rel):
             // ∂f/∂d = −n ∂Nᵀ − N ∂n − t (T_N ∂N + T_v ∂v_rel)ᵀ − T ∂t
@@ -619,7 +781,7 @@ impl ForceElement for Contact {
                 for b in 0..2 {
                     let dtf = t_n * dnf[b] + t_v * dvrel[b] + t_d[b];
                     jd[a][b] -= n[a] * dnf[b] + nf * dn[a][b] + t[a] * dtf + tf * dt[a][b];
-                    jv[a][b] -= (n[a] + t_n * t[a]) * n_r * n[b] + t_v * t[a] * t[b];
+                    jv[a][b] -= (n[a] + t_n * t[a]) * n_r * n[b] + lat * t_v * t[a] * t[b];
                 }
             }
         }
@@ -680,13 +842,14 @@ impl ForceElement for Contact {
         let dd = self.relative_rate(s.v);
         let stick_slip = matches!(self.friction, Friction::StickSlip { .. });
         let rot = self.rotation(s.phi);
+        self.commit_spin_stick(s, d, dd);
         for i in 0..self.geometry.points() {
             let geom = self.geometry.point(i, d, rot);
             // the stick state first: it is evaluated with the history of
             // the step that is being committed
             if stick_slip {
                 self.stick[i] = self
-                    .point_force_at(i, s.phi, d, dd, s.omega, geom)
+                    .point_force_at(i, s.phi, d, dd, s.omega, geom, 0.0)
                     .map_or(0.0, |(p, _)| p.z);
             }
             let (delta, n, _, turn) = geom;
@@ -826,13 +989,14 @@ impl ForceElement for Contact {
         let mut pen = f64::NEG_INFINITY;
         let mut normal = [1.0, 0.0];
         let rot = self.rotation(s.phi);
+        let lock = self.lock_coefficient(s.phi, d, dd, s.omega);
         for i in 0..self.geometry.points() {
             let geom = self.geometry.point(i, d, rot);
             if geom.0 > pen {
                 normal = geom.1;
             }
             pen = pen.max(geom.0);
-            if let Some((p, _)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom) {
+            if let Some((p, _)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom, lock) {
                 nsum += p.normal;
                 tsum += p.friction;
                 torque -= p.friction * self.radius;
@@ -847,16 +1011,24 @@ impl ForceElement for Contact {
     }
 
     fn n_switches(&self) -> usize {
-        self.geometry.points()
+        self.geometry.points() + usize::from(self.hold.is_some())
     }
 
-    /// δ_i: positive in contact.
+    /// δ_i: positive in contact; then the stick rule's switch, if any.
     fn switches(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let d = self.relative(s.q);
         let rot = self.rotation(s.phi);
-        for (i, o) in out.iter_mut().enumerate() {
+        let points = self.geometry.points();
+        for (i, o) in out[..points].iter_mut().enumerate() {
             *o = self.geometry.point(i, d, rot).0;
         }
+        if self.hold.is_some() {
+            out[points] = self.stick_switch(s);
+        }
+    }
+
+    fn holds_spin(&self) -> bool {
+        self.locked
     }
 
     fn max_stiffness(&self) -> f64 {
@@ -982,6 +1154,12 @@ mod tests {
                             mu: 0.3,
                             stiffness: 1e9,
                         },
+                        // paper 004's law: T(N) only (the spin is imposed here)
+                        Friction::SpinCoulomb { mu: 0.4 },
+                        Friction::SpinTanh {
+                            mu: 0.25,
+                            velocity: 0.2,
+                        },
                     ] {
                         // Some([2, MAX]): a pin stator (one axial DOF along 0.8, 0.6)
                         let pin = stator.is_some_and(|s| s[1] == usize::MAX);
@@ -1070,6 +1248,8 @@ mod tests {
         let frictions = [
             Friction::Tanh { mu, velocity: 1e-6 },
             Friction::StickSlip { mu, stiffness: k },
+            Friction::SpinCoulomb { mu },
+            Friction::SpinTanh { mu, velocity: 1e-6 },
         ];
         for (th_deg, w, fr) in [20.0f64, 110.0, 200.0, 290.0]
             .into_iter()
@@ -1123,6 +1303,63 @@ mod tests {
                 "θ {th_deg} Ω {w} {fr:?}: {ft}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod spin_law_tests {
+    use super::*;
+
+    /// Friction force along t on a rotor held in contact at 30° with lateral
+    /// velocity `vt` along t, spinning at Ω = 100 rad/s (R = 0.05 m).
+    fn tangential(fr: Friction, vt: f64) -> f64 {
+        let (k, c) = (1e7, 1e-4);
+        let el = Contact::new(
+            "c",
+            [0, 1],
+            None,
+            Geometry::Annular { clearance: c },
+            NormalLaw::Penalty {
+                k,
+                c: 0.0,
+                mode: DampingMode::Floor,
+            },
+            fr,
+            0.05,
+        );
+        let th = 30f64.to_radians();
+        let (n, t) = ([th.cos(), th.sin()], [-th.sin(), th.cos()]);
+        let q = [(c + 1e-5) * n[0], (c + 1e-5) * n[1]];
+        let mut f = [0.0; 2];
+        el.eval(
+            &ElementState {
+                t: 0.0,
+                phi: 0.0,
+                omega: 100.0,
+                q: &q,
+                v: &[vt * t[0], vt * t[1]],
+            },
+            &mut ElementOutput {
+                f: &mut f,
+                dfdq: &mut [],
+                dfdv: &mut [],
+            },
+        );
+        f[0] * t[0] + f[1] * t[1]
+    }
+
+    #[test]
+    fn paper004_law_ignores_the_lateral_sliding_of_the_contact_point() {
+        // the contact point slides at ΩR + v_t = 5 − 10 = −5 m/s: the
+        // sliding-velocity law reverses its friction, eqs. 17–18 keep the
+        // spin's direction (μN = 0.3 × 100 N)
+        let mu = 0.3;
+        let sliding = tangential(Friction::Tanh { mu, velocity: 1e-6 }, -10.0);
+        let paper = tangential(Friction::SpinCoulomb { mu }, -10.0);
+        let regularised = tangential(Friction::SpinTanh { mu, velocity: 1e-6 }, -10.0);
+        assert!((sliding - 30.0).abs() < 1e-9, "{sliding}");
+        assert!((paper + 30.0).abs() < 1e-9, "{paper}");
+        assert!((regularised + 30.0).abs() < 1e-9, "{regularised}");
     }
 }
 

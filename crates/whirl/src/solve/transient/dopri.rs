@@ -143,6 +143,8 @@ const D: [f64; 7] = [
 struct Stages {
     /// Stage powers (load, elements, dissipation, circulatory); [0] is set by the caller.
     p: [Powers; 7],
+    /// Stage powers of each element ([0] set by the caller).
+    ep: Vec<Vec<f64>>,
     ku: Vec<Vec<f64>>,
     kv: Vec<Vec<f64>>,
     us: Vec<f64>,
@@ -181,6 +183,7 @@ fn step(
         st.ku[s].copy_from_slice(&st.vs);
         let (us, vs) = (std::mem::take(&mut st.us), std::mem::take(&mut st.vs));
         st.p[s] = rhs.eval(el, t + C[s] * h, &us, &vs, &mut st.kv[s]);
+        st.ep[s].copy_from_slice(&rhs.el_power);
         st.us = us;
         st.vs = vs;
     }
@@ -201,10 +204,15 @@ fn step(
     (acc / (2 * n) as f64).sqrt()
 }
 
-/// Energy increments of the step just taken: h Σ b_l p_l (5th-order weights).
-fn step_work(st: &Stages, h: f64, work: &mut Powers) {
+/// Energy increments of the step just taken: h Σ b_l p_l (5th-order
+/// weights), in total and by element.
+fn step_work(st: &Stages, h: f64, work: &mut Powers, el_work: &mut [f64]) {
     for (q, w) in work.iter_mut().enumerate() {
         let acc: f64 = A[6][..6].iter().zip(&st.p).map(|(b, p)| b * p[q]).sum();
+        *w += h * acc;
+    }
+    for (e, w) in el_work.iter_mut().enumerate() {
+        let acc: f64 = A[6][..6].iter().zip(&st.ep).map(|(b, p)| b * p[e]).sum();
         *w += h * acc;
     }
 }
@@ -301,6 +309,7 @@ pub fn dopri5(
     let (mut u, mut v) = super::initial_state(n, initial)?;
     let mut st = Stages {
         p: [[0.0; 4]; 7],
+        ep: vec![vec![0.0; elements.len()]; 7],
         ku: vec![vec![0.0; n]; 7],
         kv: vec![vec![0.0; n]; 7],
         us: vec![0.0; n],
@@ -310,6 +319,8 @@ pub fn dopri5(
     };
     let mut a = vec![0.0; n];
     let mut p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
+    let mut ep0 = rhs.el_power.clone();
+    let mut el_work = vec![0.0; elements.len()];
     let mut etmp = vec![0.0; n];
     let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
     let mut work: Powers = [0.0; 4];
@@ -345,6 +356,20 @@ pub fn dopri5(
     let s0 = rhs.spin_pair(0.0, &u, &v);
     for el in elements.iter_mut() {
         commit_element(el.as_mut(), &u, &v, 0.0, s0, &mut rhs);
+    }
+    if rhs.update_hold(elements, &mut v) {
+        p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
+        ep0.copy_from_slice(&rhs.el_power);
+        switch_values(
+            elements,
+            &u,
+            &v,
+            0.0,
+            (speed, o.spin_dof),
+            &mut g0,
+            &mut qb,
+            &mut qvb,
+        );
     }
     rec.observe(0.0, 0.0, &u, &v, s0, elements);
     rec.push(0.0, 0.0, &u, &v, &a, s0, elements);
@@ -383,6 +408,7 @@ pub fn dopri5(
             }
         }
         st.p[0] = p0;
+        st.ep[0].copy_from_slice(&ep0);
         let err = step(&mut rhs, elements, &mut st, t, hh, &u, &v, &a, o);
         if !err.is_finite() || err > 1.0 {
             rejected += 1;
@@ -495,7 +521,7 @@ pub fn dopri5(
             ));
             break;
         }
-        step_work(&st, taken, &mut work);
+        step_work(&st, taken, &mut work, &mut el_work);
         // dense output on the grid points inside (t, t + taken]
         if let Some(dt_out) = o.output_dt {
             loop {
@@ -518,10 +544,27 @@ pub fn dopri5(
         u.copy_from_slice(&st.u1);
         v.copy_from_slice(&st.v1);
         p0 = rhs.eval(elements, t, &u, &v, &mut a);
+        ep0.copy_from_slice(&rhs.el_power);
         std::mem::swap(&mut g0, &mut g1);
         let s1 = rhs.spin_pair(t, &u, &v);
         for el in elements.iter_mut() {
             commit_element(el.as_mut(), &u, &v, t, s1, &mut rhs);
+        }
+        // the spin stuck or slips again (paper 004 eq. 20): the state,
+        // the accelerations and the switching functions of the new regime
+        if rhs.update_hold(elements, &mut v) {
+            p0 = rhs.eval(elements, t, &u, &v, &mut a);
+            ep0.copy_from_slice(&rhs.el_power);
+            switch_values(
+                elements,
+                &u,
+                &v,
+                t,
+                (speed, o.spin_dof),
+                &mut g0,
+                &mut qb,
+                &mut qvb,
+            );
         }
         rec.observe(t, taken, &u, &v, s1, elements);
         steps += 1;
@@ -555,6 +598,7 @@ pub fn dopri5(
         augmentation_limit_steps: 0,
         impulses: 0,
         energy: EnergyBalance::close(work, e0, e1),
+        element_works: super::named_works(elements, &el_work),
         final_state: (u, v, a),
     })
 }

@@ -836,8 +836,23 @@ pub struct TransientResult {
     pub impulses: usize,
     /// Energy balance over the whole run.
     pub energy: EnergyBalance,
+    /// The element work of [`EnergyBalance::element_work`] by element
+    /// (name, J; e.g. a drive's motor work and a contact's friction and
+    /// impact losses, negative); empty where the integrator does not split
+    /// it (the implicit methods).
+    pub element_works: Vec<(String, f64)>,
     /// Final displacement, velocity, acceleration (all DOFs).
     pub final_state: (Vec<f64>, Vec<f64>, Vec<f64>),
+}
+
+/// Per-element works by element name (the names of one element's work
+/// are unique: elements are named per model).
+pub(crate) fn named_works(elements: &[Box<dyn ForceElement>], works: &[f64]) -> Vec<(String, f64)> {
+    elements
+        .iter()
+        .zip(works)
+        .map(|(e, &w)| (e.name().to_string(), w))
+        .collect()
 }
 
 /// A located event.

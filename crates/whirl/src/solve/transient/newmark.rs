@@ -864,6 +864,7 @@ pub fn newmark(
             circulatory: w_circ,
             relative_residual: if scale > 0.0 { resid / scale } else { 0.0 },
         },
+        element_works: Vec::new(),
         final_state: (u, v, acc),
     })
 }

@@ -86,6 +86,14 @@ pub(super) struct Rhs<'a> {
     dense: Option<DenseRhs>,
     /// The dense D and K by their nonzeros.
     dk: DkRows,
+    /// Each element's power in the last evaluation (force and varying
+    /// inertia), W: the integrators weight it into per-element works.
+    pub(super) el_power: Vec<f64>,
+    /// Whether an element holds the drive's spin at rest (paper 004 eq.
+    /// 20): φ̈ = 0 is then a constraint of the acceleration solve.
+    held: bool,
+    /// Work: (M + M_e)⁻¹ e_spin for the held spin.
+    hold_col: Vec<f64>,
 }
 
 /// Below this many DOFs the explicit right-hand side is dense: for a
@@ -155,11 +163,11 @@ struct MassUpdate {
     /// G = PᵀM⁻¹P, row-major p×p.
     g: Vec<f64>,
     /// Work: M_l (p×p), the system matrix (p×p), the right side and the
-    /// local mass of one element.
+    /// local mass of each element (row-major k×k).
     ml: Vec<f64>,
     sys: Vec<f64>,
     y: Vec<f64>,
-    local: Vec<f64>,
+    locals: Vec<Vec<f64>>,
 }
 
 impl MassUpdate {
@@ -201,7 +209,10 @@ impl MassUpdate {
                 g[i * p + j] = b[j][dofs[i]];
             }
         }
-        let largest = elements.iter().map(|e| e.dofs().len()).max().unwrap_or(0);
+        let locals = list
+            .iter()
+            .map(|(_, pos): &(usize, Vec<usize>)| vec![0.0; pos.len() * pos.len()])
+            .collect();
         Some(MassUpdate {
             dofs,
             elements: list,
@@ -210,25 +221,21 @@ impl MassUpdate {
             ml: vec![0.0; p * p],
             sys: vec![0.0; p * p],
             y: vec![0.0; p],
-            local: vec![0.0; largest * largest],
+            locals,
         })
     }
 
-    /// Correct a = M⁻¹r in place for the elements' mass at this state;
-    /// returns the power of their inertia −vᵀ P M_l Pᵀ a.
-    fn apply(
+    /// The elements' mass M_l at this state.
+    fn assemble(
         &mut self,
         elements: &[Box<dyn ForceElement>],
         scratch: &ElementScratch,
         (t, phi, w): (f64, f64, f64),
-        v: &[f64],
-        a: &mut [f64],
-    ) -> f64 {
+    ) {
         let p = self.dofs.len();
         self.ml.iter_mut().for_each(|x| *x = 0.0);
-        for (e, pos) in &self.elements {
+        for ((e, pos), local) in self.elements.iter().zip(self.locals.iter_mut()) {
             let k = pos.len();
-            let local = &mut self.local[..k * k];
             local.iter_mut().for_each(|x| *x = 0.0);
             elements[*e].mass(&scratch.state(*e, t, phi, w), local);
             for (i, &pi) in pos.iter().enumerate() {
@@ -237,6 +244,11 @@ impl MassUpdate {
                 }
             }
         }
+    }
+
+    /// Correct a = M⁻¹r in place to (M + P M_l Pᵀ)⁻¹r for the assembled M_l.
+    fn correct(&mut self, a: &mut [f64]) {
+        let p = self.dofs.len();
         // (I + M_l G) y = M_l Pᵀa₀
         for i in 0..p {
             self.y[i] = (0..p).map(|j| self.ml[i * p + j] * a[self.dofs[j]]).sum();
@@ -254,13 +266,25 @@ impl MassUpdate {
                 }
             }
         }
-        // inertia power of the varying mass
-        let mut power = 0.0;
-        for i in 0..p {
-            let mi: f64 = (0..p).map(|j| self.ml[i * p + j] * a[self.dofs[j]]).sum();
-            power -= v[self.dofs[i]] * mi;
+    }
+
+    /// The inertia power −vᵀ P M_l Pᵀ a of each mass element, added to
+    /// `powers` (by element index); returns their sum.
+    fn power(&self, v: &[f64], a: &[f64], powers: &mut [f64]) -> f64 {
+        let mut total = 0.0;
+        for ((e, pos), local) in self.elements.iter().zip(&self.locals) {
+            let k = pos.len();
+            let mut power = 0.0;
+            for (i, &pi) in pos.iter().enumerate() {
+                let mi: f64 = (0..k)
+                    .map(|j| local[i * k + j] * a[self.dofs[pos[j]]])
+                    .sum();
+                power -= v[self.dofs[pi]] * mi;
+            }
+            powers[*e] += power;
+            total += power;
         }
-        power
+        total
     }
 }
 
@@ -299,6 +323,7 @@ impl Rhs<'_> {
         let p_load: f64 = self.f.iter().zip(v).map(|(f, v)| f * v).sum();
         self.r.copy_from_slice(&self.f);
         let mut p_el = 0.0;
+        self.el_power.fill(0.0);
         for (e, el) in elements.iter().enumerate() {
             let dofs = el.dofs();
             let (q, qv) = (&mut self.el.q[e], &mut self.el.v[e]);
@@ -308,10 +333,13 @@ impl Rhs<'_> {
             }
             // the force only: explicit methods need no Jacobians
             self.el.eval_force(e, el.as_ref(), t, phi, w);
+            let mut power = 0.0;
             for (f, &dof) in self.el.f[e].iter().zip(dofs) {
                 self.r[dof] += f;
-                p_el += f * v[dof];
+                power += f * v[dof];
             }
+            self.el_power[e] = power;
+            p_el += power;
         }
         // D v once: its part in the balance, and vᵀDv = vᵀCv (G is skew:
         // vᵀGv = 0) is the dissipated power
@@ -367,9 +395,68 @@ impl Rhs<'_> {
             self.pencil.layout.from_solver(&self.s, &mut a[..n]);
         }
         if let Some(mu) = self.mass.as_mut() {
-            p_el += mu.apply(elements, &self.el, (t, phi, w), v, &mut a[..n]);
+            mu.assemble(elements, &self.el, (t, phi, w));
+            mu.correct(&mut a[..n]);
+        }
+        if let (true, Some(k)) = (self.held, self.spin_dof) {
+            self.hold_spin(k, &mut a[..n]);
+        }
+        if let Some(mu) = &self.mass {
+            p_el += mu.power(v, &a[..n], &mut self.el_power);
         }
         [p_load, p_el, p_diss, p_circ]
+    }
+
+    /// The held spin: a ← a − c a_k / c_k with c = (M + M_e)⁻¹e_k, the
+    /// accelerations under the constraint φ̈ = 0 (its reaction, the part
+    /// of the stuck friction torque beyond the drive's torque at rest, does
+    /// no work: φ̇ = 0).
+    fn hold_spin(&mut self, k: usize, a: &mut [f64]) {
+        let n = a.len();
+        let c = &mut self.hold_col;
+        c.fill(0.0);
+        if let Some(dn) = &self.dense {
+            for &(i, j, m) in &dn.minv {
+                if j == k {
+                    c[i] += m;
+                }
+            }
+        } else {
+            self.tmp.fill(0.0);
+            self.tmp[k] = 1.0;
+            self.pencil.layout.to_solver(&self.tmp, &mut self.s);
+            self.mlu.solve_in_place(&mut self.s);
+            self.pencil.layout.from_solver(&self.s, &mut c[..n]);
+        }
+        if let Some(mu) = self.mass.as_mut() {
+            mu.correct(c);
+        }
+        let ratio = a[k] / c[k];
+        for (ai, ci) in a.iter_mut().zip(c.iter()) {
+            *ai -= ratio * ci;
+        }
+        a[k] = 0.0;
+    }
+
+    /// After the commits of an accepted state: whether an element now
+    /// holds the spin (paper 004 eq. 20), setting φ̇ = 0 exactly if so;
+    /// returns whether that changed (the integrator then re-evaluates the
+    /// accelerations and the switching functions).
+    pub(super) fn update_hold(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        v: &mut [f64],
+    ) -> bool {
+        let Some(k) = self.spin_dof else {
+            return false;
+        };
+        let held = elements.iter().any(|e| e.holds_spin());
+        if held {
+            v[k] = 0.0;
+        }
+        let changed = held != self.held;
+        self.held = held;
+        changed
     }
 }
 
@@ -446,6 +533,9 @@ impl<'a> Rhs<'a> {
             tmp: vec![0.0; n],
             el: ElementScratch::new(elements),
             dk: DkRows::default(),
+            el_power: vec![0.0; elements.len()],
+            held: false,
+            hold_col: vec![0.0; n],
         };
         let rhs = Rhs {
             dk: DkRows::of(rhs.dense.as_ref(), n),
@@ -498,11 +588,14 @@ pub fn rk4(
         elements,
     )?;
     let mut acc = vec![0.0; n];
+    let mut el_stage = vec![vec![0.0; elements.len()]; 4];
+    let mut el_work = vec![0.0; elements.len()];
     rhs.eval(elements, 0.0, &u, &v, &mut acc);
     let s0 = rhs.spin_pair(0.0, &u, &v);
     for el in elements.iter_mut() {
         commit_element(el.as_mut(), &u, &v, 0.0, s0, &mut rhs);
     }
+    rhs.update_hold(elements, &mut v);
     rec.observe(0.0, 0.0, &u, &v, s0, elements);
     rec.push(0.0, 1e-12 * h, &u, &v, &acc, s0, elements);
     let mut ticker = Ticker::new(&opts.control, opts.t_end);
@@ -518,12 +611,16 @@ pub fn rk4(
             break;
         }
         let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
+        el_stage[0].copy_from_slice(&rhs.el_power);
         stage(&mut us, &mut v2, (&u, &v), (&v, &a1), 0.5 * h);
         let p2 = rhs.eval(elements, t + 0.5 * h, &us, &v2, &mut a2);
+        el_stage[1].copy_from_slice(&rhs.el_power);
         stage(&mut us, &mut v3, (&u, &v), (&v2, &a2), 0.5 * h);
         let p3 = rhs.eval(elements, t + 0.5 * h, &us, &v3, &mut a3);
+        el_stage[2].copy_from_slice(&rhs.el_power);
         stage(&mut us, &mut v4, (&u, &v), (&v3, &a3), h);
         let p4 = rhs.eval(elements, t1, &us, &v4, &mut a4);
+        el_stage[3].copy_from_slice(&rhs.el_power);
         combine(&mut us, &u, [&v, &v2, &v3, &v4], h);
         if let Some(dof) = bad_dof_spin(&us, opts.displacement_limit, opts.spin_dof) {
             status = RunStatus::Diverged;
@@ -548,11 +645,17 @@ pub fn rk4(
         for q in 0..4 {
             work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
         }
+        for (e, w) in el_work.iter_mut().enumerate() {
+            let [q1, q2, q3, q4] = [0, 1, 2, 3].map(|s| el_stage[s][e]);
+            *w += h / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
+        }
         done = k + 1;
         let s1 = rhs.spin_pair(t1, &u, &v);
         for el in elements.iter_mut() {
             commit_element(el.as_mut(), &u, &v, t1, s1, &mut rhs);
         }
+        // a spin that stuck at this step end (paper 004 eq. 20) stops here
+        rhs.update_hold(elements, &mut v);
         rec.observe(t1, h, &u, &v, s1, elements);
         if (k + 1) % opts.record_every == 0 {
             if want_acc {
@@ -581,6 +684,7 @@ pub fn rk4(
         augmentation_limit_steps: 0,
         impulses: 0,
         energy: EnergyBalance::close(work, e0, e1),
+        element_works: super::named_works(elements, &el_work),
         final_state: (u, v, acc),
     })
 }

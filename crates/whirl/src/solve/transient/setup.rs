@@ -175,6 +175,11 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
             // default: the normal stiffness, set once the element exists
             stiffness: c.stick_stiffness.unwrap_or(0.0),
         },
+        (true, FrictionModel::SpinCoulomb) => Friction::SpinCoulomb { mu: c.friction },
+        (true, FrictionModel::SpinTanh) => Friction::SpinTanh {
+            mu: c.friction,
+            velocity,
+        },
     };
     let mut el = Contact::new(
         &model.contact_name(i),
@@ -394,6 +399,28 @@ impl TransientRun {
             Integrator::Dopri(o) => o.spin_dof = spin_dof,
             Integrator::Implicit(_) => {}
         }
+        let spin_coulomb = model
+            .contacts
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.friction > 0.0 && c.friction_model == FrictionModel::SpinCoulomb)
+            .map(|(i, _)| i)
+            .collect::<Vec<_>>();
+        if drive.is_some() && spin_coulomb.len() > 1 {
+            return Err(err(
+                format!("contact[{}].friction_model", spin_coulomb[1]),
+                "with a non-ideal drive at most one contact may use \"spin_coulomb\" (eq. 20's stick holds the spin against one contact's friction); use \"spin_tanh\" for the others",
+            ));
+        }
+        if drive.is_some()
+            && !spin_coulomb.is_empty()
+            && matches!(integrator, Integrator::Implicit(_))
+        {
+            return Err(err(
+                format!("contact[{}].friction_model", spin_coulomb[0]),
+                "\"spin_coulomb\" on a non-ideal drive needs an explicit method, \"dopri5\" or \"rk4\" (the stick rule of paper 004 eq. 20 is a constraint of their acceleration solve); use \"spin_tanh\" with an implicit method",
+            ));
+        }
         if drive.is_some() && matches!(integrator, Integrator::Implicit(_)) {
             return Err(err(
                 "solver.method",
@@ -483,10 +510,13 @@ impl TransientRun {
         let mut elements: Vec<Box<dyn ForceElement>> = (0..model.contacts.len())
             .map(|i| {
                 let c = contact_element(model, sys, i);
-                // a drive's spin feels the friction torque
-                Box::new(match spin_dof {
-                    Some(k) => c.on_spin(k),
-                    None => c,
+                // a drive's spin feels the friction torque, and paper 004's
+                // law holds it at rest against the drive's torque there
+                Box::new(match (spin_dof, &drive) {
+                    (Some(k), Some(d)) => c
+                        .on_spin(k)
+                        .with_spin_stick(d.motor.torque(0.0).0 - d.load_torque),
+                    _ => c,
                 }) as Box<dyn ForceElement>
             })
             .collect();
