@@ -92,3 +92,27 @@ fn newmark_steps_do_not_allocate() {
         );
     }
 }
+
+/// The implicit path with a non-ideal drive (spin a Newton unknown, the
+/// pencil refactorised per iteration) allocates nothing per step either:
+/// examples/backup_bearing/greased.toml (drive, contact with stick–slip
+/// friction on the spin) over 1000 and 3000 steps of Newmark.
+#[test]
+fn newmark_steps_with_a_drive_do_not_allocate() {
+    let mut m = Model::from_file(&example("backup_bearing/greased.toml")).unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    let mut counts = [0usize; 2];
+    for (c, steps) in counts.iter_mut().zip([1000.0, 3000.0]) {
+        let s = m.solver.as_mut().unwrap();
+        s.method = whirl::model::Method::Newmark;
+        (s.rtol, s.atol, s.output_dt) = (None, None, None);
+        s.dt = Some(1e-5);
+        s.t_end = steps * 1e-5;
+        let mut run = whirl::solve::transient::setup::TransientRun::from_model(&m, &sys).unwrap();
+        *c = count(|| {
+            let r = run.run(&sys).unwrap();
+            assert_eq!(r.status, whirl::solve::transient::RunStatus::Completed);
+        });
+    }
+    assert_eq!(counts[0], counts[1], "{counts:?}");
+}

@@ -4,6 +4,7 @@ mod alloc;
 mod common;
 mod contact;
 mod conventions;
+mod drive;
 mod elements;
 mod input_errors;
 mod jeffcott;

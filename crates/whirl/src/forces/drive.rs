@@ -115,7 +115,9 @@ impl ForceElement for DriveElement {
             out.dfdv[0] += dt - self.viscous;
         }
         for u in &self.unbalances {
-            let (sn, cs) = (u.ratio * phi + u.phase).sin_cos();
+            // memoised: the explicit right-hand side asks for the force and
+            // then the mass at the same state, which share one sin_cos
+            let (sn, cs) = super::spin::sin_cos(u.ratio * phi + u.phase);
             let a = u.me * u.ratio * u.ratio;
             // centrifugal m e r² φ̇² (cos, sin) and its Jacobians
             out.f[u.y] += a * w * w * cs;
@@ -138,12 +140,27 @@ impl ForceElement for DriveElement {
         let k = self.dofs.len();
         let phi = s.q[0];
         for u in &self.unbalances {
-            let (sn, cs) = (u.ratio * phi + u.phase).sin_cos();
+            let (sn, cs) = super::spin::sin_cos(u.ratio * phi + u.phase);
             let a = u.me * u.ratio;
             out[u.y] += -a * sn;
             out[u.y * k] += -a * sn;
             out[u.z] += a * cs;
             out[u.z * k] += a * cs;
+        }
+    }
+
+    /// ∂(M_e a)/∂φ, the only non-zero column (M_e turns with φ):
+    /// rows y, z: −m e r² (cos, sin)(rφ + β) a_φ; row φ:
+    /// −m e r² (cos a_y + sin a_z).
+    fn mass_jacobian(&self, s: &ElementState<'_>, acc: &[f64], out: &mut [f64]) {
+        let k = self.dofs.len();
+        let phi = s.q[0];
+        for u in &self.unbalances {
+            let (sn, cs) = (u.ratio * phi + u.phase).sin_cos();
+            let a = u.me * u.ratio * u.ratio;
+            out[0] -= a * (cs * acc[u.y] + sn * acc[u.z]);
+            out[u.y * k] -= a * cs * acc[0];
+            out[u.z * k] -= a * sn * acc[0];
         }
     }
 
@@ -165,12 +182,16 @@ mod tests {
     use super::*;
 
     fn element() -> DriveElement {
+        with_motor(Motor::Linear {
+            stall_torque: 0.5,
+            no_load_speed: 100.0,
+        })
+    }
+
+    fn with_motor(motor: Motor) -> DriveElement {
         DriveElement::new(
             0,
-            Motor::Linear {
-                stall_torque: 0.5,
-                no_load_speed: 100.0,
-            },
+            motor,
             0.02,
             1e-3,
             &[(2e-4, 0.3, 1.0, 1, 2), (1e-4, -1.0, 2.0, 3, 4)],
@@ -198,9 +219,88 @@ mod tests {
         (f, jq, jv)
     }
 
+    /// Every motor curve (dT/dφ̇), the viscous torque and the unbalances'
+    /// centrifugal force (∂/∂φ, ∂/∂φ̇) against central differences (steps
+    /// 1e-7 rad, 1e-6 rad/s: truncation ~h²|f'''| and round-off ε|f|/h are
+    /// both below 1e-9 of these entries, the tolerance 1e-6 relative).
     #[test]
     fn jacobians_match_finite_differences() {
+        for motor in [
+            Motor::Linear {
+                stall_torque: 0.5,
+                no_load_speed: 100.0,
+            },
+            Motor::Polynomial {
+                coefficients: vec![290.65, -5.608, 0.177, -0.002441],
+                scale: 0.952,
+                unit: 1e-3,
+            },
+            Motor::Table {
+                speed: vec![0.0, 30.0, 60.0],
+                torque: vec![1.0, 0.8, 0.1],
+            },
+            Motor::Constant { torque: 0.3 },
+        ] {
+            jacobians_match_for(&with_motor(motor));
+        }
+    }
+
+    /// ∂(M_e(q) a)/∂q against central differences of M_e(q) a (step 1e-6
+    /// rad; M_e is a sine of φ, so truncation is ~1e-12 relative).
+    #[test]
+    fn mass_jacobian_matches_finite_differences() {
         let e = element();
+        let k = e.dofs().len();
+        let q = [0.7, 1e-4, -2e-4, 3e-5, 1e-5];
+        let v = [42.0, 1e-2, 3e-3, -1e-2, 2e-3];
+        let acc = [3.0, -20.0, 5.0, 12.0, -7.0];
+        let prod = |q: &[f64]| {
+            let mut m = vec![0.0; k * k];
+            let s = ElementState {
+                t: 0.0,
+                phi: 0.0,
+                omega: 0.0,
+                q,
+                v: &v,
+            };
+            e.mass(&s, &mut m);
+            (0..k)
+                .map(|i| (0..k).map(|j| m[i * k + j] * acc[j]).sum::<f64>())
+                .collect::<Vec<_>>()
+        };
+        let mut jac = vec![0.0; k * k];
+        e.mass_jacobian(
+            &ElementState {
+                t: 0.0,
+                phi: 0.0,
+                omega: 0.0,
+                q: &q,
+                v: &v,
+            },
+            &acc,
+            &mut jac,
+        );
+        let big = jac.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        assert!(big > 0.0);
+        for j in 0..k {
+            let h = 1e-6;
+            let (mut a, mut b) = (q.to_vec(), q.to_vec());
+            a[j] += h;
+            b[j] -= h;
+            let (fa, fb) = (prod(&a), prod(&b));
+            for i in 0..k {
+                let fd = (fa[i] - fb[i]) / (2.0 * h);
+                assert!(
+                    (fd - jac[i * k + j]).abs() <= 1e-9 * big,
+                    "d(M_e a){i}/d q{j}: {} vs {fd}",
+                    jac[i * k + j]
+                );
+            }
+        }
+    }
+
+    fn jacobians_match_for(e: &DriveElement) {
+        let e = e.clone();
         let q = [0.7, 1e-4, -2e-4, 3e-5, 1e-5];
         let v = [42.0, 1e-2, 3e-3, -1e-2, 2e-3];
         let k = q.len();

@@ -129,6 +129,12 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
     /// m×m, symmetric, arrives zeroed); its constant part belongs in the
     /// structure's M. Its inertia force −M_e q̈ is booked as element work.
     fn mass(&self, _s: &ElementState<'_>, _m: &mut [f64]) {}
+    /// ∂(M_e(q) a)/∂q at a state for the local accelerations `a`
+    /// (row-major m×m, arrives zeroed): the part of the implicit
+    /// integrators' Jacobian from a mass that varies with the element's own
+    /// DOFs (the drive's unbalance coupling turns with the spin DOF).
+    /// Default: none (M_e independent of q).
+    fn mass_jacobian(&self, _s: &ElementState<'_>, _a: &[f64], _out: &mut [f64]) {}
     /// Largest stiffness the element can add (N/m), for step-size advice.
     fn max_stiffness(&self) -> f64 {
         0.0

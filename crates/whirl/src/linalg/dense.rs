@@ -71,6 +71,22 @@ pub fn real_eigenvalues(a: &Mat<f64>) -> Result<Vec<C64>, DenseError> {
 /// leaves the remaining unknowns at 0 (the caller's system is I + M_l G,
 /// regular whenever M + P M_l Pᵀ is).
 pub fn solve_small(a: &mut [f64], b: &mut [f64], p: usize) {
+    // the common sizes with p a constant (unrolled, no bounds checks: a
+    // drive's spin and one unbalance node are p = 3, solved at every stage);
+    // the same operations in the same order as the general case
+    match p {
+        1 => eliminate(a, b, 1),
+        2 => eliminate(a, b, 2),
+        3 => eliminate(a, b, 3),
+        4 => eliminate(a, b, 4),
+        _ => eliminate(a, b, p),
+    }
+}
+
+/// [`solve_small`]'s elimination, inlined into each size's arm.
+#[inline(always)]
+fn eliminate(a: &mut [f64], b: &mut [f64], p: usize) {
+    let (a, b) = (&mut a[..p * p], &mut b[..p]);
     for c in 0..p {
         let piv = (c..p)
             .max_by(|&i, &j| a[i * p + c].abs().total_cmp(&a[j * p + c].abs()))

@@ -46,7 +46,11 @@
 //!   creep; k_t only sets how stiff the stuck contact is (default: the
 //!   normal stiffness, so it needs no finer step than the normal contact).
 //!
-//! All Jacobians are exact (checked against finite differences in the tests).
+//! All Jacobians are exact (checked against finite differences in the
+//! tests), including, on a drive's spin DOF ([`Contact::on_spin`]), the
+//! torque row ∂(−rRΣT)/∂(q, q̇) and the spin column ∂f/∂φ̇ (through v_rel)
+//! and ∂f/∂φ (through the stick deflection) — except the spin column of
+//! blade tips, whose geometry turns with φ: a central difference there.
 
 pub mod law;
 
@@ -311,8 +315,8 @@ pub struct Contact {
     d_commit: [f64; 2],
     phi_commit: f64,
     /// A non-ideal drive's spin DOF is the last local DOF: the friction
-    /// torque acts on it (its Jacobian row and column are not formed: the
-    /// drive runs on the explicit integrators only).
+    /// torque acts on it, and its Jacobian row and column are formed (the
+    /// integrators pass the spin DOF's value and rate as the state's φ, Ω).
     spin: bool,
     /// Paper 004 eq. 20 on a drive's spin ([`Friction::SpinCoulomb`] only):
     /// the drive torque at rest T_h = T_motor(0) − T_load that a stuck
@@ -710,6 +714,97 @@ impl Contact {
     }
 }
 
+impl Contact {
+    /// ∂T/∂φ of a point through the stick deflection z ∋ rR(φ − φ_commit):
+    /// k_t rR while it sticks (the stick branch of `point_force_at` is the
+    /// one with ∂T/∂N = 0), 0 when it slips, before the first commit, and
+    /// for the regularised laws (they depend on φ̇ only, through v_rel).
+    fn stick_spin_slope(&self, t_n: f64) -> f64 {
+        match self.friction {
+            Friction::StickSlip { stiffness, .. } if t_n == 0.0 && !self.phi_commit.is_nan() => {
+                stiffness * self.speed_ratio * self.radius
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// The spin DOF's row (torque −rRΣT) and column of the Jacobians, from
+    /// the sums of [`eval`](ForceElement::eval): ∂ΣT/∂d, ∂ΣT/∂ḋ, ∂ΣT/∂(φ, φ̇)
+    /// and the lateral force's ∂f/∂(φ, φ̇). The stator (d = u_r − S q_s)
+    /// gets −Sᵀ of the lateral rows and −S of the lateral columns. Blade
+    /// tips turn with φ (their penetration and its rate depend on φ and
+    /// φ̇ through the geometry): their spin column is a central difference
+    /// of the force (the row is exact).
+    #[allow(clippy::needless_range_loop)]
+    fn spin_jacobians(
+        &self,
+        s: &ElementState<'_>,
+        out: &mut ElementOutput<'_>,
+        (tq_d, tq_v, tq_s): ([f64; 2], [f64; 2], [f64; 2]),
+        col: [[f64; 2]; 2],
+    ) {
+        let m = self.dofs.len();
+        let ms = self.structural();
+        let rr = self.speed_ratio * self.radius;
+        let sp = m - 1;
+        // the torque row over the rotor and stator DOFs
+        for b in 0..2 {
+            out.dfdq[sp * m + b] = -rr * tq_d[b];
+            out.dfdv[sp * m + b] = -rr * tq_v[b];
+        }
+        for l in 0..ms - 2 {
+            let (mut jq, mut jv) = (0.0, 0.0);
+            for b in 0..2 {
+                jq += tq_d[b] * self.stator_map(b, l);
+                jv += tq_v[b] * self.stator_map(b, l);
+            }
+            out.dfdq[sp * m + 2 + l] = rr * jq;
+            out.dfdv[sp * m + 2 + l] = rr * jv;
+        }
+        // the column: rows 0, 1 lateral, the stator's −Sᵀ, the torque
+        let mut cq = [0.0; 8];
+        let mut cv = [0.0; 8];
+        if matches!(self.geometry, Geometry::Blades { .. }) {
+            let force = |phi: f64, omega: f64| {
+                let mut f = [0.0; 8];
+                self.eval(
+                    &ElementState { phi, omega, ..*s },
+                    &mut ElementOutput {
+                        f: &mut f[..m],
+                        dfdq: &mut [],
+                        dfdv: &mut [],
+                    },
+                );
+                f
+            };
+            let (hp, hw) = (1e-7, 1e-6 * s.omega.abs().max(1.0));
+            let (fp, fm) = (force(s.phi + hp, s.omega), force(s.phi - hp, s.omega));
+            let (gp, gm) = (force(s.phi, s.omega + hw), force(s.phi, s.omega - hw));
+            for i in 0..m {
+                cq[i] = (fp[i] - fm[i]) / (2.0 * hp);
+                cv[i] = (gp[i] - gm[i]) / (2.0 * hw);
+            }
+        } else {
+            for a in 0..2 {
+                cq[a] = col[a][0];
+                cv[a] = col[a][1];
+            }
+            for k in 0..ms - 2 {
+                for a in 0..2 {
+                    cq[2 + k] -= self.stator_map(a, k) * col[a][0];
+                    cv[2 + k] -= self.stator_map(a, k) * col[a][1];
+                }
+            }
+            cq[sp] = -rr * tq_s[0];
+            cv[sp] = -rr * tq_s[1];
+        }
+        for i in 0..m {
+            out.dfdq[i * m + sp] = cq[i];
+            out.dfdv[i * m + sp] = cv[i];
+        }
+    }
+}
+
 impl ForceElement for Contact {
     fn name(&self) -> &str {
         &self.name
@@ -731,6 +826,10 @@ impl ForceElement for Contact {
         let lock = self.lock_coefficient(s.phi, d, dd, s.omega);
         // paper 004's law: no dependence of T on the lateral sliding tᵀḋ
         let lat = if self.friction.spin_only() { 0.0 } else { 1.0 };
+        // a drive's spin DOF: ∂ΣT/∂(d, ḋ) (the torque row), ∂ΣT/∂(φ, φ̇)
+        // and ∂f/∂(φ, φ̇) of the lateral force (the spin column)
+        let (mut tq_d, mut tq_v, mut tq_s) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        let mut col = [[0.0; 2]; 2];
         for i in 0..self.geometry.points() {
             let geom = self.geometry.point(i, d, rot);
             let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom, lock) else {
@@ -776,6 +875,21 @@ impl ForceElement for Contact {
             // ∂f/∂d = −n ∂Nᵀ − N ∂n − t (T_N ∂N + T_v ∂v_rel)ᵀ − T ∂t
             // ∂f/∂ḋ = −(n + T_N t) N_r nᵀ − T_v t tᵀ
             let dnf = [n_d * n[0] + n_r * drate[0], n_d * n[1] + n_r * drate[1]];
+            if self.spin {
+                // T(N, v_rel, z): v_rel ∋ rRφ̇, z ∋ rR(φ − φ_commit)
+                let (t_phi, t_w) = (
+                    self.stick_spin_slope(t_n),
+                    t_v * self.speed_ratio * self.radius,
+                );
+                for b in 0..2 {
+                    tq_d[b] += t_n * dnf[b] + t_v * dvrel[b] + t_d[b];
+                    tq_v[b] += t_n * n_r * n[b] + lat * t_v * t[b];
+                    col[b][0] -= t[b] * t_phi;
+                    col[b][1] -= t[b] * t_w;
+                }
+                tq_s[0] += t_phi;
+                tq_s[1] += t_w;
+            }
             for a in 0..2 {
                 f[a] -= nf * n[a] + tf * t[a];
                 for b in 0..2 {
@@ -835,6 +949,9 @@ impl ForceElement for Contact {
                 out.dfdv[(2 + k) * m + 2 + l] = svs;
             }
         }
+        if self.spin {
+            self.spin_jacobians(s, out, (tq_d, tq_v, tq_s), col);
+        }
     }
 
     fn commit(&mut self, s: &ElementState<'_>) {
@@ -859,6 +976,9 @@ impl ForceElement for Contact {
                 self.multiplier[i] = 0.0;
             }
             if delta <= 0.0 {
+                // an opened point forgets its impact: the next one latches
+                // its own approach velocity δ̇⁻
+                self.impact[i] = 0.0;
             } else if self.impact[i] == 0.0 {
                 let (rate, _) = self.rate(dd, s.omega, n, turn);
                 self.impact[i] = if rate > 0.0 { rate } else { f64::MIN_POSITIVE };
@@ -1044,14 +1164,23 @@ impl ForceElement for Contact {
 mod tests {
     use super::*;
 
+    /// Central differences of every Jacobian entry. With a spin DOF (the
+    /// last local one, [`Contact::on_spin`]) the state's φ, Ω are that
+    /// DOF's value and rate, as the integrators pass them, so its column is
+    /// checked too; otherwise φ = 0 and Ω = `omega`.
     pub(super) fn fd_check(c: &Contact, q: &[f64], v: &[f64], omega: f64) {
         let m = q.len();
         let eval = |q: &[f64], v: &[f64]| {
             let (mut f, mut jq, mut jv) = (vec![0.0; m], vec![0.0; m * m], vec![0.0; m * m]);
+            let (phi, omega) = if c.spin {
+                (q[m - 1], v[m - 1])
+            } else {
+                (0.0, omega)
+            };
             c.eval(
                 &ElementState {
                     t: 0.0,
-                    phi: 0.0,
+                    phi,
                     omega,
                     q,
                     v,
@@ -1200,6 +1329,14 @@ mod tests {
                             v.extend([0.01, 0.004]);
                         }
                         fd_check(&c, &q, &v, 3.0);
+                        // on a drive's spin DOF (φ = 1e-3 rad since the
+                        // commit at −3e-3: rRΔφ = 8e-5 m in the stick
+                        // deflection; φ̇ = 3 rad/s in v_rel): its row and column
+                        let mut c = c.clone();
+                        c = c.on_spin(9);
+                        q.push(1e-3);
+                        v.push(3.0);
+                        fd_check(&c, &q, &v, 3.0);
                     }
                 }
             }
@@ -1303,6 +1440,44 @@ mod tests {
                 "θ {th_deg} Ω {w} {fr:?}: {ft}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod impact_latch_tests {
+    use super::*;
+
+    #[test]
+    fn every_impact_latches_its_own_approach_velocity() {
+        // a Lankarani–Nikravesh ring: close at 0.2 m/s, open, close at
+        // 0.05 m/s — the second impact's damping must use 0.05 m/s
+        let mut c = Contact::new(
+            "c",
+            [0, 1],
+            None,
+            Geometry::Annular { clearance: 1e-4 },
+            NormalLaw::LankaraniNikravesh {
+                k: 1e10,
+                n: 1.5,
+                e: 0.8,
+            },
+            Friction::None,
+            0.05,
+        );
+        let mut commit = |y: f64, vy: f64| {
+            c.commit(&ElementState {
+                t: 0.0,
+                phi: 0.0,
+                omega: 0.0,
+                q: &[y, 0.0],
+                v: &[vy, 0.0],
+            });
+            c.impact[0]
+        };
+        assert_eq!(commit(1.01e-4, 0.2), 0.2);
+        assert_eq!(commit(1.02e-4, 0.1), 0.2, "held while closed");
+        assert_eq!(commit(0.9e-4, -0.1), 0.0, "forgotten when open");
+        assert_eq!(commit(1.01e-4, 0.05), 0.05, "the second impact's own");
     }
 }
 

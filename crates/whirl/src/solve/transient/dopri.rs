@@ -149,6 +149,9 @@ struct Stages {
     kv: Vec<Vec<f64>>,
     us: Vec<f64>,
     vs: Vec<f64>,
+    /// Work: the stage sums Σ_l a_sl k_l (and the error's Σ_l e_l k_l).
+    du: Vec<f64>,
+    dv: Vec<f64>,
     u1: Vec<f64>,
     v1: Vec<f64>,
 }
@@ -171,37 +174,51 @@ fn step(
     st.ku[0].copy_from_slice(v);
     st.kv[0].copy_from_slice(a0);
     for s in 1..7 {
-        for i in 0..n {
-            let (mut du, mut dv) = (0.0, 0.0);
-            for l in 0..s {
-                du += A[s][l] * st.ku[l][i];
-                dv += A[s][l] * st.kv[l][i];
-            }
-            st.us[i] = u[i] + h * du;
-            st.vs[i] = v[i] + h * dv;
+        // Σ_l a_sl k_l accumulated stage by stage in (du, dv): per entry
+        // the same sums in the same order as a loop over l inside i, but
+        // whole slices at a time (no per-entry bounds checks)
+        st.du.fill(0.0);
+        st.dv.fill(0.0);
+        for l in 0..s {
+            let c = A[s][l];
+            axpy(&mut st.du, c, &st.ku[l]);
+            axpy(&mut st.dv, c, &st.kv[l]);
+        }
+        for ((us, u), du) in st.us.iter_mut().zip(u).zip(&st.du) {
+            *us = u + h * du;
+        }
+        for ((vs, v), dv) in st.vs.iter_mut().zip(v).zip(&st.dv) {
+            *vs = v + h * dv;
         }
         st.ku[s].copy_from_slice(&st.vs);
-        let (us, vs) = (std::mem::take(&mut st.us), std::mem::take(&mut st.vs));
-        st.p[s] = rhs.eval(el, t + C[s] * h, &us, &vs, &mut st.kv[s]);
+        st.p[s] = rhs.eval(el, t + C[s] * h, &st.us, &st.vs, &mut st.kv[s]);
         st.ep[s].copy_from_slice(&rhs.el_power);
-        st.us = us;
-        st.vs = vs;
     }
     // stage 7 is the 5th-order solution (FSAL)
     st.u1.copy_from_slice(&st.us);
     st.v1.copy_from_slice(&st.vs);
+    st.du.fill(0.0);
+    st.dv.fill(0.0);
+    for l in 0..7 {
+        axpy(&mut st.du, E[l], &st.ku[l]);
+        axpy(&mut st.dv, E[l], &st.kv[l]);
+    }
     let mut acc = 0.0;
     for i in 0..n {
-        let (mut eu, mut ev) = (0.0, 0.0);
-        for l in 0..7 {
-            eu += E[l] * st.ku[l][i];
-            ev += E[l] * st.kv[l][i];
-        }
+        let (eu, ev) = (st.du[i], st.dv[i]);
         let su = o.atol + o.rtol * u[i].abs().max(st.u1[i].abs());
         let sv = o.atol + o.rtol * v[i].abs().max(st.v1[i].abs());
         acc += (h * eu / su).powi(2) + (h * ev / sv).powi(2);
     }
     (acc / (2 * n) as f64).sqrt()
+}
+
+/// y += c x.
+#[inline(always)]
+fn axpy(y: &mut [f64], c: f64, x: &[f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += c * x;
+    }
 }
 
 /// Energy increments of the step just taken: h Σ b_l p_l (5th-order
@@ -314,6 +331,8 @@ pub fn dopri5(
         kv: vec![vec![0.0; n]; 7],
         us: vec![0.0; n],
         vs: vec![0.0; n],
+        du: vec![0.0; n],
+        dv: vec![0.0; n],
         u1: vec![0.0; n],
         v1: vec![0.0; n],
     };
@@ -543,8 +562,12 @@ pub fn dopri5(
         last_h = taken;
         u.copy_from_slice(&st.u1);
         v.copy_from_slice(&st.v1);
-        p0 = rhs.eval(elements, t, &u, &v, &mut a);
-        ep0.copy_from_slice(&rhs.el_power);
+        // FSAL: the last stage was evaluated at this very (t, u, v) and
+        // before the commit, as a fresh evaluation here would be (the
+        // same numbers bit for bit, one evaluation per step fewer)
+        a.copy_from_slice(&st.kv[6]);
+        p0 = st.p[6];
+        ep0.copy_from_slice(&st.ep[6]);
         std::mem::swap(&mut g0, &mut g1);
         let s1 = rhs.spin_pair(t, &u, &v);
         for el in elements.iter_mut() {

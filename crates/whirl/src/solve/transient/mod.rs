@@ -12,6 +12,7 @@
 pub mod dopri;
 mod impact;
 pub mod newmark;
+mod newmark_drive;
 pub mod rk4;
 pub mod setup;
 pub use setup::contact_rotor_dofs;

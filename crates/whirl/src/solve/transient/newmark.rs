@@ -32,6 +32,11 @@
 //! reported residual is then round-off plus the Newton tolerance — a strong
 //! check of the implementation. For HHT/generalized-α the same sums are
 //! reported and the residual is the algorithmic dissipation of the method.
+//!
+//! With a non-ideal drive ([`NewmarkOptions::spin_dof`]) the spin is an
+//! unknown and φ̇ enters K_eff, so such runs take their own path,
+//! [`super::newmark_drive`] (full Newton with the exact Jacobian, K_eff
+//! refactorised per iteration); everything here is the path without one.
 
 use super::{
     bad_dof, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, RunStatus, Ticker,
@@ -107,6 +112,10 @@ pub struct NewmarkOptions {
     pub displacement_limit: f64,
     /// Progress and cancellation.
     pub control: Control,
+    /// A non-ideal drive's spin DOF: the spin angle and speed are then
+    /// unknowns of the Newton iteration (see [`super::newmark_drive`]), not
+    /// the imposed `speed`.
+    pub spin_dof: Option<usize>,
 }
 
 impl NewmarkOptions {
@@ -126,6 +135,7 @@ impl NewmarkOptions {
             scheme: Scheme::Newmark,
             displacement_limit: 1.0,
             control: Control::default(),
+            spin_dof: None,
         }
     }
 }
@@ -393,13 +403,21 @@ pub fn newmark(
         });
     }
     check_elements(elements, n)?;
+    loads.check(n)?;
+    if let Some(spin) = opts.spin_dof {
+        // the spin is a state: its own path (φ̇ enters the effective
+        // matrix, which is then refactorised per Newton iteration); models
+        // without a drive keep the factor-once path below
+        return super::newmark_drive::newmark_drive(
+            sys, opts, loads, elements, probes, initial, spin,
+        );
+    }
     if let Some(e) = elements.iter().find(|e| e.has_mass()) {
         return Err(SolveError::Argument {
             name: e.name().into(),
             reason: "an element with a time-varying mass (the absorber) needs an explicit method, dopri5 or rk4".into(),
         });
     }
-    loads.check(n)?;
     let speed = &opts.speed;
     let a0 = 1.0 / (beta * h * h);
     let a1 = gamma / (beta * h);

@@ -248,7 +248,20 @@ impl MassUpdate {
 
     /// Correct a = M⁻¹r in place to (M + P M_l Pᵀ)⁻¹r for the assembled M_l.
     fn correct(&mut self, a: &mut [f64]) {
-        let p = self.dofs.len();
+        // a few DOFs (a drive's spin and its unbalance nodes) with p a
+        // constant: the p×p products unrolled, the same operations
+        match self.dofs.len() {
+            1 => self.correct_p(a, 1),
+            2 => self.correct_p(a, 2),
+            3 => self.correct_p(a, 3),
+            4 => self.correct_p(a, 4),
+            p => self.correct_p(a, p),
+        }
+    }
+
+    /// [`MassUpdate::correct`] for p = |P|.
+    #[inline(always)]
+    fn correct_p(&mut self, a: &mut [f64], p: usize) {
         // (I + M_l G) y = M_l Pᵀa₀
         for i in 0..p {
             self.y[i] = (0..p).map(|j| self.ml[i * p + j] * a[self.dofs[j]]).sum();

@@ -319,19 +319,19 @@ fn time_of_rev(sp: &SpeedProfile, rev: f64, t_end: f64, field: &str) -> Result<f
     Ok(hi)
 }
 
-/// The spin speed (`speed`) or angle probe: from the imposed profile, or
-/// the velocity / displacement of the drive's spin DOF.
+/// The spin speed (`speed`) or angle probe. The integrators record it
+/// from the spin they integrate with — the imposed profile, or a drive's
+/// spin DOF — so it keeps its kind either way (the figures find the spin
+/// speed by it; a drive's spin angle is no lateral displacement).
 fn spin_probe(spin_dof: Option<usize>, name: &str, speed: bool) -> Probe {
-    let kind = match (spin_dof, speed) {
-        (None, true) => ProbeKind::Speed,
-        (None, false) => ProbeKind::Angle,
-        (Some(_), true) => ProbeKind::Velocity,
-        (Some(_), false) => ProbeKind::Displacement,
-    };
     Probe {
         name: name.into(),
         dof: spin_dof.unwrap_or(0),
-        kind,
+        kind: if speed {
+            ProbeKind::Speed
+        } else {
+            ProbeKind::Angle
+        },
     }
 }
 
@@ -397,7 +397,7 @@ impl TransientRun {
         match &mut integrator {
             Integrator::Rk4(o) => o.spin_dof = spin_dof,
             Integrator::Dopri(o) => o.spin_dof = spin_dof,
-            Integrator::Implicit(_) => {}
+            Integrator::Implicit(o) => o.spin_dof = spin_dof,
         }
         let spin_coulomb = model
             .contacts
@@ -419,12 +419,6 @@ impl TransientRun {
             return Err(err(
                 format!("contact[{}].friction_model", spin_coulomb[0]),
                 "\"spin_coulomb\" on a non-ideal drive needs an explicit method, \"dopri5\" or \"rk4\" (the stick rule of paper 004 eq. 20 is a constraint of their acceleration solve); use \"spin_tanh\" with an implicit method",
-            ));
-        }
-        if drive.is_some() && matches!(integrator, Integrator::Implicit(_)) {
-            return Err(err(
-                "solver.method",
-                "a non-ideal drive ([drive]) needs an explicit method, \"dopri5\" or \"rk4\" (the implicit integrators do not take the spin as a state yet)",
             ));
         }
         if let Integrator::Implicit(o) = &integrator {
@@ -520,6 +514,15 @@ impl TransientRun {
                 }) as Box<dyn ForceElement>
             })
             .collect();
+        if spin_dof.is_some() && matches!(integrator, Integrator::Implicit(_)) {
+            // the contacts are the first elements, in model order
+            if let Some(i) = elements.iter().position(|e| e.has_multipliers()) {
+                return Err(err(
+                    format!("contact[{i}].law"),
+                    "a rigid (augmented_lagrangian) contact is not yet supported with a non-ideal drive ([drive]) on the implicit methods: use a penalty or Hertz-type law",
+                ));
+            }
+        }
         elements.extend(support_elements(model, sys)?);
         if let (Some(d), Some(spin)) = (&drive, spin_dof) {
             // the unbalances move from the loads into the drive (their φ̈

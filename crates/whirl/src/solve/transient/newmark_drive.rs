@@ -1,0 +1,668 @@
+//! The implicit generalized-α family (Newmark, HHT-α, generalized-α; see
+//! [`super::newmark`]) with a non-ideal drive (issue 8): the spin angle φ,
+//! the drive's `spin` DOF s, is an unknown of the Newton iteration like any
+//! other DOF, so φ and φ̇ come from the iterate, not from a speed profile.
+//!
+//! Each step solves, for u = u_{n+1} (v, a from the Newmark updates,
+//! ∂v/∂u = γ/(βh), ∂a/∂u = 1/(βh²)),
+//!
+//! R(u) = (1−αm)(M a + M_e(u) a) + αm(M a_n + M_e(u_n) a_n)
+//!        + (1−αf) h(u, v, t_{n+1}) + αf h(u_n, v_n, t_n) = 0,
+//! h = C v + φ̇ G v + (K − φ̇² K_Ω²) u − f(t) − f_nl(u, v),
+//!
+//! with φ = u_s, φ̇ = v_s, f_nl the force elements (the drive's motor, load
+//! and viscous torques and unbalance forces, the contacts' friction torque
+//! on the spin) and M_e the elements' state-dependent mass (the unbalance's
+//! coupling −m e r sin(rφ + β) …, which turns with φ). Its exact Jacobian is
+//!
+//! J = A(φ̇) + W E_Nᵀ,  A(φ̇) = (1−αm)/(βh²) M + (1−αf)(γ/(βh)(C + φ̇G) + K − φ̇²K_Ω²),
+//!
+//! the banded pencil at the iterate's speed, plus columns on the small set N
+//! of the elements' DOFs (which holds s): −(1−αf)(∂f_nl/∂q + γ/(βh) ∂f_nl/∂q̇),
+//! (1−αm)(M_e/(βh²) + ∂(M_e a)/∂q), and in the spin column the derivative
+//! of the gyroscopic and spin-softening terms in φ̇,
+//! (1−αf) γ/(βh) (G v − 2φ̇ K_Ω² u) (a dense column). A Newton correction is
+//! then the Woodbury solve δ = −(y − Z(I + E_Nᵀ Z)⁻¹ E_Nᵀ y), y = A⁻¹R,
+//! Z = A⁻¹W: one banded factorisation and |N| + 1 banded solves.
+//!
+//! Cost: A changes with φ̇, which changes every iteration, so A is
+//! refactorised per Newton iteration (models without a drive keep the
+//! factor-once fast path of [`super::newmark`]: this path is only taken
+//! with a drive). Work vectors are allocated before the step loop.
+//!
+//! Energy: for Newmark (αm = αf = 0) the step identity of [`super::newmark`]
+//! holds with the inertia −M_e a and the motor, load and friction torques
+//! booked as element work (the motor's work enters there), the gyroscopic
+//! (φ̇Gv)‾ and the spin softening off the reference speed as circulatory
+//! work, so the balance closes to round-off and the Newton tolerance.
+
+use super::newmark::{dense_solve, NewmarkOptions};
+use super::{
+    bad_dof_spin, diagnose, EnergyBalance, Loads, Method, Probe, RunStatus, Ticker, TransientResult,
+};
+use crate::forces::{ElementScratch, ForceElement};
+use crate::linalg::banded::Pencil;
+use crate::linalg::{BandedLayout, BandedLu};
+use crate::system::System;
+use crate::SolveError;
+
+/// Coefficients of the Jacobian's element columns: ∂f/∂q, ∂f/∂q̇, M_e,
+/// ∂(M_e a)/∂q.
+#[derive(Clone, Copy)]
+struct Weights {
+    q: f64,
+    v: f64,
+    m: f64,
+    mj: f64,
+}
+
+/// An element's local M_e, ∂(M_e a)/∂q and a.
+type MassBuffers = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The small set N, the element buffers and the Woodbury work.
+struct Drive {
+    n: usize,
+    /// Global DOFs of N (sorted) and, per element, the positions of its
+    /// local DOFs in N.
+    set: Vec<usize>,
+    map: Vec<Vec<usize>>,
+    /// Position of the spin DOF in N.
+    js: usize,
+    el: ElementScratch,
+    /// Per element with a varying mass: local M_e, ∂(M_e a)/∂q and a.
+    mass: Vec<Option<MassBuffers>>,
+    /// Element forces and the inertia M_e a, global order.
+    fnl: Vec<f64>,
+    me: Vec<f64>,
+    /// W, then Z = A⁻¹W (n×|N|, column j at j·n).
+    w: Vec<f64>,
+    /// I + E_NᵀZ and its right side.
+    b: Vec<f64>,
+    xi: Vec<f64>,
+    /// Solver-order scratch.
+    s: Vec<f64>,
+}
+
+impl Drive {
+    fn new(elements: &[Box<dyn ForceElement>], n: usize, spin: usize) -> Drive {
+        let mut set: Vec<usize> = elements
+            .iter()
+            .flat_map(|e| e.dofs().iter().copied())
+            .chain([spin])
+            .collect();
+        set.sort_unstable();
+        set.dedup();
+        let m = set.len();
+        let map = elements
+            .iter()
+            .map(|e| {
+                e.dofs()
+                    .iter()
+                    .map(|d| set.binary_search(d).expect("collected above"))
+                    .collect()
+            })
+            .collect();
+        let js = set.binary_search(&spin).expect("collected above");
+        let mass = elements
+            .iter()
+            .map(|e| {
+                let k = e.dofs().len();
+                e.has_mass()
+                    .then(|| (vec![0.0; k * k], vec![0.0; k * k], vec![0.0; k]))
+            })
+            .collect();
+        Drive {
+            n,
+            set,
+            map,
+            js,
+            el: ElementScratch::new(elements),
+            mass,
+            fnl: vec![0.0; n],
+            me: vec![0.0; n],
+            w: vec![0.0; n * m],
+            b: vec![0.0; m * m],
+            xi: vec![0.0; m],
+            s: vec![0.0; n],
+        }
+    }
+
+    /// Element forces (into `fnl`) and the inertia M_e a (into `me`) at
+    /// (u, v, a), spin from the spin DOF; with `weights`, also the element
+    /// columns of the Jacobian into `w` (zeroed first).
+    #[allow(clippy::too_many_arguments)]
+    fn forces(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        t: f64,
+        spin: usize,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        weights: Option<Weights>,
+    ) {
+        let n = self.n;
+        let (phi, om) = (u[spin], v[spin]);
+        self.fnl.iter_mut().for_each(|x| *x = 0.0);
+        self.me.iter_mut().for_each(|x| *x = 0.0);
+        if weights.is_some() {
+            self.w.iter_mut().for_each(|x| *x = 0.0);
+        }
+        for (e, el) in elements.iter().enumerate() {
+            let dofs = el.dofs();
+            let k = dofs.len();
+            for (l, &d) in dofs.iter().enumerate() {
+                self.el.q[e][l] = u[d];
+                self.el.v[e][l] = v[d];
+            }
+            match weights {
+                Some(_) => self.el.eval(e, el.as_ref(), t, phi, om),
+                None => self.el.eval_force(e, el.as_ref(), t, phi, om),
+            }
+            for (l, &d) in dofs.iter().enumerate() {
+                self.fnl[d] += self.el.f[e][l];
+            }
+            let map = &self.map[e];
+            if let Some(c) = weights {
+                for (r, &dr) in dofs.iter().enumerate() {
+                    for (l, &j) in map.iter().enumerate() {
+                        self.w[j * n + dr] -=
+                            c.q * self.el.dfdq[e][r * k + l] + c.v * self.el.dfdv[e][r * k + l];
+                    }
+                }
+            }
+            if let Some((lm, lj, la)) = self.mass[e].as_mut() {
+                lm.iter_mut().for_each(|x| *x = 0.0);
+                lj.iter_mut().for_each(|x| *x = 0.0);
+                for (x, &d) in la.iter_mut().zip(dofs) {
+                    *x = a[d];
+                }
+                let s = self.el.state(e, t, phi, om);
+                el.mass(&s, lm);
+                if weights.is_some_and(|c| c.mj != 0.0) {
+                    el.mass_jacobian(&s, la, lj);
+                }
+                for (r, &dr) in dofs.iter().enumerate() {
+                    self.me[dr] += (0..k).map(|l| lm[r * k + l] * la[l]).sum::<f64>();
+                    if let Some(c) = weights {
+                        for (l, &j) in map.iter().enumerate() {
+                            self.w[j * n + dr] += c.m * lm[r * k + l] + c.mj * lj[r * k + l];
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Solve (A + W E_Nᵀ) x = y in place (A factored in `lu`, W in `self.w`,
+    /// overwritten by A⁻¹W); false if I + E_NᵀA⁻¹W is singular.
+    fn woodbury(&mut self, lu: &BandedLu<f64>, lay: &BandedLayout, y: &mut [f64]) -> bool {
+        let (n, m) = (self.n, self.set.len());
+        let solve = |x: &mut [f64], s: &mut [f64]| {
+            lay.to_solver(x, s);
+            lu.solve_in_place(s);
+            lay.from_solver(s, x);
+        };
+        solve(y, &mut self.s);
+        for j in 0..m {
+            let col = &mut self.w[j * n..(j + 1) * n];
+            if col.iter().any(|&x| x != 0.0) {
+                solve(col, &mut self.s);
+            }
+        }
+        for (r, &dr) in self.set.iter().enumerate() {
+            for c in 0..m {
+                self.b[r * m + c] = self.w[c * n + dr] + if r == c { 1.0 } else { 0.0 };
+            }
+            self.xi[r] = y[dr];
+        }
+        if !dense_solve(&mut self.b, &mut self.xi, m) {
+            return false;
+        }
+        for (j, &x) in self.xi.iter().enumerate() {
+            if x != 0.0 {
+                for (yi, zi) in y.iter_mut().zip(&self.w[j * n..(j + 1) * n]) {
+                    *yi -= zi * x;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// The scheme's constants: (αm, αf) and the Newmark update coefficients
+/// a0 = 1/(βh²), a1 = γ/(βh), a2 = 1/(βh), a3 = 1/(2β) − 1, a4 = γ/β − 1,
+/// a5 = h(γ/(2β) − 1).
+#[derive(Clone, Copy)]
+struct Scheme {
+    am: f64,
+    af: f64,
+    a: [f64; 6],
+}
+
+impl Scheme {
+    /// v, a at u_{n+1} = `u1` from the previous (u, v, a).
+    fn kinematics(
+        &self,
+        u1: &[f64],
+        (u, v, acc): (&[f64], &[f64], &[f64]),
+        v1: &mut [f64],
+        a1: &mut [f64],
+    ) {
+        let [a0, c1, a2, a3, a4, a5] = self.a;
+        for i in 0..u1.len() {
+            let du = u1[i] - u[i];
+            v1[i] = c1 * du - a4 * v[i] - a5 * acc[i];
+            a1[i] = a0 * du - a2 * v[i] - a3 * acc[i];
+        }
+    }
+
+    /// Coefficients of [M, C, G, K, K_Ω²] in the banded part A(φ̇) of the Jacobian.
+    fn pencil(&self, w: f64) -> [f64; 5] {
+        let (am, af, [a0, a1, ..]) = (self.am, self.af, self.a);
+        [
+            (1.0 - am) * a0,
+            (1.0 - af) * a1,
+            (1.0 - af) * a1 * w,
+            1.0 - af,
+            -(1.0 - af) * w * w,
+        ]
+    }
+
+    /// Weights of the element columns of the Jacobian.
+    fn weights(&self) -> Weights {
+        Weights {
+            q: 1.0 - self.af,
+            v: (1.0 - self.af) * self.a[1],
+            m: (1.0 - self.am) * self.a[0],
+            mj: 1.0 - self.am,
+        }
+    }
+}
+
+/// The residual R(u1) of a step into `r` (v1, acc1: the Newmark updates;
+/// hv: scratch), with the forces of the state left in `dr`; with `jac`,
+/// also the Jacobian's columns on N into `dr.w` (element terms, the mass
+/// coupling and the spin column of −φ̇Gq̇ and −φ̇²K_Ω²q), which with the
+/// pencil at [`Scheme::pencil`]`(v1[spin])` make the exact Jacobian.
+#[allow(clippy::too_many_arguments)]
+fn residual(
+    sys: &System,
+    sc: &Scheme,
+    dr: &mut Drive,
+    elements: &[Box<dyn ForceElement>],
+    (t, spin): (f64, usize),
+    u1: &[f64],
+    prev: (&[f64], &[f64], &[f64]),
+    (f1, hist): (&[f64], &[f64]),
+    jac: bool,
+    (v1, acc1, hv, r): (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+) {
+    let n = u1.len();
+    let (am, af, a1) = (sc.am, sc.af, sc.a[1]);
+    sc.kinematics(u1, prev, v1, acc1);
+    let w1 = v1[spin];
+    dr.forces(elements, t, spin, u1, v1, acc1, jac.then(|| sc.weights()));
+    // R = (1−αm)(M a + M_e a) + (1−αf) h + history
+    balance(sys, u1, v1, w1, f1, &dr.fnl, hv);
+    for i in 0..n {
+        r[i] = (1.0 - am) * dr.me[i] + (1.0 - af) * hv[i] + hist[i];
+    }
+    sys.m.matvec_add(1.0 - am, acc1, r);
+    if jac {
+        // the spin column of the gyroscopic and spin-softening terms
+        let col = &mut dr.w[dr.js * n..(dr.js + 1) * n];
+        sys.g.matvec_add((1.0 - af) * a1, v1, col);
+        if sys.has_spin_softening() {
+            sys.k2.matvec_add(-2.0 * (1.0 - af) * a1 * w1, u1, col);
+        }
+    }
+}
+
+/// Commit element `e`'s history at an accepted state through its scratch buffers.
+fn commit(
+    el: &mut dyn ForceElement,
+    e: usize,
+    sc: &mut ElementScratch,
+    t: f64,
+    u: &[f64],
+    v: &[f64],
+    (phi, w): (f64, f64),
+) {
+    for (l, &d) in el.dofs().iter().enumerate() {
+        sc.q[e][l] = u[d];
+        sc.v[e][l] = v[d];
+    }
+    el.commit(&sc.state(e, t, phi, w));
+}
+
+/// h = C v + φ̇ G v + (K − φ̇²K_Ω²) u − f − f_nl into `out`.
+fn balance(sys: &System, u: &[f64], v: &[f64], w: f64, f: &[f64], fnl: &[f64], out: &mut [f64]) {
+    for ((o, a), b) in out.iter_mut().zip(f).zip(fnl) {
+        *o = -a - b;
+    }
+    sys.c.matvec_add(1.0, v, out);
+    sys.g.matvec_add(w, v, out);
+    sys.k.matvec_add(1.0, u, out);
+    sys.k2.matvec_add(-w * w, u, out);
+}
+
+/// [`super::newmark::newmark`] for a model whose spin is the state of a
+/// drive on DOF `spin`.
+pub(super) fn newmark_drive(
+    sys: &System,
+    opts: &NewmarkOptions,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+    spin: usize,
+) -> Result<TransientResult, SolveError> {
+    let clock = std::time::Instant::now();
+    let n = sys.n();
+    let h = opts.dt;
+    let (am, af, beta, gamma) =
+        opts.scheme
+            .parameters()
+            .map_err(|reason| SolveError::Argument {
+                name: "scheme".into(),
+                reason,
+            })?;
+    if spin >= n {
+        return Err(SolveError::Argument {
+            name: "spin_dof".into(),
+            reason: format!("DOF {spin} out of range ({n} DOFs)"),
+        });
+    }
+    if let Some(e) = elements.iter().find(|e| e.has_multipliers()) {
+        return Err(SolveError::Argument {
+            name: e.name().into(),
+            reason: "rigid (augmented Lagrangian) contacts are not supported with a non-ideal drive on the implicit methods: use a penalty or Hertz law, or dopri5".into(),
+        });
+    }
+    let sc = Scheme {
+        am,
+        af,
+        a: [
+            1.0 / (beta * h * h),
+            gamma / (beta * h),
+            1.0 / (beta * h),
+            1.0 / (2.0 * beta) - 1.0,
+            gamma / beta - 1.0,
+            h * (gamma / (2.0 * beta) - 1.0),
+        ],
+    };
+    let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &[]);
+    let lay = &pencil.layout;
+    let singular = |what: &str, row: usize| SolveError::Singular {
+        what: what.into(),
+        hint: format!("zero pivot near DOF {}", sys.dofs.label(lay.perm[row])),
+    };
+    let mut keff = BandedLu::<f64>::new(lay);
+    let mut mlu = BandedLu::<f64>::new(lay);
+    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
+    mlu.factor().map_err(|p| singular("mass matrix", p.row))?;
+    let mut factorizations = 1usize;
+
+    // potential and circulatory split at the reference speed, as the
+    // explicit integrators book it
+    let w_ref = opts.speed.omega(0.0);
+    let k_ref = sys.k_at(w_ref);
+    let (k_sym, k_skew) = k_ref.sym_skew();
+    let soft = sys.has_spin_softening();
+    let mut dr = Drive::new(elements, n, spin);
+
+    // initial acceleration: (M + M_e(u0)) a0 = f + f_nl − h-terms
+    let (mut u, mut v) = super::initial_state(n, initial)?;
+    let mut acc = vec![0.0; n];
+    let mut f = vec![0.0; n];
+    let mut hv = vec![0.0; n];
+    loads.eval(0.0, u[spin], v[spin], 0.0, &mut f);
+    dr.forces(
+        elements,
+        0.0,
+        spin,
+        &u,
+        &v,
+        &acc,
+        Some(Weights {
+            q: 0.0,
+            v: 0.0,
+            m: 1.0,
+            mj: 0.0,
+        }),
+    );
+    balance(sys, &u, &v, v[spin], &f, &dr.fnl, &mut hv);
+    for (a, x) in acc.iter_mut().zip(&hv) {
+        *a = -x;
+    }
+    if !dr.woodbury(&mlu, lay, &mut acc) {
+        return Err(SolveError::Singular {
+            what: "mass matrix with the drive's coupling".into(),
+            hint: "M + M_e is singular".into(),
+        });
+    }
+    dr.forces(elements, 0.0, spin, &u, &v, &acc, None);
+    let mut fnl = dr.fnl.clone();
+    let mut me = dr.me.clone();
+
+    let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
+    balance(sys, &u, &v, v[spin], &f, &fnl, &mut hv);
+    // the previous step's share of the residual, αm(M a + M_e a) + αf h
+    let mut hist = vec![0.0; n];
+    let history = |acc: &[f64], me: &[f64], hv: &[f64], out: &mut [f64]| {
+        for ((o, m), h) in out.iter_mut().zip(me).zip(hv) {
+            *o = am * m + af * h;
+        }
+        sys.m.matvec_add(am, acc, out);
+    };
+    history(&acc, &me, &hv, &mut hist);
+
+    let steps = (opts.t_end / h).round() as usize;
+    let mut rec = super::Recorder::new(
+        probes,
+        opts.record_from,
+        steps / opts.record_every + 2,
+        n,
+        elements,
+    )?;
+    rec.push(0.0, 1e-12 * h, &u, &v, &acc, (u[spin], v[spin]), elements);
+    for (e, el) in elements.iter_mut().enumerate() {
+        commit(el.as_mut(), e, &mut dr.el, 0.0, &u, &v, (u[spin], v[spin]));
+    }
+    rec.observe(0.0, 0.0, &u, &v, (u[spin], v[spin]), elements);
+
+    let (mut u1, mut v1, mut acc1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut f1, mut r, mut work) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut ubar = vec![0.0; n];
+    let (mut w_in, mut w_nl, mut w_diss, mut w_circ) = (0.0, 0.0, 0.0, 0.0);
+    let (mut newton_total, mut newton_max) = (0usize, 0usize);
+    let mut ticker = Ticker::new(&opts.control, opts.t_end);
+    let mut status = RunStatus::Completed;
+    let mut diagnosis = None;
+    let mut done = 0usize;
+
+    'steps: for k in 1..=steps {
+        let t = k as f64 * h;
+        if ticker.tick(t - h) {
+            status = RunStatus::Interrupted;
+            diagnosis = Some(format!("interrupted at t = {:.6e} s", t - h));
+            break;
+        }
+        // predictor: constant acceleration
+        for i in 0..n {
+            u1[i] = u[i] + h * v[i] + 0.5 * h * h * acc[i];
+        }
+        // with a drive the loads hold no unbalance (it moved into the
+        // drive element), so they do not depend on the spin
+        loads.eval(t, u1[spin], v[spin] + h * acc[spin], 0.0, &mut f1);
+        let mut it = 0;
+        loop {
+            it += 1;
+            if it > opts.max_newton {
+                status = RunStatus::Diverged;
+                diagnosis = Some(diagnose(
+                    sys,
+                    elements,
+                    Method::Implicit,
+                    h,
+                    t,
+                    &format!(
+                        "Newton with the drive's spin did not converge in {} iterations",
+                        opts.max_newton
+                    ),
+                ));
+                break 'steps;
+            }
+            residual(
+                sys,
+                &sc,
+                &mut dr,
+                elements,
+                (t, spin),
+                &u1,
+                (&u, &v, &acc),
+                (&f1, &hist),
+                true,
+                (&mut v1, &mut acc1, &mut hv, &mut r),
+            );
+            // A at this iterate's φ̇: refactorised per iteration (φ̇ is an unknown)
+            pencil.fill(&mut keff, &sc.pencil(v1[spin]));
+            keff.factor()
+                .map_err(|p| singular("Newmark effective matrix", p.row))?;
+            factorizations += 1;
+            if !dr.woodbury(&keff, lay, &mut r) {
+                status = RunStatus::Diverged;
+                diagnosis = Some(diagnose(
+                    sys,
+                    elements,
+                    Method::Implicit,
+                    h,
+                    t,
+                    "singular Newton matrix with the drive's spin",
+                ));
+                break 'steps;
+            }
+            // u ← u − J⁻¹R; converged when the lateral correction is below
+            // tol·max|u| and the spin's below tol·|Δφ| of the step (φ itself
+            // grows without bound) or at its round-off
+            let (mut lat, mut scale) = (0.0f64, 1e-12f64);
+            for i in 0..n {
+                u1[i] -= r[i];
+                if i != spin {
+                    lat = lat.max(r[i].abs());
+                    scale = scale.max(u1[i].abs()).max(u[i].abs());
+                }
+            }
+            let ds = r[spin].abs();
+            let spin_ok = ds <= opts.newton_tol * (u1[spin] - u[spin]).abs().max(1e-12)
+                || ds <= 4.0 * f64::EPSILON * u1[spin].abs();
+            if lat <= opts.newton_tol * scale && spin_ok {
+                break;
+            }
+        }
+        newton_total += it;
+        newton_max = newton_max.max(it);
+        sc.kinematics(&u1, (&u, &v, &acc), &mut v1, &mut acc1);
+        if let Some(dof) = bad_dof_spin(&u1, opts.displacement_limit, Some(spin)) {
+            status = RunStatus::Diverged;
+            let x = u1[dof];
+            diagnosis = Some(diagnose(
+                sys,
+                elements,
+                Method::Implicit,
+                h,
+                t,
+                &if x.is_finite() {
+                    format!(
+                        "displacement {x:.3e} at {} beyond the limit {:.3e}",
+                        sys.dofs.label(dof),
+                        opts.displacement_limit
+                    )
+                } else {
+                    format!("non-finite displacement at {}", sys.dofs.label(dof))
+                },
+            ));
+            break;
+        }
+        // forces at the converged state, for the energy and the history
+        dr.forces(elements, t, spin, &u1, &v1, &acc1, None);
+        let (w0, w1) = (v[spin], v1[spin]);
+        // discrete energy increments (exact for Newmark, see the module docs)
+        let mut p_in = 0.0;
+        let mut p_nl = 0.0;
+        for i in 0..n {
+            let vb = 0.5 * (v[i] + v1[i]);
+            p_in += vb * 0.5 * (f[i] + f1[i]);
+            p_nl += vb * 0.5 * (fnl[i] + dr.fnl[i] - me[i] - dr.me[i]);
+            ubar[i] = 0.5 * (u[i] + u1[i]);
+            work[i] = vb; // v̄
+        }
+        w_in += h * p_in;
+        w_nl += h * p_nl;
+        // v̄ᵀCv̄ and the circulatory ½(φ̇Gv)_n + ½(φ̇Gv)_{n+1} + K_a ū
+        // − ½Σ(φ̇² − Ω_ref²)K_Ω²u
+        hv.iter_mut().for_each(|x| *x = 0.0);
+        sys.c.matvec_add(1.0, &work, &mut hv);
+        w_diss += h * hv.iter().zip(&work).map(|(a, b)| a * b).sum::<f64>();
+        hv.iter_mut().for_each(|x| *x = 0.0);
+        sys.g.matvec_add(0.5 * w0, &v, &mut hv);
+        sys.g.matvec_add(0.5 * w1, &v1, &mut hv);
+        k_skew.matvec_add(1.0, &ubar, &mut hv);
+        if soft {
+            sys.k2
+                .matvec_add(-0.5 * (w0 * w0 - w_ref * w_ref), &u, &mut hv);
+            sys.k2
+                .matvec_add(-0.5 * (w1 * w1 - w_ref * w_ref), &u1, &mut hv);
+        }
+        w_circ += h * hv.iter().zip(&work).map(|(a, b)| a * b).sum::<f64>();
+        if am != 0.0 || af != 0.0 {
+            balance(sys, &u1, &v1, w1, &f1, &dr.fnl, &mut hv);
+            history(&acc1, &dr.me, &hv, &mut hist);
+        }
+        std::mem::swap(&mut u, &mut u1);
+        std::mem::swap(&mut v, &mut v1);
+        std::mem::swap(&mut acc, &mut acc1);
+        std::mem::swap(&mut f, &mut f1);
+        fnl.copy_from_slice(&dr.fnl);
+        me.copy_from_slice(&dr.me);
+        done = k;
+        let sp = (u[spin], v[spin]);
+        for (e, el) in elements.iter_mut().enumerate() {
+            commit(el.as_mut(), e, &mut dr.el, t, &u, &v, sp);
+        }
+        rec.observe(t, h, &u, &v, sp, elements);
+        if k % opts.record_every == 0 {
+            rec.push(t, 1e-12 * h, &u, &v, &acc, sp, elements);
+        }
+    }
+    let end = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
+    let (times, channels, contact_stats) = rec.finish();
+    Ok(TransientResult {
+        t: times,
+        channels,
+        contact_stats,
+        status,
+        diagnosis,
+        steps: done,
+        rejected_steps: 0,
+        events: Vec::new(),
+        wall_time: clock.elapsed().as_secs_f64(),
+        factorizations,
+        newton_iterations_max: newton_max,
+        newton_iterations_mean: if done > 0 {
+            newton_total as f64 / done as f64
+        } else {
+            0.0
+        },
+        multiplier_updates: 0,
+        augmentation_limit_steps: 0,
+        impulses: 0,
+        energy: EnergyBalance::close([w_in, w_nl, w_diss, w_circ], (t0_kin, t0_pot), end),
+        element_works: Vec::new(),
+        final_state: (u, v, acc),
+    })
+}
+
+#[cfg(test)]
+mod tests;
