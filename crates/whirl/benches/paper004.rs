@@ -150,7 +150,13 @@ fn contact(p: &Rig, h: &Hist, q: &S, v: &S) -> Option<([f64; 3], f64)> {
     } else {
         f64::MIN_POSITIVE
     };
-    let nf = (p.kh * delta.powf(p.exp) * (1.0 + p.chi / imp * rate)).max(0.0);
+    // δ^1.5 as whirl's law takes it
+    let dn = if p.exp == 1.5 {
+        delta * delta.sqrt()
+    } else {
+        delta.powf(p.exp)
+    };
+    let nf = (p.kh * dn * (1.0 + p.chi / imp * rate)).max(0.0);
     let t = [-n[1], n[0]];
     let z = h.stick + t[0] * (d[0] - h.d[0]) + t[1] * (d[1] - h.d[1]) + p.radius * (q[4] - h.phi);
     let limit = p.mu * nf;

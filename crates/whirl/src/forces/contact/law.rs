@@ -90,6 +90,17 @@ pub enum NormalLaw {
 /// Force and derivatives (F, ∂F/∂δ, ∂F/∂δ̇).
 pub type LawValue = (f64, f64, f64);
 
+/// δⁿ, with Hertz's n = 3/2 as δ√δ (a third of powf's cost, within an ulp
+/// of it; the contact law is most of a contact-dominated explicit run).
+#[inline]
+fn power(delta: f64, n: f64) -> f64 {
+    if n == 1.5 {
+        delta * delta.sqrt()
+    } else {
+        delta.powf(n)
+    }
+}
+
 impl NormalLaw {
     /// F(δ, δ̇) for δ > 0 (the caller handles δ ≤ 0 as no contact);
     /// `impact` is the latched impact velocity δ̇⁻ (> 0), used by the
@@ -97,7 +108,7 @@ impl NormalLaw {
     pub fn force(&self, delta: f64, rate: f64, impact: f64) -> LawValue {
         let hysteresis = |k: f64, n: f64, chi: f64| -> LawValue {
             // K δⁿ (1 + χ δ̇/δ̇⁻)
-            let dn = delta.powf(n);
+            let dn = power(delta, n);
             let (a, da) = if impact > 0.0 {
                 (chi / impact, chi / impact)
             } else {
@@ -108,7 +119,8 @@ impl NormalLaw {
             if f <= 0.0 {
                 return (0.0, 0.0, 0.0);
             }
-            (f, k * n * delta.powf(n - 1.0) * br, k * dn * da)
+            // δ^(n−1) = δⁿ/δ (δ > 0): one powf per evaluation, not two
+            (f, k * n * (dn / delta) * br, k * dn * da)
         };
         match *self {
             NormalLaw::Penalty { k, c, mode } => match mode {
@@ -130,7 +142,10 @@ impl NormalLaw {
                 DampingMode::Linear => (k * delta + c * rate, k, c),
             },
             NormalLaw::AugmentedLagrangian { k, .. } => (k * delta, k, 0.0),
-            NormalLaw::Hertz { k, n } => (k * delta.powf(n), k * n * delta.powf(n - 1.0), 0.0),
+            NormalLaw::Hertz { k, n } => {
+                let dn = power(delta, n);
+                (k * dn, k * n * (dn / delta), 0.0)
+            }
             NormalLaw::HuntCrossley { k, n, e } => hysteresis(k, n, 1.5 * (1.0 - e)),
             NormalLaw::LankaraniNikravesh { k, n, e } => hysteresis(k, n, 0.75 * (1.0 - e * e)),
             NormalLaw::Flores { k, n, e } => hysteresis(k, n, 1.6 * (1.0 - e) / e),
