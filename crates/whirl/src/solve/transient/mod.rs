@@ -846,6 +846,19 @@ pub struct TransientResult {
     pub final_state: (Vec<f64>, Vec<f64>, Vec<f64>),
 }
 
+/// What is wrong with DOF `dof`'s displacement `x` (non-finite, or beyond
+/// `limit`), for a diverged run's diagnosis.
+pub(crate) fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64) -> String {
+    if x.is_finite() {
+        format!(
+            "displacement {x:.3e} at {} beyond the limit {limit:.3e}",
+            sys.dofs.label(dof)
+        )
+    } else {
+        format!("non-finite displacement at {}", sys.dofs.label(dof))
+    }
+}
+
 /// Per-element works by element name (the names of one element's work
 /// are unique: elements are named per model).
 pub(crate) fn named_works(elements: &[Box<dyn ForceElement>], works: &[f64]) -> Vec<(String, f64)> {

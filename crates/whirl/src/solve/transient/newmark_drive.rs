@@ -573,15 +573,7 @@ pub(super) fn newmark_drive(
                 Method::Implicit,
                 h,
                 t,
-                &if x.is_finite() {
-                    format!(
-                        "displacement {x:.3e} at {} beyond the limit {:.3e}",
-                        sys.dofs.label(dof),
-                        opts.displacement_limit
-                    )
-                } else {
-                    format!("non-finite displacement at {}", sys.dofs.label(dof))
-                },
+                &super::displacement_problem(sys, dof, x, opts.displacement_limit),
             ));
             break;
         }
