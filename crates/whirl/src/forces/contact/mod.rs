@@ -44,7 +44,15 @@
 //!   beyond, it slips with T = μN sign(z) and the anchor follows
 //!   (z = ±μN/k_t at commit). Stick means zero mean sliding velocity, not
 //!   creep; k_t only sets how stiff the stuck contact is (default: the
-//!   normal stiffness, so it needs no finer step than the normal contact).
+//!   normal stiffness, so it needs no finer step than the normal contact);
+//! - paper 004's law as published (eqs. 17–20, [`Friction::SpinCoulomb`],
+//!   and its regularised [`Friction::SpinTanh`]): T = μN sign(rφ̇), the
+//!   direction set by the spin alone (v_rel = rRφ̇, no tᵀḋ), and on a
+//!   drive's spin eq. 20's stick rule held exactly: a stuck spin is a
+//!   constraint φ̇ = 0 of the explicit integrators
+//!   ([`ForceElement::holds_spin`]), the friction carries the drive's torque
+//!   at rest T_h as T_i = T_h N_i/(rRΣN), and the stick and slip
+//!   transitions are switching functions (events).
 //!
 //! All Jacobians are exact (checked against finite differences in the
 //! tests), including, on a drive's spin DOF ([`Contact::on_spin`]), the
