@@ -10,7 +10,7 @@ use crate::solve::transient::setup::TransientRun;
 pub(super) fn cases() -> Vec<Case> {
     vec![Case {
         name: "sommerfeld_capture",
-        description: "unbalanced rotor (M = 10 kg, k = 1e5 N/m, c = 20 N·s/m, m e = 0.01 kg·m, J = 1 kg·m²) run up from rest by T₀(1 − Ω/Ω₀), T₀ = 8 N·m (examples/drive/sommerfeld.toml, DOPRI5, 60 s): with Ω₀ = 200 rad/s captured at the lower stable root below resonance, with Ω₀ = 400 rad/s through resonance to the upper root; energy balance of the runs",
+        description: "unbalanced rotor (M = 10 kg, k = 1e5 N/m, c = 20 N·s/m, m e = 0.01 kg·m, J = 1 kg·m²) run up from rest by T₀(1 − Ω/Ω₀), T₀ = 8 N·m (examples/drive/sommerfeld.toml, DOPRI5 and Newmark h = 5e-4 s): with Ω₀ = 200 rad/s captured at the lower stable root below resonance, with Ω₀ = 400 rad/s through resonance to the upper root; energy balance of the runs",
         source: "stationary speeds: T₀(1 − Ω/Ω₀) = L(Ω) = (m e)² c Ω⁵ / ((k − MΩ²)² + (cΩ)²) (the damping's power per rad/s of the synchronous circular whirl), stable where d(H − L)/dΩ < 0; roots by bisection",
         run: sommerfeld,
     }, Case {
@@ -121,6 +121,45 @@ fn sommerfeld() -> Result<Vec<Row>, String> {
             format!("Ω₀ = {w0} rad/s: relative energy residual of the run"),
             0.0,
             r.energy.relative_residual,
+            1e-6,
+            Criterion::Absolute,
+        ));
+        // the implicit family: Newmark (average acceleration), h = 5e-4 s
+        if let Some(s) = m.solver.as_mut() {
+            s.method = crate::model::Method::Newmark;
+            (s.rtol, s.atol, s.output_dt) = (None, None, None);
+            s.dt = Some(5e-4);
+            s.record_every = Some(20);
+        }
+        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let rn = super::transient::completed(
+            run.run(&sys).map_err(|e| e.to_string())?,
+            "sommerfeld newmark",
+        )?;
+        let speed = &rn
+            .channels
+            .iter()
+            .find(|(p, _)| p.name == "speed")
+            .ok_or("no speed channel")?
+            .1;
+        let tail = &speed[speed.len().saturating_sub(100)..];
+        let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+        rows.push(Row::new(
+            CASE,
+            format!("Ω₀ = {w0} rad/s: Newmark (h = 5e-4 s) settled spin speed, rad/s ({what})"),
+            expected,
+            mean,
+            // Newmark's frequency error (ωh)²/12 = 2.1e-4 at ω ≈ 100 rad/s
+            // moves the resonance and the captured root with it; past the
+            // fold the speed still creeps (3e-4 short after 400 s)
+            1e-3,
+            Criterion::Relative,
+        ));
+        rows.push(Row::new(
+            CASE,
+            format!("Ω₀ = {w0} rad/s: Newmark relative energy residual"),
+            0.0,
+            rn.energy.relative_residual,
             1e-6,
             Criterion::Absolute,
         ));
