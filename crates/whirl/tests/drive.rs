@@ -208,35 +208,29 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
-/// Newmark (h = 1e-4 s and 5e-5 s) against DOPRI5 (rtol 1e-10, its error
-/// negligible here) on 0.3 s of rub with friction torque on the spin. The
-/// tolerance is Newmark's own O(h²) error, estimated by Richardson from the
-/// two steps: e(h) ≈ 4/3·|x_h − x_{h/2}|; the test asks |x_h − x_DOPRI| to
-/// be within 2 e(h) (the factor 2 for the estimate's own inexactness) and
-/// the error to fall by ≥ 3× on halving h (second order; 4× ideally). It
-/// also asks the friction to matter (the speed drops below the free run)
-/// and the balance to close (< 1e-4 relative).
-#[test]
-fn newmark_and_dopri5_agree_on_a_rub_with_friction_torque_on_the_spin() {
-    let d = rub(Method::Dopri5, 0.0);
-    let n1 = rub(Method::Newmark, 1e-4);
-    let n2 = rub(Method::Newmark, 5e-5);
-    let contact = channel(&d, "ring.normal_force");
-    assert!(
-        contact.iter().filter(|&&x| x > 0.0).count() > 10,
-        "the rotor must rub"
-    );
-    for (name, unit) in [("rotor.y", "m"), ("speed", "rad/s")] {
-        let (a, b, c) = (channel(&n1, name), channel(&n2, name), channel(&d, name));
+/// Newmark at h (`n1`) and h/2 (`n2`) against a reference (`d`) on the
+/// channels `names`: |x_h − x_ref| within 2 e(h), e(h) ≈ 4/3·|x_h − x_{h/2}|
+/// the Richardson estimate of Newmark's own O(h²) error (the factor 2 for
+/// the estimate's inexactness), and the error falling by ≥ `order` on
+/// halving h. Then both Newmark runs close their energy balance (< 1e-4).
+fn second_order_against(
+    (n1, n2, d): (&TransientResult, &TransientResult, &TransientResult),
+    names: &[&str],
+    order: f64,
+) {
+    for &name in names {
+        let (a, b, c) = (channel(n1, name), channel(n2, name), channel(d, name));
         let (e1, e2, rich) = (max_diff(a, c), max_diff(b, c), 4.0 / 3.0 * max_diff(a, b));
+        let big = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         eprintln!(
-            "{name}: |newmark(1e-4) − dopri5| = {e1:.3e} {unit}, |newmark(5e-5) − dopri5| = {e2:.3e}, Richardson e(h) = {rich:.3e}, ratio {:.2}",
+            "{name}: |newmark(h) − reference| = {e1:.3e} ({:.2e} of max), |newmark(h/2) − reference| = {e2:.3e}, Richardson e(h) = {rich:.3e}, ratio {:.2}",
+            e1 / big,
             e1 / e2
         );
         assert!(e1 <= 2.0 * rich, "{name}: {e1} vs estimate {rich}");
-        assert!(e1 / e2 >= 3.0, "{name}: not second order: {e1} / {e2}");
+        assert!(e1 / e2 >= order, "{name}: not second order: {e1} / {e2}");
     }
-    for r in [&n1, &n2] {
+    for r in [n1, n2] {
         eprintln!(
             "energy: residual {:.2e} (element work {:.4e} J, ΔT {:.4e} J); Newton mean {:.2} max {}",
             r.energy.relative_residual,
@@ -247,6 +241,23 @@ fn newmark_and_dopri5_agree_on_a_rub_with_friction_torque_on_the_spin() {
         );
         assert!(r.energy.relative_residual < 1e-4, "{:?}", r.energy);
     }
+}
+
+/// Newmark (h = 1e-4 s and 5e-5 s) against DOPRI5 (rtol 1e-10, its error
+/// negligible here) on 0.3 s of rub with friction torque on the spin, by
+/// [`second_order_against`] (error ≥ 3× smaller at h/2); the rotor must rub
+/// (more than 10 samples in contact).
+#[test]
+fn newmark_and_dopri5_agree_on_a_rub_with_friction_torque_on_the_spin() {
+    let d = rub(Method::Dopri5, 0.0);
+    let n1 = rub(Method::Newmark, 1e-4);
+    let n2 = rub(Method::Newmark, 5e-5);
+    let contact = channel(&d, "ring.normal_force");
+    assert!(
+        contact.iter().filter(|&&x| x > 0.0).count() > 10,
+        "the rotor must rub"
+    );
+    second_order_against((&n1, &n2, &d), &["rotor.y", "speed"], 3.0);
 }
 
 /// HHT-α with the drive runs and dissipates (its balance residual is the
@@ -302,31 +313,9 @@ fn newmark_and_dopri5_agree_on_the_greased_guide_impact() {
         n2.steps,
         n2.wall_time
     );
-    for (name, unit) in [("disc.y", "m"), ("disc.z", "m"), ("speed", "rad/s")] {
-        let (a, b, c) = (channel(&n1, name), channel(&n2, name), channel(&d, name));
-        let (e1, e2, rich) = (max_diff(a, c), max_diff(b, c), 4.0 / 3.0 * max_diff(a, b));
-        let big = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        eprintln!(
-            "{name}: |newmark(2e-6) − dopri5| = {e1:.3e} {unit} ({:.2e} of max), |newmark(1e-6) − dopri5| = {e2:.3e}, Richardson e(h) = {rich:.3e}, ratio {:.2}",
-            e1 / big,
-            e1 / e2
-        );
-        assert!(e1 <= 2.0 * rich, "{name}: {e1} vs estimate {rich}");
-        // second order (4 asymptotically; measured 3.3): clearly above
-        // the 2 of a first-order error, e.g. a lagged spin term
-        assert!(e1 / e2 >= 2.5, "{name}: not second order: {e1} / {e2}");
-    }
-    for r in [&n1, &n2] {
-        eprintln!(
-            "energy: residual {:.2e} (element work {:.4e} J, ΔT {:.4e} J); Newton mean {:.2} max {}",
-            r.energy.relative_residual,
-            r.energy.element_work,
-            r.energy.delta_kinetic,
-            r.newton_iterations_mean,
-            r.newton_iterations_max
-        );
-        assert!(r.energy.relative_residual < 1e-4, "{:?}", r.energy);
-    }
+    // second order (4 asymptotically; measured 3.3): clearly above the 2
+    // of a first-order error, e.g. a lagged spin term
+    second_order_against((&n1, &n2, &d), &["disc.y", "disc.z", "speed"], 2.5);
 }
 
 /// A rigid (augmented-Lagrangian) contact with a drive on an implicit

@@ -461,11 +461,6 @@ impl Contact {
         self
     }
 
-    /// Whether the spin is stuck (paper 004 eq. 20).
-    pub fn spin_locked(&self) -> bool {
-        self.locked
-    }
-
     /// ΣN over the points at (d, ḋ), for the stick rule.
     fn normal_sum(&self, phi: f64, d: [f64; 2], dd: [f64; 2], omega: f64) -> f64 {
         let rot = self.rotation(phi);

@@ -66,6 +66,19 @@ pub enum Scheme {
     },
 }
 
+/// The Newmark integration constants of step h: a0 = 1/(βh²), a1 = γ/(βh),
+/// a2 = 1/(βh), a3 = 1/(2β) − 1, a4 = γ/β − 1, a5 = h(γ/(2β) − 1).
+pub(super) fn coefficients(beta: f64, gamma: f64, h: f64) -> [f64; 6] {
+    [
+        1.0 / (beta * h * h),
+        gamma / (beta * h),
+        1.0 / (beta * h),
+        1.0 / (2.0 * beta) - 1.0,
+        gamma / beta - 1.0,
+        h * (gamma / (2.0 * beta) - 1.0),
+    ]
+}
+
 impl Scheme {
     /// (αm, αf, β, γ), or why the parameter is out of range.
     pub fn parameters(self) -> Result<(f64, f64, f64, f64), String> {
@@ -419,12 +432,7 @@ pub fn newmark(
         });
     }
     let speed = &opts.speed;
-    let a0 = 1.0 / (beta * h * h);
-    let a1 = gamma / (beta * h);
-    let a2 = 1.0 / (beta * h);
-    let a3 = 1.0 / (2.0 * beta) - 1.0;
-    let a4 = gamma / beta - 1.0;
-    let a5 = h * (gamma / (2.0 * beta) - 1.0);
+    let [a0, a1, a2, a3, a4, a5] = coefficients(beta, gamma, h);
     // D at the reference speed (for the initial acceleration and the HHT
     // terms, which add (Ω − Ω_ref)·G at other speeds)
     let w_ref = speed.omega(0.0);

@@ -383,14 +383,7 @@ pub(super) fn newmark_drive(
     let sc = Scheme {
         am,
         af,
-        a: [
-            1.0 / (beta * h * h),
-            gamma / (beta * h),
-            1.0 / (beta * h),
-            1.0 / (2.0 * beta) - 1.0,
-            gamma / beta - 1.0,
-            h * (gamma / (2.0 * beta) - 1.0),
-        ],
+        a: super::newmark::coefficients(beta, gamma, h),
     };
     let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &[]);
     let lay = &pencil.layout;

@@ -104,14 +104,7 @@ fn newton_matrix_is_the_residuals_jacobian() {
         let sc = Scheme {
             am,
             af,
-            a: [
-                1.0 / (beta * h * h),
-                gamma / (beta * h),
-                1.0 / (beta * h),
-                1.0 / (2.0 * beta) - 1.0,
-                gamma / beta - 1.0,
-                h * (gamma / (2.0 * beta) - 1.0),
-            ],
+            a: super::super::newmark::coefficients(beta, gamma, h),
         };
         let n = sys.n();
         let elements = &mut run.elements;
