@@ -25,43 +25,65 @@ pub mod spin;
 pub(crate) struct LateralEnds {
     /// Global DOFs, a's then b's.
     pub dofs: Vec<usize>,
-    map: Vec<(usize, f64)>,
+    /// (direction, sign) of each local DOF, the first `dofs.len()` used (a
+    /// fixed array: the force elements' hot path reads it at every stage).
+    map: [(usize, f64); 4],
 }
 
 impl LateralEnds {
     /// From the (y, z) DOFs of each end (`None`: ground).
     pub fn new(a: [Option<usize>; 2], b: [Option<usize>; 2]) -> LateralEnds {
         let mut dofs = Vec::new();
-        let mut map = Vec::new();
+        let mut map = [(0, 0.0); 4];
         for (end, sign) in [(a, 1.0), (b, -1.0)] {
             for (dir, d) in end.iter().enumerate() {
                 if let Some(d) = d {
+                    map[dofs.len()] = (dir, sign);
                     dofs.push(*d);
-                    map.push((dir, sign));
                 }
             }
         }
         LateralEnds { dofs, map }
     }
 
+    fn map(&self) -> &[(usize, f64)] {
+        &self.map[..self.dofs.len()]
+    }
+
     /// d = u_a − u_b from the local displacements.
+    #[inline]
     pub fn relative(&self, q: &[f64]) -> [f64; 2] {
-        let mut d = [0.0; 2];
-        for (l, &(dir, sign)) in self.map.iter().enumerate() {
-            d[dir] += sign * q[l];
+        // two scalars, not d[dir] += …: a [f64; 2] written a lane at a time
+        // and read as a pair is a store-forwarding stall (a third of the
+        // cubic shaft's evaluation before)
+        let (mut y, mut z) = (0.0, 0.0);
+        for (&(dir, sign), q) in self.map().iter().zip(q) {
+            if dir == 0 {
+                y += sign * q;
+            } else {
+                z += sign * q;
+            }
         }
-        d
+        [y, z]
+    }
+
+    /// Write the force f_a on end a (−f_a on b) into the element's output.
+    #[inline]
+    pub fn scatter_force(&self, fa: [f64; 2], out: &mut ElementOutput<'_>) {
+        for (&(dp, sp), f) in self.map().iter().zip(out.f.iter_mut()) {
+            *f = sp * fa[dp];
+        }
     }
 
     /// Write the force f_a on end a (−f_a on b) and, when asked for, the
     /// Jacobian ∂f_a/∂d (row-major 2×2) into the element's output.
     pub fn scatter(&self, fa: [f64; 2], dfa: [f64; 4], out: &mut ElementOutput<'_>) {
-        let m = self.map.len();
-        let jac = out.jacobians();
-        for (p, &(dp, sp)) in self.map.iter().enumerate() {
-            out.f[p] = sp * fa[dp];
-            if jac {
-                for (r, &(dr, sr)) in self.map.iter().enumerate() {
+        self.scatter_force(fa, out);
+        if out.jacobians() {
+            let map = self.map();
+            let m = map.len();
+            for (p, &(dp, sp)) in map.iter().enumerate() {
+                for (r, &(dr, sr)) in map.iter().enumerate() {
                     out.dfdq[p * m + r] = sp * sr * dfa[dp * 2 + dr];
                 }
             }

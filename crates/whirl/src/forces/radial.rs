@@ -51,6 +51,10 @@ impl ForceElement for RadialCubic {
         let r2 = d[0] * d[0] + d[1] * d[1];
         let k = self.cubic;
         let fa = [-k * r2 * d[0], -k * r2 * d[1]];
+        if !out.jacobians() {
+            self.ends.scatter_force(fa, out);
+            return;
+        }
         let ja = [
             -k * (r2 + 2.0 * d[0] * d[0]),
             -k * 2.0 * d[0] * d[1],

@@ -16,11 +16,20 @@ use std::cell::Cell;
 /// Angles remembered.
 const SLOTS: usize = 4;
 
-type Slots = [(u64, f64, f64); SLOTS];
+/// The remembered angles, (bits of x, sin x, cos x), replaced in turn
+/// (`next` is the oldest); they start at x = 0.
+struct Memo {
+    slots: [Cell<(u64, f64, f64)>; SLOTS],
+    next: Cell<usize>,
+}
 
 thread_local! {
-    /// Most recently used first: (bits of x, sin x, cos x); starts at x = 0.
-    static MEMO: Cell<Slots> = const { Cell::new([(0, 0.0, 1.0); SLOTS]) };
+    static MEMO: Memo = const {
+        Memo {
+            slots: [const { Cell::new((0, 0.0, 1.0)) }; SLOTS],
+            next: Cell::new(0),
+        }
+    };
 }
 
 /// `x.sin_cos()`, from the memo when x was one of the last angles asked for.
@@ -28,19 +37,20 @@ thread_local! {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let bits = x.to_bits();
     MEMO.with(|m| {
-        let mut slots = m.get();
-        let (hit, entry) = match slots.iter().position(|e| e.0 == bits) {
-            Some(k) => (k, slots[k]),
-            None => {
-                let (s, c) = x.sin_cos();
-                (SLOTS - 1, (bits, s, c))
+        // a slot at a time, in place: moving the whole table to keep it in
+        // recency order cost more than the lookups (wide reloads of the
+        // entries just stored)
+        for slot in &m.slots {
+            let (b, s, c) = slot.get();
+            if b == bits {
+                return (s, c);
             }
-        };
-        // move to the front (the least recently used falls out on a miss)
-        slots.copy_within(0..hit, 1);
-        slots[0] = entry;
-        m.set(slots);
-        (entry.1, entry.2)
+        }
+        let (s, c) = x.sin_cos();
+        let k = m.next.get();
+        m.slots[k].set((bits, s, c));
+        m.next.set((k + 1) % SLOTS);
+        (s, c)
     })
 }
 

@@ -23,7 +23,7 @@
 //! right after a rejection): on oscillating rotor responses it rejects far
 //! fewer steps than the plain err^(−1/5) rule.
 
-use super::rk4::{commit_element, Powers, Rhs};
+use super::rk4::{Powers, Rhs};
 use super::{
     bad_dof_spin, diagnose, spin, Control, EnergyBalance, Event, Loads, Method, Probe, ProbeKind,
     RunStatus, Ticker, TransientResult,
@@ -373,9 +373,7 @@ pub fn dopri5(
     });
     let mut rec = super::Recorder::new(probes, o.record_from, capacity, n, elements)?;
     let s0 = rhs.spin_pair(0.0, &u, &v);
-    for el in elements.iter_mut() {
-        commit_element(el.as_mut(), &u, &v, 0.0, s0, &mut rhs);
-    }
+    rhs.commit_all(elements, &u, &v, 0.0, s0);
     if rhs.update_hold(elements, &mut v) {
         p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
         ep0.copy_from_slice(&rhs.el_power);
@@ -570,9 +568,7 @@ pub fn dopri5(
         ep0.copy_from_slice(&st.ep[6]);
         std::mem::swap(&mut g0, &mut g1);
         let s1 = rhs.spin_pair(t, &u, &v);
-        for el in elements.iter_mut() {
-            commit_element(el.as_mut(), &u, &v, t, s1, &mut rhs);
-        }
+        rhs.commit_all(elements, &u, &v, t, s1);
         // the spin stuck or slips again (paper 004 eq. 20): the state,
         // the accelerations and the switching functions of the new regime
         if rhs.update_hold(elements, &mut v) {

@@ -12,7 +12,7 @@ use super::{
     bad_dof_spin, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, ProbeKind,
     RunStatus, Ticker, TransientResult,
 };
-use crate::forces::{ElementScratch, ElementState, ForceElement};
+use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
 use crate::system::speed::SpeedProfile;
@@ -77,7 +77,10 @@ pub(super) struct Rhs<'a> {
     r: Vec<f64>,
     s: Vec<f64>,
     tmp: Vec<f64>,
-    el: ElementScratch,
+    /// The elements' local states and forces.
+    local: LocalStates,
+    /// The (t, φ, Ω, Ω̇) bits `f` holds the loads at (NaN's at first).
+    loads_at: [u64; 4],
     /// The low-rank update for elements with a varying mass (None: none).
     mass: Option<MassUpdate>,
     /// Small systems: M⁻¹, D and K as dense row-major n×n matrices (None
@@ -108,6 +111,8 @@ const DENSE_RHS_MAX: usize = 24;
 /// system.
 struct DenseRhs {
     minv: Vec<(usize, usize, f64)>,
+    /// M⁻¹'s diagonal when that is all it has (a lumped model).
+    minv_diag: Option<Vec<f64>>,
     d: Vec<f64>,
     k: Vec<f64>,
 }
@@ -145,6 +150,49 @@ fn dense_of(a: &Sparse, n: usize) -> Vec<f64> {
         out[i * n + j] += v;
     }
     out
+}
+
+/// The elements' local DOFs, states and forces in flat buffers, element e
+/// at `ranges[e]` (the explicit right-hand side's hot loop: one slice per
+/// element, no virtual `dofs()` call and no per-element vectors).
+pub(super) struct LocalStates {
+    ranges: Vec<(usize, usize)>,
+    dofs: Vec<usize>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    f: Vec<f64>,
+}
+
+impl LocalStates {
+    fn new(elements: &[Box<dyn ForceElement>]) -> LocalStates {
+        let mut ranges = Vec::with_capacity(elements.len());
+        let mut dofs = Vec::new();
+        for el in elements {
+            let start = dofs.len();
+            dofs.extend_from_slice(el.dofs());
+            ranges.push((start, dofs.len()));
+        }
+        let m = dofs.len();
+        LocalStates {
+            ranges,
+            dofs,
+            q: vec![0.0; m],
+            v: vec![0.0; m],
+            f: vec![0.0; m],
+        }
+    }
+
+    /// Element e's state as last evaluated.
+    fn state(&self, e: usize, t: f64, phi: f64, omega: f64) -> ElementState<'_> {
+        let (start, end) = self.ranges[e];
+        ElementState {
+            t,
+            phi,
+            omega,
+            q: &self.q[start..end],
+            v: &self.v[start..end],
+        }
+    }
 }
 
 /// Elements with a varying mass M_e(t, q) on a few DOFs P: the explicit
@@ -229,7 +277,7 @@ impl MassUpdate {
     fn assemble(
         &mut self,
         elements: &[Box<dyn ForceElement>],
-        scratch: &ElementScratch,
+        states: &LocalStates,
         (t, phi, w): (f64, f64, f64),
     ) {
         let p = self.dofs.len();
@@ -237,7 +285,7 @@ impl MassUpdate {
         for ((e, pos), local) in self.elements.iter().zip(self.locals.iter_mut()) {
             let k = pos.len();
             local.iter_mut().for_each(|x| *x = 0.0);
-            elements[*e].mass(&scratch.state(*e, t, phi, w), local);
+            elements[*e].mass(&states.state(*e, t, phi, w), local);
             for (i, &pi) in pos.iter().enumerate() {
                 for (j, &pj) in pos.iter().enumerate() {
                     self.ml[pi * p + pj] += local[i * k + j];
@@ -309,9 +357,11 @@ impl Rhs<'_> {
     /// or a drive's spin DOF (its acceleration is unknown before the solve
     /// and unused: the loads hold no unbalance then).
     pub(super) fn spin(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64, f64) {
-        match self.spin_dof {
-            Some(k) => (u[k], v[k], 0.0),
-            None => spin(self.speed, t),
+        match (self.spin_dof, self.speed) {
+            (Some(k), _) => (u[k], v[k], 0.0),
+            // SpeedProfile's own (w t, w, 0), inline: every stage asks
+            (None, SpeedProfile::Constant(w)) => (w * t, *w, 0.0),
+            (None, profile) => spin(profile, t),
         }
     }
 
@@ -332,22 +382,55 @@ impl Rhs<'_> {
     ) -> Powers {
         let n = u.len();
         let (phi, w, wd) = self.spin(t, u, v);
-        self.loads.eval(t, phi, w, wd, &mut self.f);
-        let p_load: f64 = self.f.iter().zip(v).map(|(f, v)| f * v).sum();
-        self.r.copy_from_slice(&self.f);
+        // the loads are a function of (t, φ, Ω, Ω̇) only: RK4's two
+        // mid-step stages and a step end evaluated again share them
+        // (compared one scalar at a time: an array compare loads the key
+        // just stored as 16-byte words, a store-forwarding stall)
+        let key = [t.to_bits(), phi.to_bits(), w.to_bits(), wd.to_bits()];
+        let at = &self.loads_at;
+        if !(at[0] == key[0] && at[1] == key[1] && at[2] == key[2] && at[3] == key[3]) {
+            self.loads.eval(t, phi, w, wd, &mut self.f);
+            self.loads_at = key;
+        }
+        // r = f and its power in one pass (the sum from −0, as f64's Sum)
+        let mut p_load = -0.0;
+        for ((r, f), v) in self.r.iter_mut().zip(&self.f).zip(v) {
+            *r = *f;
+            p_load += f * v;
+        }
         let mut p_el = 0.0;
-        self.el_power.fill(0.0);
+        let lo = &mut self.local;
         for (e, el) in elements.iter().enumerate() {
-            let dofs = el.dofs();
-            let (q, qv) = (&mut self.el.q[e], &mut self.el.v[e]);
-            for ((q, qv), &dof) in q.iter_mut().zip(qv.iter_mut()).zip(dofs) {
+            let (start, end) = lo.ranges[e];
+            let dofs = &lo.dofs[start..end];
+            let (q, qv, f) = (
+                &mut lo.q[start..end],
+                &mut lo.v[start..end],
+                &mut lo.f[start..end],
+            );
+            for (((q, qv), f), &dof) in q.iter_mut().zip(qv.iter_mut()).zip(f.iter_mut()).zip(dofs)
+            {
                 *q = u[dof];
                 *qv = v[dof];
+                *f = 0.0;
             }
             // the force only: explicit methods need no Jacobians
-            self.el.eval_force(e, el.as_ref(), t, phi, w);
+            el.eval(
+                &ElementState {
+                    t,
+                    phi,
+                    omega: w,
+                    q,
+                    v: qv,
+                },
+                &mut ElementOutput {
+                    f,
+                    dfdq: &mut [],
+                    dfdv: &mut [],
+                },
+            );
             let mut power = 0.0;
-            for (f, &dof) in self.el.f[e].iter().zip(dofs) {
+            for (f, &dof) in f.iter().zip(dofs) {
                 self.r[dof] += f;
                 power += f * v[dof];
             }
@@ -398,9 +481,15 @@ impl Rhs<'_> {
             self.tmp.iter().zip(v).map(|(a, b)| a * b).sum()
         };
         if let Some(dn) = &self.dense {
-            a[..n].fill(0.0);
-            for &(i, j, m) in &dn.minv {
-                a[i] += m * self.r[j];
+            if let Some(diag) = &dn.minv_diag {
+                for ((a, m), r) in a[..n].iter_mut().zip(diag).zip(&self.r) {
+                    *a = m * r;
+                }
+            } else {
+                a[..n].fill(0.0);
+                for &(i, j, m) in &dn.minv {
+                    a[i] += m * self.r[j];
+                }
             }
         } else {
             self.pencil.layout.to_solver(&self.r, &mut self.s);
@@ -408,7 +497,7 @@ impl Rhs<'_> {
             self.pencil.layout.from_solver(&self.s, &mut a[..n]);
         }
         if let Some(mu) = self.mass.as_mut() {
-            mu.assemble(elements, &self.el, (t, phi, w));
+            mu.assemble(elements, &self.local, (t, phi, w));
             mu.correct(&mut a[..n]);
         }
         if let (true, Some(k)) = (self.held, self.spin_dof) {
@@ -418,6 +507,15 @@ impl Rhs<'_> {
             p_el += mu.power(v, &a[..n], &mut self.el_power);
         }
         [p_load, p_el, p_diss, p_circ]
+    }
+
+    /// Copy the last evaluation's element powers into stage `s` of `out`
+    /// (element by element: scalar stores that later scalar loads forward).
+    pub(super) fn stage_powers(&self, out: &mut [f64], s: usize) {
+        let ne = self.el_power.len();
+        for (o, p) in out[s * ne..(s + 1) * ne].iter_mut().zip(&self.el_power) {
+            *o = *p;
+        }
     }
 
     /// The held spin: a ← a − c a_k / c_k with c = (M + M_e)⁻¹e_k, the
@@ -516,12 +614,21 @@ impl<'a> Rhs<'a> {
                     minv[i * n + j] = col[i];
                 }
             }
-            let minv = (0..n * n)
+            let minv: Vec<(usize, usize, f64)> = (0..n * n)
                 .filter(|&ij| minv[ij] != 0.0)
                 .map(|ij| (ij / n, ij % n, minv[ij]))
                 .collect();
+            // a[i] = m_ii r_i is the general product's 0 + m_ii r_i
+            let minv_diag = minv.iter().all(|&(i, j, _)| i == j).then(|| {
+                let mut diag = vec![0.0; n];
+                for &(i, _, m) in &minv {
+                    diag[i] = m;
+                }
+                diag
+            });
             DenseRhs {
                 minv,
+                minv_diag,
                 d: dense_of(&d, n),
                 k: dense_of(&k, n),
             }
@@ -544,7 +651,8 @@ impl<'a> Rhs<'a> {
             r: vec![0.0; n],
             s: vec![0.0; n],
             tmp: vec![0.0; n],
-            el: ElementScratch::new(elements),
+            local: LocalStates::new(elements),
+            loads_at: [f64::NAN.to_bits(); 4],
             dk: DkRows::default(),
             el_power: vec![0.0; elements.len()],
             held: false,
@@ -601,13 +709,13 @@ pub fn rk4(
         elements,
     )?;
     let mut acc = vec![0.0; n];
-    let mut el_stage = vec![vec![0.0; elements.len()]; 4];
+    let ne = elements.len();
+    // stage s's element powers at [s ne, (s + 1) ne)
+    let mut el_stage = vec![0.0; 4 * ne];
     let mut el_work = vec![0.0; elements.len()];
     rhs.eval(elements, 0.0, &u, &v, &mut acc);
     let s0 = rhs.spin_pair(0.0, &u, &v);
-    for el in elements.iter_mut() {
-        commit_element(el.as_mut(), &u, &v, 0.0, s0, &mut rhs);
-    }
+    rhs.commit_all(elements, &u, &v, 0.0, s0);
     rhs.update_hold(elements, &mut v);
     rec.observe(0.0, 0.0, &u, &v, s0, elements);
     rec.push(0.0, 1e-12 * h, &u, &v, &acc, s0, elements);
@@ -624,16 +732,16 @@ pub fn rk4(
             break;
         }
         let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
-        el_stage[0].copy_from_slice(&rhs.el_power);
+        rhs.stage_powers(&mut el_stage, 0);
         stage(&mut us, &mut v2, (&u, &v), (&v, &a1), 0.5 * h);
         let p2 = rhs.eval(elements, t + 0.5 * h, &us, &v2, &mut a2);
-        el_stage[1].copy_from_slice(&rhs.el_power);
+        rhs.stage_powers(&mut el_stage, 1);
         stage(&mut us, &mut v3, (&u, &v), (&v2, &a2), 0.5 * h);
         let p3 = rhs.eval(elements, t + 0.5 * h, &us, &v3, &mut a3);
-        el_stage[2].copy_from_slice(&rhs.el_power);
+        rhs.stage_powers(&mut el_stage, 2);
         stage(&mut us, &mut v4, (&u, &v), (&v3, &a3), h);
         let p4 = rhs.eval(elements, t1, &us, &v4, &mut a4);
-        el_stage[3].copy_from_slice(&rhs.el_power);
+        rhs.stage_powers(&mut el_stage, 3);
         combine(&mut us, &u, [&v, &v2, &v3, &v4], h);
         if let Some(dof) = bad_dof_spin(&us, opts.displacement_limit, opts.spin_dof) {
             status = RunStatus::Diverged;
@@ -659,14 +767,19 @@ pub fn rk4(
             work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
         }
         for (e, w) in el_work.iter_mut().enumerate() {
-            let [q1, q2, q3, q4] = [0, 1, 2, 3].map(|s| el_stage[s][e]);
+            // indexed, not [0, 1, 2, 3].map(…): that was an outlined call
+            // whose result came back through memory
+            let (q1, q2, q3, q4) = (
+                el_stage[e],
+                el_stage[ne + e],
+                el_stage[2 * ne + e],
+                el_stage[3 * ne + e],
+            );
             *w += h / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
         }
         done = k + 1;
         let s1 = rhs.spin_pair(t1, &u, &v);
-        for el in elements.iter_mut() {
-            commit_element(el.as_mut(), &u, &v, t1, s1, &mut rhs);
-        }
+        rhs.commit_all(elements, &u, &v, t1, s1);
         // a spin that stuck at this step end (paper 004 eq. 20) stops here
         rhs.update_hold(elements, &mut v);
         rec.observe(t1, h, &u, &v, s1, elements);
@@ -734,27 +847,32 @@ fn combine(out: &mut [f64], y: &[f64], [k1, k2, k3, k4]: [&[f64]; 4], h: f64) {
     }
 }
 
-/// Commit one element's history at an accepted state, through the Rhs
-/// scratch buffers (no allocation).
-pub(super) fn commit_element(
-    el: &mut dyn ForceElement,
-    u: &[f64],
-    v: &[f64],
-    t: f64,
-    (phi, w): (f64, f64),
-    rhs: &mut Rhs<'_>,
-) {
-    let k = el.dofs().len();
-    let (q, qv) = (&mut rhs.s[..k], &mut rhs.tmp[..k]);
-    for (l, &d) in el.dofs().iter().enumerate() {
-        q[l] = u[d];
-        qv[l] = v[d];
+impl Rhs<'_> {
+    /// Commit every element's history at an accepted state, through the
+    /// local buffers (no allocation; they are overwritten, which only the
+    /// next evaluation reads).
+    pub(super) fn commit_all(
+        &mut self,
+        elements: &mut [Box<dyn ForceElement>],
+        u: &[f64],
+        v: &[f64],
+        t: f64,
+        (phi, w): (f64, f64),
+    ) {
+        let lo = &mut self.local;
+        for (el, &(start, end)) in elements.iter_mut().zip(&lo.ranges) {
+            let (q, qv) = (&mut lo.q[start..end], &mut lo.v[start..end]);
+            for ((q, qv), &d) in q.iter_mut().zip(qv.iter_mut()).zip(&lo.dofs[start..end]) {
+                *q = u[d];
+                *qv = v[d];
+            }
+            el.commit(&ElementState {
+                t,
+                phi,
+                omega: w,
+                q,
+                v: qv,
+            });
+        }
     }
-    el.commit(&ElementState {
-        t,
-        phi,
-        omega: w,
-        q,
-        v: qv,
-    });
 }
