@@ -148,12 +148,13 @@ struct Stages {
     ku: Vec<Vec<f64>>,
     kv: Vec<Vec<f64>>,
     us: Vec<f64>,
-    vs: Vec<f64>,
     /// Work: the stage sums Σ_l a_sl k_l (and the error's Σ_l e_l k_l).
     du: Vec<f64>,
     dv: Vec<f64>,
     u1: Vec<f64>,
     v1: Vec<f64>,
+    /// The dense output's coefficients of the step just taken.
+    cont: Vec<[f64; 5]>,
 }
 
 /// One DOPRI step of size h from (t, u, v) with k1 = (v, a0); writes the
@@ -177,9 +178,11 @@ fn step(
         // Σ_l a_sl k_l accumulated stage by stage in (du, dv): per entry
         // the same sums in the same order as a loop over l inside i, but
         // whole slices at a time (no per-entry bounds checks)
-        st.du.fill(0.0);
-        st.dv.fill(0.0);
-        for l in 0..s {
+        // (the first term as 0 + c x: the sums of a zeroed buffer, without
+        // the memset whose wide stores the next loads waited for)
+        first(&mut st.du, A[s][0], &st.ku[0]);
+        first(&mut st.dv, A[s][0], &st.kv[0]);
+        for l in 1..s {
             let c = A[s][l];
             axpy(&mut st.du, c, &st.ku[l]);
             axpy(&mut st.dv, c, &st.kv[l]);
@@ -187,19 +190,29 @@ fn step(
         for ((us, u), du) in st.us.iter_mut().zip(u).zip(&st.du) {
             *us = u + h * du;
         }
-        for ((vs, v), dv) in st.vs.iter_mut().zip(v).zip(&st.dv) {
+        // the stage velocity is the displacement slope k_u of the stage:
+        // written there directly
+        for ((vs, v), dv) in st.ku[s].iter_mut().zip(v).zip(&st.dv) {
             *vs = v + h * dv;
         }
-        st.ku[s].copy_from_slice(&st.vs);
-        st.p[s] = rhs.eval(el, t + C[s] * h, &st.us, &st.vs, &mut st.kv[s]);
+        // the powers straight into their slot (a returned array came back
+        // through a temporary whose wide reload stalled)
+        rhs.eval_into(
+            el,
+            t + C[s] * h,
+            &st.us,
+            &st.ku[s],
+            &mut st.kv[s],
+            &mut st.p[s],
+        );
         st.ep[s].copy_from_slice(&rhs.el_power);
     }
     // stage 7 is the 5th-order solution (FSAL)
     st.u1.copy_from_slice(&st.us);
-    st.v1.copy_from_slice(&st.vs);
-    st.du.fill(0.0);
-    st.dv.fill(0.0);
-    for l in 0..7 {
+    st.v1.copy_from_slice(&st.ku[6]);
+    first(&mut st.du, E[0], &st.ku[0]);
+    first(&mut st.dv, E[0], &st.kv[0]);
+    for l in 1..7 {
         axpy(&mut st.du, E[l], &st.ku[l]);
         axpy(&mut st.dv, E[l], &st.kv[l]);
     }
@@ -211,6 +224,14 @@ fn step(
         acc += (h * eu / su).powi(2) + (h * ev / sv).powi(2);
     }
     (acc / (2 * n) as f64).sqrt()
+}
+
+/// y = 0 + c x (bit for bit a zeroed y after [`axpy`]).
+#[inline(always)]
+fn first(y: &mut [f64], c: f64, x: &[f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y = 0.0 + c * x;
+    }
 }
 
 /// y += c x.
@@ -234,20 +255,13 @@ fn step_work(st: &Stages, h: f64, work: &mut Powers, el_work: &mut [f64]) {
     }
 }
 
-/// Dense output at θ ∈ [0, 1] of the step of size h from (u, v) to
-/// (st.u1, st.v1): writes (u(t + θh), v(t + θh)).
+/// The dense output's coefficients (y₀, r₂, r₃, r₄, r₅) of each component
+/// of the step of size h from (u, v) to (st.u1, st.v1), u's then v's, into
+/// `st.cont`: computed once per step however many output points it holds.
 #[allow(clippy::needless_range_loop)] // tableau index form
-fn interpolate(
-    st: &Stages,
-    h: f64,
-    theta: f64,
-    u: &[f64],
-    v: &[f64],
-    ui: &mut [f64],
-    vi: &mut [f64],
-) {
-    let t1 = 1.0 - theta;
-    let one = |y0: f64, y1: f64, k: &[Vec<f64>], i: usize| -> f64 {
+fn dense_coefficients(st: &mut Stages, h: f64, u: &[f64], v: &[f64]) {
+    let n = u.len();
+    let one = |y0: f64, y1: f64, k: &[Vec<f64>], i: usize| -> [f64; 5] {
         let r2 = y1 - y0;
         let r3 = h * k[0][i] - r2;
         let r4 = r2 - h * k[6][i] - r3;
@@ -255,11 +269,27 @@ fn interpolate(
         for l in 0..7 {
             r5 += D[l] * k[l][i];
         }
+        [y0, r2, r3, r4, r5]
+    };
+    for i in 0..n {
+        st.cont[i] = one(u[i], st.u1[i], &st.ku, i);
+        st.cont[n + i] = one(v[i], st.v1[i], &st.kv, i);
+    }
+}
+
+/// Dense output at θ ∈ [0, 1] of the step of size h whose coefficients
+/// [`dense_coefficients`] wrote: (u(t + θh), v(t + θh)).
+fn interpolate(st: &Stages, h: f64, theta: f64, ui: &mut [f64], vi: &mut [f64]) {
+    let t1 = 1.0 - theta;
+    let at = |&[y0, r2, r3, r4, r5]: &[f64; 5]| -> f64 {
         y0 + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)))
     };
-    for i in 0..u.len() {
-        ui[i] = one(u[i], st.u1[i], &st.ku, i);
-        vi[i] = one(v[i], st.v1[i], &st.kv, i);
+    let n = ui.len();
+    for (y, c) in ui.iter_mut().zip(&st.cont[..n]) {
+        *y = at(c);
+    }
+    for (y, c) in vi.iter_mut().zip(&st.cont[n..]) {
+        *y = at(c);
     }
 }
 
@@ -330,11 +360,11 @@ pub fn dopri5(
         ku: vec![vec![0.0; n]; 7],
         kv: vec![vec![0.0; n]; 7],
         us: vec![0.0; n],
-        vs: vec![0.0; n],
         du: vec![0.0; n],
         dv: vec![0.0; n],
         u1: vec![0.0; n],
         v1: vec![0.0; n],
+        cont: vec![[0.0; 5]; 2 * n],
     };
     let mut a = vec![0.0; n];
     let mut p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
@@ -541,13 +571,24 @@ pub fn dopri5(
         step_work(&st, taken, &mut work, &mut el_work);
         // dense output on the grid points inside (t, t + taken]
         if let Some(dt_out) = o.output_dt {
+            let mut cont_ready = false;
             loop {
                 let t_out = next_out as f64 * dt_out;
                 if t_out > t + taken * (1.0 + 1e-12) || t_out > o.t_end * (1.0 + 1e-12) {
                     break;
                 }
+                if t_out + 1e-12 * dt_out < o.record_from {
+                    // before record_from the recorder drops the point
+                    // (Recorder::push's test): no interpolation for it
+                    next_out += 1;
+                    continue;
+                }
+                if !cont_ready {
+                    dense_coefficients(&mut st, taken, &u, &v);
+                    cont_ready = true;
+                }
                 let theta = ((t_out - t) / taken).clamp(0.0, 1.0);
-                interpolate(&st, taken, theta, &u, &v, &mut ui, &mut vi);
+                interpolate(&st, taken, theta, &mut ui, &mut vi);
                 if want_acc && t_out + 1e-12 * dt_out >= o.record_from {
                     rhs.eval(elements, t_out, &ui, &vi, &mut ai);
                 }

@@ -380,6 +380,21 @@ impl Rhs<'_> {
         v: &[f64],
         a: &mut [f64],
     ) -> Powers {
+        let mut p = [0.0; 4];
+        self.eval_into(elements, t, u, v, a, &mut p);
+        p
+    }
+
+    /// [`eval`](Self::eval), the stage powers written into `powers`.
+    pub(super) fn eval_into(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        t: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &mut [f64],
+        powers: &mut Powers,
+    ) {
         let n = u.len();
         let (phi, w, wd) = self.spin(t, u, v);
         // the loads are a function of (t, φ, Ω, Ω̇) only: RK4's two
@@ -506,7 +521,10 @@ impl Rhs<'_> {
         if let Some(mu) = &self.mass {
             p_el += mu.power(v, &a[..n], &mut self.el_power);
         }
-        [p_load, p_el, p_diss, p_circ]
+        powers[0] = p_load;
+        powers[1] = p_el;
+        powers[2] = p_diss;
+        powers[3] = p_circ;
     }
 
     /// Copy the last evaluation's element powers into stage `s` of `out`
