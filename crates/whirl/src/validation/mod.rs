@@ -83,8 +83,9 @@ impl Row {
     /// The criterion as text, e.g. `rel ≤ 5e-3`, `> expected`.
     pub fn criterion_text(&self) -> String {
         match self.criterion {
-            Criterion::Relative => format!("rel ≤ {:.0e}", self.tolerance),
-            Criterion::Absolute => format!("abs ≤ {:.0e}", self.tolerance),
+            // `{:e}`: the shortest exact form (0.15 is 1.5e-1, not 1e-1)
+            Criterion::Relative => format!("rel ≤ {:e}", self.tolerance),
+            Criterion::Absolute => format!("abs ≤ {:e}", self.tolerance),
             Criterion::Above => "> expected".into(),
             Criterion::Below => "< expected".into(),
             Criterion::Report => "reported".into(),
@@ -203,4 +204,18 @@ pub(crate) fn sweep_columns(
 pub(crate) fn system_from_str(src: &str) -> Result<crate::system::System, String> {
     let m = crate::model::Model::from_toml_str(src, "<validation>").map_err(|e| e.to_string())?;
     crate::build_system(&m).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn criterion_text_shows_the_tolerance_exactly() {
+        let text = |tol, c| Row::new("c", "q", 1.0, 1.0, tol, c).criterion_text();
+        // a two-digit tolerance used to print rounded to one digit (0.15 as 1e-1)
+        assert_eq!(text(0.15, Criterion::Relative), "rel ≤ 1.5e-1");
+        assert_eq!(text(1e-6, Criterion::Relative), "rel ≤ 1e-6");
+        assert_eq!(text(5e-3, Criterion::Absolute), "abs ≤ 5e-3");
+    }
 }
