@@ -14,12 +14,12 @@
 //!   FSAL, but no event location and no output — the bound on the cost per
 //!   step.
 //!
-//! Each prints its steps and final spin speed so that the comparison is at
-//! equal step counts: the kernel takes within 0.2 % of whirl's steps
-//! although it does not cut steps at the contact events (35 dry, 111
-//! greased, all in the first second). The spin speed at 1 s is not settled
-//! in the tolerance for either (dry, rtol 1e-6 to 1e-9: whirl 9.35–9.53
-//! rad/s, the kernel 8.58–9.74; greased at 1e-7: 20.766 and 20.768), so
+//! Each prints its steps and final spin speed, so that the per-step costs
+//! can be compared. The kernel does not cut steps at the contact events and
+//! takes somewhat fewer steps than whirl (at 3b9350b: dry 139,757 against
+//! 154,194 with 25 events; greased 254,266 against 284,459 with 45 events).
+//! The spin speed at 1 s is not settled in the tolerance (at 3b9350b, dry:
+//! whirl 13.287 rad/s, the kernel 13.472; greased: 21.657 and 22.075), so
 //! it tells the runs apart only to a few per cent. Compare ratios measured
 //! in the same session: the machines are shared.
 //!
