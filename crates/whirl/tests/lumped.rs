@@ -312,3 +312,35 @@ magnitude = {ME}
         }
     }
 }
+
+/// DOPRI5's dense output is the same whether or not the points before
+/// `record_from` are kept: record_from only drops them (the integrator does
+/// not even interpolate them), so the window recorded from T is, bit for
+/// bit, the tail from T of the run recorded from 0.
+#[test]
+fn dopri_window_from_record_from_is_the_tail_of_the_full_record() {
+    use whirl::solve::transient::setup::TransientRun;
+    let run = |from: f64| {
+        let mut m = Model::from_file(&example("rotor_casing_nes/looseness.toml")).unwrap();
+        m.speed.as_mut().unwrap().rad_s = Some(152.0);
+        let s = m.solver.as_mut().unwrap();
+        (s.t_end, s.output_dt, s.record_from) = (0.5, Some(1e-3), from);
+        let sys = whirl::build_system(&m).unwrap();
+        TransientRun::from_model(&m, &sys)
+            .unwrap()
+            .run(&sys)
+            .unwrap()
+    };
+    let (full, window) = (run(0.0), run(0.3));
+    let skip = full.t.iter().position(|&t| t >= 0.3 - 1e-12).unwrap();
+    assert!(
+        skip > 250 && window.t.len() > 150,
+        "{skip}, {}",
+        window.t.len()
+    );
+    assert_eq!(window.t, full.t[skip..]);
+    for ((p, w), (_, f)) in window.channels.iter().zip(&full.channels) {
+        assert_eq!(w[..], f[skip..], "{}", p.name);
+    }
+    assert_eq!(window.steps, full.steps);
+}
