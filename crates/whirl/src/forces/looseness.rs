@@ -28,6 +28,22 @@ pub struct Looseness {
     pub loose: (f64, f64),
     /// Locked state (k₂ N/m, c₂ N·s/m).
     pub locked: (f64, f64),
+    /// Whether the regime is held between commits
+    /// ([`ForceElement::hold_regime`]), and the one held (none before the
+    /// first commit).
+    hold: bool,
+    regime: Option<Side>,
+}
+
+/// The state of a loose support.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Side {
+    /// Locked below, x < 0.
+    Below,
+    /// Loose, 0 ≤ x ≤ δ_L.
+    Loose,
+    /// Locked beyond the free play, x > δ_L.
+    Above,
 }
 
 impl Looseness {
@@ -48,6 +64,8 @@ impl Looseness {
             gap,
             loose,
             locked,
+            hold: false,
+            regime: None,
         }
     }
 
@@ -57,6 +75,16 @@ impl Looseness {
 
     fn is_loose(&self, x: f64) -> bool {
         (0.0..=self.gap).contains(&x)
+    }
+
+    /// The side of x: the held one, else x's own (loose on 0 ≤ x ≤ δ_L).
+    fn side(&self, x: f64) -> Side {
+        match self.regime {
+            Some(side) => side,
+            None if x < 0.0 => Side::Below,
+            None if x <= self.gap => Side::Loose,
+            None => Side::Above,
+        }
     }
 
     /// Total support force F(x) + c(x)·ẋ (N), positive when it pushes
@@ -85,12 +113,10 @@ impl ForceElement for Looseness {
         let v = self.relative(s.v);
         let ((k1, c1), (k2, c2)) = (self.loose, self.locked);
         // f on the DOF, and its slopes in x and ẋ
-        let (f, kx, cx) = if x < 0.0 {
-            (0.0, 0.0, 0.0)
-        } else if x <= self.gap {
-            (-(k1 - k2) * x - (c1 - c2) * v, -(k1 - k2), -(c1 - c2))
-        } else {
-            (-(k1 - k2) * self.gap, 0.0, 0.0)
+        let (f, kx, cx) = match self.side(x) {
+            Side::Below => (0.0, 0.0, 0.0),
+            Side::Loose => (-(k1 - k2) * x - (c1 - c2) * v, -(k1 - k2), -(c1 - c2)),
+            Side::Above => (-(k1 - k2) * self.gap, 0.0, 0.0),
         };
         let m = self.dofs.len();
         let sign = [1.0, -1.0];
@@ -132,6 +158,25 @@ impl ForceElement for Looseness {
         let x = self.relative(s.q);
         out[0] = x;
         out[1] = self.gap - x;
+    }
+    fn hold_regime(&mut self, on: bool) -> bool {
+        self.hold = on;
+        self.regime = None;
+        true
+    }
+    /// The held side from the committed state, by the switching functions'
+    /// sign test (x ≤ 0 below, δ_L − x ≤ 0 beyond, loose otherwise).
+    fn commit(&mut self, s: &ElementState<'_>) {
+        if self.hold {
+            let x = self.relative(s.q);
+            self.regime = Some(if x <= 0.0 {
+                Side::Below
+            } else if self.gap - x <= 0.0 {
+                Side::Above
+            } else {
+                Side::Loose
+            });
+        }
     }
     fn max_stiffness(&self) -> f64 {
         self.loose.0.max(self.locked.0)
@@ -185,5 +230,46 @@ mod tests {
         let (_, k, c) = force(&e, 1e-3, 0.0);
         assert_eq!((k, c), (-(1e7 - 2.2e8), -(350.0 - 500.0)));
         assert_eq!(force(&e, 5e-3, 0.0).1, 0.0);
+    }
+
+    #[test]
+    fn a_held_regime_continues_its_law_past_the_switch_until_the_next_commit() {
+        let mut e = Looseness::new("p", 0, None, 3e-3, (1e7, 350.0), (2.2e8, 500.0));
+        let free = Looseness::new("p", 0, None, 3e-3, (1e7, 350.0), (2.2e8, 500.0));
+        let commit = |e: &mut Looseness, x: f64| {
+            e.commit(&ElementState {
+                t: 0.0,
+                phi: 0.0,
+                omega: 0.0,
+                q: &[x],
+                v: &[0.0],
+            })
+        };
+        assert!(e.hold_regime(true));
+        // before the first commit: the state's own side
+        assert_eq!(force(&e, -1e-3, 0.1), force(&free, -1e-3, 0.1));
+        // committed loose at 1 mm: the loose law (k₁ − k₂)x, (c₁ − c₂)ẋ
+        // continued below 0 and beyond δ_L, where the free element locks
+        commit(&mut e, 1e-3);
+        for x in [-1e-3, 1e-3, 4e-3] {
+            let (f, k, c) = force(&e, x, 0.1);
+            assert_eq!((k, c), (-(1e7 - 2.2e8), -(350.0 - 500.0)));
+            assert!((f - (-(1e7 - 2.2e8) * x - (350.0 - 500.0) * 0.1)).abs() < 1e-9);
+        }
+        assert_ne!(force(&e, -1e-3, 0.1), force(&free, -1e-3, 0.1));
+        // the commit takes the new side by the switching functions' test
+        // (x ≤ 0 locked below, δ_L − x ≤ 0 locked beyond)
+        commit(&mut e, -1e-9);
+        assert_eq!(force(&e, 1e-3, 0.1), (0.0, 0.0, 0.0));
+        commit(&mut e, 0.0);
+        assert_eq!(force(&e, 1e-3, 0.1), (0.0, 0.0, 0.0));
+        commit(&mut e, 3e-3);
+        assert_eq!(force(&e, 1e-3, 0.1), (-(1e7 - 2.2e8) * 3e-3, 0.0, 0.0));
+        // released: the state's side again, and commits no longer hold one
+        e.hold_regime(false);
+        commit(&mut e, 1e-3);
+        for x in [-1e-3, 1e-3, 4e-3] {
+            assert_eq!(force(&e, x, 0.1), force(&free, x, 0.1));
+        }
     }
 }

@@ -185,6 +185,20 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync {
     }
     /// Values of the switching functions at a state.
     fn switches(&self, _s: &ElementState<'_>, _out: &mut [f64]) {}
+    /// Hold the regime (the side of each switching function) fixed between
+    /// commits, `on`, or follow the state again, `!on`; returns whether the
+    /// element has regimes to hold (default: none, false). While held, the
+    /// force law is the one of the side the last commit found, continued
+    /// smoothly past the switch. The adaptive integrator holds them: every
+    /// stage of a step that crosses a switch then sees one smooth law (a
+    /// kink or jump inside a step made its error estimate reject it over and
+    /// over while the steps shrank onto the switch), the crossing is located
+    /// on the switching functions, the step cut there, and the commit at
+    /// its end takes the new side. The sides are those of the switching
+    /// functions' sign test: s ≤ 0 on the one side, s > 0 on the other.
+    fn hold_regime(&mut self, _on: bool) -> bool {
+        false
+    }
     /// Whether the element holds a non-ideal drive's spin at rest (paper
     /// 004 eq. 20's stick, [`contact::Contact::with_spin_stick`]): the
     /// explicit integrators then keep φ̇ = 0 and solve the accelerations

@@ -416,9 +416,9 @@ fn rk4_crosscheck() -> Result<Vec<Row>, String> {
             for (k, c) in cols.iter().enumerate() {
                 // the disc amplitudes are the 0.5 % comparison; the
                 // pedestal's are reported: at 250 rad/s with the absorber its
-                // 5.8 µm peak carries 1–2 % integration error in both runs
-                // (RK4 at 2000 steps/rev and DOPRI5 at rtol 1e-9 agree on
-                // 5.743 µm; docs/validation.md)
+                // 5.8 µm peak over revolutions 250–300 moves by 4 % (5.73–
+                // 5.98 µm) with the tolerance and round-off-level changes of
+                // the integrator (docs/validation.md)
                 let criterion = if k == 0 {
                     Criterion::Relative
                 } else {

@@ -2,8 +2,11 @@
 //! switching functions (contact opening/closing), so steps never jump over
 //! a contact: when a switching function changes sign within an accepted
 //! step, the event time is found by the Illinois method on *re-integrated*
-//! trial steps from the step start (not on an interpolant), the step is cut
-//! there, the event recorded, and integration continues in the new regime.
+//! trial steps from the step start (the continuous extension only seeds
+//! the bracket), the step is cut there, the event recorded, and integration
+//! continues in the new regime. Elements hold their regime between commits
+//! while this integrator runs ([`ForceElement::hold_regime`]), so a step's
+//! stages never straddle a switch's kink or jump.
 //!
 //! Load discontinuities (impulse start/end, sudden unbalance) are
 //! breakpoints: a step ends on each, so a short pulse is never stepped over.
@@ -329,6 +332,55 @@ fn switch_values(
     }
 }
 
+/// The crossing of switching function k inside the step (t, t + h] on the
+/// step's continuous extension (`st.cont`, from [`dense_coefficients`]):
+/// Illinois on g_k(interpolated state) from the bracket (lo, hi) to `tol`;
+/// returns its end on hi's side. Evaluates switching functions only.
+#[allow(clippy::too_many_arguments)]
+fn interpolant_root(
+    elements: &[Box<dyn ForceElement>],
+    st: &Stages,
+    (t, h, k): (f64, f64, usize),
+    (mut lo, mut hi): ((f64, f64), (f64, f64)),
+    tol: f64,
+    drive: (&SpeedProfile, Option<usize>),
+    (ui, vi, g): (&mut [f64], &mut [f64], &mut Vec<f64>),
+    (qb, qvb): (&mut Vec<f64>, &mut Vec<f64>),
+) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if hi.0 - lo.0 <= tol {
+            break;
+        }
+        let tau = if hi.1 != lo.1 {
+            lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1)
+        } else {
+            0.5 * (lo.0 + hi.0)
+        };
+        // inside the bracket by at most half the tolerance, so a secant
+        // that lands next to a side still straddles the crossing
+        let m = (1e-3 * (hi.0 - lo.0)).min(0.5 * tol);
+        let tau = tau.clamp(lo.0 + m, hi.0 - m);
+        interpolate(st, h, tau / h, ui, vi);
+        switch_values(elements, ui, vi, t + tau, drive, g, qb, qvb);
+        let gk = g[k];
+        if (gk <= 0.0) == (lo.1 <= 0.0) {
+            lo = (tau, gk);
+            if side == -1 {
+                hi.1 *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = (tau, gk);
+            if side == 1 {
+                lo.1 *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    hi.0
+}
+
 /// Integrate adaptively from (u0, v0) (zeros when `None`), locating events.
 /// Setup problems are errors; a run that diverges (step-size underflow,
 /// step limit, non-finite state) or is interrupted returns its partial
@@ -402,8 +454,18 @@ pub fn dopri5(
         ((o.t_end - o.record_from).max(0.0) / d) as usize + 2
     });
     let mut rec = super::Recorder::new(probes, o.record_from, capacity, n, elements)?;
+    // elements hold their regime between commits (see
+    // ForceElement::hold_regime): the first commit fixes it, and the first
+    // stage is evaluated again in it
+    let holds = elements
+        .iter_mut()
+        .fold(false, |any, e| e.hold_regime(true) | any);
     let s0 = rhs.spin_pair(0.0, &u, &v);
     rhs.commit_all(elements, &u, &v, 0.0, s0);
+    if holds {
+        p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
+        ep0.copy_from_slice(&rhs.el_power);
+    }
     if rhs.update_hold(elements, &mut v) {
         p0 = rhs.eval(elements, 0.0, &u, &v, &mut a);
         ep0.copy_from_slice(&rhs.el_power);
@@ -422,6 +484,7 @@ pub fn dopri5(
     rec.push(0.0, 0.0, &u, &v, &a, s0, elements);
     let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
     let (mut ui, mut vi, mut ai) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut gs = Vec::with_capacity(g0.len());
     let mut next_out = 1usize; // index of the next grid output time
     let mut ticker = Ticker::new(&o.control, o.t_end);
     let (mut status, mut diagnosis) = (RunStatus::Completed, None);
@@ -492,16 +555,63 @@ pub fn dopri5(
             .position(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
         let mut taken = hh;
         if let Some(k) = crossing {
-            // Illinois on τ ∈ (0, hh] with re-integrated trial steps
+            // Illinois on τ ∈ (0, hh] with re-integrated trial steps,
+            // seeded by the crossing on the step's continuous extension
+            // (switching functions only, no right-hand sides): a bracket of
+            // ±4e-6·hh around it (on paper 002's looseness the extension's
+            // crossing is within 6e-7·hh of the re-integrated one), each
+            // side confirmed on a re-integrated step, leaves Illinois a
+            // nearly linear g_k to close to event_tol. Where the extension
+            // is off by more, the bracket keeps what the trials confirmed
+            // and Illinois goes on as without the seed.
             let (mut lo, mut hi) = ((0.0, g0[k]), (hh, g1[k]));
+            let tol = o.event_tol * hh;
+            dense_coefficients(&mut st, hh, &u, &v);
+            let seed = interpolant_root(
+                elements,
+                &st,
+                (t, hh, k),
+                (lo, hi),
+                tol,
+                (speed, o.spin_dof),
+                (&mut ui, &mut vi, &mut gs),
+                (&mut qb, &mut qvb),
+            );
+            let mut last = hh; // where the stages in `st` end
+            for probe in [seed - 4e-6 * hh, seed + 4e-6 * hh] {
+                if probe <= lo.0 || probe >= hi.0 {
+                    continue;
+                }
+                step(&mut rhs, elements, &mut st, t, probe, &u, &v, &a, o);
+                switch_values(
+                    elements,
+                    &st.u1,
+                    &st.v1,
+                    t + probe,
+                    (speed, o.spin_dof),
+                    &mut g1,
+                    &mut qb,
+                    &mut qvb,
+                );
+                last = probe;
+                if (g1[k] <= 0.0) == (lo.1 <= 0.0) {
+                    lo = (probe, g1[k]);
+                } else {
+                    hi = (probe, g1[k]);
+                }
+            }
             let mut side = 0i8;
             for _ in 0..100 {
+                if hi.0 - lo.0 <= tol {
+                    break;
+                }
                 let tau = if hi.1 != lo.1 {
                     lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1)
                 } else {
                     0.5 * (lo.0 + hi.0)
                 };
-                let tau = tau.clamp(lo.0 + 1e-3 * (hi.0 - lo.0), hi.0 - 1e-3 * (hi.0 - lo.0));
+                let m = (1e-3 * (hi.0 - lo.0)).min(0.5 * tol);
+                let tau = tau.clamp(lo.0 + m, hi.0 - m);
                 step(&mut rhs, elements, &mut st, t, tau, &u, &v, &a, o);
                 switch_values(
                     elements,
@@ -513,6 +623,7 @@ pub fn dopri5(
                     &mut qb,
                     &mut qvb,
                 );
+                last = tau;
                 let gk = g1[k];
                 if (gk <= 0.0) == (lo.1 <= 0.0) {
                     lo = (tau, gk);
@@ -527,23 +638,23 @@ pub fn dopri5(
                     }
                     side = 1;
                 }
-                if hi.0 - lo.0 <= o.event_tol * hh {
-                    break;
-                }
             }
-            // end the step just past the crossing, in the new regime
+            // end the step just past the crossing, in the new regime (the
+            // stages already are there when the last trial was that side)
             taken = hi.0;
-            step(&mut rhs, elements, &mut st, t, taken, &u, &v, &a, o);
-            switch_values(
-                elements,
-                &st.u1,
-                &st.v1,
-                t + taken,
-                (speed, o.spin_dof),
-                &mut g1,
-                &mut qb,
-                &mut qvb,
-            );
+            if last != taken {
+                step(&mut rhs, elements, &mut st, t, taken, &u, &v, &a, o);
+                switch_values(
+                    elements,
+                    &st.u1,
+                    &st.v1,
+                    t + taken,
+                    (speed, o.spin_dof),
+                    &mut g1,
+                    &mut qb,
+                    &mut qvb,
+                );
+            }
             events.push(Event {
                 t: t + 0.5 * (lo.0 + hi.0),
                 element: names[k].0.clone(),
@@ -607,6 +718,10 @@ pub fn dopri5(
         a.copy_from_slice(&st.kv[6]);
         p0 = st.p[6];
         ep0.copy_from_slice(&st.ep[6]);
+        // ... unless a switch crossed: the commit then moves a held regime
+        // to its new side, whose law the last stage (the old side's) did
+        // not see
+        let switched = holds && g0.iter().zip(&g1).any(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
         std::mem::swap(&mut g0, &mut g1);
         let s1 = rhs.spin_pair(t, &u, &v);
         rhs.commit_all(elements, &u, &v, t, s1);
@@ -625,6 +740,9 @@ pub fn dopri5(
                 &mut qb,
                 &mut qvb,
             );
+        } else if switched {
+            p0 = rhs.eval(elements, t, &u, &v, &mut a);
+            ep0.copy_from_slice(&rhs.el_power);
         }
         rec.observe(t, taken, &u, &v, s1, elements);
         steps += 1;
@@ -638,6 +756,11 @@ pub fn dopri5(
             err_prev = e.max(1e-4);
         }
         rejected_last = false;
+    }
+    if holds {
+        for e in elements.iter_mut() {
+            e.hold_regime(false);
+        }
     }
     let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
     let (times, channels, contact_stats) = rec.finish();
