@@ -332,6 +332,73 @@ fn switch_values(
     }
 }
 
+/// The Illinois method (regula falsi with the stale side's value halved)
+/// on a bracket (τ, g) whose sides have g ≤ 0 and g > 0, shared by the
+/// event location on re-integrated steps and its seed on the interpolant.
+struct Illinois {
+    lo: (f64, f64),
+    hi: (f64, f64),
+    tol: f64,
+    side: i8,
+}
+
+impl Illinois {
+    fn new(lo: (f64, f64), hi: (f64, f64), tol: f64) -> Illinois {
+        Illinois {
+            lo,
+            hi,
+            tol,
+            side: 0,
+        }
+    }
+
+    /// Whether the bracket is within the tolerance.
+    fn done(&self) -> bool {
+        self.hi.0 - self.lo.0 <= self.tol
+    }
+
+    /// The next trial: the secant's root, inside the bracket by at most
+    /// half the tolerance, so that a secant that lands next to a side still
+    /// straddles the crossing.
+    fn next(&self) -> f64 {
+        let (lo, hi) = (self.lo, self.hi);
+        let tau = if hi.1 != lo.1 {
+            lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1)
+        } else {
+            0.5 * (lo.0 + hi.0)
+        };
+        let m = (1e-3 * (hi.0 - lo.0)).min(0.5 * self.tol);
+        tau.clamp(lo.0 + m, hi.0 - m)
+    }
+
+    /// g at a trial τ inside the bracket: it replaces the side of its sign.
+    fn place(&mut self, tau: f64, g: f64) -> bool {
+        let low = (g <= 0.0) == (self.lo.1 <= 0.0);
+        if low {
+            self.lo = (tau, g);
+        } else {
+            self.hi = (tau, g);
+        }
+        low
+    }
+
+    /// [`place`](Self::place) for a trial of [`next`](Self::next): the side
+    /// kept twice in a row has its value halved (Illinois).
+    fn update(&mut self, tau: f64, g: f64) {
+        if self.place(tau, g) {
+            if self.side == -1 {
+                self.hi.1 *= 0.5;
+            }
+            self.side = -1;
+        } else {
+            if self.side == 1 {
+                self.lo.1 *= 0.5;
+            }
+            self.side = 1;
+        }
+    }
+}
+
 /// The crossing of switching function k inside the step (t, t + h] on the
 /// step's continuous extension (`st.cont`, from [`dense_coefficients`]):
 /// Illinois on g_k(interpolated state) from the bracket (lo, hi) to `tol`;
@@ -341,44 +408,22 @@ fn interpolant_root(
     elements: &[Box<dyn ForceElement>],
     st: &Stages,
     (t, h, k): (f64, f64, usize),
-    (mut lo, mut hi): ((f64, f64), (f64, f64)),
-    tol: f64,
+    bracket: Illinois,
     drive: (&SpeedProfile, Option<usize>),
     (ui, vi, g): (&mut [f64], &mut [f64], &mut Vec<f64>),
     (qb, qvb): (&mut Vec<f64>, &mut Vec<f64>),
 ) -> f64 {
-    let mut side = 0i8;
+    let mut il = bracket;
     for _ in 0..100 {
-        if hi.0 - lo.0 <= tol {
+        if il.done() {
             break;
         }
-        let tau = if hi.1 != lo.1 {
-            lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1)
-        } else {
-            0.5 * (lo.0 + hi.0)
-        };
-        // inside the bracket by at most half the tolerance, so a secant
-        // that lands next to a side still straddles the crossing
-        let m = (1e-3 * (hi.0 - lo.0)).min(0.5 * tol);
-        let tau = tau.clamp(lo.0 + m, hi.0 - m);
+        let tau = il.next();
         interpolate(st, h, tau / h, ui, vi);
         switch_values(elements, ui, vi, t + tau, drive, g, qb, qvb);
-        let gk = g[k];
-        if (gk <= 0.0) == (lo.1 <= 0.0) {
-            lo = (tau, gk);
-            if side == -1 {
-                hi.1 *= 0.5;
-            }
-            side = -1;
-        } else {
-            hi = (tau, gk);
-            if side == 1 {
-                lo.1 *= 0.5;
-            }
-            side = 1;
-        }
+        il.update(tau, g[k]);
     }
-    hi.0
+    il.hi.0
 }
 
 /// Integrate adaptively from (u0, v0) (zeros when `None`), locating events.
@@ -564,22 +609,20 @@ pub fn dopri5(
             // nearly linear g_k to close to event_tol. Where the extension
             // is off by more, the bracket keeps what the trials confirmed
             // and Illinois goes on as without the seed.
-            let (mut lo, mut hi) = ((0.0, g0[k]), (hh, g1[k]));
-            let tol = o.event_tol * hh;
+            let mut il = Illinois::new((0.0, g0[k]), (hh, g1[k]), o.event_tol * hh);
             dense_coefficients(&mut st, hh, &u, &v);
             let seed = interpolant_root(
                 elements,
                 &st,
                 (t, hh, k),
-                (lo, hi),
-                tol,
+                Illinois::new(il.lo, il.hi, il.tol),
                 (speed, o.spin_dof),
                 (&mut ui, &mut vi, &mut gs),
                 (&mut qb, &mut qvb),
             );
             let mut last = hh; // where the stages in `st` end
             for probe in [seed - 4e-6 * hh, seed + 4e-6 * hh] {
-                if probe <= lo.0 || probe >= hi.0 {
+                if probe <= il.lo.0 || probe >= il.hi.0 {
                     continue;
                 }
                 step(&mut rhs, elements, &mut st, t, probe, &u, &v, &a, o);
@@ -594,24 +637,13 @@ pub fn dopri5(
                     &mut qvb,
                 );
                 last = probe;
-                if (g1[k] <= 0.0) == (lo.1 <= 0.0) {
-                    lo = (probe, g1[k]);
-                } else {
-                    hi = (probe, g1[k]);
-                }
+                il.place(probe, g1[k]);
             }
-            let mut side = 0i8;
             for _ in 0..100 {
-                if hi.0 - lo.0 <= tol {
+                if il.done() {
                     break;
                 }
-                let tau = if hi.1 != lo.1 {
-                    lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1)
-                } else {
-                    0.5 * (lo.0 + hi.0)
-                };
-                let m = (1e-3 * (hi.0 - lo.0)).min(0.5 * tol);
-                let tau = tau.clamp(lo.0 + m, hi.0 - m);
+                let tau = il.next();
                 step(&mut rhs, elements, &mut st, t, tau, &u, &v, &a, o);
                 switch_values(
                     elements,
@@ -624,23 +656,11 @@ pub fn dopri5(
                     &mut qvb,
                 );
                 last = tau;
-                let gk = g1[k];
-                if (gk <= 0.0) == (lo.1 <= 0.0) {
-                    lo = (tau, gk);
-                    if side == -1 {
-                        hi.1 *= 0.5;
-                    }
-                    side = -1;
-                } else {
-                    hi = (tau, gk);
-                    if side == 1 {
-                        lo.1 *= 0.5;
-                    }
-                    side = 1;
-                }
+                il.update(tau, g1[k]);
             }
             // end the step just past the crossing, in the new regime (the
             // stages already are there when the last trial was that side)
+            let (lo, hi) = (il.lo, il.hi);
             taken = hi.0;
             if last != taken {
                 step(&mut rhs, elements, &mut st, t, taken, &u, &v, &a, o);
