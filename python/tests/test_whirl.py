@@ -107,11 +107,18 @@ def test_simulate_gives_arrays_and_the_closed_form_free_orbit():
 
 def test_ctrl_c_interrupts_a_long_run():
     m = whirl.load(JEFFCOTT).set("solver.t_end", 500.0).set("solver.record_from", 499.0)
-    threading.Timer(0.3, _thread.interrupt_main).start()
-    t0 = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        whirl.simulate(m)
-    assert time.monotonic() - t0 < 5.0
+    # Python's own SIGINT handler, also when pytest was started with SIGINT
+    # ignored (a background job of a non-interactive shell): interrupt_main
+    # does nothing then, and the run would simply complete
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        threading.Timer(0.3, _thread.interrupt_main).start()
+        t0 = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            whirl.simulate(m)
+        assert time.monotonic() - t0 < 5.0
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 # a Python process running a long sweep into a store, one case per chunk:
