@@ -335,6 +335,7 @@ fn switch_values(
 /// The Illinois method (regula falsi with the stale side's value halved)
 /// on a bracket (τ, g) whose sides have g ≤ 0 and g > 0, shared by the
 /// event location on re-integrated steps and its seed on the interpolant.
+#[derive(Clone, Copy)]
 struct Illinois {
     lo: (f64, f64),
     hi: (f64, f64),
@@ -408,12 +409,11 @@ fn interpolant_root(
     elements: &[Box<dyn ForceElement>],
     st: &Stages,
     (t, h, k): (f64, f64, usize),
-    bracket: Illinois,
+    mut il: Illinois,
     drive: (&SpeedProfile, Option<usize>),
     (ui, vi, g): (&mut [f64], &mut [f64], &mut Vec<f64>),
     (qb, qvb): (&mut Vec<f64>, &mut Vec<f64>),
 ) -> f64 {
-    let mut il = bracket;
     for _ in 0..100 {
         if il.done() {
             break;
@@ -615,7 +615,7 @@ pub fn dopri5(
                 elements,
                 &st,
                 (t, hh, k),
-                Illinois::new(il.lo, il.hi, il.tol),
+                il,
                 (speed, o.spin_dof),
                 (&mut ui, &mut vi, &mut gs),
                 (&mut qb, &mut qvb),
