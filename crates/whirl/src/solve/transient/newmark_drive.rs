@@ -28,7 +28,13 @@
 //! Cost: A changes with φ̇, which changes every iteration, so A is
 //! refactorised per Newton iteration (models without a drive keep the
 //! factor-once fast path of [`super::newmark`]: this path is only taken
-//! with a drive). Work vectors are allocated before the step loop.
+//! with a drive). Work vectors are allocated before the step loop. A small
+//! model (n ≤ [`DENSE_MAX`] DOFs: the lumped rigs, paper 004's has 5) skips
+//! the band and the Woodbury identity: J = A(φ̇) + W E_Nᵀ is filled as one
+//! dense n×n matrix from dense copies of M, C, G, K, K_Ω² and factored by
+//! partial pivoting — the same matrix, so the same Newton iterates to
+//! round-off, at a fraction of the cost (at n = 5 the band's bookkeeping
+//! and the |N| + 1 solves cost several times the 5×5 elimination).
 //!
 //! Energy: for Newmark (αm = αf = 0) the step identity of [`super::newmark`]
 //! holds with the inertia −M_e a and the motor, load and friction torques
@@ -230,6 +236,61 @@ impl Drive {
     }
 }
 
+/// Largest model (DOFs) whose Newton matrix is filled and factored dense.
+/// The elimination costs n³/3 against the band's ~n·b² plus |N| + 1 solves
+/// and its fill and permutation passes; at 24 DOFs the dense factor is
+/// ~4.6e3 multiply–adds, still below the band's overhead for the lumped
+/// models that use it, and FE rotors (hundreds of DOFs) keep the band.
+const DENSE_MAX: usize = 24;
+
+/// The Newton matrix of a small model as one dense row-major n×n matrix:
+/// M, C, G, K, K_Ω² dense (filled once), J = Σ c_k X_k + W E_Nᵀ per iteration.
+struct DenseJacobian {
+    n: usize,
+    mats: [Vec<f64>; 5],
+    j: Vec<f64>,
+}
+
+impl DenseJacobian {
+    fn new(sys: &System) -> DenseJacobian {
+        let n = sys.n();
+        let dense = |a: &crate::linalg::Sparse| {
+            let mut d = vec![0.0; n * n];
+            for &(i, j, x) in &a.entries {
+                d[i * n + j] += x;
+            }
+            d
+        };
+        DenseJacobian {
+            n,
+            mats: [
+                dense(&sys.m),
+                dense(&sys.c),
+                dense(&sys.g),
+                dense(&sys.k),
+                dense(&sys.k2),
+            ],
+            j: vec![0.0; n * n],
+        }
+    }
+
+    /// Solve (Σ c_k X_k + W E_Nᵀ) x = y in place (W in `dr.w`, untouched);
+    /// false if the matrix is singular.
+    fn solve(&mut self, c: &[f64; 5], dr: &Drive, y: &mut [f64]) -> bool {
+        let n = self.n;
+        let [m, cm, g, k, k2] = &self.mats;
+        for (i, x) in self.j.iter_mut().enumerate() {
+            *x = c[0] * m[i] + c[1] * cm[i] + c[2] * g[i] + c[3] * k[i] + c[4] * k2[i];
+        }
+        for (jn, &col) in dr.set.iter().enumerate() {
+            for (r, &w) in dr.w[jn * n..(jn + 1) * n].iter().enumerate() {
+                self.j[r * n + col] += w;
+            }
+        }
+        dense_solve(&mut self.j, y, n)
+    }
+}
+
 /// The scheme's constants: (αm, αf) and the Newmark update coefficients
 /// a0 = 1/(βh²), a1 = γ/(βh), a2 = 1/(βh), a3 = 1/(2β) − 1, a4 = γ/β − 1,
 /// a5 = h(γ/(2β) − 1).
@@ -358,6 +419,22 @@ pub(super) fn newmark_drive(
     initial: Option<(&[f64], &[f64])>,
     spin: usize,
 ) -> Result<TransientResult, SolveError> {
+    newmark_drive_with(sys, opts, loads, elements, probes, initial, spin, DENSE_MAX)
+}
+
+/// [`newmark_drive`] with the dense Newton matrix up to `dense_max` DOFs
+/// (the tests compare both paths on one model).
+#[allow(clippy::too_many_arguments)]
+fn newmark_drive_with(
+    sys: &System,
+    opts: &NewmarkOptions,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+    spin: usize,
+    dense_max: usize,
+) -> Result<TransientResult, SolveError> {
     let clock = std::time::Instant::now();
     let n = sys.n();
     let h = opts.dt;
@@ -404,6 +481,7 @@ pub(super) fn newmark_drive(
     let (k_sym, k_skew) = k_ref.sym_skew();
     let soft = sys.has_spin_softening();
     let mut dr = Drive::new(elements, n, spin);
+    let mut dense = (n <= dense_max).then(|| DenseJacobian::new(sys));
 
     // initial acceleration: (M + M_e(u0)) a0 = f + f_nl − h-terms
     let (mut u, mut v) = super::initial_state(n, initial)?;
@@ -482,9 +560,17 @@ pub(super) fn newmark_drive(
             diagnosis = Some(format!("interrupted at t = {:.6e} s", t - h));
             break;
         }
-        // predictor: constant acceleration
+        // predictor: the Newmark displacement update with the acceleration
+        // extrapolated linearly from the last two steps (acc1 still holds
+        // the previous step's; constant on the first step): one Newton
+        // iteration fewer than a constant acceleration on smooth motion
         for i in 0..n {
-            u1[i] = u[i] + h * v[i] + 0.5 * h * h * acc[i];
+            let a_next = if k > 1 {
+                2.0 * acc[i] - acc1[i]
+            } else {
+                acc[i]
+            };
+            u1[i] = u[i] + h * v[i] + h * h * ((0.5 - beta) * acc[i] + beta * a_next);
         }
         // with a drive the loads hold no unbalance (it moved into the
         // drive element), so they do not depend on the spin
@@ -520,11 +606,16 @@ pub(super) fn newmark_drive(
                 (&mut v1, &mut acc1, &mut hv, &mut r),
             );
             // A at this iterate's φ̇: refactorised per iteration (φ̇ is an unknown)
-            pencil.fill(&mut keff, &sc.pencil(v1[spin]));
-            keff.factor()
-                .map_err(|p| singular("Newmark effective matrix", p.row))?;
+            let solved = if let Some(dj) = dense.as_mut() {
+                dj.solve(&sc.pencil(v1[spin]), &dr, &mut r)
+            } else {
+                pencil.fill(&mut keff, &sc.pencil(v1[spin]));
+                keff.factor()
+                    .map_err(|p| singular("Newmark effective matrix", p.row))?;
+                dr.woodbury(&keff, lay, &mut r)
+            };
             factorizations += 1;
-            if !dr.woodbury(&keff, lay, &mut r) {
+            if !solved {
                 status = RunStatus::Diverged;
                 diagnosis = Some(diagnose(
                     sys,

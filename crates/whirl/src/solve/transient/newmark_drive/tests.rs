@@ -188,3 +188,75 @@ fn newton_matrix_is_the_residuals_jacobian() {
         }
     }
 }
+
+/// The small-model path (dense Newton matrix, one elimination) against
+/// the band + Woodbury path on the same model: 0.03 s of the rub (300
+/// steps, the disc knocked into the guide at 0.2 m/s, spinning at 60 rad/s),
+/// sticking and slipping, on Newmark and HHT. Both solve the same matrix,
+/// so each Newton correction agrees to round-off and each step converges to
+/// the same state within the Newton tolerance (1e-10 of the displacements):
+/// the final states must agree to 1e-8 of their size, and the Newton
+/// iteration counts exactly. The rub must be reached (time in contact > 0),
+/// so that the contact's columns of the matrix are exercised.
+#[test]
+fn dense_newton_path_agrees_with_the_banded_one() {
+    for (kt, method) in [
+        ("1e5", "newmark\""),
+        ("1e7", "newmark\""),
+        ("1e5", "hht\"\nalpha = -0.1"),
+    ] {
+        let src = MODEL
+            .replace("KT", kt)
+            .replace("METHOD\"", method)
+            .replace("t_end = 1e-3", "t_end = 0.03")
+            .replace(
+                "inertia = 3.08e-3",
+                "inertia = 3.08e-3\ninitial_speed_rad_s = 60.0",
+            )
+            + "\n[[initial]]\nbody = \"disc\"\ndirection = \"y\"\nvelocity = 0.2\n";
+        let m =
+            crate::model::Model::from_toml_str(&src, "t.toml").unwrap_or_else(|e| panic!("{e}"));
+        let sys = crate::build_system(&m).unwrap();
+        let run = |dense_max: usize| {
+            let mut run = TransientRun::from_model(&m, &sys).unwrap();
+            let super::super::setup::Integrator::Implicit(opts) = &run.integrator else {
+                panic!("implicit")
+            };
+            let spin = opts.spin_dof.unwrap();
+            let initial = run.initial.as_ref().map(|(u, v)| (&u[..], &v[..]));
+            newmark_drive_with(
+                &sys,
+                opts,
+                &run.loads,
+                &mut run.elements,
+                &run.probes,
+                initial,
+                spin,
+                dense_max,
+            )
+            .unwrap()
+        };
+        let (banded, dense) = (run(0), run(usize::MAX));
+        assert_eq!(banded.status, RunStatus::Completed);
+        assert_eq!(dense.status, RunStatus::Completed);
+        let touched = banded.contact_stats.iter().any(|c| c.in_contact > 0.0);
+        assert!(
+            touched,
+            "k_t = {kt}, {method}: the disc never reached the guide"
+        );
+        assert_eq!(banded.newton_iterations_max, dense.newton_iterations_max);
+        assert_eq!(banded.newton_iterations_mean, dense.newton_iterations_mean);
+        for (x, y) in [
+            (&banded.final_state.0, &dense.final_state.0),
+            (&banded.final_state.1, &dense.final_state.1),
+        ] {
+            let size = x.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            for (a, b) in x.iter().zip(y.iter()) {
+                assert!(
+                    (a - b).abs() <= 1e-8 * size,
+                    "k_t = {kt}, {method}: {a} vs {b} (size {size})"
+                );
+            }
+        }
+    }
+}
