@@ -576,6 +576,8 @@ fn newmark_drive_with(
         // drive element), so they do not depend on the spin
         loads.eval(t, u1[spin], v[spin] + h * acc[spin], 0.0, &mut f1);
         let mut it = 0;
+        // the last iteration's corrections (lateral, spin), for the rate θ
+        let mut last = (f64::INFINITY, f64::INFINITY);
         loop {
             it += 1;
             if it > opts.max_newton {
@@ -638,10 +640,26 @@ fn newmark_drive_with(
                     scale = scale.max(u1[i].abs()).max(u[i].abs());
                 }
             }
+            // The iterate's remaining error is bounded by the correction
+            // just taken (the plain test) or, once two corrections show
+            // the contraction θ = |δ_k|/|δ_(k−1)| < 1, by θ/(1 − θ)·|δ_k|
+            // (the geometric tail; Hairer & Wanner, Solving ODEs II, §IV.8):
+            // Newton's θ is small, so this stops an iteration earlier
+            // where the plain test needs one more correction to see it.
             let ds = r[spin].abs();
-            let spin_ok = ds <= opts.newton_tol * (u1[spin] - u[spin]).abs().max(1e-12)
+            let tail = |d: f64, prev: f64| {
+                let th = d / prev;
+                if prev.is_finite() && th < 0.5 {
+                    d * th / (1.0 - th)
+                } else {
+                    d
+                }
+            };
+            let (lat_err, ds_err) = (tail(lat, last.0), tail(ds, last.1));
+            last = (lat, ds);
+            let spin_ok = ds_err <= opts.newton_tol * (u1[spin] - u[spin]).abs().max(1e-12)
                 || ds <= 4.0 * f64::EPSILON * u1[spin].abs();
-            if lat <= opts.newton_tol * scale && spin_ok {
+            if lat_err <= opts.newton_tol * scale && spin_ok {
                 break;
             }
         }
