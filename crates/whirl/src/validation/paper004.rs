@@ -84,6 +84,12 @@ struct BackupRun {
     /// Spin speed at the start, its minimum, at the end (rad/s), and when
     /// it first fell below 1 Hz (None: never) or else reached its minimum.
     spin: (f64, f64, f64, Result<f64, f64>),
+    /// Mean spin over the last second (rad/s) and the collapse: the centre
+    /// of the first 10 ms window whose mean spin is below half the initial
+    /// spin (None: never). The raw spin rings at the stuck contact's
+    /// ~180 Hz, so its first dip below 1 Hz moves by a ring period with
+    /// the ring's phase; the window mean compares two integrators.
+    spin_mean: (f64, Option<f64>),
     /// Mean whirl speed over the last second (rad/s, + forward) and the
     /// mean orbital angular momentum per mass (y ż − z ẏ, m²/s).
     whirl: (f64, f64),
@@ -134,6 +140,20 @@ fn backup_run(file: &'static str) -> Result<BackupRun, String> {
         turn += (a1 - a0 + PI).rem_euclid(TAU) - PI;
     }
     let span = t[n - 1] - t[from];
+    let last_mean = w[from..].iter().sum::<f64>() / (n - from) as f64;
+    let (mut acc, mut lo) = (0.0, 0usize);
+    let mut collapse = None;
+    for i in 0..n {
+        acc += w[i];
+        while t[lo] <= t[i] - 0.01 {
+            acc -= w[lo];
+            lo += 1;
+        }
+        if t[i] >= 0.01 && acc / (i + 1 - lo) as f64 <= 0.5 * w[0] {
+            collapse = Some(t[i] - 0.005);
+            break;
+        }
+    }
     let stats = r.contact_stats.first().ok_or("no contact statistics")?;
     let work = |name: &str| {
         r.element_works
@@ -144,6 +164,7 @@ fn backup_run(file: &'static str) -> Result<BackupRun, String> {
     Ok(BackupRun {
         file,
         spin: (w[0], wmin, w[n - 1], below),
+        spin_mean: (last_mean, collapse),
         whirl: (turn / span, area / span),
         contact: (
             stats.in_contact / stats.observed,
@@ -168,6 +189,8 @@ fn backup() -> Result<Vec<Row>, String> {
         "dry.toml",
         "greased.toml",
         "pins.toml",
+        "dry_newmark.toml",
+        "greased_newmark.toml",
     ];
     let runs: Vec<BackupRun> = files
         .par_iter()
@@ -311,20 +334,23 @@ fn backup() -> Result<Vec<Row>, String> {
             0.0,
             Criterion::Report,
         );
-        row(
-            format!("{f}: motor work, J"),
-            0.0,
-            r.energy.0,
-            0.0,
-            Criterion::Report,
-        );
-        row(
-            format!("{f}: contact (friction and impact) work, J"),
-            0.0,
-            r.energy.1,
-            0.0,
-            Criterion::Report,
-        );
+        // the implicit methods book the element work in total only
+        if r.energy.0.is_finite() {
+            row(
+                format!("{f}: motor work, J"),
+                0.0,
+                r.energy.0,
+                0.0,
+                Criterion::Report,
+            );
+            row(
+                format!("{f}: contact (friction and impact) work, J"),
+                0.0,
+                r.energy.1,
+                0.0,
+                Criterion::Report,
+            );
+        }
         row(
             format!("{f}: relative energy residual (issue 8: < 1e-4)"),
             0.0,
@@ -343,6 +369,57 @@ fn backup() -> Result<Vec<Row>, String> {
             format!("{f}: events"),
             0.0,
             r.events as f64,
+            0.0,
+            Criterion::Report,
+        );
+    }
+    // the Newmark runs (fixed 50 µs) against DOPRI5's on the same case
+    for r in runs.iter().filter(|r| r.file.ends_with("_newmark.toml")) {
+        let g = r.file.replace("_newmark", "");
+        let d = runs
+            .iter()
+            .find(|d| d.file == g)
+            .ok_or_else(|| format!("no DOPRI5 run of {g}"))?;
+        let f = format!("{} vs {g}", r.file);
+        // the backward whip's rolling sets the last second's spin and
+        // whirl; the fixed step's phase error there is (ωh)²/12 ≈ 1e-3
+        // at the ~2000 rad/s whirl
+        row(
+            format!("{f}: mean spin over the last second, rad/s (0.5 %)"),
+            d.spin_mean.0,
+            r.spin_mean.0,
+            5e-3,
+            Criterion::Relative,
+        );
+        row(
+            format!("{f}: whirl over the last second, rad/s (1 %)"),
+            d.whirl.0,
+            r.whirl.0,
+            1e-2,
+            Criterion::Relative,
+        );
+        row(
+            format!("{f}: contact fraction (±0.01)"),
+            d.contact.0,
+            r.contact.0,
+            1e-2,
+            Criterion::Absolute,
+        );
+        // a peak sampled on the fixed step (the rub's penetration rings
+        // at the ~180 Hz of the stuck contact)
+        row(
+            format!("{f}: largest penetration, m (2 %)"),
+            d.contact.3,
+            r.contact.3,
+            2e-2,
+            Criterion::Relative,
+        );
+        // reported: the collapse of the first impacts converges only to
+        // first order in the step (docs/validation.md)
+        row(
+            format!("{f}: spin collapse (10 ms mean below half the initial spin) at t, s"),
+            d.spin_mean.1.unwrap_or(f64::NAN),
+            r.spin_mean.1.unwrap_or(f64::NAN),
             0.0,
             Criterion::Report,
         );

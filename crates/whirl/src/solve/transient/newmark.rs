@@ -422,7 +422,14 @@ pub fn newmark(
         // matrix, which is then refactorised per Newton iteration); models
         // without a drive keep the factor-once path below
         return super::newmark_drive::newmark_drive(
-            sys, opts, loads, elements, probes, initial, spin,
+            sys,
+            opts,
+            loads,
+            elements,
+            probes,
+            initial,
+            spin,
+            super::newmark_drive::DENSE_MAX,
         );
     }
     if let Some(e) = elements.iter().find(|e| e.has_mass()) {

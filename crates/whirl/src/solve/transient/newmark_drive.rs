@@ -36,6 +36,11 @@
 //! round-off, at a fraction of the cost (at n = 5 the band's bookkeeping
 //! and the |N| + 1 solves cost several times the 5×5 elimination).
 //!
+//! Newton starts from the Newmark update with the acceleration extrapolated
+//! from the last two steps and stops when the correction, or from the
+//! second iteration on the geometric tail θ/(1 − θ)·|δ| of the corrections
+//! (θ = |δ_k|/|δ_(k−1)| < 1/2), is within `newton_tol`.
+//!
 //! Energy: for Newmark (αm = αf = 0) the step identity of [`super::newmark`]
 //! holds with the inertia −M_e a and the motor, load and friction torques
 //! booked as element work (the motor's work enters there), the gyroscopic
@@ -241,7 +246,7 @@ impl Drive {
 /// and its fill and permutation passes; at 24 DOFs the dense factor is
 /// ~4.6e3 multiply–adds, still below the band's overhead for the lumped
 /// models that use it, and FE rotors (hundreds of DOFs) keep the band.
-const DENSE_MAX: usize = 24;
+pub(super) const DENSE_MAX: usize = 24;
 
 /// The Newton matrix of a small model as one dense row-major n×n matrix:
 /// M, C, G, K, K_Ω² dense (filled once), J = Σ c_k X_k + W E_Nᵀ per iteration.
@@ -409,23 +414,10 @@ fn balance(sys: &System, u: &[f64], v: &[f64], w: f64, f: &[f64], fnl: &[f64], o
 }
 
 /// [`super::newmark::newmark`] for a model whose spin is the state of a
-/// drive on DOF `spin`.
-pub(super) fn newmark_drive(
-    sys: &System,
-    opts: &NewmarkOptions,
-    loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
-    probes: &[Probe],
-    initial: Option<(&[f64], &[f64])>,
-    spin: usize,
-) -> Result<TransientResult, SolveError> {
-    newmark_drive_with(sys, opts, loads, elements, probes, initial, spin, DENSE_MAX)
-}
-
-/// [`newmark_drive`] with the dense Newton matrix up to `dense_max` DOFs
-/// (the tests compare both paths on one model).
+/// drive on DOF `spin`; the Newton matrix is dense up to `dense_max` DOFs
+/// ([`DENSE_MAX`]; the tests compare both paths on one model).
 #[allow(clippy::too_many_arguments)]
-fn newmark_drive_with(
+pub(super) fn newmark_drive(
     sys: &System,
     opts: &NewmarkOptions,
     loads: &Loads,

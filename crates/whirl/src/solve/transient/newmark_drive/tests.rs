@@ -224,7 +224,7 @@ fn dense_newton_path_agrees_with_the_banded_one() {
             };
             let spin = opts.spin_dof.unwrap();
             let initial = run.initial.as_ref().map(|(u, v)| (&u[..], &v[..]));
-            newmark_drive_with(
+            newmark_drive(
                 &sys,
                 opts,
                 &run.loads,
