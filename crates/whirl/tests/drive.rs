@@ -260,6 +260,44 @@ fn newmark_and_dopri5_agree_on_a_rub_with_friction_torque_on_the_spin() {
     second_order_against((&n1, &n2, &d), &["rotor.y", "speed"], 3.0);
 }
 
+/// Newmark's split of the element work by element (the motor's, the
+/// ring's friction and normal work) against DOPRI5's on the same rub: the
+/// split converges at second order like the states (error ≥ 3× smaller at
+/// h/2, or already at DOPRI5's rtol-1e-10 level) and is within 1 % at h/2;
+/// the parts sum to the balance's element term to round-off (1e-12).
+#[test]
+fn newmark_splits_the_element_work_as_dopri5_does() {
+    let d = rub(Method::Dopri5, 0.0);
+    let n1 = rub(Method::Newmark, 1e-4);
+    let n2 = rub(Method::Newmark, 5e-5);
+    let work = |r: &TransientResult, name: &str| {
+        r.element_works
+            .iter()
+            .find(|(k, _)| k == name)
+            .unwrap_or_else(|| panic!("no work of {name}"))
+            .1
+    };
+    for name in ["drive", "ring"] {
+        let w = work(&d, name);
+        let (e1, e2) = ((work(&n1, name) - w).abs(), (work(&n2, name) - w).abs());
+        eprintln!("{name}: dopri5 {w:.6e} J, newmark errors {e1:.3e} (h), {e2:.3e} (h/2)");
+        assert!(w.abs() > 1e-3, "{name} does work: {w}");
+        assert!(
+            e2 * 3.0 <= e1 || e2 <= 1e-9 * w.abs(),
+            "{name}: {e1} → {e2}"
+        );
+        assert!(e2 <= 1e-2 * w.abs(), "{name}: {e2} of {w}");
+    }
+    for r in [&n1, &n2] {
+        let sum: f64 = r.element_works.iter().map(|(_, w)| w).sum();
+        let total = r.energy.element_work;
+        assert!(
+            (sum - total).abs() <= 1e-12 * total.abs().max(1.0),
+            "{sum} vs {total}"
+        );
+    }
+}
+
 /// HHT-α with the drive runs and dissipates (its balance residual is the
 /// algorithmic damping, reported, small at α = −0.05 and this step).
 #[test]

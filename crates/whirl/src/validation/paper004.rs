@@ -334,7 +334,7 @@ fn backup() -> Result<Vec<Row>, String> {
             0.0,
             Criterion::Report,
         );
-        // the implicit methods book the element work in total only
+        // (an implicit run without a drive books the element work in total only)
         if r.energy.0.is_finite() {
             row(
                 format!("{f}: motor work, J"),
@@ -413,6 +413,24 @@ fn backup() -> Result<Vec<Row>, String> {
             r.contact.3,
             2e-2,
             Criterion::Relative,
+        );
+        // the motor's work is set by the whip's spin over the 10 s (as the
+        // mean spin above); the contact's is reported: most of it is
+        // dissipated in the first impacts, which the fixed step
+        // under-resolves (docs/validation.md)
+        row(
+            format!("{f}: motor work, J (1 %)"),
+            d.energy.0,
+            r.energy.0,
+            1e-2,
+            Criterion::Relative,
+        );
+        row(
+            format!("{f}: contact work, J"),
+            d.energy.1,
+            r.energy.1,
+            0.0,
+            Criterion::Report,
         );
         // reported: the collapse of the first impacts converges only to
         // first order in the step (docs/validation.md)

@@ -45,7 +45,10 @@
 //! holds with the inertia −M_e a and the motor, load and friction torques
 //! booked as element work (the motor's work enters there), the gyroscopic
 //! (φ̇Gv)‾ and the spin softening off the reference speed as circulatory
-//! work, so the balance closes to round-off and the Newton tolerance.
+//! work, so the balance closes to round-off and the Newton tolerance. The
+//! element term is also booked element by element, each on its own
+//! ½((f − M_e a)_n + (f − M_e a)_(n+1)) against v̄ (the motor's work, each
+//! contact's), the parts summing to the whole.
 
 use super::newmark::{dense_solve, NewmarkOptions};
 use super::{
@@ -85,6 +88,8 @@ struct Drive {
     /// Element forces and the inertia M_e a, global order.
     fnl: Vec<f64>,
     me: Vec<f64>,
+    /// Per element, its local f − M_e a (what its work is booked on).
+    load: Vec<Vec<f64>>,
     /// W, then Z = A⁻¹W (n×|N|, column j at j·n).
     w: Vec<f64>,
     /// I + E_NᵀZ and its right side.
@@ -131,6 +136,7 @@ impl Drive {
             mass,
             fnl: vec![0.0; n],
             me: vec![0.0; n],
+            load: elements.iter().map(|e| vec![0.0; e.dofs().len()]).collect(),
             w: vec![0.0; n * m],
             b: vec![0.0; m * m],
             xi: vec![0.0; m],
@@ -172,6 +178,7 @@ impl Drive {
             }
             for (l, &d) in dofs.iter().enumerate() {
                 self.fnl[d] += self.el.f[e][l];
+                self.load[e][l] = self.el.f[e][l];
             }
             let map = &self.map[e];
             if let Some(c) = weights {
@@ -194,7 +201,9 @@ impl Drive {
                     el.mass_jacobian(&s, la, lj);
                 }
                 for (r, &dr) in dofs.iter().enumerate() {
-                    self.me[dr] += (0..k).map(|l| lm[r * k + l] * la[l]).sum::<f64>();
+                    let inertia = (0..k).map(|l| lm[r * k + l] * la[l]).sum::<f64>();
+                    self.me[dr] += inertia;
+                    self.load[e][r] -= inertia;
                     if let Some(c) = weights {
                         for (l, &j) in map.iter().enumerate() {
                             self.w[j * n + dr] += c.m * lm[r * k + l] + c.mj * lj[r * k + l];
@@ -507,6 +516,11 @@ pub(super) fn newmark_drive(
     }
     dr.forces(elements, 0.0, spin, &u, &v, &acc, None);
     let mut fnl = dr.fnl.clone();
+    // each element's work h Σ v̄ᵀ(½(f − M_e a)_n + ½(f − M_e a)_(n+1)):
+    // the split of the element term of the balance (the motor's, each
+    // contact's), summing to it
+    let mut load = dr.load.clone();
+    let mut el_work = vec![0.0; elements.len()];
     let mut me = dr.me.clone();
 
     let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
@@ -686,6 +700,20 @@ pub(super) fn newmark_drive(
         }
         w_in += h * p_in;
         w_nl += h * p_nl;
+        for ((w, prev), (now, el)) in el_work
+            .iter_mut()
+            .zip(load.iter_mut())
+            .zip(dr.load.iter().zip(elements.iter()))
+        {
+            let p: f64 = el
+                .dofs()
+                .iter()
+                .zip(prev.iter().zip(now))
+                .map(|(&d, (a, b))| work[d] * 0.5 * (a + b))
+                .sum();
+            *w += h * p;
+            prev.copy_from_slice(now);
+        }
         // v̄ᵀCv̄ and the circulatory ½(φ̇Gv)_n + ½(φ̇Gv)_{n+1} + K_a ū
         // − ½Σ(φ̇² − Ω_ref²)K_Ω²u
         hv.iter_mut().for_each(|x| *x = 0.0);
@@ -745,7 +773,7 @@ pub(super) fn newmark_drive(
         augmentation_limit_steps: 0,
         impulses: 0,
         energy: EnergyBalance::close([w_in, w_nl, w_diss, w_circ], (t0_kin, t0_pot), end),
-        element_works: Vec::new(),
+        element_works: super::named_works(elements, &el_work),
         final_state: (u, v, acc),
     })
 }
