@@ -263,8 +263,7 @@ fn newmark_and_dopri5_agree_on_a_rub_with_friction_torque_on_the_spin() {
 /// Newmark's split of the element work by element (the motor's, the
 /// ring's friction and normal work) against DOPRI5's on the same rub: the
 /// split converges at second order like the states (error ≥ 3× smaller at
-/// h/2, or already at DOPRI5's rtol-1e-10 level) and is within 1 % at h/2;
-/// the parts sum to the balance's element term to round-off (1e-12).
+/// h/2, or already at DOPRI5's rtol-1e-10 level) and is within 1 % at h/2.
 #[test]
 fn newmark_splits_the_element_work_as_dopri5_does() {
     let d = rub(Method::Dopri5, 0.0);
@@ -287,14 +286,6 @@ fn newmark_splits_the_element_work_as_dopri5_does() {
             "{name}: {e1} → {e2}"
         );
         assert!(e2 <= 1e-2 * w.abs(), "{name}: {e2} of {w}");
-    }
-    for r in [&n1, &n2] {
-        let sum: f64 = r.element_works.iter().map(|(_, w)| w).sum();
-        let total = r.energy.element_work;
-        assert!(
-            (sum - total).abs() <= 1e-12 * total.abs().max(1.0),
-            "{sum} vs {total}"
-        );
     }
 }
 

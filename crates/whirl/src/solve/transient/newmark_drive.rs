@@ -46,9 +46,9 @@
 //! booked as element work (the motor's work enters there), the gyroscopic
 //! (φ̇Gv)‾ and the spin softening off the reference speed as circulatory
 //! work, so the balance closes to round-off and the Newton tolerance. The
-//! element term is also booked element by element, each on its own
+//! element term is booked element by element, each on its own
 //! ½((f − M_e a)_n + (f − M_e a)_(n+1)) against v̄ (the motor's work, each
-//! contact's), the parts summing to the whole.
+//! contact's), and the balance takes their sum.
 
 use super::newmark::{dense_solve, NewmarkOptions};
 use super::{
@@ -515,16 +515,14 @@ pub(super) fn newmark_drive(
         });
     }
     dr.forces(elements, 0.0, spin, &u, &v, &acc, None);
-    let mut fnl = dr.fnl.clone();
-    // each element's work h Σ v̄ᵀ(½(f − M_e a)_n + ½(f − M_e a)_(n+1)):
-    // the split of the element term of the balance (the motor's, each
-    // contact's), summing to it
+    // the element term of the balance, element by element (the motor's,
+    // each contact's): h Σ v̄ᵀ(½(f − M_e a)_n + ½(f − M_e a)_(n+1)) on each
+    // element's DOFs, the previous step's f − M_e a kept in `load`
     let mut load = dr.load.clone();
     let mut el_work = vec![0.0; elements.len()];
-    let mut me = dr.me.clone();
 
     let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
-    balance(sys, &u, &v, v[spin], &f, &fnl, &mut hv);
+    balance(sys, &u, &v, v[spin], &f, &dr.fnl, &mut hv);
     // the previous step's share of the residual, αm(M a + M_e a) + αf h
     let mut hist = vec![0.0; n];
     let history = |acc: &[f64], me: &[f64], hv: &[f64], out: &mut [f64]| {
@@ -533,7 +531,7 @@ pub(super) fn newmark_drive(
         }
         sys.m.matvec_add(am, acc, out);
     };
-    history(&acc, &me, &hv, &mut hist);
+    history(&acc, &dr.me, &hv, &mut hist);
 
     let steps = (opts.t_end / h).round() as usize;
     let mut rec = super::Recorder::new(
@@ -690,16 +688,13 @@ pub(super) fn newmark_drive(
         let (w0, w1) = (v[spin], v1[spin]);
         // discrete energy increments (exact for Newmark, see the module docs)
         let mut p_in = 0.0;
-        let mut p_nl = 0.0;
         for i in 0..n {
             let vb = 0.5 * (v[i] + v1[i]);
             p_in += vb * 0.5 * (f[i] + f1[i]);
-            p_nl += vb * 0.5 * (fnl[i] + dr.fnl[i] - me[i] - dr.me[i]);
             ubar[i] = 0.5 * (u[i] + u1[i]);
             work[i] = vb; // v̄
         }
         w_in += h * p_in;
-        w_nl += h * p_nl;
         for ((w, prev), (now, el)) in el_work
             .iter_mut()
             .zip(load.iter_mut())
@@ -712,6 +707,7 @@ pub(super) fn newmark_drive(
                 .map(|(&d, (a, b))| work[d] * 0.5 * (a + b))
                 .sum();
             *w += h * p;
+            w_nl += h * p;
             prev.copy_from_slice(now);
         }
         // v̄ᵀCv̄ and the circulatory ½(φ̇Gv)_n + ½(φ̇Gv)_{n+1} + K_a ū
@@ -738,8 +734,6 @@ pub(super) fn newmark_drive(
         std::mem::swap(&mut v, &mut v1);
         std::mem::swap(&mut acc, &mut acc1);
         std::mem::swap(&mut f, &mut f1);
-        fnl.copy_from_slice(&dr.fnl);
-        me.copy_from_slice(&dr.me);
         done = k;
         let sp = (u[spin], v[spin]);
         for (e, el) in elements.iter_mut().enumerate() {
