@@ -5,6 +5,7 @@
 
 pub mod banded;
 pub mod dense;
+pub mod krylov;
 pub mod ordering;
 pub mod scalar;
 pub mod sparse;

@@ -8,7 +8,7 @@
 //! falsi) method, re-solving the modes at each trial speed and following the
 //! branch by MAC. The damped natural frequency f_d = Im λ/2π is used.
 
-use super::modal::{mac, ModalResult, ModalSolver, Mode, Whirl};
+use super::modal::{mac, BasisMethod, ModalResult, ModalSolver, Mode, Whirl};
 use crate::system::System;
 use crate::SolveError;
 use serde::Serialize;
@@ -67,6 +67,18 @@ pub fn campbell(
     n_modes: usize,
     order: f64,
 ) -> Result<Campbell, SolveError> {
+    campbell_with(sys, speeds_rpm, n_modes, order, BasisMethod::Auto)
+}
+
+/// [`campbell`] with the undamped basis computed by `basis` (dense or
+/// Lanczos; [`BasisMethod::Auto`] picks by model size).
+pub fn campbell_with(
+    sys: &System,
+    speeds_rpm: &[f64],
+    n_modes: usize,
+    order: f64,
+    basis: BasisMethod,
+) -> Result<Campbell, SolveError> {
     if speeds_rpm.is_empty() {
         return Err(SolveError::Argument {
             name: "speeds".into(),
@@ -79,7 +91,7 @@ pub fn campbell(
             reason: "speeds must be finite and increasing".into(),
         });
     }
-    let mut solver = ModalSolver::new(sys, n_modes + 1)?;
+    let mut solver = ModalSolver::with_basis(sys, n_modes + 1, basis)?;
     let first = solver.solve(crate::rpm_to_rad_s(speeds_rpm[0]))?;
     let nb = n_modes.min(first.modes.len());
     let mut tracked: Vec<Vec<Mode>> = first

@@ -2,18 +2,26 @@
 //! (λ²M + λ(C + C_s(Ω) + ΩG) + K + K_s(Ω)) x = 0, natural and damped
 //! frequencies, damping ratios, log decrements, whirl direction, mode shapes.
 //!
-//! Two paths:
+//! Three paths:
 //! * [`modes_dense`] — the reference: dense eigen-decomposition of the 2n×2n
-//!   first-order matrix. ~10–20 ms for 100 DOFs.
+//!   first-order matrix. ~10–20 ms for 100 DOFs; O(n³) time and O(n²)
+//!   memory, so refused above [`partial::dense_bytes`]' budget.
+//! * [`ModalSolver::solve_arnoldi`] ([`partial`]) — shift-invert Arnoldi on
+//!   the first-order form through one banded complex LU of the quadratic
+//!   pencil: what [`modes`] uses above [`partial::DENSE_MAX_DOFS`].
 //! * [`ModalSolver`] — the fast path used by Campbell diagrams and critical
-//!   speeds: a basis of undamped non-rotating modes is computed once; at each
+//!   speeds: a basis of undamped non-rotating modes is computed once (dense
+//!   up to [`partial::DENSE_MAX_DOFS`], shift-invert Lanczos above); at each
 //!   speed the small projected first-order problem gives starting values,
 //!   and each reported mode is then converged on the *full* banded system by
 //!   Newton's method for nonlinear eigenproblems (T(λ)u = T'(λ)x,
 //!   λ ← λ − 1/(vᴴu)), one banded complex LU per iteration, quadratic
 //!   convergence. The result is exact to round-off, not a truncation; if the
 //!   iteration fails or two starts converge to one eigenvalue the solver
-//!   falls back to the dense path for that speed.
+//!   falls back to the dense path for that speed (to Arnoldi above
+//!   [`partial::DENSE_MAX_DOFS`]).
+
+pub mod partial;
 
 use crate::linalg::banded::Pencil;
 use crate::linalg::dense::{real_eigen, sym_generalized_eigen};
@@ -102,6 +110,40 @@ pub fn is_oscillatory(l: C64) -> bool {
     l.im > lim * l.norm() && l.im.is_finite()
 }
 
+/// Size of the undamped basis behind `n_modes` reported modes (the guard
+/// set that keeps the projected starts good for heavily damped modes).
+pub fn basis_size(n_modes: usize, n: usize) -> usize {
+    (2 * n_modes + 8).min(n)
+}
+
+/// ω² (rad²/s²) at or below which an undamped mode is a rigid-body mode:
+/// ω ≤ 1e-3 rad/s, a period of 1.7 hours. A physical floor, not a relative
+/// one: a cantilever rig's 14.7 rad/s mode sits 1e11 below its stiffest
+/// basis mode in ω² and is no rigid-body mode, while round-off leaves true
+/// rigid-body modes at ~1e-4 rad/s.
+pub const RIGID_BODY_OMEGA2: f64 = 1e-6;
+
+/// Below this |λ| (rad/s) an eigenvalue is a rigid-body mode, not a
+/// vibration: 1e-3 of the lowest flexible undamped frequency when the
+/// undamped basis `lam` (ω², ascending, the [`basis_size`] lowest) has
+/// modes below [`RIGID_BODY_OMEGA2`] or 1e-12 of its largest ω², else 0. Rigid-body eigenvalues are 0
+/// exactly; a decomposition returns them as round-off with arbitrary
+/// damping ratios, which no path may report as modes. A basis of
+/// rigid-body modes only gives an infinite floor: such a model has no
+/// vibration modes.
+pub fn rigid_body_floor(lam: &[f64]) -> f64 {
+    // the physical floor, or the round-off of a dense decomposition
+    // (~1e-14 of the basis' largest ω²), whichever is larger
+    let top = lam.iter().fold(0.0f64, |m, &l| m.max(l.abs()));
+    let rigid = RIGID_BODY_OMEGA2.max(1e-12 * top);
+    if lam.first().is_none_or(|&l| l > rigid) {
+        return 0.0;
+    }
+    lam.iter()
+        .find(|&&l| l > rigid)
+        .map_or(f64::INFINITY, |&l| 1e-3 * l.sqrt())
+}
+
 /// Reference modal analysis: dense first-order eigenproblem. Returns the
 /// `n_modes` lowest oscillatory modes (Im λ > 0).
 pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
@@ -113,6 +155,7 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
     let k = sys.k_at(speed).to_dense();
     let d = sys.d_at(speed).to_dense();
     let (lam, phi) = full_modal_basis(sys)?;
+    let floor = rigid_body_floor(&lam[..basis_size(n_modes, n)]);
     let kt = phi.transpose() * &k * &phi;
     let dt = phi.transpose() * &d * &phi;
     // State (η, W⁻¹η̇) with W = diag(ω_i): a similarity transform that
@@ -137,7 +180,7 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
     let mut cand: Vec<(C64, Vec<C64>)> = vals
         .iter()
         .enumerate()
-        .filter(|(_, l)| is_oscillatory(**l))
+        .filter(|(_, l)| is_oscillatory(**l) && l.norm() > floor)
         .map(|(c, l)| {
             let x = (0..n)
                 .map(|i| (0..n).map(|p| vecs[(p, c)] * phi[(i, p)]).sum::<C64>())
@@ -173,9 +216,23 @@ fn full_modal_basis(sys: &System) -> Result<(Vec<f64>, Mat<f64>), SolveError> {
     })
 }
 
-/// Modal analysis through the fast path (see module docs).
+/// Modal analysis through the fast path (see module docs): projection on
+/// the undamped basis and Newton refinement on the full banded system, with
+/// the dense path (shift-invert Arnoldi above [`partial::DENSE_MAX_DOFS`])
+/// as the fallback.
 pub fn modes(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
     ModalSolver::new(sys, n_modes)?.solve(speed)
+}
+
+/// Where the undamped modal basis of a [`ModalSolver`] comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BasisMethod {
+    /// Dense up to [`partial::DENSE_MAX_DOFS`], Lanczos above.
+    Auto,
+    /// All n modes by the dense symmetric eigen-decomposition (O(n³)).
+    Dense,
+    /// The lowest modes by shift-invert Lanczos ([`partial::undamped_modes`]).
+    Lanczos,
 }
 
 /// Build a [`Mode`] from an eigenpair: normalise and classify.
@@ -273,6 +330,13 @@ pub struct ModalSolver<'a> {
     lu: BandedLu<C64>,
     sd_pos: Vec<usize>,
     work: Vec<Vec<C64>>,
+    /// ω² of the basis modes, ascending.
+    basis_lambda: Vec<f64>,
+    basis_ready: bool,
+    /// [`rigid_body_floor`] of the basis, rad/s.
+    rigid_floor: f64,
+    /// Whether the basis comes from the Lanczos path.
+    pub partial_basis: bool,
     /// Banded LU factorisations done so far (cost diagnostics).
     pub factorizations: usize,
     /// Dense fallbacks taken so far.
@@ -283,6 +347,15 @@ impl<'a> ModalSolver<'a> {
     /// Precompute the modal basis (lowest undamped modes of the symmetric
     /// part of K(0) with M) and the banded pencil.
     pub fn new(sys: &'a System, n_modes: usize) -> Result<Self, SolveError> {
+        Self::with_basis(sys, n_modes, BasisMethod::Auto)
+    }
+
+    /// As [`new`](Self::new), choosing how the basis is computed.
+    pub fn with_basis(
+        sys: &'a System,
+        n_modes: usize,
+        method: BasisMethod,
+    ) -> Result<Self, SolveError> {
         let n = sys.n();
         if n_modes == 0 {
             return Err(SolveError::Argument {
@@ -290,28 +363,11 @@ impl<'a> ModalSolver<'a> {
                 reason: "must be ≥ 1".into(),
             });
         }
-        let (_, all) = full_modal_basis(sys)?;
-        let nb = (n_modes + 4).max(8).min(n);
-        let phi = all.subcols(0, nb).to_owned();
-        let project = |a: &Sparse| {
-            let mut r = Mat::<f64>::zeros(nb, nb);
-            for &(i, j, v) in &a.entries {
-                for p in 0..nb {
-                    let fp = phi[(i, p)] * v;
-                    if fp == 0.0 {
-                        continue;
-                    }
-                    for q in 0..nb {
-                        r[(p, q)] += fp * phi[(j, q)];
-                    }
-                }
-            }
-            r
+        let lanczos = match method {
+            BasisMethod::Auto => n > partial::DENSE_MAX_DOFS,
+            BasisMethod::Dense => false,
+            BasisMethod::Lanczos => true,
         };
-        let kr = project(&sys.k);
-        let cr = project(&sys.c);
-        let gr = project(&sys.g);
-        let k2r = project(&sys.k2);
         let extra = sys.speed_dependent_pattern();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &extra);
         let sd_pos = extra
@@ -322,18 +378,78 @@ impl<'a> ModalSolver<'a> {
         Ok(ModalSolver {
             sys,
             n_modes,
-            phi,
-            kr,
-            cr,
-            gr,
-            k2r,
+            phi: Mat::zeros(0, 0),
+            kr: Mat::zeros(0, 0),
+            cr: Mat::zeros(0, 0),
+            gr: Mat::zeros(0, 0),
+            k2r: Mat::zeros(0, 0),
             pencil,
             lu,
             sd_pos,
             work: vec![vec![C64::new(0.0, 0.0); n]; 4],
+            basis_lambda: Vec::new(),
+            basis_ready: false,
+            rigid_floor: 0.0,
+            partial_basis: lanczos,
             factorizations: 0,
             dense_fallbacks: 0,
         })
+    }
+
+    /// Compute the undamped basis and its projections on first use (the
+    /// Arnoldi path does not need them).
+    fn ensure_basis(&mut self) -> Result<(), SolveError> {
+        if self.basis_ready {
+            return Ok(());
+        }
+        let sys = self.sys;
+        let n = sys.n();
+        let n_modes = self.n_modes;
+        let lanczos = self.partial_basis;
+        let nb = basis_size(n_modes, n);
+        let (basis_lambda, phi) = if lanczos {
+            partial::undamped_modes(sys, nb)?
+        } else {
+            let (lam, all) = full_modal_basis(sys)?;
+            (lam[..nb].to_vec(), all.subcols(0, nb).to_owned())
+        };
+        // φᵀAφ column by column: one sparse product A φ_q (contiguous
+        // columns of the column-major basis), then nb dot products
+        let project = |a: &Sparse| {
+            let mut r = Mat::<f64>::zeros(nb, nb);
+            let mut y = vec![0.0; n];
+            for q in 0..nb {
+                a.matvec(
+                    phi.col(q)
+                        .try_as_col_major()
+                        .expect("owned column")
+                        .as_slice(),
+                    &mut y,
+                );
+                for p in 0..nb {
+                    let col = phi
+                        .col(p)
+                        .try_as_col_major()
+                        .expect("owned column")
+                        .as_slice();
+                    r[(p, q)] = col.iter().zip(&y).map(|(a, b)| a * b).sum();
+                }
+            }
+            r
+        };
+        let kr = project(&sys.k);
+        let cr = project(&sys.c);
+        let gr = project(&sys.g);
+        let k2r = project(&sys.k2);
+        self.rigid_floor = rigid_body_floor(&basis_lambda);
+        self.basis_lambda = basis_lambda;
+        self.kr = kr;
+        self.cr = cr;
+        self.gr = gr;
+        self.k2r = k2r;
+        self.phi = phi;
+        self.basis_ready = true;
+        Ok(())
     }
 
     fn fill(&mut self, lambda: C64, speed: f64) -> Result<(), ()> {
@@ -405,11 +521,11 @@ impl<'a> ModalSolver<'a> {
                 *xi = yi / s;
             }
             // quadratic convergence: after a correction of relative size
-            // 1e-6 the remaining error is of order 1e-12 / (relative gap to
-            // the nearest other eigenvalue) — e.g. 2e-9 for the closest pair
-            // of the two-disk rotor at rest; tests check 1e-6 against the
-            // dense reference
-            if dl.norm() <= 1e-6 * lambda.norm() {
+            // 1e-10 the remaining error is far below round-off of the
+            // reported values; tests check 1e-9 against the dense reference
+            // (a 1e-6 stop, used before, left up to 2e-9 on the two-disk
+            // rotor at rest, and 1e-8 left 1.5e-9 on a free-free rotor)
+            if dl.norm() <= 1e-10 * lambda.norm() {
                 return Some((lambda, x));
             }
         }
@@ -421,11 +537,12 @@ impl<'a> ModalSolver<'a> {
     /// `None` when the iteration does not converge.
     pub fn refine_mode(&mut self, speed: f64, lambda0: C64, x0: &[C64]) -> Option<Mode> {
         let (l, x) = self.refine(speed, lambda0, x0)?;
-        is_oscillatory(l).then(|| make_mode(self.sys, l, x))
+        (is_oscillatory(l) && l.norm() > self.rigid_floor).then(|| make_mode(self.sys, l, x))
     }
 
     /// Modes at spin speed `speed` (rad/s).
     pub fn solve(&mut self, speed: f64) -> Result<ModalResult, SolveError> {
+        self.ensure_basis()?;
         let nb = self.phi.ncols();
         let n = self.sys.n();
         let mut kr = self.kr.clone();
@@ -468,7 +585,7 @@ impl<'a> ModalSolver<'a> {
         let mut cand: Vec<(C64, usize)> = vals
             .iter()
             .enumerate()
-            .filter(|(_, l)| is_oscillatory(**l))
+            .filter(|(_, l)| is_oscillatory(**l) && l.norm() > self.rigid_floor)
             .map(|(c, l)| (*l, c))
             .collect();
         cand.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
@@ -524,7 +641,11 @@ impl<'a> ModalSolver<'a> {
 
     fn fallback(&mut self, speed: f64) -> Result<ModalResult, SolveError> {
         self.dense_fallbacks += 1;
-        let mut r = modes_dense(self.sys, speed, self.n_modes)?;
+        let mut r = if self.partial_basis {
+            self.solve_arnoldi(speed)?
+        } else {
+            modes_dense(self.sys, speed, self.n_modes)?
+        };
         r.used_dense_fallback = true;
         Ok(r)
     }
