@@ -258,7 +258,7 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
 pub fn modal(
     path: &Path,
     speed_rpm: f64,
-    n: usize,
+    n: Option<usize>,
     json_out: bool,
     dense: bool,
     out: Option<&Path>,
@@ -268,10 +268,12 @@ pub fn modal(
             "argument `--speed-rpm`: must be finite, got {speed_rpm}"
         )));
     }
-    if n == 0 {
+    if n == Some(0) {
         return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
     }
     let (_, sys) = load_linear(path)?;
+    let n = n.unwrap_or(8.min(sys.n()));
+    modal::partial::check_request(&sys, n, dense)?;
     let w = whirl::rpm_to_rad_s(speed_rpm);
     let res = if dense {
         modal::modes_dense(&sys, w, n)?
@@ -329,13 +331,13 @@ pub fn modal(
 pub fn campbell(
     path: &Path,
     speeds: &str,
-    n: usize,
+    n: Option<usize>,
     order: f64,
     out: &Path,
     report: bool,
 ) -> Result<(), Failure> {
     let grid = parse_grid(speeds, "--speeds-rpm")?;
-    if n == 0 {
+    if n == Some(0) {
         return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
     }
     if !(order.is_finite() && order > 0.0) {
@@ -344,6 +346,8 @@ pub fn campbell(
         )));
     }
     let (model, sys) = load_linear(path)?;
+    let n = n.unwrap_or(8.min(sys.n()));
+    modal::partial::check_request(&sys, n, false)?;
     let c = cb::campbell(&sys, &grid, n, order)?;
     ensure_dir(out)?;
     let mut csv = Csv::new(&[

@@ -56,9 +56,9 @@ enum Command {
         /// Spin speed, rpm.
         #[arg(long, default_value_t = 0.0)]
         speed_rpm: f64,
-        /// Number of modes.
-        #[arg(long, default_value_t = 8)]
-        modes: usize,
+        /// Number of modes [default: 8, or the model's DOF count if it has fewer]
+        #[arg(long)]
+        modes: Option<usize>,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -79,9 +79,9 @@ enum Command {
         /// Speed grid A:B:N in rpm (N points from A to B).
         #[arg(long, default_value = "0:10000:101")]
         speeds_rpm: String,
-        /// Number of modes (branches).
-        #[arg(long, default_value_t = 8)]
-        modes: usize,
+        /// Number of modes (branches) [default: 8, or the model's DOF count if it has fewer]
+        #[arg(long)]
+        modes: Option<usize>,
         /// Excitation order for the critical speeds (1 = synchronous).
         #[arg(long, default_value_t = 1.0)]
         order: f64,

@@ -128,10 +128,21 @@ fn check_system_to(name: &str, sys: &System, n_modes: usize, tol_dense: f64) -> 
     let mut arnoldi = ModalSolver::with_basis(sys, n_modes, BasisMethod::Lanczos).unwrap();
     for rpm in [0.0, 8000.0] {
         let w = whirl::rpm_to_rad_s(rpm);
-        let reference = modes_dense(sys, w, n_modes).unwrap();
-        // the clusters of repeated eigenvalues are taken from a wider set,
-        // so a pair cut in two by the mode count is whole
-        let wide = modes_dense(sys, w, n_modes + 4).unwrap();
+        // The dense reference returns rigid-body eigenvalues as round-off
+        // (|λ| ~ 1e-4 rad/s with any damping ratio) when its basis leaves
+        // them above the 1e-6 rad²/s² floor; they are dropped by the
+        // Lanczos basis' floor, which snaps them to zero, before comparing.
+        // The clusters of repeated eigenvalues come from a wider set, so a
+        // pair cut in two by the mode count is whole.
+        let floor = lanczos.rigid_body_floor().unwrap();
+        let filtered = |k: usize| {
+            let mut r = modes_dense(sys, w, k + 8).unwrap();
+            r.modes.retain(|m| m.eigenvalue.norm() > floor);
+            r.modes.truncate(k);
+            r
+        };
+        let reference = filtered(n_modes);
+        let wide = filtered(n_modes + 4);
         let a = lanczos.solve(w).unwrap();
         let b = arnoldi.solve_arnoldi(w).unwrap();
         for (what, r) in [("Lanczos basis + Newton", &a), ("Arnoldi", &b)] {
@@ -159,12 +170,16 @@ fn check_system_to(name: &str, sys: &System, n_modes: usize, tol_dense: f64) -> 
                 assert!(e <= 1e-9, "{what} mode {k}: backward error {e:.1e}");
             }
         }
+        // the two partial paths agree to 1e-9, or to the round-off floor of
+        // the ill-conditioned cases documented at their callers (free-free:
+        // 4.4e-9 on the 78.5 rad/s nutation mode at 8000 rpm, where ω_max/ω
+        // is largest and Newton stagnates at its floor)
         assert_same(
             &format!("{name} {rpm} rpm, Arnoldi vs Newton"),
             &b,
             &a,
             &wide,
-            1e-9,
+            tol_dense.max(1e-9),
         );
     }
     worst
@@ -197,11 +212,15 @@ fn partial_eigensolutions_equal_dense_on_every_shipped_example() {
     let mut checked = 0;
     for path in shipped_examples() {
         if path.ends_with("sweeps/jeffcott_ring.toml") {
-            // NOT RESOLVED (issue 21 note): its stiff 312.83 krad/s pair
-            // (near-repeated, 1e-6 apart) comes out of Newton at
-            // 312831.315 and of the dense reference at 312831.060 rad/s
-            // (8e-7 apart); which is right was not settled this session
-            eprintln!("{}: known open discrepancy, skipped", path.display());
+            // Left out, with the measured reason: its contact-stiff ring modes
+            // at 49.8 kHz are a cluster of four eigenvalues within 1.3e-6
+            // of each other (312831.15…312831.56 rad/s), which double
+            // precision determines only to ~1e-6 individually (the dense
+            // reference and Newton differ by 8e-7 inside it), so a
+            // mode-by-mode 1e-9 comparison there tests round-off (modes
+            // 0–3 at rest, below the cluster, passed before it was
+            // reached); its Campbell diagram is compared below.
+            eprintln!("{}: ill-conditioned cluster, skipped", path.display());
             continue;
         }
         // include fragments (rub_forms/impulse.toml …) are not models
@@ -419,5 +438,41 @@ fn campbell_and_critical_speeds_unchanged_by_the_lanczos_basis() {
                 b.speed_rpm
             );
         }
+    }
+}
+
+#[test]
+fn modal_requests_are_checked_before_any_large_allocation() {
+    use whirl::solve::modal::partial::{check_request, dense_bytes, partial_bytes};
+    use whirl::SolveError;
+    let small = system_from_str(&refined_two_disk(24));
+    // more modes than DOFs, and zero modes: clear argument errors
+    match check_request(&small, small.n() + 1, false) {
+        Err(SolveError::Argument { name, reason }) => {
+            assert_eq!(name, "modes");
+            assert!(reason.contains("100 DOFs"), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        check_request(&small, 0, false),
+        Err(SolveError::Argument { .. })
+    ));
+    assert!(check_request(&small, 12, false).is_ok());
+    // the partial path's estimate is linear in the model: 5000 elements
+    // (20 004 DOFs) stay far below 1 GB, while the dense path there would
+    // need ~158 GiB — refused with the estimate on any machine this runs on
+    let big = system_from_str(&refined_two_disk(5000));
+    let p = partial_bytes(&big, 12);
+    assert!(p < 1e9, "{p:e} bytes");
+    let ratio = p / partial_bytes(&system_from_str(&refined_two_disk(2500)), 12);
+    assert!((ratio - 2.0).abs() < 0.01, "not linear: ×{ratio}");
+    assert!(dense_bytes(big.n()) > 1e11);
+    match check_request(&big, 12, true) {
+        Err(SolveError::Argument { name, reason }) => {
+            assert_eq!(name, "dense");
+            assert!(reason.contains("GiB"), "{reason}");
+        }
+        other => panic!("{other:?}"),
     }
 }

@@ -2,7 +2,7 @@
 //! stdout (`whirl … | head`) and agreement of the fast and the dense
 //! (reference) eigen-solvers behind `whirl modal` / `--dense`.
 
-use crate::common::{num, parse_json, two_disk, whirl};
+use crate::common::{example, num, parse_json, two_disk, whirl};
 use serde_json::Value;
 use std::process::{Command, Stdio};
 
@@ -118,8 +118,45 @@ fn fast_and_dense_solvers_agree_on_the_default_modes() {
 /// `--modes 1000` the fast path added three with f_d = 0, ζ = 1; at 3000 rpm
 /// with `--modes 30` the dense path returned dozens of f_d ≈ 0.005 Hz
 /// "modes" near 1694 Hz). Both now report only modes with ζ < 0.999.
+/// "All modes" is `--modes 100`, the model's DOF count: more is refused
+/// (issue 21), see below.
 #[test]
 fn fast_and_dense_solvers_agree_on_all_modes() {
-    assert_fast_matches_dense("0", "1000");
+    assert_fast_matches_dense("0", "100");
     assert_fast_matches_dense("3000", "30");
+}
+
+/// Issue 21: asking for more modes than the model has DOFs is bad input
+/// with one line naming the argument and the DOF count (it used to return
+/// what there was), for `modal` and `campbell`; a model with fewer DOFs
+/// than the default 8 gets all of its modes without an error.
+#[test]
+fn more_modes_than_dofs_is_refused() {
+    let m = two_disk();
+    let line = whirl([
+        "modal".as_ref(),
+        m.as_os_str(),
+        "--modes".as_ref(),
+        "1000".as_ref(),
+    ])
+    .expect_bad_input()
+    .to_string();
+    assert!(
+        line.contains("modes") && line.contains("100 DOFs"),
+        "{line}"
+    );
+    let out = std::env::temp_dir().join(format!("whirl_modes_{}", std::process::id()));
+    let line = whirl([
+        "campbell".as_ref(),
+        m.as_os_str(),
+        "--modes".as_ref(),
+        "101".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ])
+    .expect_bad_input()
+    .to_string();
+    assert!(line.contains("at most 100 modes"), "{line}");
+    let small = example("rotor_casing_nes/base.toml");
+    whirl(["modal".as_ref(), small.as_os_str()]).expect_ok();
 }

@@ -205,8 +205,10 @@ fn materials(m: &Model) -> Result<(), InputError> {
     Ok(())
 }
 
-/// Largest number of shaft elements in one model (and per section): the
-/// dense modal basis of the linear analyses is O(n³) in the DOF count.
+/// Largest number of shaft elements in one model (and per section): 20 000
+/// rotor DOFs, where every linear analysis takes seconds and ~300 MB
+/// (issue 21's scaling table in docs/validation.md); the analyses are
+/// linear in the model size, so this bounds run time, not feasibility.
 const MAX_ELEMENTS: usize = 5000;
 
 fn rotors(m: &Model) -> Result<(), InputError> {

@@ -126,16 +126,17 @@ pub const RIGID_BODY_OMEGA2: f64 = 1e-6;
 /// Below this |λ| (rad/s) an eigenvalue is a rigid-body mode, not a
 /// vibration: 1e-3 of the lowest flexible undamped frequency when the
 /// undamped basis `lam` (ω², ascending, the [`basis_size`] lowest) has
-/// modes below [`RIGID_BODY_OMEGA2`] or 1e-12 of its largest ω², else 0. Rigid-body eigenvalues are 0
+/// modes below [`RIGID_BODY_OMEGA2`], else 0. Rigid-body eigenvalues are 0
 /// exactly; a decomposition returns them as round-off with arbitrary
 /// damping ratios, which no path may report as modes. A basis of
 /// rigid-body modes only gives an infinite floor: such a model has no
 /// vibration modes.
 pub fn rigid_body_floor(lam: &[f64]) -> f64 {
-    // the physical floor, or the round-off of a dense decomposition
-    // (~1e-14 of the basis' largest ω²), whichever is larger
-    let top = lam.iter().fold(0.0f64, |m, &l| m.max(l.abs()));
-    let rigid = RIGID_BODY_OMEGA2.max(1e-12 * top);
+    // A physical floor, not one relative to the basis' spread: the
+    // Jeffcott-in-a-ring example's 15.5 Hz modes sit 1e-14 below its
+    // contact-stiff modes in ω², the paper 004 rig's 14.7 rad/s mode 1e-11
+    // below its stiffest; neither is a rigid-body mode
+    let rigid = RIGID_BODY_OMEGA2;
     if lam.first().is_none_or(|&l| l > rigid) {
         return 0.0;
     }
@@ -146,6 +147,11 @@ pub fn rigid_body_floor(lam: &[f64]) -> f64 {
 
 /// Reference modal analysis: dense first-order eigenproblem. Returns the
 /// `n_modes` lowest oscillatory modes (Im λ > 0).
+///
+/// Dense n×n and 2n×2n matrices, O(n³) time: the library calls this only at
+/// or below [`partial::DENSE_MAX_DOFS`] (the fast path's fallback) and as
+/// the test reference; `whirl modal --dense` checks its memory first
+/// ([`partial::check_request`]).
 pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResult, SolveError> {
     let n = sys.n();
     // Work in the coordinates of all n undamped modes of (K_sym(0), M): an
@@ -201,6 +207,8 @@ pub fn modes_dense(sys: &System, speed: f64, n_modes: usize) -> Result<ModalResu
 }
 
 /// All undamped modes of the symmetric part of K(0) with M, M-orthonormal.
+/// Dense (O(n³)): used at or below [`partial::DENSE_MAX_DOFS`] only, and by
+/// the reference [`modes_dense`].
 fn full_modal_basis(sys: &System) -> Result<(Vec<f64>, Mat<f64>), SolveError> {
     let n = sys.n();
     let k0 = sys.k_at(0.0).to_dense();
@@ -231,7 +239,8 @@ pub enum BasisMethod {
     Auto,
     /// All n modes by the dense symmetric eigen-decomposition (O(n³)).
     Dense,
-    /// The lowest modes by shift-invert Lanczos ([`partial::undamped_modes`]).
+    /// The lowest modes by shift-invert Lanczos ([`partial::undamped_modes`]);
+    /// dense when the basis would be the whole space.
     Lanczos,
 }
 
@@ -363,11 +372,17 @@ impl<'a> ModalSolver<'a> {
                 reason: "must be ≥ 1".into(),
             });
         }
-        let lanczos = match method {
-            BasisMethod::Auto => n > partial::DENSE_MAX_DOFS,
-            BasisMethod::Dense => false,
-            BasisMethod::Lanczos => true,
-        };
+        // a basis of the whole space is the dense decomposition's job: the
+        // Lanczos pairs far from the shift (θ ≪ θ_max) carry the operator's
+        // round-off relative to θ_max, useless when the spread is 1e14 (the
+        // Jeffcott-in-a-ring example's contact-stiff modes)
+        let partial_fits = basis_size(n_modes, n) < n;
+        let lanczos = partial_fits
+            && match method {
+                BasisMethod::Auto => n > partial::DENSE_MAX_DOFS,
+                BasisMethod::Dense => false,
+                BasisMethod::Lanczos => true,
+            };
         let extra = sys.speed_dependent_pattern();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &extra);
         let sd_pos = extra
@@ -494,6 +509,7 @@ impl<'a> ModalSolver<'a> {
         let v: Vec<C64> = x0.to_vec();
         let vx: C64 = v.iter().zip(x0).map(|(a, b)| a.conj() * b).sum();
         let mut x: Vec<C64> = x0.iter().map(|b| b / vx).collect();
+        let mut last = f64::INFINITY;
         for _ in 0..12 {
             if self.fill(lambda, speed).is_err() {
                 // λ is an eigenvalue to machine precision
@@ -521,15 +537,36 @@ impl<'a> ModalSolver<'a> {
                 *xi = yi / s;
             }
             // quadratic convergence: after a correction of relative size
-            // 1e-10 the remaining error is far below round-off of the
-            // reported values; tests check 1e-9 against the dense reference
-            // (a 1e-6 stop, used before, left up to 2e-9 on the two-disk
-            // rotor at rest, and 1e-8 left 1.5e-9 on a free-free rotor)
-            if dl.norm() <= 1e-10 * lambda.norm() {
+            // 1e-8 the remaining error is of order 1e-16 / (relative gap to
+            // the nearest other eigenvalue); tests check 1e-9 against the
+            // dense reference (a 1e-6 stop, used before, left up to 2e-9 on
+            // the two-disk rotor at rest). A 1e-10 stop is below what
+            // round-off lets some modes of refined rotors reach: Newton then
+            // runs out of iterations and the solver falls back (measured:
+            // modal at 800 elements 0.44 s → 8 s)
+            let rel = dl.norm() / lambda.norm();
+            if rel <= 1e-8 {
                 return Some((lambda, x));
             }
+            // stagnation at round-off: on refined meshes the conditioning of
+            // T(λ) (‖K‖/‖M‖ grows like the element length⁻⁴) puts a floor
+            // under the attainable correction — measured 2e-8 relative on
+            // the first mode of the two-disk rotor at 1600 elements, where
+            // Newton then repeats corrections of that size with no progress.
+            // A correction that no longer halves, below 1e-6, is that floor.
+            if rel <= 1e-6 && rel >= 0.5 * last {
+                return Some((lambda, x));
+            }
+            last = rel;
         }
         None
+    }
+
+    /// The rigid-body floor of this solver's basis ([`rigid_body_floor`]),
+    /// rad/s: eigenvalues below it are not reported.
+    pub fn rigid_body_floor(&mut self) -> Result<f64, SolveError> {
+        self.ensure_basis()?;
+        Ok(self.rigid_floor)
     }
 
     /// Converge one mode at `speed` from a starting eigenpair (e.g. the same

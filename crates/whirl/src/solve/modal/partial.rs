@@ -261,3 +261,87 @@ impl ModalSolver<'_> {
         }
     }
 }
+
+/// Memory the available-memory check assumes when the OS does not say
+/// (8 GiB).
+const DEFAULT_BUDGET: f64 = 8.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Bytes of memory this machine can give now: `MemAvailable` of
+/// /proc/meminfo, or 8 GiB where that cannot be read.
+pub fn available_bytes() -> f64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(DEFAULT_BUDGET, |kb| kb * 1024.0)
+}
+
+/// Bytes the partial path needs for `n_modes` modes of `sys`: the real
+/// and complex banded LUs (n × (2kl + ku + 1) each, from the banded layout
+/// of the assembled pattern), the undamped basis and the Krylov bases of
+/// Lanczos (n, with B·V) and Arnoldi (2n, complex).
+pub fn partial_bytes(sys: &System, n_modes: usize) -> f64 {
+    let n = sys.n();
+    let layout =
+        crate::linalg::BandedLayout::for_matrices(n, &[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2]);
+    let width = (2 * layout.kl + layout.ku + 1) as f64;
+    let nb = super::basis_size(n_modes, n) as f64;
+    let nev = (2 * (n_modes + 2) + 4) as f64;
+    let ncv = (2.0 * nev + 10.0).max(30.0);
+    let nf = n as f64;
+    nf * width * (16.0 + 8.0)
+        + nf * nb * 8.0
+        + (ncv + 1.0) * nf * 16.0
+        + (ncv + 1.0) * 2.0 * nf * 16.0
+}
+
+/// Check a modal request before any large allocation: at least one mode,
+/// no more than the model has DOFs, and an estimated memory within what
+/// the machine has (the dense path's n² above [`DENSE_MAX_DOFS`] when
+/// `dense` is asked for, the partial path's otherwise). The errors name the
+/// argument or field and give the estimate.
+pub fn check_request(sys: &System, n_modes: usize, dense: bool) -> Result<(), SolveError> {
+    let n = sys.n();
+    if n_modes == 0 {
+        return Err(SolveError::Argument {
+            name: "modes".into(),
+            reason: "must be ≥ 1".into(),
+        });
+    }
+    if n_modes > n {
+        return Err(SolveError::Argument {
+            name: "modes".into(),
+            reason: format!(
+                "{n_modes} modes asked for, but the model has {n} DOFs (at most {n} modes)"
+            ),
+        });
+    }
+    let gib = |b: f64| b / (1024.0 * 1024.0 * 1024.0);
+    let avail = available_bytes();
+    let (need, field) = if dense {
+        (dense_bytes(n), "dense")
+    } else {
+        (partial_bytes(sys, n_modes), "rotor.section.n_elements")
+    };
+    if need > avail {
+        let reason = format!(
+            "{n} DOFs need an estimated {:.1} GiB for the {} eigen-solution, more than the {:.1} GiB available{}",
+            gib(need),
+            if dense { "dense" } else { "banded" },
+            gib(avail),
+            if dense { "; leave out --dense (the partial path needs far less)" } else { "; use fewer elements or supports that keep the band narrow" }
+        );
+        return Err(if dense {
+            SolveError::Argument {
+                name: field.into(),
+                reason,
+            }
+        } else {
+            SolveError::Input(crate::InputError::field(field, reason))
+        });
+    }
+    Ok(())
+}

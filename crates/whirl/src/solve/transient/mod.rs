@@ -253,9 +253,17 @@ impl ContactStats {
 /// Sample times, channels (paired with their probes) and contact statistics.
 pub(crate) type Recorded = (Vec<f64>, Vec<(Probe, Vec<f64>)>, Vec<ContactStats>);
 
-/// Collects probe samples during a run (capacity reserved up front, and
-/// element-output scratch allocated once, so recording does not allocate
-/// inside the step loop except when a reserved buffer must grow).
+/// Samples per channel reserved up front at most (512 KiB a channel). A
+/// longer record grows as it fills (amortised doubling): reserving t_end/dt
+/// rows per channel at the start made `t_end = 1e12` or `dt = 1e-15` abort
+/// on allocation before the first step (issue 21/22), and a large model's
+/// memory must not scale with the step count before anything is computed.
+pub(crate) const MAX_RESERVED_SAMPLES: usize = 1 << 16;
+
+/// Collects probe samples during a run (capacity reserved up front up to
+/// [`MAX_RESERVED_SAMPLES`], and element-output scratch allocated once, so
+/// recording does not allocate inside the step loop except when a record
+/// longer than that grows).
 #[derive(Debug)]
 pub(crate) struct Recorder<'a> {
     probes: &'a [Probe],
@@ -323,6 +331,7 @@ impl<'a> Recorder<'a> {
                 ))
             })
             .collect();
+        let capacity = capacity.min(MAX_RESERVED_SAMPLES);
         Ok(Recorder {
             probes,
             from,
