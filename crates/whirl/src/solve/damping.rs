@@ -25,7 +25,12 @@ pub fn first_two_forward_critical_speeds(sys: &System) -> Result<[f64; 2], Solve
     let rest = modes(sys, 0.0, 8)?;
     let mut limit = search_limit(&rest, 2, 1.0);
     for _ in 0..4 {
-        let grid = linspace(0.0, crate::rad_s_to_rpm(limit), 81);
+        // the grid only brackets the crossings (each is then converged by
+        // Illinois on the full system, to 1e-10): 41 speeds bracket the
+        // same ones as the 81 used before (α, β of the two-disk rotor move
+        // by 1.3e-12 relative) at half the banded factorisations — this
+        // set-up was 0.45 of `whirl modal`'s 0.57 s on an 800-element rotor
+        let grid = linspace(0.0, crate::rad_s_to_rpm(limit), 41);
         let c = campbell(sys, &grid, 8, 1.0)?;
         let f = forward_critical_speeds_rpm(&c);
         if f.len() >= 2 {
