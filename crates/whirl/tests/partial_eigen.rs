@@ -476,3 +476,33 @@ fn modal_requests_are_checked_before_any_large_allocation() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Regression (found while measuring issue 21): the aero engine's linear
+/// part has four rigid-body modes, which its dense basis leaves at ~1e-4
+/// rad/s round-off. Reported as 0.0000 Hz modes with ζ = ±0.14, ±0.96, and
+/// used as Newton starts, they made its Campbell diagram fall back to the
+/// dense solver at every speed (> 120 s for 101 speeds). The floor now comes
+/// from the Lanczos basis: no rigid-body "mode" is reported (the first is
+/// the 185.59 Hz pair of `whirl modal`), also not by the dense fallback, and
+/// only the speed at rest falls back (there the pair is exactly repeated and
+/// two Newton starts meet: the fast path's duplicate rule).
+#[test]
+fn the_engines_rigid_body_modes_are_not_modes() {
+    let m = Model::from_file(&example("aero_engine/engine.toml")).unwrap();
+    let sys = whirl::build_system(&m).unwrap();
+    assert!(
+        sys.n() <= DENSE_MAX_DOFS,
+        "the dense-basis path is the one under test"
+    );
+    let mut s = ModalSolver::new(&sys, 8).unwrap();
+    assert!(!s.partial_basis);
+    assert!(s.rigid_body_floor().unwrap() > 0.0);
+    let r = s.solve(0.0).unwrap();
+    let f0 = r.modes[0].natural_frequency_hz;
+    assert!((f0 - 185.59).abs() < 0.01, "first mode {f0} Hz");
+    let speeds: Vec<f64> = (0..=10).map(|k| 1000.0 * k as f64).collect();
+    let c = whirl::solve::campbell::campbell(&sys, &speeds, 8, 1.0).unwrap();
+    assert!(c.dense_fallbacks <= 1, "{} fallbacks", c.dense_fallbacks);
+    assert!(c.branches.iter().all(|b| b.frequency_hz[0] > 100.0));
+    assert!(c.critical_speeds.iter().all(|k| k.speed_rpm > 1.0));
+}

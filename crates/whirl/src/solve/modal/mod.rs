@@ -456,7 +456,21 @@ impl<'a> ModalSolver<'a> {
         let cr = project(&sys.c);
         let gr = project(&sys.g);
         let k2r = project(&sys.k2);
-        self.rigid_floor = rigid_body_floor(&basis_lambda);
+        // A dense basis leaves rigid-body modes at the round-off of its
+        // largest ω² (eps·ω²_max: above the 1e-6 floor for the aero engine's
+        // four), so its floor comes from the Lanczos basis, which returns
+        // them as exact zeros, whenever that is not the whole space. Without
+        // it the engine's Campbell diagram started Newton from λ ≈ 2e-4i
+        // rigid-body noise at every speed, fell back to the dense solver
+        // each time, and took > 120 s (faer's Schur reordering on its
+        // clustered zeros), before this issue as after.
+        self.rigid_floor = if lanczos || nb >= n {
+            rigid_body_floor(&basis_lambda)
+        } else {
+            partial::undamped_modes(sys, nb)
+                .map(|(l, _)| rigid_body_floor(&l))
+                .unwrap_or_else(|_| rigid_body_floor(&basis_lambda))
+        };
         self.basis_lambda = basis_lambda;
         self.kr = kr;
         self.cr = cr;
@@ -681,7 +695,12 @@ impl<'a> ModalSolver<'a> {
         let mut r = if self.partial_basis {
             self.solve_arnoldi(speed)?
         } else {
-            modes_dense(self.sys, speed, self.n_modes)?
+            // the dense path's own rigid-body floor can miss rigid-body
+            // modes (see ensure_basis): drop them by this solver's floor
+            let mut r = modes_dense(self.sys, speed, self.n_modes + 8)?;
+            r.modes.retain(|m| m.eigenvalue.norm() > self.rigid_floor);
+            r.modes.truncate(self.n_modes);
+            r
         };
         r.used_dense_fallback = true;
         Ok(r)
