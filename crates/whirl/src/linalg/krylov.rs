@@ -216,7 +216,6 @@ impl<T: KrylovScalar> Basis<'_, T> {
         let w0 = self.bnorm(&w);
         // classical Gram–Schmidt, repeated once when the first pass lost
         // more than 1 − 1/√2 of the norm (the DGKS criterion)
-        let before = w0;
         for pass in 0..2 {
             for (i, c) in coef.iter_mut().enumerate() {
                 let d = Self::dot(self.bcol(i), &w);
@@ -227,7 +226,7 @@ impl<T: KrylovScalar> Basis<'_, T> {
             }
             if pass == 0 {
                 let after = self.bnorm(&w);
-                if after > std::f64::consts::FRAC_1_SQRT_2 * before {
+                if after > std::f64::consts::FRAC_1_SQRT_2 * w0 {
                     break;
                 }
             }
@@ -329,6 +328,7 @@ pub fn largest_eigenpairs<T: KrylovScalar>(
     let mut locked_values: Option<Vec<C64>> = None;
     let mut verifications = 0usize;
     let mut w = vec![T::zero(); n];
+    let mut nconv = 0usize;
     for restart in 0..=opts.max_restarts {
         // extend the decomposition to m columns
         let mut last_beta = T::zero();
@@ -405,13 +405,13 @@ pub fn largest_eigenpairs<T: KrylovScalar>(
             continue;
         }
         // thick restart: keep the wanted plus some converged extra
-        let nconv = order.iter().take_while(|&&i| ok(i)).count();
+        nconv = order.iter().take_while(|&&i| ok(i)).count();
         k = (want + nconv.min((m - want) / 2))
             .min(m - 2)
             .max(want.min(m - 2));
         restart_basis(&mut b, &y, &order[..k], width, last_beta);
     }
-    Err(KrylovError::NoConvergence { converged: 0 })
+    Err(KrylovError::NoConvergence { converged: nconv })
 }
 
 /// x = Σ_p V[p] y[p, i] for p < width.

@@ -136,13 +136,16 @@ pub fn rigid_body_floor(lam: &[f64]) -> f64 {
     // Jeffcott-in-a-ring example's 15.5 Hz modes sit 1e-14 below its
     // contact-stiff modes in ω², the paper 004 rig's 14.7 rad/s mode 1e-11
     // below its stiffest; neither is a rigid-body mode
-    let rigid = RIGID_BODY_OMEGA2;
-    if lam.first().is_none_or(|&l| l > rigid) {
+    if lam.first().is_none_or(|&l| l > RIGID_BODY_OMEGA2) {
         return 0.0;
     }
-    lam.iter()
-        .find(|&&l| l > rigid)
-        .map_or(f64::INFINITY, |&l| 1e-3 * l.sqrt())
+    first_flexible(lam).map_or(f64::INFINITY, |l| 1e-3 * l.sqrt())
+}
+
+/// The lowest ω² of `lam` (ascending) above [`RIGID_BODY_OMEGA2`]: the
+/// first flexible mode.
+pub(crate) fn first_flexible(lam: &[f64]) -> Option<f64> {
+    lam.iter().copied().find(|&l| l > RIGID_BODY_OMEGA2)
 }
 
 /// Reference modal analysis: dense first-order eigenproblem. Returns the

@@ -69,8 +69,8 @@ pub fn undamped_modes(sys: &System, nb: usize) -> Result<(Vec<f64>, Mat<f64>), S
     let pencil = Pencil::new(&[&sys.m, &ks], &[]);
     let mut lu = BandedLu::<f64>::new(&pencil.layout);
     pencil.fill(&mut lu, &[0.0, 1.0]);
-    let (sigma, first) = if lu.factor().is_ok() {
-        (0.0, None)
+    let (sigma, singular) = if lu.factor().is_ok() {
+        (0.0, false)
     } else {
         // rigid-body modes: any negative shift makes K − σM definite; take
         // one of the size of the stiffest DOF's ω² so it factors, find the
@@ -80,18 +80,14 @@ pub fn undamped_modes(sys: &System, nb: usize) -> Result<(Vec<f64>, Mat<f64>), S
             .filter(|r| r.is_finite() && *r > 0.0)
             .fold(0.0, f64::max)
             .max(1.0);
-        (-1e-6 * rho, Some(()))
+        (-1e-6 * rho, true)
     };
     let (mut lam, mut phi) = lanczos(sys, &pencil, &mut lu, sigma, nb)?;
     // rigid-body modes (ω² ≈ 0, whether K factored or not): their θ = 1/ω²
     // would dwarf the flexible modes' and leave those at the round-off of
     // the operator; redo close to, but below, zero
-    if first.is_some() || super::rigid_body_floor(&lam) > 0.0 {
-        let wf = lam
-            .iter()
-            .copied()
-            .find(|&l| l > super::RIGID_BODY_OMEGA2)
-            .unwrap_or(-sigma);
+    if singular || super::rigid_body_floor(&lam) > 0.0 {
+        let wf = super::first_flexible(&lam).unwrap_or(-sigma);
         let s2 = -0.01 * wf;
         (lam, phi) = lanczos(sys, &pencil, &mut lu, s2, nb)?;
         // ω² = σ + 1/θ cancels for the rigid-body modes: what is left of
@@ -162,11 +158,7 @@ impl ModalSolver<'_> {
         // the lowest flexible frequency below 0
         let mut sigma = 0.0;
         if floor > 0.0 || self.fill(C64::new(0.0, 0.0), speed).is_err() {
-            let wf = self
-                .basis_lambda
-                .iter()
-                .copied()
-                .find(|&l| l > super::RIGID_BODY_OMEGA2)
+            let wf = super::first_flexible(&self.basis_lambda)
                 .unwrap_or(1.0)
                 .sqrt();
             sigma = -0.1 * wf;
