@@ -48,7 +48,7 @@ fn ball_bearing_equilibrium(
     if model.ball_bearings.is_empty() {
         return Ok(None);
     }
-    let elements = whirl::solve::transient::setup::ball_bearing_elements(model, sys)?;
+    let elements = whirl::solve::problem::ball_bearing_elements(model, sys)?;
     let eq = whirl::solve::statics::static_equilibrium(sys, &elements)?;
     Ok(Some((elements, eq)))
 }

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 use whirl::model::Model;
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 use whirl::solve::transient::{Control, ProbeKind, RunStatus, TransientResult};
 use whirl_io::{json_number, num, write_json, Csv};
 use whirl_io::{write_parquet, ColumnRef};
@@ -75,7 +75,7 @@ pub fn simulate(path: &Path, out: &Path, outputs: Outputs, quiet: bool) -> Resul
     let model = Model::from_file(path)?;
     let sys = whirl::build_system(&model).map_err(crate::commands::placed(path))?;
     let mut run =
-        TransientRun::from_model(&model, &sys).map_err(|e| Model::place_error(path, e))?;
+        TransientProblem::from_model(&model, &sys).map_err(|e| Model::place_error(path, e))?;
     // Ctrl-C, SIGTERM and SIGHUP stop the run at its next step
     let cancel = crate::interrupt::flag();
     let (bar, cb) = progress(run.t_end());
@@ -220,7 +220,7 @@ fn figure_context(
             (0..model.ball_bearings.len()).find(|&i| &model.ball_bearing_name(i) == b)
         });
         if let Some((inner, outer)) =
-            whirl::solve::transient::setup::ball_bearing_dofs(model, sys, recorded.unwrap_or(0))
+            whirl::solve::problem::ball_bearing_dofs(model, sys, recorded.unwrap_or(0))
         {
             orbit = Some((inner[0], inner[1]));
             ring = outer.map(|o| (o[0], o[1]));
@@ -304,7 +304,7 @@ fn write_outputs(
     out: &Path,
     model: &Model,
     sys: &whirl::system::System,
-    run: &TransientRun,
+    run: &TransientProblem,
     r: &TransientResult,
     ctx: &crate::figures::TransientContext,
     hash: &str,

@@ -218,7 +218,7 @@ fn check_stays_within_its_memory_budget() {
             Err(e) => return Some(format!("build: {e}")),
         };
         if !m.ball_bearings.is_empty() {
-            let el = whirl::solve::transient::setup::ball_bearing_elements(&m, &sys).ok()?;
+            let el = whirl::solve::problem::ball_bearing_elements(&m, &sys).ok()?;
             let _ = whirl::solve::statics::static_equilibrium(&sys, &el);
         } else if m.gravity.is_some() {
             let _ = whirl::solve::statics::static_deflection(&sys);
@@ -272,7 +272,7 @@ fn simulate_set_up_stays_within_its_memory_budget() {
             Ok(s) => s,
             Err(e) => return Some(format!("build: {e}")),
         };
-        let mut run = match whirl::solve::transient::setup::TransientRun::from_model(&m, &sys) {
+        let mut run = match whirl::solve::problem::TransientProblem::from_model(&m, &sys) {
             Ok(r) => r,
             Err(e) => return Some(format!("set-up: {e}")),
         };
@@ -318,8 +318,7 @@ fn huge_step_counts_do_not_reserve_memory_up_front() {
         let (peak, note) = peak_of(&label, || {
             let m = whirl::model::Model::from_toml_str(&src, "huge.toml").ok()?;
             let sys = whirl::build_system(&m).ok()?;
-            let mut run =
-                whirl::solve::transient::setup::TransientRun::from_model(&m, &sys).ok()?;
+            let mut run = whirl::solve::problem::TransientProblem::from_model(&m, &sys).ok()?;
             run.set_control(whirl::solve::transient::Control {
                 cancel: Some(Arc::new(AtomicBool::new(true))),
                 progress: None,

@@ -294,7 +294,7 @@ fn simulate<'py>(py: Python<'py>, model: &Model) -> PyResult<Bound<'py, PyDict>>
     let c2 = cancel.clone();
     let r = interruptible(py, cancel.clone(), move || {
         let sys = whirl::build_system(&m)?;
-        let mut run = whirl::solve::transient::setup::TransientRun::from_model(&m, &sys)?;
+        let mut run = whirl::solve::problem::TransientProblem::from_model(&m, &sys)?;
         run.set_control(whirl::solve::transient::Control {
             cancel: Some(c2),
             progress: None,

@@ -63,7 +63,7 @@ fn benches(c: &mut Criterion) {
     });
     // issue 3 bar: linear Newmark, 1 s at dt = 1e-4, ≤ 20 ms
     g.bench_function("newmark_linear_1s_dt_1e-4", |b| {
-        use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+        use whirl::solve::transient::{newmark, NewmarkOptions};
         use whirl::solve::transient::{Loads, Probe};
         let loads = Loads::from_system(&sys);
         let probes = [Probe::displacement(&sys, sys.dofs.rotor_dof(0, 10, 0))];
@@ -75,7 +75,7 @@ fn benches(c: &mut Criterion) {
     g.bench_function("newmark_ring_1s_dt_1e-4", |b| {
         use whirl::forces::contact::Contact;
         use whirl::forces::ForceElement;
-        use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+        use whirl::solve::transient::{newmark, NewmarkOptions};
         use whirl::solve::transient::{Loads, Probe};
         let loads = Loads::from_system(&sys);
         let (dy, dz) = (sys.dofs.rotor_dof(0, 10, 0), sys.dofs.rotor_dof(0, 10, 1));

@@ -20,7 +20,7 @@ use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::time::Duration;
 use whirl::model::{Method, Model};
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 
 const W: f64 = 152.0;
 const REVS: f64 = 300.0;
@@ -189,7 +189,7 @@ fn model(file: &str, rk4: bool) -> Model {
 
 fn whirl_peak(m: &Model) -> f64 {
     let sys = whirl::build_system(m).expect("builds");
-    let mut run = TransientRun::from_model(m, &sys).expect("runs");
+    let mut run = TransientProblem::from_model(m, &sys).expect("runs");
     let r = run.run(&sys).expect("completes");
     let z = r
         .channels

@@ -31,7 +31,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
 use whirl::model::Model;
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 
 /// Simulated time per benchmark iteration, s.
 const T_END: f64 = 1.0;
@@ -48,7 +48,7 @@ fn model(file: &str) -> Model {
 /// Whirl's run: (accepted steps, events, final spin speed).
 fn whirl_run(m: &Model) -> (usize, usize, f64) {
     let sys = whirl::build_system(m).expect("builds");
-    let mut run = TransientRun::from_model(m, &sys).expect("runs");
+    let mut run = TransientProblem::from_model(m, &sys).expect("runs");
     let r = run.run(&sys).expect("completes");
     let w = r
         .channels

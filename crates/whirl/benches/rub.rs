@@ -13,7 +13,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
 use whirl::model::Model;
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 
 fn benches(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -26,7 +26,7 @@ fn benches(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(8));
     g.bench_function("case3_3.567s_dt_2e-5", |b| {
         b.iter(|| {
-            let mut run = TransientRun::from_model(&model, black_box(&sys)).unwrap();
+            let mut run = TransientProblem::from_model(&model, black_box(&sys)).unwrap();
             run.run(&sys).unwrap()
         })
     });

@@ -37,6 +37,7 @@
 //! let modes = whirl::solve::modal::modes(&system, 0.0, 4).unwrap();
 //! assert!(modes.modes[0].natural_frequency_hz > 10.0);
 //! ```
+#![warn(missing_docs)]
 
 pub mod elements;
 pub mod error;
@@ -72,7 +73,7 @@ pub fn build_linear_system(
     if model.ball_bearings.is_empty() {
         return Ok((sys, None));
     }
-    let balls = solve::transient::setup::ball_bearing_elements(model, &sys)?;
+    let balls = solve::problem::ball_bearing_elements(model, &sys)?;
     let (lin, eq) = solve::statics::linearized(&sys, &balls)?;
     Ok((lin, Some(eq)))
 }

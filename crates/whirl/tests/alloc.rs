@@ -9,7 +9,7 @@ use std::cell::Cell;
 use whirl::forces::contact::Contact;
 use whirl::forces::ForceElement;
 use whirl::model::Model;
-use whirl::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
+use whirl::solve::transient::{newmark, NewmarkOptions, Scheme};
 use whirl::solve::transient::{Loads, Probe};
 use whirl::system::speed::SpeedProfile;
 
@@ -75,7 +75,7 @@ fn newmark_steps_do_not_allocate() {
             let mut opts =
                 NewmarkOptions::new(1e-4, steps as f64 * 1e-4, whirl::rpm_to_rad_s(1680.0));
             if run_up {
-                opts.speed = ramp.clone();
+                opts.run.speed = ramp.clone();
                 opts.scheme = Scheme::Hht { alpha: -0.1 };
             }
             count(|| {
@@ -108,7 +108,7 @@ fn newmark_steps_with_a_drive_do_not_allocate() {
         (s.rtol, s.atol, s.output_dt) = (None, None, None);
         s.dt = Some(1e-5);
         s.t_end = steps * 1e-5;
-        let mut run = whirl::solve::transient::setup::TransientRun::from_model(&m, &sys).unwrap();
+        let mut run = whirl::solve::problem::TransientProblem::from_model(&m, &sys).unwrap();
         *c = count(|| {
             let r = run.run(&sys).unwrap();
             assert_eq!(r.status, whirl::solve::transient::RunStatus::Completed);

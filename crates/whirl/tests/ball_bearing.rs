@@ -37,7 +37,7 @@ y = -9.81
 "#;
     let m = whirl::model::Model::from_toml_str(src, "test.toml").unwrap();
     let sys = whirl::build_system(&m).unwrap();
-    let balls = whirl::solve::transient::setup::ball_bearing_elements(&m, &sys).unwrap();
+    let balls = whirl::solve::problem::ball_bearing_elements(&m, &sys).unwrap();
     let eq = whirl::solve::statics::static_equilibrium(&sys, &balls).unwrap();
     let (cb, r0, w) = (12.4e9, 10e-6, 10.0 * 9.81);
     // ball j at 2π j/13 from +y (cage angle 0 at rest)
@@ -102,7 +102,7 @@ fn engine_assembly_keeps_a_narrow_band() {
     let m =
         whirl::model::Model::from_file(&common::example("aero_engine/clearance_30.toml")).unwrap();
     let sys = whirl::build_system(&m).unwrap();
-    let balls = whirl::solve::transient::setup::ball_bearing_elements(&m, &sys).unwrap();
+    let balls = whirl::solve::problem::ball_bearing_elements(&m, &sys).unwrap();
     let n = sys.n();
     let mut pattern: Vec<(usize, usize)> = sys
         .m
@@ -143,7 +143,7 @@ fn engine_ball_sets_take_the_hertz_tangent_of_their_static_load() {
     let m =
         whirl::model::Model::from_file(&common::example("aero_engine/clearance_0.toml")).unwrap();
     let sys = whirl::build_system(&m).unwrap();
-    let balls = whirl::solve::transient::setup::ball_bearing_elements(&m, &sys).unwrap();
+    let balls = whirl::solve::problem::ball_bearing_elements(&m, &sys).unwrap();
     let eq = whirl::solve::statics::static_equilibrium(&sys, &balls).unwrap();
     let x = &eq.statics.displacement;
     for (i, b) in balls.iter().enumerate() {

@@ -59,11 +59,11 @@ fn contact_statistics_are_per_step_whatever_is_recorded() {
     // steps, not from the recorded samples: recording every 7th step gives
     // identical statistics
     use whirl::model::Model;
-    use whirl::solve::transient::setup::TransientRun;
+    use whirl::solve::problem::TransientProblem;
     let mut model = Model::from_file(&crate::common::example("rub_forms/case1.toml")).unwrap();
     let sys = whirl::build_system(&model).unwrap();
     let stats = |m: &Model| {
-        let mut run = TransientRun::from_model(m, &sys).unwrap();
+        let mut run = TransientProblem::from_model(m, &sys).unwrap();
         run.run(&sys).unwrap().contact_stats
     };
     let every = stats(&model);
@@ -82,12 +82,12 @@ fn rub_classification_of_paper001_cases() {
     // impulse at 61.5 revolutions) then none, the four-point case 7 partial
     use whirl::model::Model;
     use whirl::signal::{classify_rub, RubForm};
-    use whirl::solve::transient::setup::TransientRun;
+    use whirl::solve::problem::TransientProblem;
     let rev = 60.0 / 1682.3;
     let run = |name: &str, contact: &str| {
         let model = Model::from_file(&crate::common::example(name)).unwrap();
         let sys = whirl::build_system(&model).unwrap();
-        let r = TransientRun::from_model(&model, &sys)
+        let r = TransientProblem::from_model(&model, &sys)
             .unwrap()
             .run(&sys)
             .unwrap();
@@ -127,7 +127,7 @@ fn rub_classification_of_paper001_cases() {
 /// 10 s the injected work is +75.7 J (docs/validation.md).
 #[test]
 fn a_contact_that_injects_energy_is_flagged() {
-    use whirl::solve::transient::setup::TransientRun;
+    use whirl::solve::problem::TransientProblem;
     use whirl::solve::transient::warnings::run_warnings;
     for (file, injects) in [
         ("backup_bearing/dry_paper_law.toml", true),
@@ -136,7 +136,7 @@ fn a_contact_that_injects_energy_is_flagged() {
         let mut m = whirl::model::Model::from_file(&crate::common::example(file)).unwrap();
         m.solver.as_mut().unwrap().t_end = 1.0;
         let sys = whirl::build_system(&m).unwrap();
-        let r = TransientRun::from_model(&m, &sys)
+        let r = TransientProblem::from_model(&m, &sys)
             .unwrap()
             .run(&sys)
             .unwrap();
@@ -171,7 +171,7 @@ fn a_contact_that_injects_energy_is_flagged() {
 fn issue22_8_longest_contact_counts_from_the_located_events() {
     use whirl::forces::contact::{Contact, Friction, Geometry, NormalLaw};
     use whirl::forces::ForceElement;
-    use whirl::solve::transient::dopri::{dopri5, DopriOptions};
+    use whirl::solve::transient::{dopri5, DopriOptions};
     use whirl::solve::transient::{Loads, Probe, RunStatus};
     let toml = "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n\
         [[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n\

@@ -8,7 +8,7 @@
 
 use crate::common::example;
 use whirl::model::{Method, Model};
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 use whirl::solve::transient::{RunStatus, TransientResult};
 
 /// (M, k, c, m e, T₀) of examples/drive/sommerfeld.toml.
@@ -47,7 +47,7 @@ fn stable_roots(w0: f64) -> Vec<f64> {
 
 fn run(m: &Model) -> TransientResult {
     let sys = whirl::build_system(m).unwrap();
-    let mut run = TransientRun::from_model(m, &sys).unwrap();
+    let mut run = TransientProblem::from_model(m, &sys).unwrap();
     let r = run.run(&sys).unwrap();
     assert_eq!(r.status, RunStatus::Completed, "{:?}", r.diagnosis);
     r
@@ -364,7 +364,7 @@ fn a_rigid_contact_with_a_drive_on_an_implicit_method_is_an_input_error() {
         );
     let m = Model::from_toml_str(&src, "rigid.toml").unwrap_or_else(|e| panic!("{e}"));
     let sys = whirl::build_system(&m).unwrap();
-    let e = TransientRun::from_model(&m, &sys).unwrap_err();
+    let e = TransientProblem::from_model(&m, &sys).unwrap_err();
     assert_eq!(e.field, "contact[0].law", "{e}");
 }
 
@@ -387,11 +387,11 @@ clearance = 3e-3
     let src = format!("{RUB}{bearing}");
     let m = Model::from_toml_str(&src, "balls.toml").unwrap_or_else(|e| panic!("{e}"));
     let sys = whirl::build_system(&m).unwrap();
-    let e = TransientRun::from_model(&m, &sys).unwrap_err();
+    let e = TransientProblem::from_model(&m, &sys).unwrap_err();
     assert_eq!(e.field, "ball_bearing[0]", "{e}");
     let explicit = src.replace("method = \"newmark\"", "method = \"rk4\"");
     let m = Model::from_toml_str(&explicit, "balls.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert!(TransientRun::from_model(&m, &sys).is_ok());
+    assert!(TransientProblem::from_model(&m, &sys).is_ok());
 }
 
 /// `start = "steady"` with a `[drive]` (issue 22, item 7): the run starts
@@ -410,7 +410,7 @@ fn steady_start_with_a_drive_is_the_unbalance_response_at_the_initial_speed() {
     s.start = whirl::model::StartState::Steady;
     s.t_end = 1e-3;
     let sys = whirl::build_system(&m).unwrap();
-    let run = TransientRun::from_model(&m, &sys).unwrap();
+    let run = TransientProblem::from_model(&m, &sys).unwrap();
     let (u0, v0) = run
         .initial
         .as_ref()

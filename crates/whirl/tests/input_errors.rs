@@ -7,7 +7,7 @@
 
 use crate::common::example;
 use whirl::model::Model;
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 
 /// The shipped example `name` with the first line starting with `key =`
 /// replaced by `key = value`.
@@ -151,10 +151,10 @@ fn runs_too_long_or_records_too_large_are_refused_before_they_start() {
     let src = mutated("two_disk_rotor.toml", "dt", "1e-9");
     let m = Model::from_toml_str(&src, "two_disk_rotor.toml").unwrap();
     let sys = whirl::build_system(&m).unwrap();
-    let e = TransientRun::from_model(&m, &sys).unwrap_err();
+    let e = TransientProblem::from_model(&m, &sys).unwrap_err();
     assert_eq!(e.field, "solver.record_every", "{e}");
     assert!(e.reason.contains("GiB"), "{e}");
     let mut m = m;
     m.solver.as_mut().unwrap().record_every = Some(100_000);
-    TransientRun::from_model(&m, &sys).unwrap();
+    TransientProblem::from_model(&m, &sys).unwrap();
 }

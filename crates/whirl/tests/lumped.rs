@@ -171,7 +171,7 @@ mod spin_softening {
     use crate::common::system_from_str;
     use num_complex::Complex64 as C;
     use whirl::model::Model;
-    use whirl::solve::transient::setup::TransientRun;
+    use whirl::solve::problem::TransientProblem;
 
     const M: f64 = 2.0;
     const K: f64 = 8.0e4;
@@ -278,7 +278,7 @@ magnitude = {ME}
             ));
             let m = Model::from_toml_str(&src, "t.toml").unwrap();
             let sys = whirl::build_system(&m).unwrap();
-            let mut run = TransientRun::from_model(&m, &sys).unwrap();
+            let mut run = TransientProblem::from_model(&m, &sys).unwrap();
             let r = run.run(&sys).unwrap();
             let (y, z) = (&r.channels[0].1, &r.channels[1].1);
             let amp = y
@@ -301,7 +301,7 @@ magnitude = {ME}
             ));
             let m = Model::from_toml_str(&src, "t.toml").unwrap();
             let sys = whirl::build_system(&m).unwrap();
-            let mut run = TransientRun::from_model(&m, &sys).unwrap();
+            let mut run = TransientProblem::from_model(&m, &sys).unwrap();
             let r = run.run(&sys).unwrap();
             let e = r.energy;
             assert!(
@@ -319,14 +319,14 @@ magnitude = {ME}
 /// bit, the tail from T of the run recorded from 0.
 #[test]
 fn dopri_window_from_record_from_is_the_tail_of_the_full_record() {
-    use whirl::solve::transient::setup::TransientRun;
+    use whirl::solve::problem::TransientProblem;
     let run = |from: f64| {
         let mut m = Model::from_file(&example("rotor_casing_nes/looseness.toml")).unwrap();
         m.speed.as_mut().unwrap().rad_s = Some(152.0);
         let s = m.solver.as_mut().unwrap();
         (s.t_end, s.output_dt, s.record_from) = (0.5, Some(1e-3), from);
         let sys = whirl::build_system(&m).unwrap();
-        TransientRun::from_model(&m, &sys)
+        TransientProblem::from_model(&m, &sys)
             .unwrap()
             .run(&sys)
             .unwrap()

@@ -13,6 +13,7 @@ mod lumped;
 mod modal_fast_path;
 mod newton_line_search;
 mod partial_eigen;
+mod stepping;
 mod timoshenko;
 mod transient;
 mod two_disk;

@@ -15,7 +15,7 @@
 use crate::common::example;
 use whirl::model::{Method, Model};
 use whirl::signal::orbit::angular_momentum;
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
 use whirl::solve::transient::{RunStatus, TransientResult};
 
 /// The example `file` as it is (Newmark, dt = 20 µs, samples every 1e-4 s)
@@ -32,7 +32,7 @@ fn run(file: &str, method: Method) -> TransientResult {
         s.output_dt = Some(1e-4);
     }
     let sys = whirl::build_system(&m).unwrap();
-    let r = TransientRun::from_model(&m, &sys)
+    let r = TransientProblem::from_model(&m, &sys)
         .unwrap()
         .run(&sys)
         .unwrap();
@@ -125,7 +125,7 @@ fn condensed_newton_with_steep_tanh_friction_completes_at_the_closed_form_creep(
     use std::f64::consts::PI;
     use whirl::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
     use whirl::forces::ForceElement;
-    use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
+    use whirl::solve::transient::{newmark, NewmarkOptions};
     use whirl::solve::transient::{Loads, Probe};
     let toml = "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n\
         [[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n\

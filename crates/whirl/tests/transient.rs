@@ -9,8 +9,8 @@ use std::sync::Arc;
 use whirl::forces::contact::Contact;
 use whirl::forces::ForceElement;
 use whirl::model::Model;
-use whirl::solve::transient::newmark::{newmark, NewmarkOptions};
-use whirl::solve::transient::rk4::{rk4, Rk4Options};
+use whirl::solve::transient::{newmark, NewmarkOptions};
+use whirl::solve::transient::{rk4, Rk4Options};
 use whirl::solve::transient::{Control, Loads, Probe, RunStatus};
 
 #[test]
@@ -156,7 +156,7 @@ fn a_cancelled_run_stops_as_interrupted() {
     let sys = two_disk();
     let flag = Arc::new(AtomicBool::new(true));
     let mut opts = NewmarkOptions::new(1e-4, 1.0, 300.0);
-    opts.control = Control {
+    opts.run.control = Control {
         cancel: Some(flag),
         progress: None,
     };
@@ -183,8 +183,7 @@ fn steady_start_begins_on_the_unbalance_orbit() {
     model.solver.as_mut().unwrap().t_end = 60.0 / 1682.3; // one revolution
     let mut peak_from = |start| {
         model.solver.as_mut().unwrap().start = start;
-        let mut run =
-            whirl::solve::transient::setup::TransientRun::from_model(&model, &sys).unwrap();
+        let mut run = whirl::solve::problem::TransientProblem::from_model(&model, &sys).unwrap();
         let r = run.run(&sys).unwrap();
         let ch = &r
             .channels
@@ -212,7 +211,7 @@ fn issue22_16_a_stop_by_the_displacement_limit_names_the_limit_and_its_field() {
     let dy = sys.dofs.rotor_dof(0, 10, 0);
     let run = |limit: f64| {
         let mut opts = NewmarkOptions::new(1e-4, 2e-3, 0.0);
-        opts.displacement_limit = limit;
+        opts.run.displacement_limit = limit;
         // released from a 2-unit deflection: a nondimensional model's scale
         let (mut u0, v0) = (vec![0.0; sys.n()], vec![0.0; sys.n()]);
         u0[dy] = 2.0;
@@ -254,7 +253,7 @@ fn issue22_16_a_stop_by_the_displacement_limit_names_the_limit_and_its_field() {
 #[test]
 fn issue22_11_rk4_advice_on_a_stiff_blade_rub_is_a_step_that_works() {
     use whirl::model::Method;
-    use whirl::solve::transient::setup::TransientRun;
+    use whirl::solve::problem::TransientProblem;
     let run = |dt: f64| {
         let mut m = Model::from_file(&example("rotor_casing_nes/rub.toml")).unwrap();
         let c = m
@@ -269,7 +268,7 @@ fn issue22_11_rk4_advice_on_a_stiff_blade_rub_is_a_step_that_works() {
         s.dt = Some(dt);
         s.t_end = 2.0;
         let sys = whirl::build_system(&m).unwrap();
-        TransientRun::from_model(&m, &sys)
+        TransientProblem::from_model(&m, &sys)
             .unwrap()
             .run(&sys)
             .unwrap()

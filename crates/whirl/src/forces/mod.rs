@@ -133,8 +133,23 @@ impl ElementOutput<'_> {
     }
 }
 
+/// A boxed copy of a force element — its parameters and its history (a
+/// contact's regime, a stick anchor, multipliers): what a saved transient
+/// state keeps of the elements (`solve::transient::Snapshot`). Every
+/// `Clone` element has it.
+pub trait CloneElement {
+    /// A boxed copy of the element.
+    fn clone_element(&self) -> Box<dyn ForceElement>;
+}
+
+impl<T: ForceElement + Clone + 'static> CloneElement for T {
+    fn clone_element(&self) -> Box<dyn ForceElement> {
+        Box::new(self.clone())
+    }
+}
+
 /// A nonlinear force element.
-pub trait ForceElement: std::fmt::Debug + Send + Sync {
+pub trait ForceElement: std::fmt::Debug + Send + Sync + CloneElement {
     /// Name for outputs and diagnostics.
     fn name(&self) -> &str;
     /// Global DOFs the element acts on (its local order).

@@ -1,6 +1,6 @@
 //! `[[contact]]`: rotor–stator contact of transient runs (plain data;
 //! validated in `validate.rs`, built into a force element by
-//! `solve::transient::setup`). Flat fields, so that sweeps can address
+//! `solve::problem`). Flat fields, so that sweeps can address
 //! them as `contact[0].stiffness`.
 
 use serde::{Deserialize, Serialize};

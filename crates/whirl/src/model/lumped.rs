@@ -1,6 +1,6 @@
 //! Lumped and assumed-mode parts of a model (plain data; validated in
 //! `validate.rs`, assembled in `system::assemble`, built into force elements
-//! by `solve::transient::setup`):
+//! by `solve::problem`):
 //!
 //! - `[[dof]]`: a named scalar DOF (a pedestal's vertical motion, a modal
 //!   coordinate) with its own mass and an optional spring/damper to ground;

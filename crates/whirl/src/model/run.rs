@@ -1,7 +1,7 @@
 //! Model-file sections of a transient run: `[speed]`, `[solver]`,
 //! `[[excitation]]`, `[[probe]]`, `[[initial]]` (and the sudden-change
 //! fields of `[[unbalance]]`). Plain data; validated in `validate.rs`,
-//! turned into solver inputs by `solve::transient::setup`.
+//! turned into solver inputs by `solve::problem`.
 
 use serde::{Deserialize, Serialize};
 

@@ -4,6 +4,7 @@ pub mod campbell;
 pub mod damping;
 pub mod modal;
 pub(crate) mod newton;
+pub mod problem;
 pub mod statics;
 pub mod transient;
 pub mod unbalance;

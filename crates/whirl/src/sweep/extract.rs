@@ -26,7 +26,7 @@ use crate::signal::{
     amplitude_spectrum, angular_momentum, classify_rub, detect_period, find_peaks, label_peaks,
     max_radius, poincare_by_angle, Interpolation, Periodicity, RubForm, Window,
 };
-use crate::solve::transient::setup::speed_profile;
+use crate::solve::problem::speed_profile;
 use crate::solve::transient::{Probe, ProbeKind, TransientResult};
 use crate::system::System;
 
@@ -82,7 +82,7 @@ fn measured(p: &Probe) -> bool {
 
 impl Schema {
     /// The schema of runs of `model` recording `probes` (the run's own,
-    /// from `TransientRun::from_model`).
+    /// from `TransientProblem::from_model`).
     pub fn new(model: &Model, sys: &System, probes: &[Probe]) -> Schema {
         let mut numbers = Vec::new();
         for p in probes.iter().filter(|p| measured(p)) {

@@ -12,7 +12,7 @@ pub mod extract;
 pub mod path;
 
 use crate::model::Model;
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::TransientProblem;
 use crate::solve::transient::RunStatus;
 use crate::InputError;
 pub use extract::{Extracted, Schema};
@@ -351,7 +351,7 @@ pub fn run_case(
         Ok(s) => s,
         Err(e) => return (fail("failed", e.to_string()), None),
     };
-    let mut run = match TransientRun::from_model(&model, &sys) {
+    let mut run = match TransientProblem::from_model(&model, &sys) {
         Ok(r) => r,
         Err(e) => return (fail("failed", e.to_string()), None),
     };
@@ -402,7 +402,7 @@ pub fn run_case(
 /// The schema of a sweep over `base` (from the base model's run set-up).
 pub fn schema(base: &Model) -> Result<Schema, crate::SolveError> {
     let sys = crate::build_system(base)?;
-    let run = TransientRun::from_model(base, &sys)?;
+    let run = TransientProblem::from_model(base, &sys)?;
     Ok(Schema::new(base, &sys, &run.probes))
 }
 

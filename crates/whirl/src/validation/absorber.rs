@@ -11,7 +11,7 @@
 
 use super::{Case, Criterion, Row};
 use crate::model::Model;
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::TransientProblem;
 
 pub(super) fn cases() -> Vec<Case> {
     vec![
@@ -93,7 +93,7 @@ quantity = "angle"
 
 fn run(m: &Model) -> Result<crate::solve::transient::TransientResult, String> {
     let sys = crate::build_system(m).map_err(|e| e.to_string())?;
-    let mut run = TransientRun::from_model(m, &sys).map_err(|e| e.to_string())?;
+    let mut run = TransientProblem::from_model(m, &sys).map_err(|e| e.to_string())?;
     let r = run.run(&sys).map_err(|e| e.to_string())?;
     super::transient::completed(r, "absorber")
 }

@@ -9,8 +9,8 @@ use super::transient::{body_model, completed};
 use super::{system_from_str, Case, Criterion, Row};
 use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
 use crate::forces::ForceElement;
-use crate::solve::transient::dopri::{dopri5, DopriOptions};
-use crate::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
+use crate::solve::transient::{dopri5, DopriOptions};
+use crate::solve::transient::{newmark, NewmarkOptions, Scheme};
 use crate::solve::transient::{Loads, Probe, ProbeKind, TransientResult};
 
 pub(super) fn cases() -> Vec<Case> {
@@ -455,7 +455,7 @@ pub fn jeffcott_rub(
     let t_end = 40.0 / (zeta * wn);
     let period = 2.0 * PI / w;
     let mut opts = NewmarkOptions::new(period / 400.0, t_end, w);
-    opts.record_from = t_end - 5.0 * period;
+    opts.run.record_from = t_end - 5.0 * period;
     if rigid {
         opts.scheme = Scheme::GeneralizedAlpha { rho_inf: 0.0 };
     }

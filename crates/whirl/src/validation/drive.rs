@@ -5,7 +5,7 @@
 
 use super::{Case, Criterion, Row};
 use crate::model::Model;
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::TransientProblem;
 
 pub(super) fn cases() -> Vec<Case> {
     vec![Case {
@@ -72,7 +72,7 @@ fn sommerfeld() -> Result<Vec<Row>, String> {
             s.output_dt = Some(1e-2);
         }
         let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
-        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let r =
             super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, "sommerfeld")?;
         let speed = &r
@@ -131,7 +131,7 @@ fn sommerfeld() -> Result<Vec<Row>, String> {
             s.dt = Some(5e-4);
             s.record_every = Some(20);
         }
-        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let rn = super::transient::completed(
             run.run(&sys).map_err(|e| e.to_string())?,
             "sommerfeld newmark",
@@ -252,7 +252,7 @@ fn spin_stick() -> Result<Vec<Row>, String> {
     const CASE: &str = "spin_stick";
     let m: Model = super::example_model("drive", "spin_stick.toml")?;
     let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
-    let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+    let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
     let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, "spin_stick")?;
     let form = StickForm::new();
     let expected = form.transitions();

@@ -534,7 +534,7 @@ fn rub_case() -> Result<Vec<Row>, String> {
     const CASE: &str = "paper000_rub";
     let run = |m: &Model| -> Result<crate::solve::transient::TransientResult, String> {
         let sys = crate::build_system(m).map_err(|e| e.to_string())?;
-        let mut r = crate::solve::transient::setup::TransientRun::from_model(m, &sys)
+        let mut r = crate::solve::problem::TransientProblem::from_model(m, &sys)
             .map_err(|e| e.to_string())?;
         super::transient::completed(r.run(&sys).map_err(|e| e.to_string())?, "vertical rotor")
     };

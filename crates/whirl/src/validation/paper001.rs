@@ -9,7 +9,7 @@ use crate::signal::{
     amplitude_spectrum, detect_period, line_amplitude, poincare_samples, spread, Interpolation,
     Periodicity, Window,
 };
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::TransientProblem;
 use crate::solve::transient::TransientResult;
 use crate::system::System;
 
@@ -49,7 +49,7 @@ fn example_model(name: &str) -> Result<Model, String> {
 fn run_example(name: &str) -> Result<(crate::system::System, TransientResult), String> {
     let model = example_model(name)?;
     let sys = crate::build_system(&model).map_err(|e| e.to_string())?;
-    let mut run = TransientRun::from_model(&model, &sys).map_err(|e| e.to_string())?;
+    let mut run = TransientProblem::from_model(&model, &sys).map_err(|e| e.to_string())?;
     let r = run.run(&sys).map_err(|e| e.to_string())?;
     let r = super::transient::completed(r, name)?;
     Ok((sys, r))
@@ -115,7 +115,7 @@ fn case3_steps() -> Result<Vec<Row>, String> {
             s.dt = Some(dt);
             s.record_every = Some(1);
         }
-        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let r = run.run(&sys).map_err(|e| e.to_string())?;
         let r = super::transient::completed(r, file)?;
         contact_stats(&r, "rub.normal_force")
@@ -313,7 +313,7 @@ fn fixed_point_speed(model: &Model, sys: &System, w: f64, dt: f64) -> Result<Fix
             ..ProbeSpec::default()
         },
     ];
-    let mut run = TransientRun::from_model(&m, sys).map_err(|e| e.to_string())?;
+    let mut run = TransientProblem::from_model(&m, sys).map_err(|e| e.to_string())?;
     let r = run.run(sys).map_err(|e| e.to_string())?;
     let r = super::transient::completed(r, "fixed_point.toml")?;
     let z = channel(&r, &sys.dofs.label(z_dof))?;

@@ -19,7 +19,7 @@
 
 use super::{Case, Criterion, Row};
 use crate::model::Model;
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::TransientProblem;
 use crate::sweep::{self, Param, Revolutions, Sweep};
 
 pub(super) fn cases() -> Vec<Case> {
@@ -277,7 +277,7 @@ fn blade_contact_by(file: &str, w: f64, rk4: Option<usize>) -> Result<Contact, S
         })
         .collect();
     let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
-    let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+    let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
     let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
     let stats = r.contact_stats.first().ok_or("no contact statistics")?;
     let (force, angle) = (&r.channels[0].1, &r.channels[1].1);
@@ -467,7 +467,7 @@ fn energy() -> Result<Vec<Row>, String> {
         let s = m.solver.as_mut().ok_or("no [solver]")?;
         s.t_end = 300.0 * std::f64::consts::TAU / w;
         let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
-        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
         rows.push(Row::new(
             CASE,

@@ -6,7 +6,7 @@
 //! 5000–40000 rpm at three clearances against the paper's trends.
 
 use super::{Case, Criterion, Row};
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::TransientProblem;
 use crate::sweep::{Mode, Param, Sweep};
 
 pub(super) fn cases() -> Vec<Case> {
@@ -32,7 +32,7 @@ fn varying_compliance() -> Result<Vec<Row>, String> {
     ] {
         let m = super::example_model("ball_bearing", file)?;
         let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
-        let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
+        let mut run = TransientProblem::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
         let f_shaft = m
             .speed

@@ -9,9 +9,9 @@ use super::{system_from_str, two_disk_rotor, Case, Criterion, Row};
 use crate::forces::contact::Contact;
 use crate::forces::ForceElement;
 use crate::linalg::C64;
-use crate::solve::transient::dopri::{dopri5, DopriOptions};
-use crate::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
-use crate::solve::transient::rk4::{rk4, Rk4Options};
+use crate::solve::transient::{dopri5, DopriOptions};
+use crate::solve::transient::{newmark, NewmarkOptions, Scheme};
+use crate::solve::transient::{rk4, Rk4Options};
 use crate::solve::transient::{Loads, Probe, RunStatus, TransientResult};
 use crate::solve::unbalance::unbalance_response;
 use crate::system::excitation::{HalfSine, UnbalanceForce};
@@ -144,7 +144,7 @@ fn settle() -> Result<Vec<Row>, String> {
         ("HHT α = −0.05", Scheme::Hht { alpha: -0.05 }),
     ] {
         let mut opts = NewmarkOptions::new(1e-4, 1.6, w);
-        opts.record_from = 1.4;
+        opts.run.record_from = 1.4;
         opts.scheme = scheme;
         let r = linear_run(&sys, &opts, &probes, CASE)?;
         if scheme == Scheme::Newmark {
@@ -208,7 +208,7 @@ fn energy_conservation() -> Result<Vec<Row>, String> {
     // first period ≈ 1/27.9 s; 1000 periods at 40 steps per period
     let t1 = 1.0 / 27.87;
     let mut opts = NewmarkOptions::new(t1 / 40.0, 1000.0 * t1, rpm_to_rad_s(3000.0));
-    opts.record_every = 1000;
+    opts.run.record_every = 1000;
     let r = newmark(
         &sys,
         &opts,
@@ -324,7 +324,7 @@ fn convergence_orders() -> Result<Vec<Row>, String> {
     let mut opts = DopriOptions::new(t_end, 0.0);
     opts.rtol = 1e-8;
     opts.atol = 1e-14;
-    opts.output_dt = Some(1e-3);
+    opts.run.output_dt = Some(1e-3);
     let r = dopri5(&sys, &opts, &Loads::default(), &mut [], &probes, init)
         .map_err(|e| e.to_string())?;
     let r = completed(r, CASE)?;
@@ -621,7 +621,7 @@ fn run_up() -> Result<Vec<Row>, String> {
         let t1 = t0 + 1200.0 / alpha;
         let speed = SpeedProfile::Ramp { t0, t1, w0, w1 };
         let mut opts = NewmarkOptions::new(2e-4, t1, speed.clone());
-        opts.record_from = t0;
+        opts.run.record_from = t0;
         let probes = [Probe::displacement(&sys, dy), Probe::displacement(&sys, dz)];
         let r = linear_run(&sys, &opts, &probes, CASE)?;
         let (mut t_pk, mut a_pk) = (0.0, 0.0);

@@ -1,185 +1,270 @@
 //! Time integration of the assembled system with nonlinear force elements.
 //!
-//! Three integrators share the probes, loads, run control and result type
-//! defined here: the implicit generalized-α family ([`newmark`]: average
+//! The methods — the implicit generalized-α family ([`newmark`]: average
 //! acceleration Newmark, HHT-α, Chung–Hulbert generalized-α) with Newton on
-//! the condensed nonlinear DOFs; classic fixed-step RK4 ([`rk4`]); adaptive
-//! Dormand–Prince 5(4) with event location and dense output ([`dopri`]).
-//! All take an imposed [`SpeedProfile`] (constant, ramp, table). A run that
-//! diverges or is interrupted returns what it computed so far with a
-//! [`RunStatus`] and a diagnosis instead of an error.
+//! the condensed nonlinear DOFs, its variant with a non-ideal drive
+//! ([`newmark_drive`]), and one explicit engine ([`explicit`]) with the
+//! classic RK4 and the adaptive Dormand–Prince 5(4) tableaux — implement
+//! [`Stepper`]; one driver loop ([`driver`]) records, locates events,
+//! diagnoses and interrupts for all of them. A problem comes from
+//! [`crate::solve::problem`]; [`Simulation`] steps it, [`TransientProblem::run`]
+//! runs it to the end. A run that diverges or is interrupted returns what
+//! it computed so far with a [`RunStatus`] and a diagnosis instead of an
+//! error.
+//!
+//! ```
+//! use whirl::solve::problem::TransientProblem;
+//! use whirl::solve::transient::Simulation;
+//! // a 1-DOF oscillator at 1 Hz, released from 1 mm
+//! let src = r#"
+//! [[body]]
+//! name = "m"
+//! mass = 1.0
+//! ky = 39.47841760435743
+//! kz = 39.47841760435743
+//! [solver]
+//! method = "newmark"
+//! dt = 1e-3
+//! t_end = 2.0
+//! [[initial]]
+//! body = "m"
+//! direction = "y"
+//! displacement = 1e-3
+//! "#;
+//! let model = whirl::model::Model::from_toml_str(src, "osc.toml").unwrap();
+//! let sys = whirl::build_system(&model).unwrap();
+//! let mut problem = TransientProblem::from_model(&model, &sys).unwrap();
+//! let mut sim = Simulation::new(&sys, &mut problem).unwrap();
+//! sim.advance_to(1.0).unwrap(); // one period
+//! let (t, u, _, _) = sim.state();
+//! assert!((t - 1.0).abs() < 1e-12);
+//! // after one period the mass is back near its start (Newmark's period
+//! // error at 1000 steps a period is (πh/T)²/12 ≈ 8e-7 of a cycle)
+//! assert!((u[0] - 1e-3).abs() < 1e-8);
+//! let saved = sim.save();
+//! sim.advance_to(2.0).unwrap();
+//! let end = sim.state().1;
+//! sim.restore(&saved).unwrap();
+//! sim.advance_to(2.0).unwrap();
+//! assert_eq!(sim.state().1, end); // the same state, bit for bit
+//! ```
 
-pub mod dopri;
+mod diagnose;
+pub mod driver;
+pub mod explicit;
 mod impact;
 pub mod newmark;
 mod newmark_drive;
-pub mod rk4;
-pub mod setup;
+mod record;
+pub mod stepper;
 pub mod warnings;
-pub use setup::contact_rotor_dofs;
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+pub use crate::solve::problem::{
+    contact_rotor_dofs, Control, DopriOptions, Loads, NewmarkOptions, Probe, ProbeKind, Rk4Options,
+    RunSettings, Scheme, TransientProblem,
+};
+pub(crate) use diagnose::{bad_dof, bad_dof_spin, diagnose, displacement_problem, Method};
+pub use diagnose::{stopped_by_limit, LIMIT_STOP};
+pub use driver::Simulation;
+pub use stepper::{Snapshot, StateView, StepOutcome, Stepper};
 
-use crate::forces::{ElementState, ForceElement};
-use crate::linalg::banded::Pencil;
-use crate::linalg::{BandedLu, Sparse};
-use crate::system::excitation::{HalfSine, Harmonic, UnbalanceForce};
+use crate::forces::ForceElement;
+use crate::linalg::Sparse;
+use crate::solve::problem::Integrator;
 use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
-/// What a probe records.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ProbeKind {
-    /// Displacement (m or rad).
-    Displacement,
-    /// Velocity.
-    Velocity,
-    /// Acceleration.
-    Acceleration,
-    /// Spin speed Ω of the reference rotor, rad/s (`dof` unused).
-    Speed,
-    /// Spin angle φ, rad (`dof` unused).
-    Angle,
-    /// Scalar output `output` of force element `element` (see
-    /// [`ForceElement::output_names`]; `dof` unused).
-    Element {
-        /// Index of the element in the run's element list.
-        element: usize,
-        /// Index of the output.
-        output: usize,
-    },
+/// Cubic Hermite interpolation at θ ∈ [0, 1] of a step of length h between
+/// (y₀, ẏ₀) and (y₁, ẏ₁): the fixed-step methods' dense output.
+#[inline]
+pub(crate) fn hermite(theta: f64, h: f64, (y0, d0): (f64, f64), (y1, d1): (f64, f64)) -> f64 {
+    let (t2, t3) = (theta * theta, theta * theta * theta);
+    (2.0 * t3 - 3.0 * t2 + 1.0) * y0
+        + (t3 - 2.0 * t2 + theta) * h * d0
+        + (-2.0 * t3 + 3.0 * t2) * y1
+        + (t3 - t2) * h * d1
 }
 
-/// A recorded channel.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Probe {
-    /// Channel name, e.g. `rotor.n10.y`.
-    pub name: String,
-    /// Global DOF.
-    pub dof: usize,
-    /// Quantity.
-    pub kind: ProbeKind,
+/// The fixed-step methods' check: no speed-tabulated connections.
+fn check_run(sys: &System) -> Result<(), SolveError> {
+    if sys.has_speed_dependence() {
+        return Err(SolveError::Argument {
+            name: "bearing table".into(),
+            reason: "speed-tabulated connections are not yet supported in transient runs".into(),
+        });
+    }
+    Ok(())
 }
 
-impl Probe {
-    /// Displacement probe on a DOF, named by the DOF map.
-    pub fn displacement(sys: &System, dof: usize) -> Probe {
-        Probe {
-            name: sys.dofs.label(dof),
-            dof,
-            kind: ProbeKind::Displacement,
+/// The stepper of an implicit run (the drive's path with a spin DOF).
+fn implicit_stepper<'a>(
+    sys: &'a System,
+    o: &'a NewmarkOptions,
+    loads: &'a Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<Box<dyn Stepper + 'a>, SolveError> {
+    let n = sys.n();
+    let (h, t_end) = (o.dt, o.run.t_end);
+    if !(h > 0.0 && h.is_finite() && t_end > 0.0 && t_end.is_finite()) {
+        return Err(SolveError::Argument {
+            name: "dt/t_end".into(),
+            reason: "must be positive and finite".into(),
+        });
+    }
+    if o.run.record_every == 0 {
+        return Err(SolveError::Argument {
+            name: "record_every".into(),
+            reason: "must be ≥ 1".into(),
+        });
+    }
+    o.scheme
+        .parameters()
+        .map_err(|reason| SolveError::Argument {
+            name: "scheme".into(),
+            reason,
+        })?;
+    check_run(sys)?;
+    newmark::check_elements(elements, n)?;
+    loads.check(n)?;
+    if let Some(spin) = o.run.spin_dof {
+        // the spin is a state: its own path (φ̇ enters the effective
+        // matrix, which is then refactorised per Newton iteration); models
+        // without a drive keep the factor-once path
+        return Ok(Box::new(newmark_drive::NewmarkDrive::new(
+            sys,
+            o,
+            loads,
+            elements,
+            (0.0, initial),
+            (spin, newmark_drive::DENSE_MAX),
+        )?));
+    }
+    if let Some(e) = elements.iter().find(|e| e.has_mass()) {
+        return Err(SolveError::Argument {
+            name: e.name().into(),
+            reason: "an element with a time-varying mass (the absorber) needs an explicit method, dopri5 or rk4".into(),
+        });
+    }
+    Ok(Box::new(newmark::Newmark::new(
+        sys,
+        o,
+        loads,
+        elements,
+        (0.0, initial),
+    )?))
+}
+
+/// The stepper of a problem's integrator, at its initial state.
+pub(crate) fn stepper_for<'a>(
+    sys: &'a System,
+    integrator: &'a Integrator,
+    loads: &'a Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<Box<dyn Stepper + 'a>, SolveError> {
+    use explicit::{tableau, Control, Explicit};
+    match integrator {
+        Integrator::Implicit(o) => implicit_stepper(sys, o, loads, elements, initial),
+        Integrator::Rk4(o) => {
+            let (h, t_end) = (o.dt, o.run.t_end);
+            if !(h > 0.0 && h.is_finite() && t_end > 0.0 && t_end.is_finite())
+                || o.run.record_every == 0
+            {
+                return Err(SolveError::Argument {
+                    name: "dt/t_end/record_every".into(),
+                    reason: "must be positive".into(),
+                });
+            }
+            check_run(sys)?;
+            let method = (&tableau::RK4, Control::Fixed(h), &o.run);
+            Ok(Box::new(Explicit::new(
+                sys,
+                method,
+                loads,
+                elements,
+                (0.0, initial),
+            )?))
+        }
+        Integrator::Dopri(o) => {
+            if !(o.rtol > 0.0 && o.atol > 0.0 && o.run.t_end > 0.0 && o.h0 > 0.0 && o.h_max > 0.0)
+                || o.run.output_dt.is_some_and(|d| !(d > 0.0 && d.is_finite()))
+            {
+                return Err(SolveError::Argument {
+                    name: "dopri options".into(),
+                    reason: "tolerances, t_end, h0, h_max and output_dt must be > 0".into(),
+                });
+            }
+            let method = (&tableau::DOPRI5, Control::Adaptive(o), &o.run);
+            Ok(Box::new(Explicit::new(
+                sys,
+                method,
+                loads,
+                elements,
+                (0.0, initial),
+            )?))
         }
     }
 }
 
-/// External loads of a run.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Loads {
-    /// Unbalances (rotating, with optional sudden change).
-    pub unbalances: Vec<UnbalanceForce>,
-    /// Half-sine impulses.
-    pub impulses: Vec<HalfSine>,
-    /// Harmonic forces.
-    pub harmonics: Vec<Harmonic>,
-    /// Constant load vector (gravity, constant forces), N; empty = none.
-    pub constant: Vec<f64>,
+/// Run a method given by its options on (sys, loads, elements, probes) from
+/// (u0, v0) (zeros when `None`).
+fn run_parts(
+    sys: &System,
+    integrator: &Integrator,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<TransientResult, SolveError> {
+    let clock = std::time::Instant::now();
+    let stepper = stepper_for(sys, integrator, loads, elements, initial)?;
+    let sim = Simulation::with_stepper(sys, stepper, integrator.run(), elements, probes, clock)?;
+    driver::run_to_end(sim)
 }
 
-impl Loads {
-    /// The system's own unbalances and gravity.
-    pub fn from_system(sys: &System) -> Loads {
-        Loads {
-            unbalances: sys
-                .unbalances
-                .iter()
-                .map(|u| UnbalanceForce {
-                    y: u.y,
-                    z: u.z,
-                    me: u.me,
-                    phase: u.phase,
-                    speed_ratio: u.speed_ratio,
-                    change: None,
-                })
-                .collect(),
-            impulses: Vec::new(),
-            harmonics: Vec::new(),
-            constant: if sys.gravity.iter().any(|&g| g != 0.0) {
-                sys.gravity.clone()
-            } else {
-                Vec::new()
-            },
-        }
-    }
+/// Integrate with the implicit generalized-α family from (u0, v0) (zeros
+/// when `None`) with the nonlinear `elements` (may be empty). Setup
+/// problems are errors; a run that diverges or is interrupted returns its
+/// partial result with [`TransientResult::status`] set and a diagnosis.
+pub fn newmark(
+    sys: &System,
+    opts: &NewmarkOptions,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<TransientResult, SolveError> {
+    let integrator = Integrator::Implicit(opts.clone());
+    run_parts(sys, &integrator, loads, elements, probes, initial)
+}
 
-    /// Times where a load is discontinuous or switches on/off (impulse
-    /// start and end, sudden unbalance): adaptive integrators end a step on
-    /// each, so no short pulse is stepped over. Sorted.
-    pub fn breakpoints(&self) -> Vec<f64> {
-        let mut b: Vec<f64> = self
-            .impulses
-            .iter()
-            .flat_map(|p| [p.start, p.start + p.duration])
-            .chain(self.unbalances.iter().filter_map(|u| u.change.map(|c| c.0)))
-            .chain(self.harmonics.iter().map(|h| h.start))
-            .filter(|t| t.is_finite() && *t > 0.0)
-            .collect();
-        b.sort_by(f64::total_cmp);
-        b.dedup();
-        b
-    }
+/// Integrate with classic RK4 from (u0, v0) (zeros when `None`).
+pub fn rk4(
+    sys: &System,
+    opts: &Rk4Options,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<TransientResult, SolveError> {
+    let integrator = Integrator::Rk4(opts.clone());
+    run_parts(sys, &integrator, loads, elements, probes, initial)
+}
 
-    /// Write the load vector at time t (spin angle phi, speed w, acceleration wdot) into `f`.
-    pub fn eval(&self, t: f64, phi: f64, w: f64, wdot: f64, f: &mut [f64]) {
-        if self.constant.is_empty() {
-            f.iter_mut().for_each(|v| *v = 0.0);
-        } else {
-            f.copy_from_slice(&self.constant);
-        }
-        // unbalances at the same angle (in-phase disks), the elements that
-        // turn with the rotor and repeated stage times share one sin_cos
-        for u in &self.unbalances {
-            let (me, ang) = u.magnitude_angle(t, phi);
-            let sc = crate::forces::spin::sin_cos(ang);
-            let (fy, fz) = u.force_at(me, sc, w, wdot);
-            f[u.y] += fy;
-            f[u.z] += fz;
-        }
-        for p in &self.impulses {
-            let (fy, fz) = p.force(t);
-            f[p.y] += fy;
-            f[p.z] += fz;
-        }
-        for h in &self.harmonics {
-            f[h.dof] += h.force(t);
-        }
-    }
-
-    /// Check that every load acts on a DOF of an n-DOF system.
-    pub(crate) fn check(&self, n: usize) -> Result<(), SolveError> {
-        let dofs = self
-            .unbalances
-            .iter()
-            .flat_map(|u| [u.y, u.z])
-            .chain(self.impulses.iter().flat_map(|p| [p.y, p.z]))
-            .chain(self.harmonics.iter().map(|h| h.dof));
-        let bad_len = !self.constant.is_empty() && self.constant.len() != n;
-        match dofs.into_iter().find(|&d| d >= n) {
-            Some(d) => Err(SolveError::Argument {
-                name: "loads".into(),
-                reason: format!("a load acts on DOF {d}, the system has {n}"),
-            }),
-            None if bad_len => Err(SolveError::Argument {
-                name: "loads".into(),
-                reason: format!(
-                    "constant load has {} entries, the system has {n}",
-                    self.constant.len()
-                ),
-            }),
-            None => Ok(()),
-        }
-    }
+/// Integrate adaptively with DOPRI5 from (u0, v0) (zeros when `None`),
+/// locating events.
+pub fn dopri5(
+    sys: &System,
+    opts: &DopriOptions,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[Probe],
+    initial: Option<(&[f64], &[f64])>,
+) -> Result<TransientResult, SolveError> {
+    let integrator = Integrator::Dopri(opts.clone());
+    run_parts(sys, &integrator, loads, elements, probes, initial)
 }
 
 /// Contact statistics of one element with a `normal_force` output,
@@ -270,246 +355,6 @@ impl ContactStats {
     }
 }
 
-/// Sample times, channels (paired with their probes) and contact statistics.
-pub(crate) type Recorded = (Vec<f64>, Vec<(Probe, Vec<f64>)>, Vec<ContactStats>);
-
-/// Samples per channel reserved up front at most (512 KiB a channel). A
-/// longer record grows as it fills (amortised doubling): reserving t_end/dt
-/// rows per channel at the start made `t_end = 1e12` or `dt = 1e-15` abort
-/// on allocation before the first step (issue 21/22), and a large model's
-/// memory must not scale with the step count before anything is computed.
-pub(crate) const MAX_RESERVED_SAMPLES: usize = 1 << 16;
-
-/// Collects probe samples during a run (capacity reserved up front up to
-/// [`MAX_RESERVED_SAMPLES`], and element-output scratch allocated once, so
-/// recording does not allocate inside the step loop except when a record
-/// longer than that grows).
-#[derive(Debug)]
-pub(crate) struct Recorder<'a> {
-    probes: &'a [Probe],
-    from: f64,
-    /// Per-step contact statistics: (element, output index of `normal_force`, stats).
-    stats: Vec<(usize, usize, ContactStats)>,
-    /// Sample times.
-    pub times: Vec<f64>,
-    /// One column per probe.
-    pub cols: Vec<Vec<f64>>,
-    eq: Vec<Vec<f64>>,
-    ev: Vec<Vec<f64>>,
-    eout: Vec<Vec<f64>>,
-    /// A located event that ended the step being observed: (element, time).
-    located: Option<(usize, f64)>,
-}
-
-impl<'a> Recorder<'a> {
-    /// Recorder for `probes`, keeping samples at t ≥ `from`, with room for
-    /// `capacity` samples. Errors when a probe names a DOF, element or
-    /// output that does not exist.
-    pub(crate) fn new(
-        probes: &'a [Probe],
-        from: f64,
-        capacity: usize,
-        n: usize,
-        elements: &[Box<dyn ForceElement>],
-    ) -> Result<Self, SolveError> {
-        for p in probes {
-            let bad = match p.kind {
-                ProbeKind::Displacement | ProbeKind::Velocity | ProbeKind::Acceleration => {
-                    (p.dof >= n).then(|| format!("DOF {} out of range ({n} DOFs)", p.dof))
-                }
-                ProbeKind::Speed | ProbeKind::Angle => None,
-                ProbeKind::Element { element, output } => match elements.get(element) {
-                    None => Some(format!("element {element} does not exist")),
-                    Some(e) if output >= e.output_names().len() => Some(format!(
-                        "element `{}` has {} outputs",
-                        e.name(),
-                        e.output_names().len()
-                    )),
-                    _ => None,
-                },
-            };
-            if let Some(reason) = bad {
-                return Err(SolveError::Argument {
-                    name: format!("probe `{}`", p.name),
-                    reason,
-                });
-            }
-        }
-        let stats = elements
-            .iter()
-            .enumerate()
-            .filter_map(|(e, el)| {
-                let k = el
-                    .output_names()
-                    .iter()
-                    .position(|o| o.ends_with(".normal_force"))?;
-                Some((
-                    e,
-                    k,
-                    ContactStats {
-                        name: el.name().to_string(),
-                        ..ContactStats::default()
-                    },
-                ))
-            })
-            .collect();
-        let capacity = capacity.min(MAX_RESERVED_SAMPLES);
-        Ok(Recorder {
-            probes,
-            from,
-            stats,
-            times: Vec::with_capacity(capacity),
-            cols: probes
-                .iter()
-                .map(|_| Vec::with_capacity(capacity))
-                .collect(),
-            eq: elements.iter().map(|e| vec![0.0; e.dofs().len()]).collect(),
-            ev: elements.iter().map(|e| vec![0.0; e.dofs().len()]).collect(),
-            eout: elements
-                .iter()
-                .map(|e| vec![0.0; e.output_names().len()])
-                .collect(),
-            located: None,
-        })
-    }
-
-    /// Record the state at time t (`slack` absorbs round-off in t); `spin`
-    /// is (φ, Ω).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn push(
-        &mut self,
-        t: f64,
-        slack: f64,
-        u: &[f64],
-        v: &[f64],
-        a: &[f64],
-        spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
-    ) {
-        if t + slack < self.from {
-            return;
-        }
-        self.times.push(t);
-        let mut evaluated = 0usize; // bit set of elements evaluated (first 64)
-        for (p, c) in self.probes.iter().zip(self.cols.iter_mut()) {
-            c.push(match p.kind {
-                ProbeKind::Displacement => u[p.dof],
-                ProbeKind::Velocity => v[p.dof],
-                ProbeKind::Acceleration => a[p.dof],
-                ProbeKind::Speed => spin.1,
-                ProbeKind::Angle => spin.0,
-                ProbeKind::Element { element, output } => {
-                    if element >= 64 || evaluated & (1 << element) == 0 {
-                        let el = &elements[element];
-                        for (l, &d) in el.dofs().iter().enumerate() {
-                            self.eq[element][l] = u[d];
-                            self.ev[element][l] = v[d];
-                        }
-                        el.outputs(
-                            &ElementState {
-                                t,
-                                phi: spin.0,
-                                omega: spin.1,
-                                q: &self.eq[element],
-                                v: &self.ev[element],
-                            },
-                            &mut self.eout[element],
-                        );
-                        if element < 64 {
-                            evaluated |= 1 << element;
-                        }
-                    }
-                    self.eout[element][output]
-                }
-            });
-        }
-    }
-
-    /// The step about to be observed ended at a located event of element
-    /// `element` at time `t` (the adaptive method's event location): its
-    /// contact statistics count from that time.
-    pub(crate) fn located(&mut self, element: usize, t: f64) {
-        self.located = Some((element, t));
-    }
-
-    /// Contact statistics after an accepted step of length h ending at t,
-    /// with the state in global order (u, v).
-    pub(crate) fn observe(
-        &mut self,
-        t: f64,
-        h: f64,
-        u: &[f64],
-        v: &[f64],
-        spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
-    ) {
-        for s in 0..self.stats.len() {
-            let e = self.stats[s].0;
-            for (l, &d) in elements[e].dofs().iter().enumerate() {
-                self.eq[e][l] = u[d];
-                self.ev[e][l] = v[d];
-            }
-        }
-        self.observe_gathered(t, h, spin, elements);
-    }
-
-    /// As [`Recorder::observe`], with each element's local state given
-    /// (q[e], v[e]) — the implicit integrator keeps them in its own order.
-    pub(crate) fn observe_local(
-        &mut self,
-        t: f64,
-        h: f64,
-        q: &[Vec<f64>],
-        v: &[Vec<f64>],
-        spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
-    ) {
-        for s in 0..self.stats.len() {
-            let e = self.stats[s].0;
-            self.eq[e].copy_from_slice(&q[e]);
-            self.ev[e].copy_from_slice(&v[e]);
-        }
-        self.observe_gathered(t, h, spin, elements);
-    }
-
-    fn observe_gathered(
-        &mut self,
-        t: f64,
-        h: f64,
-        spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
-    ) {
-        let located = self.located.take();
-        // from record_from on (a step ending within round-off of it starts)
-        if t + 1e-12 * h.max(1e-300) < self.from {
-            return;
-        }
-        for (e, k, st) in self.stats.iter_mut() {
-            elements[*e].outputs(
-                &ElementState {
-                    t,
-                    phi: spin.0,
-                    omega: spin.1,
-                    q: &self.eq[*e],
-                    v: &self.ev[*e],
-                },
-                &mut self.eout[*e],
-            );
-            let after = located.and_then(|(le, te)| (le == *e).then_some(t - te));
-            st.step(h, self.eout[*e][*k], after);
-        }
-    }
-
-    /// The recorded channels, paired with their probes, and the contact statistics.
-    pub(crate) fn finish(self) -> Recorded {
-        (
-            self.times,
-            self.probes.iter().cloned().zip(self.cols).collect(),
-            self.stats.into_iter().map(|(_, _, s)| s).collect(),
-        )
-    }
-}
-
 /// Outcome of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum RunStatus {
@@ -533,259 +378,6 @@ impl RunStatus {
             RunStatus::Interrupted => "interrupted",
         }
     }
-}
-
-/// Progress reporting and cancellation of a run, shared with the caller.
-#[derive(Clone, Default)]
-pub struct Control {
-    /// When set to true, the integrator stops after the current step with
-    /// [`RunStatus::Interrupted`].
-    pub cancel: Option<Arc<AtomicBool>>,
-    /// Called with the current time about 200 times per run.
-    pub progress: Option<Arc<dyn Fn(f64) + Send + Sync>>,
-}
-
-impl std::fmt::Debug for Control {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Control")
-            .field("cancel", &self.cancel.is_some())
-            .field("progress", &self.progress.is_some())
-            .finish()
-    }
-}
-
-impl PartialEq for Control {
-    /// Controls carry no settings: any two compare equal.
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-/// Per-run helper around [`Control`]: throttled progress, cancellation.
-pub(crate) struct Ticker<'a> {
-    ctl: &'a Control,
-    next: f64,
-    every: f64,
-}
-
-impl<'a> Ticker<'a> {
-    pub(crate) fn new(ctl: &'a Control, t_end: f64) -> Self {
-        Ticker {
-            ctl,
-            next: 0.0,
-            every: t_end / 200.0,
-        }
-    }
-
-    /// Report progress at time t; true when the run must stop.
-    #[inline]
-    pub(crate) fn tick(&mut self, t: f64) -> bool {
-        if t >= self.next {
-            self.next = t + self.every;
-            if let Some(p) = &self.ctl.progress {
-                p(t);
-            }
-        }
-        self.ctl
-            .cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed))
-    }
-}
-
-/// Index of the first DOF whose displacement is non-finite or beyond
-/// `limit` in magnitude, if any.
-#[inline]
-pub(crate) fn bad_dof(u: &[f64], limit: f64) -> Option<usize> {
-    // one pass; NaN fails the comparison
-    u.iter().position(|x| x.is_nan() || x.abs() > limit)
-}
-
-/// [`bad_dof`] except that a drive's spin angle (the last DOF, unbounded)
-/// only has to be finite.
-pub(crate) fn bad_dof_spin(u: &[f64], limit: f64, spin_dof: Option<usize>) -> Option<usize> {
-    match spin_dof {
-        Some(k) => bad_dof(&u[..k], limit)
-            .or_else(|| u[k..].iter().position(|x| !x.is_finite()).map(|p| p + k)),
-        None => bad_dof(u, limit),
-    }
-}
-
-/// Which integrator a diagnosis is for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Method {
-    Implicit,
-    /// An implicit method whose Newton iteration failed (not its step).
-    Newton,
-    Rk4,
-    Dopri,
-}
-
-/// A diagnosis for a run that failed at time t: what happened, where, the
-/// highest natural frequency with the force elements' stiffness added
-/// (power iteration on M⁻¹K; with a two-body element's 2k bound it is an
-/// upper bound of it), and the step that frequency calls for — for RK4 a
-/// bound valid at any damping ratio (issue 22, item 11).
-pub(crate) fn diagnose(
-    sys: &System,
-    elements: &[Box<dyn ForceElement>],
-    method: Method,
-    h: f64,
-    t: f64,
-    what: &str,
-) -> String {
-    let n = sys.n();
-    let mut out = format!("t = {t:.6e} s: {what}");
-    // stiffness with the elements' largest stiffness on their translation
-    // DOFs, as an upper bound of the element's stiffness matrix: k on each
-    // of a one-body element's (y, z); 2k on each when it couples two bodies
-    // (a rotor and a moving stator, more than two translation DOFs), since
-    // k(x₁ − x₂)² ≤ 2k(x₁² + x₂²) — the diagonal k alone missed the relative
-    // mode k(1/m₁ + 1/m₂) (issue 22, item 11: the blade rub at 1e12 N/m
-    // between the disc and a 11.7 kg casing)
-    let mut kdiag = vec![0.0; n];
-    let mut stiff: Option<(&str, f64)> = None;
-    for e in elements {
-        let k = e.max_stiffness();
-        if k > 0.0 {
-            let translations = e
-                .dofs()
-                .iter()
-                .filter(|&&d| sys.dofs.is_translation(d))
-                .count();
-            let bound = if translations > 2 { 2.0 * k } else { k };
-            for &d in e.dofs() {
-                if sys.dofs.is_translation(d) {
-                    kdiag[d] += bound;
-                }
-            }
-            if stiff.is_none_or(|(_, ks)| k > ks) {
-                stiff = Some((e.name(), k));
-            }
-        }
-    }
-    // largest eigenvalue of M⁻¹A by power iteration (A symmetric positive
-    // semi-definite, so M⁻¹A has real non-negative eigenvalues)
-    let pencil = Pencil::new(&[&sys.m], &[]);
-    let mut mlu = BandedLu::<f64>::new(&pencil.layout);
-    pencil.fill(&mut mlu, &[1.0]);
-    let m_ok = mlu.factor().is_ok();
-    let lam = |a: &Sparse, extra: &[f64]| -> Option<f64> {
-        if !m_ok {
-            return None;
-        }
-        let mut x: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * (i % 7) as f64).collect();
-        let (mut y, mut s) = (vec![0.0; n], vec![0.0; n]);
-        let mut lam = 0.0;
-        for _ in 0..200 {
-            a.matvec(&x, &mut y);
-            for i in 0..n {
-                y[i] += extra[i] * x[i];
-            }
-            pencil.layout.to_solver(&y, &mut s);
-            mlu.solve_in_place(&mut s);
-            pencil.layout.from_solver(&s, &mut y);
-            let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if !norm.is_finite() {
-                return None;
-            }
-            if norm == 0.0 {
-                return Some(0.0);
-            }
-            lam = norm / x.iter().map(|v| v * v).sum::<f64>().sqrt();
-            for i in 0..n {
-                x[i] = y[i] / norm;
-            }
-        }
-        Some(lam)
-    };
-    let (k_sym, _) = sys.k.sym_skew();
-    let (c_sym, _) = sys.c.sym_skew();
-    let w_max = lam(&k_sym, &kdiag).map(f64::sqrt);
-    let c_max = lam(&c_sym, &vec![0.0; n]).unwrap_or(0.0);
-    // the fastest eigenvalue of the first-order system, |λ| for a mode with
-    // ω² and damping rate c: ω when c ≤ 2ω, c/2 + √(c²/4 − ω²) ≈ c when
-    // overdamped (stiffness-proportional damping makes high modes so)
-    let lam_fast = w_max.map(|w| {
-        if c_max > 2.0 * w {
-            0.5 * c_max + (0.25 * c_max * c_max - w * w).sqrt()
-        } else {
-            w
-        }
-    });
-    if let Some((name, k)) = stiff {
-        out += &format!("; stiffest element `{name}` ({k:.3e} N/m)");
-    }
-    if let Some(w) = w_max.filter(|w| *w > 0.0) {
-        let period = std::f64::consts::TAU / w;
-        out += &format!(
-            "; highest natural frequency {:.4e} Hz (period {period:.3e} s)",
-            w / std::f64::consts::TAU
-        );
-        let lf = lam_fast.unwrap_or(w);
-        if lf > 1.5 * w {
-            out += &format!(
-                "; damping makes the fastest mode decay at {lf:.3e} 1/s (stiffness-proportional damping β·K?)"
-            );
-        }
-        match method {
-            Method::Rk4 => {
-                // RK4's stability region reaches 2.785 along the negative
-                // real axis (an overdamped mode, λ real) but only 2.6198 at
-                // its narrowest, 120–125° from the positive real axis (a
-                // mode of damping ratio ≈ 0.5; 2.828 on the imaginary axis):
-                // an oscillatory mode (|λ| = ω whatever its damping) gets
-                // the bound valid at any damping ratio below 1
-                // the bound valid at any damping ratio below 1; an
-                // overdamped fastest mode (real λ) gets the real-axis one,
-                // unless an oscillatory mode at ω_max sets a smaller step
-                let (crit, rs) = if c_max > 2.0 * w && 2.785 / lf < 2.6 / w {
-                    (2.785 / lf, "2.785")
-                } else {
-                    (2.6 / w, "2.6")
-                };
-                out += &format!(
-                    "; RK4 is stable for dt < {rs}/|λ| = {crit:.3e} s (dt = {h:.3e} s){}",
-                    if h > crit {
-                        format!(": {UNSTABLE_STEP}")
-                    } else {
-                        String::new()
-                    }
-                );
-            }
-            Method::Newton => {
-                out += &format!(
-                    "; the implicit rule is stable at any step (dt = {h:.3e} s; resolving that \
-                     frequency takes dt ≤ period/20 = {:.3e} s): Newton's iteration failed, not the \
-                     step — raise solver.max_newton, or shorten dt to start Newton closer to the solution",
-                    period / 20.0
-                );
-            }
-            Method::Implicit => {
-                out += &format!(
-                    "; to resolve it use dt ≤ period/20 = {:.3e} s (dt = {h:.3e} s){}",
-                    period / 20.0,
-                    if h > period / 20.0 {
-                        ": step too large for the stiffness"
-                    } else {
-                        ""
-                    }
-                );
-            }
-            Method::Dopri => {
-                let crit = 3.3 / lf;
-                out += &format!(
-                    "; an explicit method needs steps below ≈ 3.3/|λ| = {crit:.3e} s (last step {h:.3e} s){}",
-                    if h < crit * 1e-3 {
-                        ": the step collapsed far below it — a discontinuous force or an unbounded response"
-                    } else {
-                        "; a stiff model is better run with the implicit integrator"
-                    }
-                );
-            }
-        }
-    }
-    out
 }
 
 /// Kinetic and potential energy ½vᵀMv, ½uᵀK_s u (K_s the symmetric part
@@ -929,40 +521,6 @@ pub struct TransientResult {
     pub element_works: Vec<(String, f64)>,
     /// Final displacement, velocity, acceleration (all DOFs).
     pub final_state: (Vec<f64>, Vec<f64>, Vec<f64>),
-}
-
-/// The words a diagnosis starts its reason with when the run was stopped
-/// by the displacement limit (a finite displacement beyond
-/// `solver.displacement_limit`), not by a non-finite state: the CLI says
-/// "stopped at the displacement limit" instead of "diverged" for them.
-pub const LIMIT_STOP: &str = "stopped by the displacement limit";
-
-/// RK4's verdict in a diagnosis when the step is beyond its stability bound.
-const UNSTABLE_STEP: &str = "step too large, reduce dt or use the implicit integrator";
-
-/// Whether a stopped run's diagnosis says the displacement limit stopped
-/// a finite state (and no explicit step beyond its stability bound explains
-/// the growth): the limit, not a divergence, ended the run.
-pub fn stopped_by_limit(diagnosis: &str) -> bool {
-    diagnosis.contains(LIMIT_STOP) && !diagnosis.contains(UNSTABLE_STEP)
-}
-
-/// What is wrong with DOF `dof`'s displacement `x` (non-finite, or beyond
-/// `limit`), for a stopped run's diagnosis. A finite displacement names
-/// the limit and the model-file field that raises it (issue 22, item 16): a
-/// nondimensional model's unit displacements are not a divergence.
-pub(crate) fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64) -> String {
-    if x.is_finite() {
-        format!(
-            "{LIMIT_STOP} ({limit:.3e} m or rad, solver.displacement_limit): displacement {x:.3e} \
-             at {} is beyond it, the state is finite — if displacements of this size are expected \
-             (a nondimensional model, a large orbit), raise solver.displacement_limit; \
-             otherwise the response is growing without bound",
-            sys.dofs.label(dof)
-        )
-    } else {
-        format!("non-finite displacement at {}", sys.dofs.label(dof))
-    }
 }
 
 /// Per-element works by element name (the names of one element's work

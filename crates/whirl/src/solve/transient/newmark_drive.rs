@@ -60,15 +60,16 @@
 //! ½((f − M_e a)_n + (f − M_e a)_(n+1)) against v̄ (the motor's work, each
 //! contact's), and the balance takes their sum.
 
-use super::newmark::NewmarkOptions;
-use super::{
-    bad_dof_spin, diagnose, EnergyBalance, Loads, Method, Probe, RunStatus, Ticker, TransientResult,
+use super::stepper::{
+    restore_elements, wrong_snapshot, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals,
 };
+use super::{bad_dof_spin, diagnose, EnergyBalance, Method};
 use crate::forces::{ElementScratch, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::dense::dense_solve;
 use crate::linalg::{BandedLayout, BandedLu};
 use crate::solve::newton::{LineSearch, Trial, SEARCH_ITERATIONS};
+use crate::solve::problem::{Loads, NewmarkOptions};
 use crate::system::System;
 use crate::SolveError;
 
@@ -466,155 +467,293 @@ fn balance(sys: &System, u: &[f64], v: &[f64], w: f64, f: &[f64], fnl: &[f64], o
     sys.k2.matvec_add(-w * w, u, out);
 }
 
-/// [`super::newmark::newmark`] for a model whose spin is the state of a
-/// drive on DOF `spin`; the Newton matrix is dense up to `dense_max` DOFs
-/// ([`DENSE_MAX`]; the tests compare both paths on one model).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn newmark_drive(
-    sys: &System,
-    opts: &NewmarkOptions,
-    loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
-    probes: &[Probe],
-    initial: Option<(&[f64], &[f64])>,
-    spin: usize,
-    dense_max: usize,
-) -> Result<TransientResult, SolveError> {
-    let clock = std::time::Instant::now();
-    let n = sys.n();
-    let h = opts.dt;
-    let (am, af, beta, gamma) =
-        opts.scheme
-            .parameters()
-            .map_err(|reason| SolveError::Argument {
-                name: "scheme".into(),
-                reason,
-            })?;
-    if spin >= n {
-        return Err(SolveError::Argument {
-            name: "spin_dof".into(),
-            reason: format!("DOF {spin} out of range ({n} DOFs)"),
-        });
-    }
-    if let Some(e) = elements.iter().find(|e| e.has_multipliers()) {
-        return Err(SolveError::Argument {
-            name: e.name().into(),
-            reason: "rigid (augmented Lagrangian) contacts are not supported with a non-ideal drive on the implicit methods: use a penalty or Hertz law, or dopri5".into(),
-        });
-    }
-    let sc = Scheme {
-        am,
-        af,
-        a: super::newmark::coefficients(beta, gamma, h),
-    };
-    let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &[]);
-    let lay = &pencil.layout;
-    let singular = |what: &str, row: usize| SolveError::Singular {
+/// A zero pivot of the band's factorisation, named by its DOF.
+fn singular(sys: &System, lay: &BandedLayout, what: &str, row: usize) -> SolveError {
+    SolveError::Singular {
         what: what.into(),
         hint: format!("zero pivot near DOF {}", sys.dofs.label(lay.perm[row])),
-    };
-    let mut keff = BandedLu::<f64>::new(lay);
-    let mut mlu = BandedLu::<f64>::new(lay);
-    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
-    mlu.factor().map_err(|p| singular("mass matrix", p.row))?;
-    let mut factorizations = 1usize;
+    }
+}
 
-    // potential and circulatory split at the reference speed, as the
-    // explicit integrators book it
-    let w_ref = opts.speed.omega(0.0);
-    let k_ref = sys.k_at(w_ref);
-    let (k_sym, k_skew) = k_ref.sym_skew();
-    let soft = sys.has_spin_softening();
-    let mut dr = Drive::new(elements, n, spin);
-    let mut dense = (n <= dense_max).then(|| DenseJacobian::new(sys));
+/// The previous step's share of the residual, αm(M a + M_e a) + αf h.
+fn history(
+    sys: &System,
+    (am, af): (f64, f64),
+    acc: &[f64],
+    me: &[f64],
+    hv: &[f64],
+    out: &mut [f64],
+) {
+    for ((o, m), h) in out.iter_mut().zip(me).zip(hv) {
+        *o = am * m + af * h;
+    }
+    sys.m.matvec_add(am, acc, out);
+}
 
-    // initial acceleration: (M + M_e(u0)) a0 = f + f_nl − h-terms
-    let (mut u, mut v) = super::initial_state(n, initial)?;
-    let mut acc = vec![0.0; n];
-    let mut f = vec![0.0; n];
-    let mut hv = vec![0.0; n];
-    loads.eval(0.0, u[spin], v[spin], 0.0, &mut f);
-    dr.forces(
-        elements,
-        0.0,
-        spin,
-        &u,
-        &v,
-        &acc,
-        Some(Weights {
+/// The implicit methods with a non-ideal drive on DOF `spin`, as a
+/// [`Stepper`] (global DOF order throughout).
+pub(super) struct NewmarkDrive<'a> {
+    sys: &'a System,
+    opts: &'a NewmarkOptions,
+    loads: &'a Loads,
+    spin: usize,
+    sc: Scheme,
+    beta: f64,
+    h: f64,
+    pencil: Pencil,
+    keff: BandedLu<f64>,
+    factorizations: usize,
+    w_ref: f64,
+    k_sym: crate::linalg::Sparse,
+    k_skew: crate::linalg::Sparse,
+    soft: bool,
+    dr: Drive,
+    dense: Option<DenseJacobian>,
+    /// State (u, v, a), its load, and the pending step's (u1, v1, acc1, f1).
+    u: Vec<f64>,
+    v: Vec<f64>,
+    acc: Vec<f64>,
+    f: Vec<f64>,
+    u1: Vec<f64>,
+    v1: Vec<f64>,
+    acc1: Vec<f64>,
+    f1: Vec<f64>,
+    hv: Vec<f64>,
+    r: Vec<f64>,
+    work: Vec<f64>,
+    ubar: Vec<f64>,
+    hist: Vec<f64>,
+    /// Per element, the previous step's f − M_e a (its work is booked on it).
+    load: Vec<Vec<f64>>,
+    el_work: Vec<f64>,
+    /// The line search's last accepted iterate and correction, the
+    /// predictor, and its residual weights W = diag(A)⁻¹.
+    u_acc: Vec<f64>,
+    dlt: Vec<f64>,
+    u_pred: Vec<f64>,
+    wt: Vec<f64>,
+    backtracks: usize,
+    globalised: usize,
+    works: [f64; 4],
+    newton_total: usize,
+    newton_max: usize,
+    e0: (f64, f64),
+    k: usize,
+    t0: f64,
+}
+
+/// What a saved drive state holds besides u, v, a.
+#[derive(Clone)]
+struct Memory {
+    n: usize,
+    k: usize,
+    t0: f64,
+    vectors: [Vec<f64>; 3],
+    load: Vec<Vec<f64>>,
+    el_work: Vec<f64>,
+    works: [f64; 4],
+    counts: [usize; 5],
+    e0: (f64, f64),
+}
+
+impl<'a> NewmarkDrive<'a> {
+    /// Set up the run from (u0, v0) at time `t0` (zeros when `None`); the
+    /// Newton matrix is dense up to `dense_max` DOFs ([`DENSE_MAX`]; the
+    /// tests compare both paths on one model).
+    pub(super) fn new(
+        sys: &'a System,
+        opts: &'a NewmarkOptions,
+        loads: &'a Loads,
+        elements: &mut [Box<dyn ForceElement>],
+        (t0, initial): super::stepper::Start<'_>,
+        (spin, dense_max): (usize, usize),
+    ) -> Result<Self, SolveError> {
+        let n = sys.n();
+        let h = opts.dt;
+        let (am, af, beta, gamma) =
+            opts.scheme
+                .parameters()
+                .map_err(|reason| SolveError::Argument {
+                    name: "scheme".into(),
+                    reason,
+                })?;
+        if spin >= n {
+            return Err(SolveError::Argument {
+                name: "spin_dof".into(),
+                reason: format!("DOF {spin} out of range ({n} DOFs)"),
+            });
+        }
+        if let Some(e) = elements.iter().find(|e| e.has_multipliers()) {
+            return Err(SolveError::Argument {
+                name: e.name().into(),
+                reason: "rigid (augmented Lagrangian) contacts are not supported with a non-ideal drive on the implicit methods: use a penalty or Hertz law, or dopri5".into(),
+            });
+        }
+        let sc = Scheme {
+            am,
+            af,
+            a: crate::solve::problem::coefficients(beta, gamma, h),
+        };
+        let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &[]);
+        let lay = &pencil.layout;
+        let keff = BandedLu::<f64>::new(lay);
+        let mut mlu = BandedLu::<f64>::new(lay);
+        pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
+        mlu.factor()
+            .map_err(|p| singular(sys, lay, "mass matrix", p.row))?;
+
+        // potential and circulatory split at the reference speed, as the
+        // explicit integrators book it
+        let w_ref = opts.run.speed.omega(0.0);
+        let k_ref = sys.k_at(w_ref);
+        let (k_sym, k_skew) = k_ref.sym_skew();
+        let soft = sys.has_spin_softening();
+        let mut dr = Drive::new(elements, n, spin);
+        let dense = (n <= dense_max).then(|| DenseJacobian::new(sys));
+
+        // initial acceleration: (M + M_e(u0)) a0 = f + f_nl − h-terms
+        let (u, v) = super::initial_state(n, initial)?;
+        let mut acc = vec![0.0; n];
+        let mut f = vec![0.0; n];
+        let mut hv = vec![0.0; n];
+        loads.eval(t0, u[spin], v[spin], 0.0, &mut f);
+        let mass_only = Weights {
             q: 0.0,
             v: 0.0,
             m: 1.0,
             mj: 0.0,
-        }),
-    );
-    balance(sys, &u, &v, v[spin], &f, &dr.fnl, &mut hv);
-    for (a, x) in acc.iter_mut().zip(&hv) {
-        *a = -x;
-    }
-    if !dr.woodbury(&mlu, lay, &mut acc) {
-        return Err(SolveError::Singular {
-            what: "mass matrix with the drive's coupling".into(),
-            hint: "M + M_e is singular".into(),
-        });
-    }
-    dr.forces(elements, 0.0, spin, &u, &v, &acc, None);
-    // the element term of the balance, element by element (the motor's,
-    // each contact's): h Σ v̄ᵀ(½(f − M_e a)_n + ½(f − M_e a)_(n+1)) on each
-    // element's DOFs, the previous step's f − M_e a kept in `load`
-    let mut load = dr.load.clone();
-    let mut el_work = vec![0.0; elements.len()];
-
-    let (t0_kin, t0_pot) = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
-    balance(sys, &u, &v, v[spin], &f, &dr.fnl, &mut hv);
-    // the previous step's share of the residual, αm(M a + M_e a) + αf h
-    let mut hist = vec![0.0; n];
-    let history = |acc: &[f64], me: &[f64], hv: &[f64], out: &mut [f64]| {
-        for ((o, m), h) in out.iter_mut().zip(me).zip(hv) {
-            *o = am * m + af * h;
+        };
+        dr.forces(elements, t0, spin, &u, &v, &acc, Some(mass_only));
+        balance(sys, &u, &v, v[spin], &f, &dr.fnl, &mut hv);
+        for (a, x) in acc.iter_mut().zip(&hv) {
+            *a = -x;
         }
-        sys.m.matvec_add(am, acc, out);
-    };
-    history(&acc, &dr.me, &hv, &mut hist);
-
-    let steps = (opts.t_end / h).round() as usize;
-    let mut rec = super::Recorder::new(
-        probes,
-        opts.record_from,
-        steps / opts.record_every + 2,
-        n,
-        elements,
-    )?;
-    rec.push(0.0, 1e-12 * h, &u, &v, &acc, (u[spin], v[spin]), elements);
-    for (e, el) in elements.iter_mut().enumerate() {
-        commit(el.as_mut(), e, &mut dr.el, 0.0, &u, &v, (u[spin], v[spin]));
-    }
-    rec.observe(0.0, 0.0, &u, &v, (u[spin], v[spin]), elements);
-
-    let (mut u1, mut v1, mut acc1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut f1, mut r, mut work) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut ubar = vec![0.0; n];
-    // the line search's last accepted iterate and correction, and its
-    // residual weights W = diag(A)⁻¹, A = (1−αm)/(βh²) M + (1−αf)(γ/(βh) C + K)
-    // (the Jacobian's linear part without the speed's terms): W R is a
-    // displacement-like correction, comparable across rows in N and N·m
-    let (mut u_acc, mut dlt, mut u_pred) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let wt = residual_weights(sys, &sc);
-    let (mut backtracks, mut globalised) = (0usize, 0usize);
-    let (mut w_in, mut w_nl, mut w_diss, mut w_circ) = (0.0, 0.0, 0.0, 0.0);
-    let (mut newton_total, mut newton_max) = (0usize, 0usize);
-    let mut ticker = Ticker::new(&opts.control, opts.t_end);
-    let mut status = RunStatus::Completed;
-    let mut diagnosis = None;
-    let mut done = 0usize;
-
-    'steps: for k in 1..=steps {
-        let t = k as f64 * h;
-        if ticker.tick(t - h) {
-            status = RunStatus::Interrupted;
-            diagnosis = Some(format!("interrupted at t = {:.6e} s", t - h));
-            break;
+        if !dr.woodbury(&mlu, lay, &mut acc) {
+            return Err(SolveError::Singular {
+                what: "mass matrix with the drive's coupling".into(),
+                hint: "M + M_e is singular".into(),
+            });
         }
+        dr.forces(elements, t0, spin, &u, &v, &acc, None);
+        // the element term of the balance, element by element (the motor's,
+        // each contact's): h Σ v̄ᵀ(½(f − M_e a)_n + ½(f − M_e a)_(n+1)) on each
+        // element's DOFs, the previous step's f − M_e a kept in `load`
+        let load = dr.load.clone();
+        let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
+        balance(sys, &u, &v, v[spin], &f, &dr.fnl, &mut hv);
+        let mut hist = vec![0.0; n];
+        history(sys, (am, af), &acc, &dr.me, &hv, &mut hist);
+        for (e, el) in elements.iter_mut().enumerate() {
+            commit(el.as_mut(), e, &mut dr.el, t0, &u, &v, (u[spin], v[spin]));
+        }
+        let wt = residual_weights(sys, &sc);
+        Ok(NewmarkDrive {
+            sys,
+            opts,
+            loads,
+            spin,
+            sc,
+            beta,
+            h,
+            pencil,
+            keff,
+            factorizations: 1,
+            w_ref,
+            k_sym,
+            k_skew,
+            soft,
+            el_work: vec![0.0; elements.len()],
+            dr,
+            dense,
+            u,
+            v,
+            acc,
+            f,
+            u1: vec![0.0; n],
+            v1: vec![0.0; n],
+            acc1: vec![0.0; n],
+            f1: vec![0.0; n],
+            hv,
+            r: vec![0.0; n],
+            work: vec![0.0; n],
+            ubar: vec![0.0; n],
+            hist,
+            load,
+            u_acc: vec![0.0; n],
+            dlt: vec![0.0; n],
+            u_pred: vec![0.0; n],
+            wt,
+            backtracks: 0,
+            globalised: 0,
+            works: [0.0; 4],
+            newton_total: 0,
+            newton_max: 0,
+            e0,
+            k: 0,
+            t0,
+        })
+    }
+
+    /// Time of step k.
+    fn t_of(&self, k: usize) -> f64 {
+        self.t0 + k as f64 * self.h
+    }
+
+    /// Step k to time t: the predictor, Newton with the drive's spin (the
+    /// line search when plain Newton fails), the displacement check and the
+    /// step's energy increments.
+    fn solve_step(
+        &mut self,
+        elements: &mut [Box<dyn ForceElement>],
+        (k, t): (usize, f64),
+    ) -> Result<StepOutcome, SolveError> {
+        let NewmarkDrive {
+            sys,
+            opts,
+            loads,
+            spin,
+            sc,
+            beta,
+            h,
+            pencil,
+            keff,
+            factorizations,
+            w_ref,
+            k_skew,
+            soft,
+            dr,
+            dense,
+            u,
+            v,
+            acc,
+            f,
+            u1,
+            v1,
+            acc1,
+            f1,
+            hv,
+            r,
+            work,
+            ubar,
+            hist,
+            load,
+            el_work,
+            u_acc,
+            dlt,
+            u_pred,
+            wt,
+            backtracks,
+            globalised,
+            works,
+            newton_total,
+            newton_max,
+            ..
+        } = self;
+        let (sys, opts, loads, spin, sc, beta, h, w_ref, soft) =
+            (*sys, *opts, *loads, *spin, *sc, *beta, *h, *w_ref, *soft);
+        let (am, af) = (sc.am, sc.af);
+        let n = sys.n();
+        let (u, v, acc, f) = (&**u, &**v, &**acc, &**f);
         // predictor: the Newmark displacement update with the acceleration
         // extrapolated linearly from the last two steps (acc1 still holds
         // the previous step's; constant on the first step): one Newton
@@ -629,7 +768,7 @@ pub(super) fn newmark_drive(
         }
         // with a drive the loads hold no unbalance (it moved into the
         // drive element), so they do not depend on the spin
-        loads.eval(t, u1[spin], v[spin] + h * acc[spin], 0.0, &mut f1);
+        loads.eval(t, u1[spin], v[spin] + h * acc[spin], 0.0, f1);
         let mut it = 0;
         // the last iteration's corrections (lateral, spin), for the rate θ
         let mut last = (f64::INFINITY, f64::INFINITY);
@@ -639,7 +778,7 @@ pub(super) fn newmark_drive(
         // the predictor with the line search (`search`)
         let mut ls = LineSearch::new();
         let (mut search, mut restart, mut plain_its) = (false, false, 0usize);
-        u_pred.copy_from_slice(&u1);
+        u_pred.copy_from_slice(u1);
         loop {
             it += 1;
             if (it > opts.max_newton || restart) && !search {
@@ -647,12 +786,11 @@ pub(super) fn newmark_drive(
                 restart = false;
                 plain_its = it - 1;
                 it = 1;
-                u1.copy_from_slice(&u_pred);
+                u1.copy_from_slice(u_pred);
                 last = (f64::INFINITY, f64::INFINITY);
             }
             if it > SEARCH_ITERATIONS * opts.max_newton {
-                status = RunStatus::Diverged;
-                diagnosis = Some(diagnose(
+                return Ok(StepOutcome::Diverged(diagnose(
                     sys,
                     elements,
                     Method::Newton,
@@ -666,20 +804,19 @@ pub(super) fn newmark_drive(
                         ls.backtracks,
                         ls.accepted_norm()
                     ),
-                ));
-                break 'steps;
+                )));
             }
             residual(
                 sys,
                 &sc,
-                &mut dr,
+                dr,
                 elements,
                 (t, spin),
-                &u1,
-                (&u, &v, &acc),
-                (&f1, &hist),
+                u1,
+                (u, v, acc),
+                (f1, hist),
                 true,
-                (&mut v1, &mut acc1, &mut hv, &mut r),
+                (v1, acc1, hv, r),
             );
             // globalisation (crate::solve::newton): the full correction
             // when it lowers the weighted residual ‖W R‖, W = diag(A)⁻¹
@@ -690,7 +827,7 @@ pub(super) fn newmark_drive(
                 loop {
                     let norm = r
                         .iter()
-                        .zip(&wt)
+                        .zip(wt.iter())
                         .map(|(x, w)| (x * w) * (x * w))
                         .sum::<f64>()
                         .sqrt();
@@ -704,19 +841,18 @@ pub(super) fn newmark_drive(
                             residual(
                                 sys,
                                 &sc,
-                                &mut dr,
+                                dr,
                                 elements,
                                 (t, spin),
-                                &u1,
-                                (&u, &v, &acc),
-                                (&f1, &hist),
+                                u1,
+                                (u, v, acc),
+                                (f1, hist),
                                 true,
-                                (&mut v1, &mut acc1, &mut hv, &mut r),
+                                (v1, acc1, hv, r),
                             );
                         }
                         Trial::Exhausted => {
-                            status = RunStatus::Diverged;
-                            diagnosis = Some(diagnose(
+                            return Ok(StepOutcome::Diverged(diagnose(
                                 sys,
                                 elements,
                                 Method::Newton,
@@ -728,8 +864,7 @@ pub(super) fn newmark_drive(
                                  (a singular or inexact Jacobian)",
                                 ls.accepted_norm()
                             ),
-                            ));
-                            break 'steps;
+                            )));
                         }
                     }
                 }
@@ -740,32 +875,31 @@ pub(super) fn newmark_drive(
             }
             // A at this iterate's φ̇: refactorised per iteration (φ̇ is an unknown)
             let solved = if let Some(dj) = dense.as_mut() {
-                dj.solve(&sc.pencil(v1[spin]), &dr, &mut r)
+                dj.solve(&sc.pencil(v1[spin]), dr, r)
             } else {
-                pencil.fill(&mut keff, &sc.pencil(v1[spin]));
-                keff.factor()
-                    .map_err(|p| singular("Newmark effective matrix", p.row))?;
-                dr.woodbury(&keff, lay, &mut r)
+                pencil.fill(keff, &sc.pencil(v1[spin]));
+                keff.factor().map_err(|p| {
+                    singular(sys, &pencil.layout, "Newmark effective matrix", p.row)
+                })?;
+                dr.woodbury(keff, &pencil.layout, r)
             };
-            factorizations += 1;
+            *factorizations += 1;
             if !solved && !search {
                 restart = true;
                 continue;
             }
             if !solved {
-                status = RunStatus::Diverged;
-                diagnosis = Some(diagnose(
+                return Ok(StepOutcome::Diverged(diagnose(
                     sys,
                     elements,
                     Method::Newton,
                     h,
                     t,
                     "singular Newton matrix with the drive's spin",
-                ));
-                break 'steps;
+                )));
             }
-            u_acc.copy_from_slice(&u1);
-            dlt.copy_from_slice(&r);
+            u_acc.copy_from_slice(u1);
+            dlt.copy_from_slice(r);
             // u ← u − J⁻¹R; converged when the lateral correction is below
             // tol·max|u| and the spin's below tol·|Δφ| of the step (φ itself
             // grows without bound) or at its round-off
@@ -800,26 +934,30 @@ pub(super) fn newmark_drive(
                 break;
             }
         }
-        newton_total += plain_its + it;
-        newton_max = newton_max.max(plain_its + it);
-        backtracks += ls.backtracks;
-        globalised += usize::from(search);
-        sc.kinematics(&u1, (&u, &v, &acc), &mut v1, &mut acc1);
-        if let Some(dof) = bad_dof_spin(&u1, opts.displacement_limit, Some(spin)) {
-            status = RunStatus::Diverged;
+        *newton_total += plain_its + it;
+        *newton_max = (*newton_max).max(plain_its + it);
+        *backtracks += ls.backtracks;
+        *globalised += usize::from(search);
+        sc.kinematics(u1, (u, v, acc), v1, acc1);
+        let limit = opts.run.displacement_limit;
+        if let Some(dof) = bad_dof_spin(u1, limit, Some(spin)) {
             let x = u1[dof];
-            diagnosis = Some(diagnose(
+            let d = diagnose(
                 sys,
                 elements,
                 Method::Implicit,
                 h,
                 t,
-                &super::displacement_problem(sys, dof, x, opts.displacement_limit),
-            ));
-            break;
+                &super::displacement_problem(sys, dof, x, limit),
+            );
+            return Ok(if x.is_finite() {
+                StepOutcome::Limit(d)
+            } else {
+                StepOutcome::Diverged(d)
+            });
         }
         // forces at the converged state, for the energy and the history
-        dr.forces(elements, t, spin, &u1, &v1, &acc1, None);
+        dr.forces(elements, t, spin, u1, v1, acc1, None);
         let (w0, w1) = (v[spin], v1[spin]);
         // discrete energy increments (exact for Newmark, see the module docs)
         let mut p_in = 0.0;
@@ -829,7 +967,7 @@ pub(super) fn newmark_drive(
             ubar[i] = 0.5 * (u[i] + u1[i]);
             work[i] = vb; // v̄
         }
-        w_in += h * p_in;
+        works[0] += h * p_in;
         for ((w, prev), (now, el)) in el_work
             .iter_mut()
             .zip(load.iter_mut())
@@ -842,71 +980,225 @@ pub(super) fn newmark_drive(
                 .map(|(&d, (a, b))| work[d] * 0.5 * (a + b))
                 .sum();
             *w += h * p;
-            w_nl += h * p;
+            works[1] += h * p;
             prev.copy_from_slice(now);
         }
         // v̄ᵀCv̄ and the circulatory ½(φ̇Gv)_n + ½(φ̇Gv)_{n+1} + K_a ū
         // − ½Σ(φ̇² − Ω_ref²)K_Ω²u
         hv.iter_mut().for_each(|x| *x = 0.0);
-        sys.c.matvec_add(1.0, &work, &mut hv);
-        w_diss += h * hv.iter().zip(&work).map(|(a, b)| a * b).sum::<f64>();
+        sys.c.matvec_add(1.0, work, hv);
+        works[2] += h * hv.iter().zip(work.iter()).map(|(a, b)| a * b).sum::<f64>();
         hv.iter_mut().for_each(|x| *x = 0.0);
-        sys.g.matvec_add(0.5 * w0, &v, &mut hv);
-        sys.g.matvec_add(0.5 * w1, &v1, &mut hv);
-        k_skew.matvec_add(1.0, &ubar, &mut hv);
+        sys.g.matvec_add(0.5 * w0, v, hv);
+        sys.g.matvec_add(0.5 * w1, v1, hv);
+        k_skew.matvec_add(1.0, ubar, hv);
         if soft {
-            sys.k2
-                .matvec_add(-0.5 * (w0 * w0 - w_ref * w_ref), &u, &mut hv);
-            sys.k2
-                .matvec_add(-0.5 * (w1 * w1 - w_ref * w_ref), &u1, &mut hv);
+            sys.k2.matvec_add(-0.5 * (w0 * w0 - w_ref * w_ref), u, hv);
+            sys.k2.matvec_add(-0.5 * (w1 * w1 - w_ref * w_ref), u1, hv);
         }
-        w_circ += h * hv.iter().zip(&work).map(|(a, b)| a * b).sum::<f64>();
+        works[3] += h * hv.iter().zip(work.iter()).map(|(a, b)| a * b).sum::<f64>();
         if am != 0.0 || af != 0.0 {
-            balance(sys, &u1, &v1, w1, &f1, &dr.fnl, &mut hv);
-            history(&acc1, &dr.me, &hv, &mut hist);
+            balance(sys, u1, v1, w1, f1, &dr.fnl, hv);
+            history(sys, (am, af), acc1, &dr.me, hv, hist);
         }
-        std::mem::swap(&mut u, &mut u1);
-        std::mem::swap(&mut v, &mut v1);
-        std::mem::swap(&mut acc, &mut acc1);
-        std::mem::swap(&mut f, &mut f1);
-        done = k;
-        let sp = (u[spin], v[spin]);
+        Ok(StepOutcome::Step)
+    }
+}
+
+impl Stepper for NewmarkDrive<'_> {
+    fn time(&self) -> f64 {
+        self.t_of(self.k)
+    }
+
+    fn finished(&self, t_stop: f64) -> bool {
+        self.k >= ((t_stop - self.t0) / self.h).round() as usize
+    }
+
+    fn step(
+        &mut self,
+        elements: &mut [Box<dyn ForceElement>],
+        _t_stop: f64,
+    ) -> Result<StepOutcome, SolveError> {
+        let k = self.k + 1;
+        let t = self.t_of(k);
+        self.solve_step(elements, (k, t))
+    }
+
+    fn pending(&self) -> (f64, f64) {
+        (self.time(), self.h)
+    }
+
+    fn dense(
+        &mut self,
+        _elements: &[Box<dyn ForceElement>],
+        (_, theta): (f64, f64),
+        u: &mut [f64],
+        v: &mut [f64],
+        a: Option<&mut [f64]>,
+    ) -> (f64, f64) {
+        let h = self.h;
+        for i in 0..u.len() {
+            u[i] = super::hermite(theta, h, (self.u[i], self.v[i]), (self.u1[i], self.v1[i]));
+            v[i] = super::hermite(
+                theta,
+                h,
+                (self.v[i], self.acc[i]),
+                (self.v1[i], self.acc1[i]),
+            );
+        }
+        if let Some(a) = a {
+            for (i, a) in a.iter_mut().enumerate() {
+                *a = (1.0 - theta) * self.acc[i] + theta * self.acc1[i];
+            }
+        }
+        (u[self.spin], v[self.spin])
+    }
+
+    fn accept(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+        std::mem::swap(&mut self.u, &mut self.u1);
+        std::mem::swap(&mut self.v, &mut self.v1);
+        std::mem::swap(&mut self.acc, &mut self.acc1);
+        std::mem::swap(&mut self.f, &mut self.f1);
+        self.k += 1;
+        let t = self.time();
+        let sp = (self.u[self.spin], self.v[self.spin]);
         for (e, el) in elements.iter_mut().enumerate() {
-            commit(el.as_mut(), e, &mut dr.el, t, &u, &v, sp);
-        }
-        rec.observe(t, h, &u, &v, sp, elements);
-        if k % opts.record_every == 0 {
-            rec.push(t, 1e-12 * h, &u, &v, &acc, sp, elements);
+            commit(el.as_mut(), e, &mut self.dr.el, t, &self.u, &self.v, sp);
         }
     }
-    let end = super::energies(&sys.m, &k_sym, &u, &v, &mut hv);
-    let (times, channels, contact_stats) = rec.finish();
-    Ok(TransientResult {
-        t: times,
-        channels,
-        contact_stats,
-        status,
-        diagnosis,
-        steps: done,
-        rejected_steps: 0,
-        events: Vec::new(),
-        wall_time: clock.elapsed().as_secs_f64(),
-        factorizations,
-        newton_iterations_max: newton_max,
-        newton_backtracks: backtracks,
-        newton_globalised_steps: globalised,
-        newton_iterations_mean: if done > 0 {
-            newton_total as f64 / done as f64
-        } else {
-            0.0
-        },
-        multiplier_updates: 0,
-        augmentation_limit_steps: 0,
-        impulses: 0,
-        energy: EnergyBalance::close([w_in, w_nl, w_diss, w_circ], (t0_kin, t0_pot), end),
-        element_works: super::named_works(elements, &el_work),
-        final_state: (u, v, acc),
-    })
+
+    fn last_step(&self) -> f64 {
+        self.h
+    }
+
+    fn record_slack(&self) -> f64 {
+        1e-12 * self.h
+    }
+
+    fn planned_steps(&self, t_stop: f64) -> Option<usize> {
+        Some(((t_stop - self.t0) / self.h).round() as usize)
+    }
+
+    fn observed(&mut self) -> Observed<'_> {
+        Observed::Global(&self.u, &self.v, (self.u[self.spin], self.v[self.spin]))
+    }
+
+    fn state(&mut self, _elements: &[Box<dyn ForceElement>], _acc: bool) -> StateView<'_> {
+        StateView {
+            t: self.time(),
+            u: &self.u,
+            v: &self.v,
+            a: &self.acc,
+            spin: (self.u[self.spin], self.v[self.spin]),
+        }
+    }
+
+    fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
+        let memory = Memory {
+            n: self.sys.n(),
+            k: self.k,
+            t0: self.t0,
+            // the previous step's acceleration (the predictor's
+            // extrapolation), the load and the residual's history
+            vectors: [self.acc1.clone(), self.f.clone(), self.hist.clone()],
+            load: self.load.clone(),
+            el_work: self.el_work.clone(),
+            works: self.works,
+            counts: [
+                self.factorizations,
+                self.newton_total,
+                self.newton_max,
+                self.backtracks,
+                self.globalised,
+            ],
+            e0: self.e0,
+        };
+        Snapshot {
+            t: self.time(),
+            u: self.u.clone(),
+            v: self.v.clone(),
+            a: self.acc.clone(),
+            elements: elements.iter().map(|e| e.clone_element()).collect(),
+            memory: Box::new(memory),
+        }
+    }
+
+    fn restore(
+        &mut self,
+        snapshot: &Snapshot,
+        elements: &mut [Box<dyn ForceElement>],
+    ) -> Result<(), SolveError> {
+        let m = snapshot
+            .memory::<Memory>()
+            .filter(|m| m.n == self.sys.n())
+            .ok_or_else(|| wrong_snapshot("Newmark with a drive"))?
+            .clone();
+        restore_elements(snapshot, elements)?;
+        self.u.copy_from_slice(&snapshot.u);
+        self.v.copy_from_slice(&snapshot.v);
+        self.acc.copy_from_slice(&snapshot.a);
+        let [acc1, f, hist] = m.vectors;
+        (self.acc1, self.f, self.hist, self.load) = (acc1, f, hist, m.load);
+        (self.k, self.t0, self.e0) = (m.k, m.t0, m.e0);
+        (self.el_work, self.works) = (m.el_work, m.works);
+        [
+            self.factorizations,
+            self.newton_total,
+            self.newton_max,
+            self.backtracks,
+            self.globalised,
+        ] = m.counts;
+        Ok(())
+    }
+
+    fn finish(&mut self, elements: &mut [Box<dyn ForceElement>]) -> Totals {
+        let end = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.hv);
+        Totals {
+            factorizations: self.factorizations,
+            newton_iterations_max: self.newton_max,
+            newton_iterations_total: self.newton_total,
+            newton_backtracks: self.backtracks,
+            newton_globalised_steps: self.globalised,
+            energy: EnergyBalance::close(self.works, self.e0, end),
+            element_works: super::named_works(elements, &self.el_work),
+            final_state: (self.u.clone(), self.v.clone(), self.acc.clone()),
+            ..Totals::default()
+        }
+    }
+}
+
+/// [`NewmarkDrive`] run to its end with the Newton matrix dense up to
+/// `dense_max` DOFs (the tests compare both paths on one model).
+#[cfg(test)]
+#[allow(clippy::too_many_arguments)]
+fn newmark_drive(
+    sys: &System,
+    opts: &NewmarkOptions,
+    loads: &Loads,
+    elements: &mut [Box<dyn ForceElement>],
+    probes: &[crate::solve::problem::Probe],
+    initial: Option<(&[f64], &[f64])>,
+    spin: usize,
+    dense_max: usize,
+) -> Result<super::TransientResult, SolveError> {
+    let clock = std::time::Instant::now();
+    let stepper = NewmarkDrive::new(
+        sys,
+        opts,
+        loads,
+        elements,
+        (0.0, initial),
+        (spin, dense_max),
+    )?;
+    let sim = super::Simulation::with_stepper(
+        sys,
+        Box::new(stepper),
+        &opts.run,
+        elements,
+        probes,
+        clock,
+    )?;
+    super::driver::run_to_end(sim)
 }
 
 #[cfg(test)]

@@ -2,7 +2,8 @@
 //! residual.
 
 use super::*;
-use crate::solve::transient::setup::TransientRun;
+use crate::solve::problem::{Integrator, TransientProblem};
+use crate::solve::transient::RunStatus;
 
 /// paper 004's rig (disc with gyroscopics), a large unbalance on the
 /// drive (polynomial motor) and a penalty contact with stick–slip
@@ -94,17 +95,17 @@ fn newton_matrix_is_the_residuals_jacobian() {
         let m =
             crate::model::Model::from_toml_str(&src, "t.toml").unwrap_or_else(|e| panic!("{e}"));
         let sys = crate::build_system(&m).unwrap();
-        let mut run = TransientRun::from_model(&m, &sys).unwrap();
-        let super::super::setup::Integrator::Implicit(opts) = &run.integrator else {
+        let mut run = TransientProblem::from_model(&m, &sys).unwrap();
+        let Integrator::Implicit(opts) = &run.integrator else {
             panic!("implicit")
         };
         let (am, af, beta, gamma) = opts.scheme.parameters().unwrap();
         let h = opts.dt;
-        let spin = opts.spin_dof.unwrap();
+        let spin = opts.run.spin_dof.unwrap();
         let sc = Scheme {
             am,
             af,
-            a: super::super::newmark::coefficients(beta, gamma, h),
+            a: crate::solve::problem::coefficients(beta, gamma, h),
         };
         let n = sys.n();
         let elements = &mut run.elements;
@@ -218,11 +219,11 @@ fn dense_newton_path_agrees_with_the_banded_one() {
             crate::model::Model::from_toml_str(&src, "t.toml").unwrap_or_else(|e| panic!("{e}"));
         let sys = crate::build_system(&m).unwrap();
         let run = |dense_max: usize| {
-            let mut run = TransientRun::from_model(&m, &sys).unwrap();
-            let super::super::setup::Integrator::Implicit(opts) = &run.integrator else {
+            let mut run = TransientProblem::from_model(&m, &sys).unwrap();
+            let Integrator::Implicit(opts) = &run.integrator else {
                 panic!("implicit")
             };
-            let spin = opts.spin_dof.unwrap();
+            let spin = opts.run.spin_dof.unwrap();
             let initial = run.initial.as_ref().map(|(u, v)| (&u[..], &v[..]));
             newmark_drive(
                 &sys,

@@ -1,64 +1,20 @@
-//! Classic fixed-step fourth-order Runge–Kutta on the first-order form
-//! u̇ = v, M v̇ = f(t) + f_nl(u, v, t) − (C + Ω(t)G) v − K u under an imposed
-//! speed profile (paper 002 integrates its models this way with step
-//! 2π/(1000 ω)).
-//!
-//! M is factored once (banded LU); each stage is two sparse products, one
-//! banded solve and one evaluation of the force elements. The energy terms
-//! (load work, element work, dissipation, circulatory work) are integrated
-//! with the same RK4 weights, so the balance closes to the method's order.
+//! The first-order right-hand side u̇ = v, M v̇ = f(t) + f_nl(u, v, t) −
+//! (C + Ω(t)G) v − K u of the explicit methods: M factored once (or M⁻¹
+//! dense for a small model), the varying masses by a low-rank update, the
+//! held spin of paper 004 eq. 20, and each stage's powers for the energy
+//! balance.
 
-use super::{
-    bad_dof_spin, diagnose, spin, Control, EnergyBalance, Loads, Method, Probe, ProbeKind,
-    RunStatus, Ticker, TransientResult,
-};
+use super::super::spin;
 use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
+use crate::solve::problem::Loads;
 use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
-/// Options of an RK4 run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Rk4Options {
-    /// Time step, s.
-    pub dt: f64,
-    /// End time, s.
-    pub t_end: f64,
-    /// Imposed spin speed.
-    pub speed: SpeedProfile,
-    /// Record every k-th step.
-    pub record_every: usize,
-    /// Record from this time on, s.
-    pub record_from: f64,
-    /// A displacement beyond this magnitude (m, rad) is divergence.
-    pub displacement_limit: f64,
-    /// Progress and cancellation.
-    pub control: Control,
-    /// A non-ideal drive's spin DOF: the spin angle and speed come from the
-    /// state instead of `speed` (which must then be 0).
-    pub spin_dof: Option<usize>,
-}
-
-impl Rk4Options {
-    /// Options recording every step from t = 0, with a 1 m displacement limit.
-    pub fn new(dt: f64, t_end: f64, speed: impl Into<SpeedProfile>) -> Self {
-        Rk4Options {
-            dt,
-            t_end,
-            speed: speed.into(),
-            record_every: 1,
-            record_from: 0.0,
-            displacement_limit: 1.0,
-            control: Control::default(),
-            spin_dof: None,
-        }
-    }
-}
-
 /// The first-order right-hand side shared by the explicit integrators.
-pub(super) struct Rhs<'a> {
+pub(crate) struct Rhs<'a> {
     sys: &'a System,
     d: Sparse,
     /// K at the reference speed, K − Ω_ref²K_Ω².
@@ -91,7 +47,7 @@ pub(super) struct Rhs<'a> {
     dk: DkRows,
     /// Each element's power in the last evaluation (force and varying
     /// inertia), W: the integrators weight it into per-element works.
-    pub(super) el_power: Vec<f64>,
+    pub(crate) el_power: Vec<f64>,
     /// Whether an element holds the drive's spin at rest (paper 004 eq.
     /// 20): φ̈ = 0 is then a constraint of the acceleration solve.
     held: bool,
@@ -155,7 +111,7 @@ fn dense_of(a: &Sparse, n: usize) -> Vec<f64> {
 /// The elements' local DOFs, states and forces in flat buffers, element e
 /// at `ranges[e]` (the explicit right-hand side's hot loop: one slice per
 /// element, no virtual `dofs()` call and no per-element vectors).
-pub(super) struct LocalStates {
+pub(crate) struct LocalStates {
     ranges: Vec<(usize, usize)>,
     dofs: Vec<usize>,
     q: Vec<f64>,
@@ -350,13 +306,13 @@ impl MassUpdate {
 }
 
 /// Powers at one stage: (load, elements, dissipation, circulatory), W.
-pub(super) type Powers = [f64; 4];
+pub(crate) type Powers = [f64; 4];
 
 impl Rhs<'_> {
     /// Spin angle, speed and acceleration at (t, u, v): the imposed profile,
     /// or a drive's spin DOF (its acceleration is unknown before the solve
     /// and unused: the loads hold no unbalance then).
-    pub(super) fn spin(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64, f64) {
+    pub(crate) fn spin(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64, f64) {
         match (self.spin_dof, self.speed) {
             (Some(k), _) => (u[k], v[k], 0.0),
             // SpeedProfile's own (w t, w, 0), inline: every stage asks
@@ -366,13 +322,13 @@ impl Rhs<'_> {
     }
 
     /// (φ, Ω) at (t, u, v), for commits and recording.
-    pub(super) fn spin_pair(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64) {
+    pub(crate) fn spin_pair(&self, t: f64, u: &[f64], v: &[f64]) -> (f64, f64) {
         let (p, w, _) = self.spin(t, u, v);
         (p, w)
     }
 
     /// a = M⁻¹(f + f_nl − D v − K u); returns the stage powers.
-    pub(super) fn eval(
+    pub(crate) fn eval(
         &mut self,
         elements: &[Box<dyn ForceElement>],
         t: f64,
@@ -386,7 +342,7 @@ impl Rhs<'_> {
     }
 
     /// [`eval`](Self::eval), the stage powers written into `powers`.
-    pub(super) fn eval_into(
+    pub(crate) fn eval_into(
         &mut self,
         elements: &[Box<dyn ForceElement>],
         t: f64,
@@ -529,7 +485,7 @@ impl Rhs<'_> {
 
     /// Copy the last evaluation's element powers into stage `s` of `out`
     /// (element by element: scalar stores that later scalar loads forward).
-    pub(super) fn stage_powers(&self, out: &mut [f64], s: usize) {
+    pub(crate) fn stage_powers(&self, out: &mut [f64], s: usize) {
         let ne = self.el_power.len();
         for (o, p) in out[s * ne..(s + 1) * ne].iter_mut().zip(&self.el_power) {
             *o = *p;
@@ -567,11 +523,21 @@ impl Rhs<'_> {
         a[k] = 0.0;
     }
 
+    /// Whether an element holds the drive's spin at rest (a state of the run).
+    pub(crate) fn held(&self) -> bool {
+        self.held
+    }
+
+    /// Set [`Rhs::held`] (a restored state).
+    pub(crate) fn set_held(&mut self, held: bool) {
+        self.held = held;
+    }
+
     /// After the commits of an accepted state: whether an element now
     /// holds the spin (paper 004 eq. 20), setting φ̇ = 0 exactly if so;
     /// returns whether that changed (the integrator then re-evaluates the
     /// accelerations and the switching functions).
-    pub(super) fn update_hold(
+    pub(crate) fn update_hold(
         &mut self,
         elements: &[Box<dyn ForceElement>],
         v: &mut [f64],
@@ -592,7 +558,7 @@ impl Rhs<'_> {
 impl<'a> Rhs<'a> {
     /// Factor M and prepare buffers; also returns the symmetric part of K
     /// (for the potential energy).
-    pub(super) fn new(
+    pub(crate) fn new(
         sys: &'a System,
         loads: &'a Loads,
         elements: &[Box<dyn ForceElement>],
@@ -600,7 +566,7 @@ impl<'a> Rhs<'a> {
         spin_dof: Option<usize>,
     ) -> Result<(Self, Sparse), SolveError> {
         let n = sys.n();
-        super::newmark::check_elements(elements, n)?;
+        crate::solve::transient::newmark::check_elements(elements, n)?;
         loads.check(n)?;
         let w = speed.omega(0.0);
         let pencil = Pencil::new(&[&sys.m], &[]);
@@ -684,189 +650,11 @@ impl<'a> Rhs<'a> {
     }
 }
 
-/// Integrate with classic RK4 from (u0, v0) (zeros when `None`).
-pub fn rk4(
-    sys: &System,
-    opts: &Rk4Options,
-    loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
-    probes: &[Probe],
-    initial: Option<(&[f64], &[f64])>,
-) -> Result<TransientResult, SolveError> {
-    let n = sys.n();
-    let h = opts.dt;
-    if !(h > 0.0 && h.is_finite() && opts.t_end > 0.0 && opts.t_end.is_finite())
-        || opts.record_every == 0
-    {
-        return Err(SolveError::Argument {
-            name: "dt/t_end/record_every".into(),
-            reason: "must be positive".into(),
-        });
-    }
-    if sys.has_speed_dependence() {
-        return Err(SolveError::Argument {
-            name: "bearing table".into(),
-            reason: "speed-tabulated connections are not yet supported in transient runs".into(),
-        });
-    }
-    let clock = std::time::Instant::now();
-    let (mut rhs, k_sym) = Rhs::new(sys, loads, elements, &opts.speed, opts.spin_dof)?;
-    let (mut u, mut v) = super::initial_state(n, initial)?;
-    let mut etmp = vec![0.0; n];
-    let e0 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
-    let mut work = [0.0f64; 4];
-    let (mut a1, mut a2, mut a3, mut a4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut us, mut vs) = (vec![0.0; n], vec![0.0; n]);
-    let (mut v2, mut v3, mut v4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let steps = (opts.t_end / h).round() as usize;
-    let mut rec = super::Recorder::new(
-        probes,
-        opts.record_from,
-        (steps / opts.record_every).saturating_add(2), // t_end/dt may saturate
-        n,
-        elements,
-    )?;
-    let mut acc = vec![0.0; n];
-    let ne = elements.len();
-    // stage s's element powers at [s ne, (s + 1) ne)
-    let mut el_stage = vec![0.0; 4 * ne];
-    let mut el_work = vec![0.0; elements.len()];
-    rhs.eval(elements, 0.0, &u, &v, &mut acc);
-    let s0 = rhs.spin_pair(0.0, &u, &v);
-    rhs.commit_all(elements, &u, &v, 0.0, s0);
-    rhs.update_hold(elements, &mut v);
-    rec.observe(0.0, 0.0, &u, &v, s0, elements);
-    rec.push(0.0, 1e-12 * h, &u, &v, &acc, s0, elements);
-    let mut ticker = Ticker::new(&opts.control, opts.t_end);
-    let want_acc = probes.iter().any(|p| p.kind == ProbeKind::Acceleration);
-    let (mut status, mut diagnosis, mut done) = (RunStatus::Completed, None, 0usize);
-    for k in 0..steps {
-        // t + h, not (k + 1)·h: the latter moves RK4 results by round-off,
-        // which flips paper002_rk4_crosscheck's sensitive absorber case
-        let (t, t1) = (k as f64 * h, k as f64 * h + h);
-        if ticker.tick(t) {
-            status = RunStatus::Interrupted;
-            diagnosis = Some(format!("interrupted at t = {t:.6e} s"));
-            break;
-        }
-        let p1 = rhs.eval(elements, t, &u, &v, &mut a1);
-        rhs.stage_powers(&mut el_stage, 0);
-        stage(&mut us, &mut v2, (&u, &v), (&v, &a1), 0.5 * h);
-        let p2 = rhs.eval(elements, t + 0.5 * h, &us, &v2, &mut a2);
-        rhs.stage_powers(&mut el_stage, 1);
-        stage(&mut us, &mut v3, (&u, &v), (&v2, &a2), 0.5 * h);
-        let p3 = rhs.eval(elements, t + 0.5 * h, &us, &v3, &mut a3);
-        rhs.stage_powers(&mut el_stage, 2);
-        stage(&mut us, &mut v4, (&u, &v), (&v3, &a3), h);
-        let p4 = rhs.eval(elements, t1, &us, &v4, &mut a4);
-        rhs.stage_powers(&mut el_stage, 3);
-        combine(&mut us, &u, [&v, &v2, &v3, &v4], h);
-        if let Some(dof) = bad_dof_spin(&us, opts.displacement_limit, opts.spin_dof) {
-            status = RunStatus::Diverged;
-            diagnosis = Some(diagnose(
-                sys,
-                elements,
-                Method::Rk4,
-                h,
-                t1,
-                &super::displacement_problem(sys, dof, us[dof], opts.displacement_limit),
-            ));
-            break;
-        }
-        std::mem::swap(&mut u, &mut us);
-        combine(&mut vs, &v, [&a1, &a2, &a3, &a4], h);
-        std::mem::swap(&mut v, &mut vs);
-        for q in 0..4 {
-            work[q] += h / 6.0 * (p1[q] + 2.0 * p2[q] + 2.0 * p3[q] + p4[q]);
-        }
-        for (e, w) in el_work.iter_mut().enumerate() {
-            // indexed, not [0, 1, 2, 3].map(…): that was an outlined call
-            // whose result came back through memory
-            let (q1, q2, q3, q4) = (
-                el_stage[e],
-                el_stage[ne + e],
-                el_stage[2 * ne + e],
-                el_stage[3 * ne + e],
-            );
-            *w += h / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4);
-        }
-        done = k + 1;
-        let s1 = rhs.spin_pair(t1, &u, &v);
-        rhs.commit_all(elements, &u, &v, t1, s1);
-        // a spin that stuck at this step end (paper 004 eq. 20) stops here
-        rhs.update_hold(elements, &mut v);
-        rec.observe(t1, h, &u, &v, s1, elements);
-        if (k + 1) % opts.record_every == 0 {
-            if want_acc {
-                rhs.eval(elements, t1, &u, &v, &mut acc);
-            }
-            rec.push(t1, 1e-12 * h, &u, &v, &acc, s1, elements);
-        }
-    }
-    let e1 = super::energies(&sys.m, &k_sym, &u, &v, &mut etmp);
-    rhs.eval(elements, done as f64 * h, &u, &v, &mut acc);
-    let (times, channels, contact_stats) = rec.finish();
-    Ok(TransientResult {
-        t: times,
-        channels,
-        contact_stats,
-        status,
-        diagnosis,
-        steps: done,
-        rejected_steps: 0,
-        events: Vec::new(),
-        wall_time: clock.elapsed().as_secs_f64(),
-        factorizations: 1,
-        newton_iterations_max: 0,
-        newton_backtracks: 0,
-        newton_globalised_steps: 0,
-        newton_iterations_mean: 0.0,
-        multiplier_updates: 0,
-        augmentation_limit_steps: 0,
-        impulses: 0,
-        energy: EnergyBalance::close(work, e0, e1),
-        element_works: super::named_works(elements, &el_work),
-        final_state: (u, v, acc),
-    })
-}
-
-/// An RK4 stage state (u + c·du, v + c·dv) into (us, vs).
-fn stage(
-    us: &mut [f64],
-    vs: &mut [f64],
-    (u, v): (&[f64], &[f64]),
-    (du, dv): (&[f64], &[f64]),
-    c: f64,
-) {
-    for ((((us, vs), u), v), (du, dv)) in us
-        .iter_mut()
-        .zip(vs.iter_mut())
-        .zip(u)
-        .zip(v)
-        .zip(du.iter().zip(dv))
-    {
-        *us = u + c * du;
-        *vs = v + c * dv;
-    }
-}
-
-/// The RK4 update y + h/6 (k₁ + 2k₂ + 2k₃ + k₄) into `out`.
-fn combine(out: &mut [f64], y: &[f64], [k1, k2, k3, k4]: [&[f64]; 4], h: f64) {
-    let iter = out
-        .iter_mut()
-        .zip(y)
-        .zip(k1.iter().zip(k2))
-        .zip(k3.iter().zip(k4));
-    for (((o, y), (k1, k2)), (k3, k4)) in iter {
-        *o = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    }
-}
-
 impl Rhs<'_> {
     /// Commit every element's history at an accepted state, through the
     /// local buffers (no allocation; they are overwritten, which only the
     /// next evaluation reads).
-    pub(super) fn commit_all(
+    pub(crate) fn commit_all(
         &mut self,
         elements: &mut [Box<dyn ForceElement>],
         u: &[f64],

@@ -1,0 +1,1089 @@
+//! One explicit Runge–Kutta engine for the first-order form u̇ = v,
+//! M v̇ = f(t) + f_nl(u, v, t) − (C + Ω(t)G) v − K u, driven by a tableau
+//! ([`tableau`]) and a step control: classic fixed-step RK4 (paper 002
+//! integrates its models this way with step 2π/(1000 ω)), or adaptive
+//! Dormand–Prince 5(4) with event location and dense output.
+//!
+//! Both share the right-hand side ([`rhs::Rhs`]: M factored once, each
+//! stage two sparse products, one banded solve and one evaluation of the
+//! force elements) and integrate the energy terms (load work, element work,
+//! dissipation, circulatory work) with the method's own weights, so the
+//! balance closes to the method's order.
+//!
+//! Adaptive control: when a switching function of a force element changes
+//! sign within an accepted step, the event time is found by the Illinois
+//! method on *re-integrated* trial steps from the step start (the
+//! continuous extension only seeds the bracket), the step is cut there, the
+//! event recorded, and integration continues in the new regime. Elements
+//! hold their regime between commits while this integrator runs
+//! ([`ForceElement::hold_regime`]), so a step's stages never straddle a
+//! switch's kink or jump. Load discontinuities (impulse start/end, sudden
+//! unbalance) are breakpoints: a step ends on each. Error control is the
+//! standard mixed absolute/relative RMS norm with the PI step-size
+//! controller of Hairer's DOPRI5 code (factor 0.9·err^(−0.17)·err_prev^(0.04),
+//! limited to [0.2, 10], no growth right after a rejection): on oscillating
+//! rotor responses it rejects far fewer steps than the plain err^(−1/5)
+//! rule. Dense output is the method's 4th-order continuous extension
+//! (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.6).
+//!
+//! Written here because the integrator must call the force elements and
+//! their switching functions on the structural first-order form and report
+//! the events.
+
+mod events;
+pub(crate) mod rhs;
+pub(crate) mod tableau;
+
+use events::{switch_values, Illinois};
+use rhs::{Powers, Rhs};
+use tableau::{Solution, Tableau};
+
+use super::stepper::{
+    restore_elements, wrong_snapshot, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals,
+};
+use super::{bad_dof_spin, diagnose, EnergyBalance, Event, Method};
+use crate::forces::ForceElement;
+use crate::linalg::Sparse;
+use crate::solve::problem::{DopriOptions, Loads, RunSettings};
+use crate::system::System;
+use crate::SolveError;
+
+/// How the step size is chosen.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Control<'a> {
+    /// A fixed step h, s.
+    Fixed(f64),
+    /// Error control, event location and breakpoints.
+    Adaptive(&'a DopriOptions),
+}
+
+/// The stages of one step and their work buffers.
+struct Stages {
+    /// Stage powers (load, elements, dissipation, circulatory).
+    p: Vec<Powers>,
+    /// Stage powers of each element, stage s at [s·ne, (s + 1)·ne).
+    ep: Vec<f64>,
+    /// Stage slopes: k_u (the stage velocity) and k_v (the stage acceleration).
+    ku: Vec<Vec<f64>>,
+    kv: Vec<Vec<f64>>,
+    us: Vec<f64>,
+    /// Work: the stage sums Σ_l a_sl k_l (and the error's Σ_l e_l k_l).
+    du: Vec<f64>,
+    dv: Vec<f64>,
+    /// The step's solution.
+    u1: Vec<f64>,
+    v1: Vec<f64>,
+    /// The dense output's coefficients of the step just taken, and
+    /// whether they (or, without a continuous extension, the end's
+    /// acceleration `a1`) are computed for the pending step.
+    cont: Vec<[f64; 5]>,
+    cont_ready: bool,
+    a1: Vec<f64>,
+}
+
+/// The adaptive control's state.
+#[derive(Debug, Clone)]
+struct Adaptive {
+    /// Proposed next step, s.
+    h: f64,
+    err_prev: f64,
+    rejected_last: bool,
+    steps: usize,
+    rejected: usize,
+    next_break: usize,
+    /// The pending step's size before any event cut, its error, and
+    /// whether a switch crossed in it.
+    hh: f64,
+    err: f64,
+    crossed: bool,
+}
+
+/// An explicit Runge–Kutta method as a [`Stepper`].
+pub(crate) struct Explicit<'a> {
+    sys: &'a System,
+    tab: &'static Tableau,
+    control: Control<'a>,
+    run: &'a RunSettings,
+    rhs: Rhs<'a>,
+    k_sym: Sparse,
+    st: Stages,
+    /// Current state, its acceleration (valid when `acc_ok`), the spin
+    /// recorded with it, and the first stage's powers (FSAL).
+    u: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    acc_ok: bool,
+    spin: (f64, f64),
+    p0: Powers,
+    ep0: Vec<f64>,
+    /// Fixed step: steps since t0; the time of the current state.
+    k: usize,
+    t0: f64,
+    t: f64,
+    /// The pending step: start and length.
+    pending: (f64, f64),
+    last_h: f64,
+    e0: (f64, f64),
+    work: Powers,
+    el_work: Vec<f64>,
+    etmp: Vec<f64>,
+    ad: Adaptive,
+    /// Switching functions at the step start and end, and their scratch.
+    g0: Vec<f64>,
+    g1: Vec<f64>,
+    gs: Vec<f64>,
+    qb: Vec<f64>,
+    qvb: Vec<f64>,
+    ui: Vec<f64>,
+    vi: Vec<f64>,
+    breaks: Vec<f64>,
+    names: Vec<(String, usize)>,
+    switch_element: Vec<usize>,
+    holds: bool,
+    /// An event located on a step that then stopped the run.
+    stop_event: Option<Event>,
+}
+
+/// What a saved explicit state holds besides u, v, a.
+#[derive(Clone)]
+struct Memory {
+    name: &'static str,
+    n: usize,
+    k: usize,
+    t0: f64,
+    t: f64,
+    acc_ok: bool,
+    spin: (f64, f64),
+    p0: Powers,
+    ep0: Vec<f64>,
+    last_h: f64,
+    e0: (f64, f64),
+    work: Powers,
+    el_work: Vec<f64>,
+    ad: Adaptive,
+    g0: Vec<f64>,
+    held: bool,
+}
+
+impl<'a> Explicit<'a> {
+    /// Set up the run from (u0, v0) at time `t0` (zeros when `None`):
+    /// the right-hand side, the first stage, and the elements' history
+    /// committed at the start.
+    pub(crate) fn new(
+        sys: &'a System,
+        (tab, control, run): (&'static Tableau, Control<'a>, &'a RunSettings),
+        loads: &'a Loads,
+        elements: &mut [Box<dyn ForceElement>],
+        (t0, initial): super::stepper::Start<'_>,
+    ) -> Result<Self, SolveError> {
+        let n = sys.n();
+        let (rhs, k_sym) = Rhs::new(sys, loads, elements, &run.speed, run.spin_dof)?;
+        let (u, v) = super::initial_state(n, initial)?;
+        let ns = tab.stages();
+        let ne = elements.len();
+        let st = Stages {
+            p: vec![[0.0; 4]; ns],
+            ep: vec![0.0; ns * ne],
+            ku: vec![vec![0.0; n]; ns],
+            kv: vec![vec![0.0; n]; ns],
+            us: vec![0.0; n],
+            du: vec![0.0; n],
+            dv: vec![0.0; n],
+            u1: vec![0.0; n],
+            v1: vec![0.0; n],
+            cont: vec![[0.0; 5]; if tab.dense.is_some() { 2 * n } else { 0 }],
+            cont_ready: false,
+            a1: vec![0.0; n],
+        };
+        let h0 = match control {
+            Control::Fixed(h) => h,
+            Control::Adaptive(o) => o.h0.min(o.h_max),
+        };
+        let mut ex = Explicit {
+            sys,
+            tab,
+            control,
+            run,
+            rhs,
+            k_sym,
+            st,
+            a: vec![0.0; n],
+            acc_ok: false,
+            spin: (0.0, 0.0),
+            p0: [0.0; 4],
+            ep0: vec![0.0; ne],
+            k: 0,
+            t0,
+            t: t0,
+            pending: (t0, h0),
+            last_h: h0,
+            e0: (0.0, 0.0),
+            work: [0.0; 4],
+            el_work: vec![0.0; ne],
+            etmp: vec![0.0; n],
+            ad: Adaptive {
+                h: h0,
+                // PI control (Hairer, Nørsett & Wanner, §IV.2; DOPRI5's β = 0.04)
+                err_prev: 1e-4,
+                rejected_last: false,
+                steps: 0,
+                rejected: 0,
+                next_break: 0,
+                hh: h0,
+                err: 0.0,
+                crossed: false,
+            },
+            g0: Vec::new(),
+            g1: Vec::new(),
+            gs: Vec::new(),
+            qb: Vec::new(),
+            qvb: Vec::new(),
+            ui: vec![0.0; n],
+            vi: vec![0.0; n],
+            breaks: loads.breakpoints(),
+            names: elements
+                .iter()
+                .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
+                .collect(),
+            // the element of each switching function
+            switch_element: elements
+                .iter()
+                .enumerate()
+                .flat_map(|(i, e)| std::iter::repeat_n(i, e.n_switches()))
+                .collect(),
+            holds: false,
+            stop_event: None,
+            u,
+            v,
+        };
+        match control {
+            Control::Fixed(_) => ex.start_fixed(elements),
+            Control::Adaptive(_) => ex.start_adaptive(elements),
+        }
+        Ok(ex)
+    }
+
+    /// RK4's start: the acceleration, the commits, the held spin.
+    fn start_fixed(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+        let t0 = self.t0;
+        self.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
+        self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
+        self.acc_ok = true;
+        self.spin = self.rhs.spin_pair(t0, &self.u, &self.v);
+        self.rhs
+            .commit_all(elements, &self.u, &self.v, t0, self.spin);
+        self.rhs.update_hold(elements, &mut self.v);
+    }
+
+    /// DOPRI5's start: the first stage, the switching functions, the
+    /// regime held from the first commit, the held spin.
+    fn start_adaptive(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+        let t0 = self.t0;
+        let drive = (&self.run.speed, self.run.spin_dof);
+        self.p0 = self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
+        self.acc_ok = true;
+        self.ep0.copy_from_slice(&self.rhs.el_power);
+        self.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
+        switch_values(
+            elements,
+            &self.u,
+            &self.v,
+            t0,
+            drive,
+            &mut self.g0,
+            &mut self.qb,
+            &mut self.qvb,
+        );
+        // elements hold their regime between commits (see
+        // ForceElement::hold_regime): the first commit fixes it, and the first
+        // stage is evaluated again in it
+        self.holds = elements
+            .iter_mut()
+            .fold(false, |any, e| e.hold_regime(true) | any);
+        self.spin = self.rhs.spin_pair(t0, &self.u, &self.v);
+        self.rhs
+            .commit_all(elements, &self.u, &self.v, t0, self.spin);
+        if self.holds {
+            self.first_stage(elements, t0);
+        }
+        if self.rhs.update_hold(elements, &mut self.v) {
+            self.first_stage(elements, t0);
+            switch_values(
+                elements,
+                &self.u,
+                &self.v,
+                t0,
+                drive,
+                &mut self.g0,
+                &mut self.qb,
+                &mut self.qvb,
+            );
+        }
+        self.gs = Vec::with_capacity(self.g0.len());
+    }
+
+    /// The first stage (acceleration and powers) at the current state.
+    fn first_stage(&mut self, elements: &[Box<dyn ForceElement>], t: f64) {
+        self.p0 = self.rhs.eval(elements, t, &self.u, &self.v, &mut self.a);
+        self.ep0.copy_from_slice(&self.rhs.el_power);
+    }
+
+    /// The stages of a step of size h from (t, u, v) and its solution into
+    /// (st.u1, st.v1); returns the error norm for an embedded pair (0
+    /// otherwise). The first stage is (v, a) with powers p0 for a FSAL
+    /// method, evaluated here otherwise.
+    fn stages(&mut self, elements: &[Box<dyn ForceElement>], t: f64, h: f64) -> f64 {
+        let tab = self.tab;
+        let st = &mut self.st;
+        let ne = elements.len();
+        st.ku[0].copy_from_slice(&self.v);
+        if matches!(tab.solution, Solution::Fsal) {
+            st.kv[0].copy_from_slice(&self.a);
+            st.p[0] = self.p0;
+            st.ep[..ne].copy_from_slice(&self.ep0);
+        } else {
+            self.rhs
+                .eval_into(elements, t, &self.u, &self.v, &mut st.kv[0], &mut st.p[0]);
+            self.rhs.stage_powers(&mut st.ep, 0);
+        }
+        for s in 1..tab.stages() {
+            stage_state(tab, st, s, h, (&self.u, &self.v));
+            let (ku, kv) = (&st.ku[s], &mut st.kv[s]);
+            // the powers straight into their slot (a returned array came back
+            // through a temporary whose wide reload stalled)
+            self.rhs
+                .eval_into(elements, t + tab.c[s] * h, &st.us, ku, kv, &mut st.p[s]);
+            self.rhs.stage_powers(&mut st.ep, s);
+        }
+        solution(tab, st, h, (&self.u, &self.v));
+        match tab.error {
+            Some(e) => error_norm(e, st, h, (&self.u, &self.v), self.control),
+            None => 0.0,
+        }
+    }
+
+    /// Energy increments of the step just taken, in total and by element,
+    /// with the method's weights.
+    fn step_work(&mut self, h: f64) {
+        let (st, ne) = (&self.st, self.el_work.len());
+        match &self.tab.solution {
+            Solution::Weighted { divisor, weights } => {
+                let c = h / divisor;
+                for (q, w) in self.work.iter_mut().enumerate() {
+                    let mut s = weights[0] * st.p[0][q];
+                    for (wl, p) in weights.iter().zip(&st.p).skip(1) {
+                        s += wl * p[q];
+                    }
+                    *w += c * s;
+                }
+                for (e, w) in self.el_work.iter_mut().enumerate() {
+                    let mut s = weights[0] * st.ep[e];
+                    for (l, wl) in weights.iter().enumerate().skip(1) {
+                        s += wl * st.ep[l * ne + e];
+                    }
+                    *w += c * s;
+                }
+            }
+            Solution::Fsal => {
+                let b = &self.tab.a[self.tab.stages() - 1];
+                for (q, w) in self.work.iter_mut().enumerate() {
+                    let acc: f64 = b.iter().zip(&st.p).map(|(b, p)| b * p[q]).sum();
+                    *w += h * acc;
+                }
+                for (e, w) in self.el_work.iter_mut().enumerate() {
+                    let acc: f64 = b
+                        .iter()
+                        .enumerate()
+                        .map(|(l, b)| b * st.ep[l * ne + e])
+                        .sum();
+                    *w += h * acc;
+                }
+            }
+        }
+    }
+
+    /// Switching functions at the end of a trial step of size `tau` from the
+    /// current state, into g1.
+    fn trial(&mut self, elements: &[Box<dyn ForceElement>], tau: f64) {
+        let t = self.t;
+        self.stages(elements, t, tau);
+        switch_values(
+            elements,
+            &self.st.u1,
+            &self.st.v1,
+            t + tau,
+            (&self.run.speed, self.run.spin_dof),
+            &mut self.g1,
+            &mut self.qb,
+            &mut self.qvb,
+        );
+    }
+
+    /// The crossing of switching function k inside the step (t, t + h] on the
+    /// step's continuous extension: Illinois on g_k(interpolated state) from
+    /// the bracket to `tol`; returns its end on hi's side. Evaluates
+    /// switching functions only.
+    fn interpolant_root(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        (h, k): (f64, usize),
+        mut il: Illinois,
+    ) -> f64 {
+        let t = self.t;
+        for _ in 0..100 {
+            if il.done() {
+                break;
+            }
+            let tau = il.next();
+            interpolate(self.tab, &self.st, h, tau / h, &mut self.ui, &mut self.vi);
+            switch_values(
+                elements,
+                &self.ui,
+                &self.vi,
+                t + tau,
+                (&self.run.speed, self.run.spin_dof),
+                &mut self.gs,
+                &mut self.qb,
+                &mut self.qvb,
+            );
+            il.update(tau, self.gs[k]);
+        }
+        il.hi.0
+    }
+
+    /// Locate the crossing of switch k in the accepted step of size hh and
+    /// cut the step just past it (the stages end there); returns the step
+    /// taken and the event.
+    fn locate(&mut self, elements: &[Box<dyn ForceElement>], hh: f64, k: usize) -> (f64, Event) {
+        let event_tol = match self.control {
+            Control::Adaptive(o) => o.event_tol,
+            Control::Fixed(_) => 1e-12,
+        };
+        // Illinois on τ ∈ (0, hh] with re-integrated trial steps, seeded by
+        // the crossing on the step's continuous extension (switching
+        // functions only, no right-hand sides): a bracket of ±4e-6·hh around
+        // it (on paper 002's looseness the extension's crossing is within
+        // 6e-7·hh of the re-integrated one), each side confirmed on a
+        // re-integrated step, leaves Illinois a nearly linear g_k to close to
+        // event_tol. Where the extension is off by more, the bracket keeps
+        // what the trials confirmed and Illinois goes on as without the seed.
+        let mut il = Illinois::new((0.0, self.g0[k]), (hh, self.g1[k]), event_tol * hh);
+        dense_coefficients(self.tab, &mut self.st, hh, (&self.u, &self.v));
+        let seed = self.interpolant_root(elements, (hh, k), il);
+        let mut last = hh; // where the stages in `st` end
+        for probe in [seed - 4e-6 * hh, seed + 4e-6 * hh] {
+            if probe <= il.lo.0 || probe >= il.hi.0 {
+                continue;
+            }
+            self.trial(elements, probe);
+            last = probe;
+            il.place(probe, self.g1[k]);
+        }
+        for _ in 0..100 {
+            if il.done() {
+                break;
+            }
+            let tau = il.next();
+            self.trial(elements, tau);
+            last = tau;
+            il.update(tau, self.g1[k]);
+        }
+        // end the step just past the crossing, in the new regime (the
+        // stages already are there when the last trial was that side)
+        let (lo, hi) = (il.lo, il.hi);
+        let taken = hi.0;
+        if last != taken {
+            self.trial(elements, taken);
+        }
+        let t_event = self.t + 0.5 * (lo.0 + hi.0);
+        let event = Event {
+            t: t_event,
+            element: self.names[k].0.clone(),
+            index: self.names[k].1,
+            direction: if self.g1[k] > 0.0 { 1 } else { -1 },
+        };
+        (taken, event)
+    }
+
+    /// One fixed step.
+    fn step_fixed(&mut self, elements: &[Box<dyn ForceElement>], h: f64) -> StepOutcome {
+        // t + h, not (k + 1)·h: the latter moves RK4 results by round-off,
+        // which flips paper002_rk4_crosscheck's sensitive absorber case
+        let t = self.t0 + self.k as f64 * h;
+        let t1 = t + h;
+        self.stages(elements, t, h);
+        let limit = self.run.displacement_limit;
+        if let Some(dof) = bad_dof_spin(&self.st.u1, limit, self.run.spin_dof) {
+            return self.stop(elements, Method::Rk4, (h, t1), dof);
+        }
+        self.step_work(h);
+        self.pending = (t, h);
+        self.ad.hh = h;
+        StepOutcome::Step
+    }
+
+    /// A displacement beyond the limit (or not finite) at the end of a step
+    /// (h, t): the diagnosis.
+    fn stop(
+        &self,
+        elements: &[Box<dyn ForceElement>],
+        method: Method,
+        (h, t): (f64, f64),
+        dof: usize,
+    ) -> StepOutcome {
+        let (limit, x) = (self.run.displacement_limit, self.st.u1[dof]);
+        let d = diagnose(
+            self.sys,
+            elements,
+            method,
+            h,
+            t,
+            &super::displacement_problem(self.sys, dof, x, limit),
+        );
+        if x.is_finite() {
+            StepOutcome::Limit(d)
+        } else {
+            StepOutcome::Diverged(d)
+        }
+    }
+
+    /// One adaptive step ending at `t_stop` at the latest: rejected trials,
+    /// then the event check on the accepted one.
+    fn step_adaptive(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        o: &DopriOptions,
+        t_stop: f64,
+    ) -> StepOutcome {
+        let t = self.t;
+        loop {
+            if self.ad.steps + self.ad.rejected >= o.max_steps {
+                return StepOutcome::Limit(diagnose(
+                    self.sys,
+                    elements,
+                    Method::Dopri,
+                    self.last_h,
+                    t,
+                    &format!("step limit {} reached", o.max_steps),
+                ));
+            }
+            let breaks = &self.breaks;
+            let mut nb = self.ad.next_break;
+            while nb < breaks.len() && breaks[nb] <= t * (1.0 + 1e-15) {
+                nb += 1;
+            }
+            self.ad.next_break = nb;
+            let mut hh = self.ad.h.min(t_stop - t);
+            if let Some(&b) = breaks.get(nb) {
+                // land exactly on the next load discontinuity
+                if b - t < hh {
+                    hh = b - t;
+                }
+            }
+            let err = self.stages(elements, t, hh);
+            if !err.is_finite() || err > 1.0 {
+                self.ad.rejected += 1;
+                let h = hh * (0.9 * err.powf(-0.17)).clamp(0.2, 1.0);
+                self.ad.h = h;
+                self.ad.rejected_last = true;
+                if h.is_nan() || h <= 1e-14 * t.max(1e-9) {
+                    return StepOutcome::Diverged(diagnose(
+                        self.sys,
+                        elements,
+                        Method::Dopri,
+                        hh,
+                        t,
+                        "step size underflow",
+                    ));
+                }
+                continue;
+            }
+            self.ad.hh = hh;
+            self.ad.err = err;
+            return self.accept_trial(elements, hh);
+        }
+    }
+
+    /// The event check on an accepted trial step of size hh.
+    fn accept_trial(&mut self, elements: &[Box<dyn ForceElement>], hh: f64) -> StepOutcome {
+        let t = self.t;
+        switch_values(
+            elements,
+            &self.st.u1,
+            &self.st.v1,
+            t + hh,
+            (&self.run.speed, self.run.spin_dof),
+            &mut self.g1,
+            &mut self.qb,
+            &mut self.qvb,
+        );
+        let crossing = self
+            .g0
+            .iter()
+            .zip(&self.g1)
+            .position(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
+        self.ad.crossed = crossing.is_some();
+        let (taken, event) = match crossing {
+            Some(k) => {
+                let (taken, event) = self.locate(elements, hh, k);
+                (taken, Some((event, self.switch_element[k])))
+            }
+            None => (hh, None),
+        };
+        if let Some(dof) = bad_dof_spin(&self.st.u1, self.run.displacement_limit, self.run.spin_dof)
+        {
+            self.stop_event = event.map(|(e, _)| e);
+            return self.stop(elements, Method::Dopri, (taken, t + taken), dof);
+        }
+        self.step_work(taken);
+        self.pending = (t, taken);
+        match event {
+            Some((event, element)) => StepOutcome::Event { event, element },
+            None => StepOutcome::Step,
+        }
+    }
+
+    /// Move a fixed step's state to its end.
+    fn accept_fixed(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+        let (t, h) = self.pending;
+        let t1 = t + h;
+        std::mem::swap(&mut self.u, &mut self.st.u1);
+        std::mem::swap(&mut self.v, &mut self.st.v1);
+        self.k += 1;
+        self.t = t1;
+        self.last_h = h;
+        self.acc_ok = false;
+        self.spin = self.rhs.spin_pair(t1, &self.u, &self.v);
+        self.rhs
+            .commit_all(elements, &self.u, &self.v, t1, self.spin);
+        // a spin that stuck at this step end (paper 004 eq. 20) stops here
+        self.rhs.update_hold(elements, &mut self.v);
+    }
+
+    /// Move an adaptive step's state to its end (FSAL), commit, and choose
+    /// the next step.
+    fn accept_adaptive(&mut self, elements: &mut [Box<dyn ForceElement>], o: &DopriOptions) {
+        let (_, taken) = self.pending;
+        self.t += taken;
+        self.last_h = taken;
+        let t = self.t;
+        self.u.copy_from_slice(&self.st.u1);
+        self.v.copy_from_slice(&self.st.v1);
+        // FSAL: the last stage was evaluated at this very (t, u, v) and
+        // before the commit, as a fresh evaluation here would be (the
+        // same numbers bit for bit, one evaluation per step fewer)
+        let last = self.tab.stages() - 1;
+        let ne = self.ep0.len();
+        self.a.copy_from_slice(&self.st.kv[last]);
+        self.p0 = self.st.p[last];
+        self.ep0
+            .copy_from_slice(&self.st.ep[last * ne..(last + 1) * ne]);
+        // ... unless a switch crossed: the commit then moves a held regime
+        // to its new side, whose law the last stage (the old side's) did
+        // not see
+        let switched = self.holds
+            && self
+                .g0
+                .iter()
+                .zip(&self.g1)
+                .any(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
+        std::mem::swap(&mut self.g0, &mut self.g1);
+        self.spin = self.rhs.spin_pair(t, &self.u, &self.v);
+        self.rhs
+            .commit_all(elements, &self.u, &self.v, t, self.spin);
+        // the spin stuck or slips again (paper 004 eq. 20): the state,
+        // the accelerations and the switching functions of the new regime
+        if self.rhs.update_hold(elements, &mut self.v) {
+            self.first_stage(elements, t);
+            switch_values(
+                elements,
+                &self.u,
+                &self.v,
+                t,
+                (&self.run.speed, self.run.spin_dof),
+                &mut self.g0,
+                &mut self.qb,
+                &mut self.qvb,
+            );
+        } else if switched {
+            self.first_stage(elements, t);
+        }
+        self.ad.steps += 1;
+        let ad = &mut self.ad;
+        if !ad.crossed {
+            let e = ad.err.max(1e-10);
+            let grow = (0.9 * e.powf(-0.17) * ad.err_prev.powf(0.04)).clamp(0.2, 10.0);
+            ad.h = (ad.hh
+                * if ad.rejected_last {
+                    grow.min(1.0)
+                } else {
+                    grow
+                })
+            .min(o.h_max);
+            ad.err_prev = e.max(1e-4);
+        }
+        ad.rejected_last = false;
+    }
+}
+
+/// Stage s's state into (st.us, st.ku[s]): u + h Σ_l a_sl k_u,l and
+/// v + h Σ_l a_sl k_v,l (the stage velocity is the next displacement slope:
+/// written there directly).
+fn stage_state(tab: &Tableau, st: &mut Stages, s: usize, h: f64, (u, v): (&[f64], &[f64])) {
+    let row = tab.a[s];
+    let mut terms = row.iter().enumerate().filter(|(_, &c)| c != 0.0);
+    let Some((l0, &c0)) = terms.next() else {
+        // no coupling: the stage is at the step's start
+        st.us.copy_from_slice(u);
+        st.ku[s].copy_from_slice(v);
+        return;
+    };
+    let single = row.iter().filter(|&&c| c != 0.0).count() == 1;
+    if single && !tab.sum_from_zero {
+        // the classic formula u + (a h) k in one pass (a h k rounds the same
+        // as h (a k): a is a power of two or one in RK4's rows)
+        let (prev, rest) = st.ku.split_at_mut(s);
+        let (kul, kvl) = (&prev[l0], &st.kv[l0]);
+        for ((((us, vs), u), v), (du, dv)) in st
+            .us
+            .iter_mut()
+            .zip(rest[0].iter_mut())
+            .zip(u)
+            .zip(v)
+            .zip(kul.iter().zip(kvl))
+        {
+            *us = u + h * (c0 * du);
+            *vs = v + h * (c0 * dv);
+        }
+        return;
+    }
+    // Σ_l a_sl k_l accumulated stage by stage in (du, dv): per entry the
+    // same sums in the same order as a loop over l inside i, but whole
+    // slices at a time (the first term as 0 + c x: the sums of a zeroed
+    // buffer, without the memset whose wide stores the next loads waited for)
+    let zero = if tab.sum_from_zero { 0.0 } else { -0.0 };
+    first(&mut st.du, zero, c0, &st.ku[l0]);
+    first(&mut st.dv, zero, c0, &st.kv[l0]);
+    for (l, &c) in terms {
+        axpy(&mut st.du, c, &st.ku[l]);
+        axpy(&mut st.dv, c, &st.kv[l]);
+    }
+    for ((us, u), du) in st.us.iter_mut().zip(u).zip(&st.du) {
+        *us = u + h * du;
+    }
+    for ((vs, v), dv) in st.ku[s].iter_mut().zip(v).zip(&st.dv) {
+        *vs = v + h * dv;
+    }
+}
+
+/// The step's solution into (st.u1, st.v1).
+fn solution(tab: &Tableau, st: &mut Stages, h: f64, (u, v): (&[f64], &[f64])) {
+    match tab.solution {
+        Solution::Fsal => {
+            // the last stage is the solution
+            let last = tab.stages() - 1;
+            st.u1.copy_from_slice(&st.us);
+            st.v1.copy_from_slice(&st.ku[last]);
+        }
+        Solution::Weighted { divisor, weights } => {
+            combine(&mut st.u1, u, &st.ku, weights, h / divisor);
+            combine(&mut st.v1, v, &st.kv, weights, h / divisor);
+        }
+    }
+}
+
+/// y + c Σ_l w_l k_l into `out` (the sum from its first term, in stage order).
+fn combine(out: &mut [f64], y: &[f64], k: &[Vec<f64>], w: &[f64], c: f64) {
+    if let [k1, k2, k3, k4] = k {
+        // four stages (RK4): one pass
+        let [w1, w2, w3, w4] = [w[0], w[1], w[2], w[3]];
+        let iter = out
+            .iter_mut()
+            .zip(y)
+            .zip(k1.iter().zip(k2))
+            .zip(k3.iter().zip(k4));
+        for (((o, y), (k1, k2)), (k3, k4)) in iter {
+            *o = y + c * (w1 * k1 + w2 * k2 + w3 * k3 + w4 * k4);
+        }
+        return;
+    }
+    for (i, (o, y)) in out.iter_mut().zip(y).enumerate() {
+        let mut s = w[0] * k[0][i];
+        for (wl, kl) in w.iter().zip(k).skip(1) {
+            s += wl * kl[i];
+        }
+        *o = y + c * s;
+    }
+}
+
+/// The mixed absolute/relative RMS norm of the embedded error estimate.
+fn error_norm(
+    e: &[f64],
+    st: &mut Stages,
+    h: f64,
+    (u, v): (&[f64], &[f64]),
+    control: Control<'_>,
+) -> f64 {
+    let Control::Adaptive(o) = control else {
+        return 0.0;
+    };
+    let n = u.len();
+    first(&mut st.du, 0.0, e[0], &st.ku[0]);
+    first(&mut st.dv, 0.0, e[0], &st.kv[0]);
+    for (l, &c) in e.iter().enumerate().skip(1).filter(|(_, &c)| c != 0.0) {
+        axpy(&mut st.du, c, &st.ku[l]);
+        axpy(&mut st.dv, c, &st.kv[l]);
+    }
+    let mut acc = 0.0;
+    for i in 0..n {
+        let (eu, ev) = (st.du[i], st.dv[i]);
+        let su = o.atol + o.rtol * u[i].abs().max(st.u1[i].abs());
+        let sv = o.atol + o.rtol * v[i].abs().max(st.v1[i].abs());
+        acc += (h * eu / su).powi(2) + (h * ev / sv).powi(2);
+    }
+    (acc / (2 * n) as f64).sqrt()
+}
+
+/// y = z + c x (z = 0: bit for bit a zeroed y after [`axpy`]; z = −0: the
+/// first term itself).
+#[inline(always)]
+fn first(y: &mut [f64], z: f64, c: f64, x: &[f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y = z + c * x;
+    }
+}
+
+/// y += c x.
+#[inline(always)]
+fn axpy(y: &mut [f64], c: f64, x: &[f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += c * x;
+    }
+}
+
+/// The dense output's coefficients (y₀, r₂, r₃, r₄, r₅) of each component
+/// of the step of size h from (u, v) to (st.u1, st.v1), u's then v's, into
+/// `st.cont`: computed once per step however many output points it holds.
+fn dense_coefficients(tab: &Tableau, st: &mut Stages, h: f64, (u, v): (&[f64], &[f64])) {
+    let Some(d) = tab.dense else {
+        return;
+    };
+    let n = u.len();
+    let last = tab.stages() - 1;
+    let one = |y0: f64, y1: f64, k: &[Vec<f64>], i: usize| -> [f64; 5] {
+        let r2 = y1 - y0;
+        let r3 = h * k[0][i] - r2;
+        let r4 = r2 - h * k[last][i] - r3;
+        let mut r5 = 0.0;
+        for (dl, kl) in d.iter().zip(k) {
+            r5 += dl * kl[i];
+        }
+        [y0, r2, r3, r4, r5]
+    };
+    for i in 0..n {
+        st.cont[i] = one(u[i], st.u1[i], &st.ku, i);
+        st.cont[n + i] = one(v[i], st.v1[i], &st.kv, i);
+    }
+}
+
+/// Dense output at θ ∈ [0, 1] of the step of size h whose coefficients
+/// [`dense_coefficients`] wrote: (u(t + θh), v(t + θh)).
+fn interpolate(_tab: &Tableau, st: &Stages, h: f64, theta: f64, ui: &mut [f64], vi: &mut [f64]) {
+    let t1 = 1.0 - theta;
+    let at = |&[y0, r2, r3, r4, r5]: &[f64; 5]| -> f64 {
+        y0 + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)))
+    };
+    let n = ui.len();
+    for (y, c) in ui.iter_mut().zip(&st.cont[..n]) {
+        *y = at(c);
+    }
+    for (y, c) in vi.iter_mut().zip(&st.cont[n..]) {
+        *y = at(c);
+    }
+}
+
+impl Stepper for Explicit<'_> {
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn finished(&self, t_stop: f64) -> bool {
+        match self.control {
+            Control::Fixed(h) => self.k >= ((t_stop - self.t0) / h).round() as usize,
+            Control::Adaptive(_) => self.t >= t_stop * (1.0 - 1e-15),
+        }
+    }
+
+    fn step(
+        &mut self,
+        elements: &mut [Box<dyn ForceElement>],
+        t_stop: f64,
+    ) -> Result<StepOutcome, SolveError> {
+        self.st.cont_ready = false;
+        Ok(match self.control {
+            Control::Fixed(h) => self.step_fixed(elements, h),
+            Control::Adaptive(o) => self.step_adaptive(elements, o, t_stop),
+        })
+    }
+
+    fn stop_event(&mut self) -> Option<Event> {
+        self.stop_event.take()
+    }
+
+    fn pending(&self) -> (f64, f64) {
+        self.pending
+    }
+
+    fn dense(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        (t, theta): (f64, f64),
+        u: &mut [f64],
+        v: &mut [f64],
+        a: Option<&mut [f64]>,
+    ) -> (f64, f64) {
+        let (_, h) = self.pending;
+        let st = &mut self.st;
+        if self.tab.dense.is_some() {
+            if !st.cont_ready {
+                dense_coefficients(self.tab, st, h, (&self.u, &self.v));
+                st.cont_ready = true;
+            }
+            interpolate(self.tab, st, h, theta, u, v);
+        } else {
+            // cubic Hermite on (u, v) and (v, a) of the step's ends; the
+            // end's acceleration evaluated once per step (a at the start is
+            // the first stage's slope)
+            if !st.cont_ready {
+                let t1 = self.pending.0 + h;
+                self.rhs.eval(elements, t1, &st.u1, &st.v1, &mut st.a1);
+                st.cont_ready = true;
+            }
+            for i in 0..u.len() {
+                let (a0, a1) = (st.kv[0][i], st.a1[i]);
+                u[i] = super::hermite(theta, h, (self.u[i], self.v[i]), (st.u1[i], st.v1[i]));
+                v[i] = super::hermite(theta, h, (self.v[i], a0), (st.v1[i], a1));
+            }
+        }
+        if let Some(a) = a {
+            self.rhs.eval(elements, t, u, v, a);
+        }
+        self.rhs.spin_pair(t, u, v)
+    }
+
+    fn accept(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+        match self.control {
+            Control::Fixed(_) => self.accept_fixed(elements),
+            Control::Adaptive(o) => self.accept_adaptive(elements, o),
+        }
+    }
+
+    fn last_step(&self) -> f64 {
+        self.last_h
+    }
+
+    fn record_slack(&self) -> f64 {
+        match self.control {
+            Control::Fixed(h) => 1e-12 * h,
+            Control::Adaptive(_) => 0.0,
+        }
+    }
+
+    fn planned_steps(&self, t_stop: f64) -> Option<usize> {
+        match self.control {
+            Control::Fixed(h) => Some(((t_stop - self.t0) / h).round() as usize),
+            Control::Adaptive(_) => None,
+        }
+    }
+
+    fn observed(&mut self) -> Observed<'_> {
+        Observed::Global(&self.u, &self.v, self.spin)
+    }
+
+    fn state(&mut self, elements: &[Box<dyn ForceElement>], acceleration: bool) -> StateView<'_> {
+        if acceleration && !self.acc_ok {
+            self.rhs
+                .eval(elements, self.t, &self.u, &self.v, &mut self.a);
+            self.acc_ok = true;
+        }
+        StateView {
+            t: self.t,
+            u: &self.u,
+            v: &self.v,
+            a: &self.a,
+            spin: self.spin,
+        }
+    }
+
+    fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
+        let memory = Memory {
+            name: self.tab.name,
+            n: self.u.len(),
+            k: self.k,
+            t0: self.t0,
+            t: self.t,
+            acc_ok: self.acc_ok,
+            spin: self.spin,
+            p0: self.p0,
+            ep0: self.ep0.clone(),
+            last_h: self.last_h,
+            e0: self.e0,
+            work: self.work,
+            el_work: self.el_work.clone(),
+            ad: self.ad.clone(),
+            g0: self.g0.clone(),
+            held: self.rhs.held(),
+        };
+        Snapshot {
+            t: self.t,
+            u: self.u.clone(),
+            v: self.v.clone(),
+            a: self.a.clone(),
+            elements: elements.iter().map(|e| e.clone_element()).collect(),
+            memory: Box::new(memory),
+        }
+    }
+
+    fn restore(
+        &mut self,
+        snapshot: &Snapshot,
+        elements: &mut [Box<dyn ForceElement>],
+    ) -> Result<(), SolveError> {
+        let m = snapshot
+            .memory::<Memory>()
+            .filter(|m| m.name == self.tab.name && m.n == self.u.len())
+            .ok_or_else(|| wrong_snapshot(self.tab.name))?
+            .clone();
+        restore_elements(snapshot, elements)?;
+        self.u.copy_from_slice(&snapshot.u);
+        self.v.copy_from_slice(&snapshot.v);
+        self.a.copy_from_slice(&snapshot.a);
+        (self.k, self.t0, self.t, self.acc_ok, self.spin) = (m.k, m.t0, m.t, m.acc_ok, m.spin);
+        (self.p0, self.ep0, self.last_h) = (m.p0, m.ep0, m.last_h);
+        (self.e0, self.work, self.el_work) = (m.e0, m.work, m.el_work);
+        (self.ad, self.g0) = (m.ad, m.g0);
+        self.rhs.set_held(m.held);
+        Ok(())
+    }
+
+    fn finish(&mut self, elements: &mut [Box<dyn ForceElement>]) -> Totals {
+        if self.holds {
+            for e in elements.iter_mut() {
+                e.hold_regime(false);
+            }
+        }
+        let e1 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
+        if let Control::Fixed(h) = self.control {
+            let t = self.t0 + self.k as f64 * h;
+            self.rhs.eval(elements, t, &self.u, &self.v, &mut self.a);
+        }
+        Totals {
+            rejected_steps: self.ad.rejected,
+            factorizations: 1,
+            energy: EnergyBalance::close(self.work, self.e0, e1),
+            element_works: super::named_works(elements, &self.el_work),
+            final_state: (self.u.clone(), self.v.clone(), self.a.clone()),
+            ..Totals::default()
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! The stepping API (issue 23): a run advanced to a time, saved, and
+//! continued from the snapshot in a fresh simulation reproduces the
+//! uninterrupted run bit for bit — for every method, on models whose force
+//! elements carry history (a rubbing ring; a drive whose spin is a state).
+
+use whirl::model::Model;
+use whirl::solve::problem::TransientProblem;
+use whirl::solve::transient::{RunStatus, Simulation};
+
+/// A lumped Jeffcott rotor (m = 2 kg, k = 8e4 N/m, ζ = 0.1) in an elastic
+/// ring (κ = 5) with friction, at 160 rad/s with an unbalance of one
+/// clearance: it rubs within the first revolutions.
+const RING: &str = r#"
+[[body]]
+name = "disc"
+mass = 2.0
+ky = 8e4
+kz = 8e4
+cy = 80.0
+cz = 80.0
+[[unbalance]]
+body = "disc"
+magnitude = 2e-4
+[[contact]]
+name = "ring"
+body = "disc"
+geometry = "annular"
+clearance = 1e-4
+stiffness = 4e5
+friction = 0.1
+radius = 0.05
+[speed]
+rad_s = 160.0
+"#;
+const DRIVE: &str = include_str!("../../../examples/drive/sommerfeld.toml");
+
+/// The ring model with `[solver]`.
+fn ring(solver: &str) -> Model {
+    Model::from_toml_str(&format!("{RING}[solver]\n{solver}\n"), "ring.toml")
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// (u, v, a) at t2 of a run that goes to t1 and on to t2 without a stop,
+/// and of one saved at t1 and continued from the snapshot in a fresh
+/// simulation of the same problem.
+fn both(model: &Model, t1: f64, t2: f64) -> [(Vec<f64>, Vec<f64>, Vec<f64>); 2] {
+    let sys = whirl::build_system(model).unwrap();
+    let mut pa = TransientProblem::from_model(model, &sys).unwrap();
+    let mut a = Simulation::new(&sys, &mut pa).unwrap();
+    let st = a.advance_to(t1).unwrap();
+    assert_eq!(st, RunStatus::Completed, "{:?}", a.finish().diagnosis);
+    assert_eq!(a.advance_to(t2).unwrap(), RunStatus::Completed);
+    let (ta, ua, va, aa) = a.state();
+    let mut pb = TransientProblem::from_model(model, &sys).unwrap();
+    let mut b = Simulation::new(&sys, &mut pb).unwrap();
+    b.advance_to(t1).unwrap();
+    let saved = b.save();
+    assert!(
+        (saved.t - t1).abs() <= 1e-9 * t1,
+        "saved at {} for {t1}",
+        saved.t
+    );
+    let mut pc = TransientProblem::from_model(model, &sys).unwrap();
+    let mut c = Simulation::new(&sys, &mut pc).unwrap();
+    c.restore(&saved).unwrap();
+    assert_eq!(c.advance_to(t2).unwrap(), RunStatus::Completed);
+    let (tc, uc, vc, ac) = c.state();
+    assert_eq!(ta.to_bits(), tc.to_bits());
+    [(ua, va, aa), (uc, vc, ac)]
+}
+
+/// Bit-for-bit equality of two states, naming the first difference.
+fn same(what: &str, [a, b]: [(Vec<f64>, Vec<f64>, Vec<f64>); 2]) {
+    for (name, x, y) in [("u", &a.0, &b.0), ("v", &a.1, &b.1), ("a", &a.2, &b.2)] {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(x), bits(y), "{what}: {name} differs after the restore");
+    }
+}
+
+#[test]
+fn every_method_continues_a_saved_state_bit_for_bit() {
+    // one revolution at 160 rad/s, the ring in contact by then
+    let period = std::f64::consts::TAU / 160.0;
+    let dt = period / 400.0;
+    let (t1, t2) = (20.0 * period, 21.0 * period);
+    for solver in [
+        format!("method = \"newmark\"\ndt = {dt:e}\nt_end = {t2:e}"),
+        format!("method = \"hht\"\nalpha = -0.1\ndt = {dt:e}\nt_end = {t2:e}"),
+        format!("method = \"generalized_alpha\"\nrho_inf = 0.8\ndt = {dt:e}\nt_end = {t2:e}"),
+        format!("method = \"rk4\"\ndt = {:e}\nt_end = {t2:e}", dt / 8.0),
+        format!("method = \"dopri5\"\nrtol = 1e-8\nt_end = {t2:e}"),
+    ] {
+        let model = ring(&solver);
+        same(&solver, both(&model, t1, t2));
+    }
+}
+
+#[test]
+fn the_drive_path_continues_a_saved_state_bit_for_bit() {
+    // Sommerfeld's motor on the implicit method: the spin and the
+    // predictor's previous acceleration are state; and on DOPRI5
+    let base = DRIVE.split("[solver]").next().unwrap();
+    for solver in [
+        "method = \"newmark\"\ndt = 1e-3\nt_end = 2.0",
+        "method = \"dopri5\"\nrtol = 1e-8\nt_end = 2.0",
+    ] {
+        let src = format!("{base}[solver]\n{solver}\n");
+        let model = Model::from_toml_str(&src, "drive.toml").unwrap_or_else(|e| panic!("{e}"));
+        same(solver, both(&model, 1.0, 2.0));
+    }
+}
+
+#[test]
+fn a_stepped_run_is_the_uninterrupted_run() {
+    // the fixed-step methods land on t1 = 20 periods by themselves: the run
+    // saved and continued there ends where TransientProblem::run ends
+    let period = std::f64::consts::TAU / 160.0;
+    let dt = period / 400.0;
+    let t2 = 21.0 * period;
+    for method in ["newmark", "rk4"] {
+        let model = ring(&format!(
+            "method = \"{method}\"\ndt = {dt:e}\nt_end = {t2:e}"
+        ));
+        let sys = whirl::build_system(&model).unwrap();
+        let mut p = TransientProblem::from_model(&model, &sys).unwrap();
+        let full = p.run(&sys).unwrap();
+        let [_, restored] = both(&model, 20.0 * period, t2);
+        same(method, [full.final_state, restored]);
+    }
+}
