@@ -581,8 +581,8 @@ fn robustly_in_regime(el: &dyn ForceElement, s: &State, regime: Regime, mu: f64)
     true
 }
 
-/// Whether a state is in the regime the case claims: closed (normal force
-/// > 0), and for stick–slip sticking (|T| < μN/2) or sliding (|T| = μN,
+/// Whether a state is in the regime the case claims: closed (a positive
+/// normal force), and for stick–slip sticking (|T| < μN/2) or sliding (|T| = μN,
 /// every point the same way).
 fn in_regime(el: &dyn ForceElement, s: &State, regime: Regime, mu: f64) -> bool {
     let o = outputs(el, s);

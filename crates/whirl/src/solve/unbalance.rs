@@ -8,6 +8,46 @@
 //! to the spin angle reference (unbalance at β = 0 lies on +y at t = 0).
 //!
 //! One banded complex LU per speed (no dense solve, no modal truncation).
+//!
+//! ```
+//! // a Jeffcott rotor as a lumped body: m = 10 kg, k = 1e5 N/m
+//! // (ω_n = 100 rad/s), ζ = 0.05, unbalance m·e = 1e-3 kg·m
+//! let src = r#"
+//! [meta]
+//! name = "jeffcott"
+//! [[body]]
+//! name = "disc"
+//! mass = 10.0
+//! ky = 1e5
+//! kz = 1e5
+//! cy = 100.0
+//! cz = 100.0
+//! [[unbalance]]
+//! body = "disc"
+//! magnitude = 1e-3
+//! "#;
+//! let model = whirl::model::Model::from_toml_str(src, "jeffcott.toml").unwrap();
+//! let system = whirl::build_system(&model).unwrap();
+//! let y = system.dofs.find("disc.y").unwrap();
+//! let mut solver = whirl::solve::unbalance::UnbalanceSolver::new(&system);
+//! let (m, k, c, me) = (10.0f64, 1e5f64, 100.0f64, 1e-3f64);
+//! let (mut best, mut amp_max) = (0.0, 0.0);
+//! for i in 0..=400 {
+//!     let w = 50.0 + 0.25 * i as f64;
+//!     let amp = solver.solve(w).unwrap()[y].norm();
+//!     // the closed form m e Ω² / |k − mΩ² + icΩ|, to round-off
+//!     let exact = me * w * w / ((k - m * w * w).powi(2) + (c * w).powi(2)).sqrt();
+//!     assert!((amp - exact).abs() < 1e-9 * exact);
+//!     if amp > amp_max {
+//!         (best, amp_max) = (w, amp);
+//!     }
+//! }
+//! // the peak of a rotating unbalance's response: ω_n/√(1 − 2ζ²) = 100.25
+//! // rad/s, within the grid's 0.25 rad/s
+//! let zeta = c / (2.0 * (k * m).sqrt());
+//! let peak = (k / m).sqrt() / (1.0 - 2.0 * zeta * zeta).sqrt();
+//! assert!((best - peak).abs() <= 0.25, "{best} vs {peak}");
+//! ```
 
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, C64};

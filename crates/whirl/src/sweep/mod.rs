@@ -7,6 +7,60 @@
 //!
 //! The store (Parquet chunks, resume, shards) lives in `whirl-io`; this
 //! module only computes.
+//!
+//! ```
+//! use whirl::sweep::{self, Mode, Param, Revolutions, Sweep};
+//! // a Jeffcott rotor (lumped body, ω_n = 100 rad/s, ζ = 0.05) at three
+//! // speeds; each case reduced to its steady orbit
+//! let src = r#"
+//! [meta]
+//! name = "jeffcott"
+//! [[body]]
+//! name = "disc"
+//! mass = 10.0
+//! ky = 1e5
+//! kz = 1e5
+//! cy = 100.0
+//! cz = 100.0
+//! [[unbalance]]
+//! body = "disc"
+//! magnitude = 1e-3
+//! [speed]
+//! rad_s = 50.0
+//! [solver]
+//! method = "rk4"
+//! dt = 1e-3
+//! t_end = 1.0
+//! [[probe]]
+//! body = "disc"
+//! direction = "y"
+//! [[probe]]
+//! body = "disc"
+//! direction = "z"
+//! "#;
+//! let base = whirl::model::Model::from_toml_str(src, "jeffcott.toml").unwrap();
+//! let sweep = Sweep {
+//!     params: vec![Param::parse("speed.rad_s=50:150:3").unwrap()],
+//!     mode: Mode::Independent,
+//!     // 40 revolutions discarded: the transient (decay time 0.2 s) is gone
+//!     revolutions: Some(Revolutions { discard: 40.0, record: 5.0, steps_per_rev: Some(100.0) }),
+//!     listed: false,
+//!     keep_series: false,
+//! };
+//! let schema = sweep::schema(&base).unwrap();
+//! let cases = sweep.cases();
+//! let rows = sweep::run(&sweep, &base, &schema, &cases, &|_| {}, None);
+//! assert_eq!(rows.len(), 3);
+//! let col = schema.numbers.iter().position(|n| n == "orbit.max_radius").unwrap();
+//! for (row, w) in rows.iter().zip([50.0f64, 100.0, 150.0]) {
+//!     assert_eq!(row.status, "completed");
+//!     // the steady circular orbit m e Ω²/|k − mΩ² + icΩ|; 1e-3 bounds
+//!     // RK4's error at 100 steps per revolution ((Ωh)⁴ ~ 2e-5)
+//!     let exact = 1e-3 * w * w / ((1e5 - 10.0 * w * w).powi(2) + (100.0 * w).powi(2)).sqrt();
+//!     let r = row.values.numbers[col];
+//!     assert!((r - exact).abs() < 1e-3 * exact, "{w} rad/s: {r} vs {exact}");
+//! }
+//! ```
 
 pub mod extract;
 pub mod path;

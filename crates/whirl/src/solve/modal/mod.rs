@@ -20,6 +20,45 @@
 //!   iteration fails or two starts converge to one eigenvalue the solver
 //!   falls back to the dense path for that speed (to Arnoldi above
 //!   [`partial::DENSE_MAX_DOFS`]).
+//!
+//! ```
+//! use std::f64::consts::PI;
+//! // a steel shaft on near-rigid supports, i.e. pinned–pinned: its first
+//! // bending frequency is f₁ = (π/2L²)√(EI/ρA) = 161.3 Hz
+//! let src = r#"
+//! [[material]]
+//! name = "steel"
+//! density = 7850.0
+//! youngs_modulus = 2.07e11
+//! poisson_ratio = 0.3
+//! [[rotor]]
+//! material = "steel"
+//! shear_deformation = false
+//! [[rotor.section]]
+//! length = 0.5
+//! outer_diameter = 0.02
+//! n_elements = 10
+//! [[bearing]]
+//! node = 1
+//! kyy = 1e12
+//! kzz = 1e12
+//! [[bearing]]
+//! node = 11
+//! kyy = 1e12
+//! kzz = 1e12
+//! "#;
+//! let model = whirl::model::Model::from_toml_str(src, "beam.toml").unwrap();
+//! let system = whirl::build_system(&model).unwrap();
+//! let modes = whirl::solve::modal::modes(&system, 0.0, 2).unwrap();
+//! let (l, d, e, rho) = (0.5f64, 0.02f64, 2.07e11, 7850.0);
+//! let (i, a) = (PI * d.powi(4) / 64.0, PI * d * d / 4.0);
+//! let f1 = PI / (2.0 * l * l) * (e * i / (rho * a)).sqrt();
+//! let f = modes.modes[0].natural_frequency_hz;
+//! // 0.5 %: ten elements (discretisation error ~1e-5), supports 1.6e6
+//! // times the shaft's stiffness, and the sections' rotary inertia that
+//! // the Euler–Bernoulli value leaves out (≈ (π r_g/L)²/2 ≈ 5e-4 lower)
+//! assert!((f - f1).abs() < 5e-3 * f1, "{f} Hz vs {f1} Hz");
+//! ```
 
 pub mod partial;
 
