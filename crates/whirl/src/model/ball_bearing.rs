@@ -3,9 +3,7 @@
 //! (point `b`: a body, another rotor's node, or ground when absent) —
 //! paper 003 eq. 2. The physics is in `forces::ball_bearing`.
 
-use super::validate::{err, finite, non_negative, point, positive};
 use super::{Model, Point};
-use crate::InputError;
 use serde::{Deserialize, Serialize};
 
 /// A ball (or roller) bearing with N_b rolling elements and clearance r₀.
@@ -88,93 +86,4 @@ impl Model {
                 .unwrap_or_else(|| self.ring_speed_ratio(b.b.as_ref(), false)),
         }
     }
-}
-
-/// Check every `[[ball_bearing]]`: points that exist and move in y and z,
-/// admissible numbers.
-pub(super) fn validate(m: &Model) -> Result<(), InputError> {
-    for (i, b) in m.ball_bearings.iter().enumerate() {
-        let f = format!("ball_bearing[{i}]");
-        point(m, &format!("{f}.a"), &b.a)?;
-        if b.a.y.is_some() != b.a.z.is_some() {
-            return Err(err(
-                format!("{f}.a"),
-                "the inner ring needs both lateral DOFs (`y` and `z`)",
-            ));
-        }
-        if let Some(p) = &b.b {
-            point(m, &format!("{f}.b"), p)?;
-            if p == &b.a {
-                return Err(err(format!("{f}.b"), "is the inner ring's point itself"));
-            }
-        }
-        if b.balls < 3 {
-            return Err(err(
-                format!("{f}.balls"),
-                format!(
-                    "a bearing needs at least 3 balls to hold a ring in every direction, got {}",
-                    b.balls
-                ),
-            ));
-        }
-        super::limits::count(
-            &format!("{f}.balls"),
-            b.balls,
-            super::limits::MAX_BALLS,
-            "balls",
-        )?;
-        positive(&format!("{f}.outer_race_radius"), b.outer_race_radius)?;
-        positive(&format!("{f}.inner_race_radius"), b.inner_race_radius)?;
-        if b.inner_race_radius >= b.outer_race_radius {
-            return Err(err(
-                format!("{f}.inner_race_radius"),
-                format!(
-                    "the inner raceway ({} m) must be inside the outer one ({} m)",
-                    b.inner_race_radius, b.outer_race_radius
-                ),
-            ));
-        }
-        positive(&format!("{f}.contact_stiffness"), b.contact_stiffness)?;
-        if !(b.exponent.is_finite() && (1.0..=3.0).contains(&b.exponent)) {
-            return Err(err(
-                format!("{f}.exponent"),
-                format!(
-                    "must be between 1 and 3 (3/2 for balls, 10/9 for rollers), got {}",
-                    b.exponent
-                ),
-            ));
-        }
-        finite(&format!("{f}.clearance"), b.clearance)?;
-        let gap = b.outer_race_radius - b.inner_race_radius;
-        if b.clearance.abs() >= gap {
-            return Err(err(
-                format!("{f}.clearance"),
-                format!(
-                    "a clearance of {} m is impossible: the raceways are {:.4e} m apart (the balls' diameter)",
-                    b.clearance, gap
-                ),
-            ));
-        }
-        for (name, v) in [
-            ("inner_speed_ratio", b.inner_speed_ratio),
-            ("outer_speed_ratio", b.outer_speed_ratio),
-        ] {
-            if let Some(v) = v {
-                finite(&format!("{f}.{name}"), v)?;
-            }
-        }
-        finite(&format!("{f}.cage_angle_deg"), b.cage_angle_deg)?;
-        non_negative(&format!("{f}.smoothing"), b.smoothing)?;
-        if m.ball_bearings[..i]
-            .iter()
-            .enumerate()
-            .any(|(k, _)| m.ball_bearing_name(k) == m.ball_bearing_name(i))
-        {
-            return Err(err(
-                format!("{f}.name"),
-                format!("`{}` names an earlier ball bearing", m.ball_bearing_name(i)),
-            ));
-        }
-    }
-    Ok(())
 }

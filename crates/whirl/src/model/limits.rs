@@ -9,9 +9,14 @@
 //! system of a real (or nondimensional) model reaches, and they are listed
 //! in docs/model-file.md ("Limits").
 
-use super::validate::err;
 use super::{Model, Section};
 use crate::InputError;
+
+/// The error of a field: the one constructor every check of the model uses
+/// (here, below the checks, so that `validate` and the limits share it).
+pub(super) fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
+    InputError::field(field, reason)
+}
 
 /// Largest magnitude of any number in a model file. whirl works in SI
 /// units; the stiffest contacts (1e15 N/m) and moduli (1e12 Pa) are far

@@ -1,5 +1,5 @@
 //! Lumped and assumed-mode parts of a model (plain data; validated in
-//! `validate.rs`, assembled in `system::assemble`, built into force elements
+//! `validate/`, assembled in `system::assemble`, built into force elements
 //! by `solve::transient::setup`):
 //!
 //! - `[[dof]]`: a named scalar DOF (a pedestal's vertical motion, a modal

@@ -20,7 +20,6 @@ mod lumped;
 mod parse;
 mod run;
 mod validate;
-mod validate_lumped;
 
 pub use ball_bearing::BallBearingSpec;
 pub use contact::{ContactSpec, FrictionModel, GapZone, GeometryKind, LawKind, Stop};

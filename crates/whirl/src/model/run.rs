@@ -1,6 +1,6 @@
 //! Model-file sections of a transient run: `[speed]`, `[solver]`,
 //! `[[excitation]]`, `[[probe]]`, `[[initial]]` (and the sudden-change
-//! fields of `[[unbalance]]`). Plain data; validated in `validate.rs`,
+//! fields of `[[unbalance]]`). Plain data; validated in `validate/`,
 //! turned into solver inputs by `solve::transient::setup`.
 
 use serde::{Deserialize, Serialize};

@@ -1,8 +1,7 @@
-//! Validation of the lumped and assumed-mode parts of a model (`[[dof]]`,
-//! `[[matrix]]`, `[[radial_spring]]`, `[[looseness]]`) and of DOF labels.
+//! Validation of the lumped and assumed-mode parts (`[[dof]]`, `[[matrix]]`, `[[radial_spring]]`, `[[looseness]]`, `[[absorber]]`) and of DOF labels.
 
-use super::validate::{err, finite, non_negative, point, positive};
-use super::Model;
+use super::super::{Direction, Method, Model};
+use super::{err, finite, non_negative, point, positive};
 use crate::InputError;
 
 impl Model {
@@ -87,7 +86,17 @@ fn symmetric(f: &str, a: &[Vec<f64>], sign: f64, what: &str) -> Result<(), Input
     Ok(())
 }
 
+/// The lumped parts, in order.
 pub(super) fn validate(m: &Model) -> Result<(), InputError> {
+    scalar_dofs(m)?;
+    matrices(m)?;
+    radial_springs(m)?;
+    looseness(m)?;
+    absorbers(m)
+}
+
+/// `[[dof]]`: unique undotted names, admissible numbers, a lateral direction.
+fn scalar_dofs(m: &Model) -> Result<(), InputError> {
     for (i, d) in m.scalar_dofs.iter().enumerate() {
         let f = format!("dof[{i}]");
         if d.name.trim().is_empty() {
@@ -111,16 +120,18 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
         non_negative(&format!("{f}.mass"), d.mass)?;
         non_negative(&format!("{f}.stiffness"), d.stiffness)?;
         non_negative(&format!("{f}.damping"), d.damping)?;
-        if matches!(
-            d.direction,
-            Some(super::Direction::Ty | super::Direction::Tz)
-        ) {
+        if matches!(d.direction, Some(Direction::Ty | Direction::Tz)) {
             return Err(err(
                 format!("{f}.direction"),
                 "the direction of a scalar DOF is a lateral translation, y or z",
             ));
         }
     }
+    Ok(())
+}
+
+/// `[[matrix]]`: existing distinct DOFs, square and (skew-)symmetric blocks.
+fn matrices(m: &Model) -> Result<(), InputError> {
     for (i, b) in m.matrices.iter().enumerate() {
         let f = format!("matrix[{i}]");
         if b.dofs.is_empty() {
@@ -182,6 +193,11 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
             ));
         }
     }
+    Ok(())
+}
+
+/// `[[radial_spring]]`: its points and its stiffness or shaft.
+fn radial_springs(m: &Model) -> Result<(), InputError> {
     for (i, s) in m.radial_springs.iter().enumerate() {
         let f = format!("radial_spring[{i}]");
         point(m, &format!("{f}.a"), &s.a)?;
@@ -221,6 +237,11 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
         }
         non_negative(&format!("{f}.damping"), s.damping)?;
     }
+    Ok(())
+}
+
+/// `[[looseness]]`.
+fn looseness(m: &Model) -> Result<(), InputError> {
     for (i, l) in m.looseness.iter().enumerate() {
         let f = format!("looseness[{i}]");
         label(m, &format!("{f}.dof"), &l.dof)?;
@@ -236,6 +257,11 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
         non_negative(&format!("{f}.locked_stiffness"), l.locked_stiffness)?;
         non_negative(&format!("{f}.locked_damping"), l.locked_damping)?;
     }
+    Ok(())
+}
+
+/// `[[absorber]]`: its disc and slide, and the run it needs.
+fn absorbers(m: &Model) -> Result<(), InputError> {
     for (i, a) in m.absorbers.iter().enumerate() {
         let f = format!("absorber[{i}]");
         if !m.bodies.iter().any(|b| b.name == a.body) {
@@ -262,7 +288,7 @@ pub(super) fn validate(m: &Model) -> Result<(), InputError> {
         non_negative(&format!("{f}.offset"), a.offset)?;
         finite(&format!("{f}.angle_deg"), a.angle_deg)?;
         if let Some(s) = &m.solver {
-            if s.method != super::Method::Rk4 && s.method != super::Method::Dopri5 {
+            if s.method != Method::Rk4 && s.method != Method::Dopri5 {
                 return Err(err(
                     "solver.method",
                     "the absorber's mass turns with the disc (a time-varying mass matrix): it needs an explicit method, \"dopri5\" or \"rk4\" (paper 002 integrates with Runge–Kutta)",
