@@ -8,8 +8,12 @@ use crate::elements::disk::DiskInertia;
 use crate::elements::shaft::ShaftElement;
 use crate::elements::{NODE_DOFS, Y, Z};
 use crate::linalg::Triplets;
-use crate::model::{Connection, Model, Point};
+use crate::model::{Connection, Model};
 use crate::InputError;
+
+// the point → DOF lookups live in `dofs` (below `assemble` and `lumped`,
+// which both use them); re-exported for `crate::system::assemble::…` callers
+pub(crate) use super::dofs::{end_b, point_dofs};
 
 fn assembly_error(field: String, reason: String) -> InputError {
     InputError {
@@ -353,39 +357,6 @@ impl System {
             sys.pending_modal_damping = d.modal.clone();
         }
         Ok(sys)
-    }
-}
-
-/// The (y, z) DOFs of a point (validated; None for a dangling reference).
-pub(crate) fn point_dofs(model: &Model, dofs: &DofMap, p: &Point) -> Option<super::End> {
-    if p.y.is_some() || p.z.is_some() {
-        let find = |l: &Option<String>| match l {
-            Some(l) => dofs.find(l).map(Some),
-            None => Some(None),
-        };
-        return Some([find(&p.y)?, find(&p.z)?]);
-    }
-    match (&p.body, p.node) {
-        (Some(b), _) => {
-            let bi = model.bodies.iter().position(|x| &x.name == b)?;
-            Some([Some(dofs.body_dof(bi, 0)), Some(dofs.body_dof(bi, 1))])
-        }
-        (None, Some(node)) => {
-            let ri = model.rotor_index(p.rotor.as_deref())?;
-            Some([
-                Some(dofs.rotor_dof(ri, node, Y)),
-                Some(dofs.rotor_dof(ri, node, Z)),
-            ])
-        }
-        _ => None,
-    }
-}
-
-/// The second end of a connection: a point, or ground when absent.
-pub(crate) fn end_b(model: &Model, dofs: &DofMap, p: Option<&Point>) -> Option<super::End> {
-    match p {
-        Some(p) => point_dofs(model, dofs, p),
-        None => Some([None, None]),
     }
 }
 

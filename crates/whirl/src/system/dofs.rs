@@ -2,7 +2,8 @@
 //! (y, z), then pin stators (tip, root: axial displacements along the pin),
 //! then the named scalar DOFs of `[[dof]]`.
 
-use crate::elements::NODE_DOFS;
+use crate::elements::{NODE_DOFS, Y, Z};
+use crate::model::{Model, Point};
 
 /// What a DOF belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -184,5 +185,38 @@ impl DofMap {
             DofOwner::Body { .. } => true,
             DofOwner::Scalar { index } => self.scalar_dirs[index].is_some(),
         }
+    }
+}
+
+/// The (y, z) DOFs of a point (validated; None for a dangling reference).
+pub(crate) fn point_dofs(model: &Model, dofs: &DofMap, p: &Point) -> Option<super::End> {
+    if p.y.is_some() || p.z.is_some() {
+        let find = |l: &Option<String>| match l {
+            Some(l) => dofs.find(l).map(Some),
+            None => Some(None),
+        };
+        return Some([find(&p.y)?, find(&p.z)?]);
+    }
+    match (&p.body, p.node) {
+        (Some(b), _) => {
+            let bi = model.bodies.iter().position(|x| &x.name == b)?;
+            Some([Some(dofs.body_dof(bi, 0)), Some(dofs.body_dof(bi, 1))])
+        }
+        (None, Some(node)) => {
+            let ri = model.rotor_index(p.rotor.as_deref())?;
+            Some([
+                Some(dofs.rotor_dof(ri, node, Y)),
+                Some(dofs.rotor_dof(ri, node, Z)),
+            ])
+        }
+        _ => None,
+    }
+}
+
+/// The second end of a connection: a point, or ground when absent.
+pub(crate) fn end_b(model: &Model, dofs: &DofMap, p: Option<&Point>) -> Option<super::End> {
+    match p {
+        Some(p) => point_dofs(model, dofs, p),
+        None => Some([None, None]),
     }
 }

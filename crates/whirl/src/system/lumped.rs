@@ -6,7 +6,7 @@
 //! unbalance response) therefore see the shaft's linear stiffness and the
 //! pedestal locked.
 
-use super::assemble::{end_b, point_dofs};
+use super::dofs::{end_b, point_dofs};
 use super::{for_each_pair, DofMap};
 use crate::linalg::Triplets;
 use crate::model::Model;

@@ -95,7 +95,7 @@ fn run(m: &Model) -> Result<crate::solve::transient::TransientResult, String> {
     let sys = crate::build_system(m).map_err(|e| e.to_string())?;
     let mut run = TransientRun::from_model(m, &sys).map_err(|e| e.to_string())?;
     let r = run.run(&sys).map_err(|e| e.to_string())?;
-    super::transient::completed(r, "absorber")
+    super::completed(r, "absorber")
 }
 
 fn steady_slide() -> Result<Vec<Row>, String> {

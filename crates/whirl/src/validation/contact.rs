@@ -5,8 +5,7 @@
 
 use std::f64::consts::PI;
 
-use super::transient::{body_model, completed};
-use super::{system_from_str, Case, Criterion, Row};
+use super::{body_model, completed, system_from_str, Case, Criterion, Row};
 use crate::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
 use crate::forces::ForceElement;
 use crate::solve::transient::dopri::{dopri5, DopriOptions};

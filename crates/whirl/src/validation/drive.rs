@@ -73,8 +73,7 @@ fn sommerfeld() -> Result<Vec<Row>, String> {
         }
         let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
         let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
-        let r =
-            super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, "sommerfeld")?;
+        let r = super::completed(run.run(&sys).map_err(|e| e.to_string())?, "sommerfeld")?;
         let speed = &r
             .channels
             .iter()
@@ -132,7 +131,7 @@ fn sommerfeld() -> Result<Vec<Row>, String> {
             s.record_every = Some(20);
         }
         let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
-        let rn = super::transient::completed(
+        let rn = super::completed(
             run.run(&sys).map_err(|e| e.to_string())?,
             "sommerfeld newmark",
         )?;
@@ -253,7 +252,7 @@ fn spin_stick() -> Result<Vec<Row>, String> {
     let m: Model = super::example_model("drive", "spin_stick.toml")?;
     let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
     let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
-    let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, "spin_stick")?;
+    let r = super::completed(run.run(&sys).map_err(|e| e.to_string())?, "spin_stick")?;
     let form = StickForm::new();
     let expected = form.transitions();
     let events: Vec<f64> = r

@@ -14,6 +14,7 @@ mod paper003;
 mod paper004;
 mod transient;
 
+use crate::solve::transient::{RunStatus, TransientResult};
 use serde::Serialize;
 
 /// How a row's computed value is judged against the expected one.
@@ -204,6 +205,28 @@ pub(crate) fn sweep_columns(
 pub(crate) fn system_from_str(src: &str) -> Result<crate::system::System, String> {
     let m = crate::model::Model::from_toml_str(src, "<validation>").map_err(|e| e.to_string())?;
     crate::build_system(&m).map_err(|e| e.to_string())
+}
+
+/// A lumped body (mass m, springs k and dampers c to ground in y and z)
+/// beside an uncoupled short rotor (a model needs one): exactly a damped
+/// oscillator per direction.
+pub(crate) fn body_model(name: &str, m: f64, k: f64, c: f64) -> String {
+    format!(
+        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='{name}'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
+    )
+}
+
+/// `r` if the run completed, else an error naming `what`, the status and
+/// the diagnosis.
+pub(crate) fn completed(r: TransientResult, what: &str) -> Result<TransientResult, String> {
+    match r.status {
+        RunStatus::Completed => Ok(r),
+        s => Err(format!(
+            "{what}: run {}: {}",
+            s.as_str(),
+            r.diagnosis.unwrap_or_default()
+        )),
+    }
 }
 
 #[cfg(test)]

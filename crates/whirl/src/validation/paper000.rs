@@ -536,7 +536,7 @@ fn rub_case() -> Result<Vec<Row>, String> {
         let sys = crate::build_system(m).map_err(|e| e.to_string())?;
         let mut r = crate::solve::transient::setup::TransientRun::from_model(m, &sys)
             .map_err(|e| e.to_string())?;
-        super::transient::completed(r.run(&sys).map_err(|e| e.to_string())?, "vertical rotor")
+        super::completed(r.run(&sys).map_err(|e| e.to_string())?, "vertical rotor")
     };
     let rub = example("rub.toml")?;
     let r87 = run(&rub)?;

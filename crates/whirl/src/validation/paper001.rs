@@ -51,7 +51,7 @@ fn run_example(name: &str) -> Result<(crate::system::System, TransientResult), S
     let sys = crate::build_system(&model).map_err(|e| e.to_string())?;
     let mut run = TransientRun::from_model(&model, &sys).map_err(|e| e.to_string())?;
     let r = run.run(&sys).map_err(|e| e.to_string())?;
-    let r = super::transient::completed(r, name)?;
+    let r = super::completed(r, name)?;
     Ok((sys, r))
 }
 
@@ -117,7 +117,7 @@ fn case3_steps() -> Result<Vec<Row>, String> {
         }
         let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
         let r = run.run(&sys).map_err(|e| e.to_string())?;
-        let r = super::transient::completed(r, file)?;
+        let r = super::completed(r, file)?;
         contact_stats(&r, "rub.normal_force")
     };
     let mut stats = Vec::new();
@@ -315,7 +315,7 @@ fn fixed_point_speed(model: &Model, sys: &System, w: f64, dt: f64) -> Result<Fix
     ];
     let mut run = TransientRun::from_model(&m, sys).map_err(|e| e.to_string())?;
     let r = run.run(sys).map_err(|e| e.to_string())?;
-    let r = super::transient::completed(r, "fixed_point.toml")?;
+    let r = super::completed(r, "fixed_point.toml")?;
     let z = channel(&r, &sys.dofs.label(z_dof))?;
     let touch = channel(&r, &format!("{}.in_contact", m.contact_name(0)))?;
 

@@ -278,7 +278,7 @@ fn blade_contact_by(file: &str, w: f64, rk4: Option<usize>) -> Result<Contact, S
         .collect();
     let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
     let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
-    let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+    let r = super::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
     let stats = r.contact_stats.first().ok_or("no contact statistics")?;
     let (force, angle) = (&r.channels[0].1, &r.channels[1].1);
     let touching: Vec<f64> = force
@@ -468,7 +468,7 @@ fn energy() -> Result<Vec<Row>, String> {
         s.t_end = 300.0 * std::f64::consts::TAU / w;
         let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
         let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
-        let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+        let r = super::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
         rows.push(Row::new(
             CASE,
             format!("{file} at {w} rad/s: relative energy residual"),

@@ -33,7 +33,7 @@ fn varying_compliance() -> Result<Vec<Row>, String> {
         let m = super::example_model("ball_bearing", file)?;
         let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
         let mut run = TransientRun::from_model(&m, &sys).map_err(|e| e.to_string())?;
-        let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+        let r = super::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
         let f_shaft = m
             .speed
             .as_ref()

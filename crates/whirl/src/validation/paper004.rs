@@ -109,7 +109,7 @@ fn backup_run(file: &'static str) -> Result<BackupRun, String> {
     let sys = crate::build_system(&m).map_err(|e| e.to_string())?;
     let mut run = crate::solve::transient::setup::TransientRun::from_model(&m, &sys)
         .map_err(|e| e.to_string())?;
-    let r = super::transient::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
+    let r = super::completed(run.run(&sys).map_err(|e| e.to_string())?, file)?;
     let channel = |suffix: &str| -> Result<&Vec<f64>, String> {
         r.channels
             .iter()

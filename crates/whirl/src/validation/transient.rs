@@ -5,14 +5,14 @@
 
 use std::f64::consts::PI;
 
-use super::{system_from_str, two_disk_rotor, Case, Criterion, Row};
+use super::{body_model, completed, system_from_str, two_disk_rotor, Case, Criterion, Row};
 use crate::forces::contact::Contact;
 use crate::forces::ForceElement;
 use crate::linalg::C64;
 use crate::solve::transient::dopri::{dopri5, DopriOptions};
 use crate::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
 use crate::solve::transient::rk4::{rk4, Rk4Options};
-use crate::solve::transient::{Loads, Probe, RunStatus, TransientResult};
+use crate::solve::transient::{Loads, Probe, TransientResult};
 use crate::solve::unbalance::unbalance_response;
 use crate::system::excitation::{HalfSine, UnbalanceForce};
 use crate::system::speed::SpeedProfile;
@@ -70,26 +70,6 @@ pub(super) fn cases() -> Vec<Case> {
             run: run_up,
         },
     ]
-}
-
-/// A lumped body (mass m, springs k and dampers c to ground in y and z)
-/// beside an uncoupled short rotor (a model needs one): exactly a damped
-/// oscillator per direction.
-pub(super) fn body_model(name: &str, m: f64, k: f64, c: f64) -> String {
-    format!(
-        "[[material]]\nname='s'\ndensity=7800.0\nyoungs_modulus=2e11\npoisson_ratio=0.3\n[[rotor]]\nmaterial='s'\n[[rotor.section]]\nlength=0.2\nouter_diameter=0.02\n[[bearing]]\nnode=1\nkyy=1e7\nkzz=1e7\n[[bearing]]\nnode=2\nkyy=1e7\nkzz=1e7\n[[body]]\nname='{name}'\nmass={m}\nky={k}\nkz={k}\ncy={c}\ncz={c}\n"
-    )
-}
-
-pub(super) fn completed(r: TransientResult, what: &str) -> Result<TransientResult, String> {
-    match r.status {
-        RunStatus::Completed => Ok(r),
-        s => Err(format!(
-            "{what}: run {}: {}",
-            s.as_str(),
-            r.diagnosis.unwrap_or_default()
-        )),
-    }
 }
 
 /// A Newmark run of `sys` under its own loads, without force elements,
