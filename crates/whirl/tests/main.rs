@@ -1,6 +1,7 @@
 //! Integration tests of the whirl library (one test binary keeps link time low).
 
 mod alloc;
+mod architecture;
 mod ball_bearing;
 mod common;
 mod contact;
