@@ -21,10 +21,10 @@ use std::f64::consts::TAU;
 use whirl::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
 use whirl::forces::ForceElement;
 use whirl::model::Model;
-use whirl::solve::transient::dopri::{dopri5, DopriOptions};
-use whirl::solve::transient::newmark::{newmark, NewmarkOptions, Scheme};
-use whirl::solve::transient::rk4::{rk4, Rk4Options};
-use whirl::solve::transient::setup::TransientRun;
+use whirl::solve::problem::TransientProblem;
+use whirl::solve::transient::{dopri5, DopriOptions};
+use whirl::solve::transient::{newmark, NewmarkOptions, Scheme};
+use whirl::solve::transient::{rk4, Rk4Options};
 use whirl::solve::transient::{Loads, Probe, RunStatus, TransientResult};
 use whirl::system::System;
 
@@ -132,23 +132,23 @@ fn integrate(m: &Method, p: &Problem, level: i32) -> TransientResult {
         Kind::Implicit(scheme) => {
             let mut o = NewmarkOptions::new(dt, p.t_end, p.speed);
             o.scheme = scheme;
-            o.record_from = p.record_from;
-            o.spin_dof = p.spin_dof;
+            o.run.record_from = p.record_from;
+            o.run.spin_dof = p.spin_dof;
             newmark(&p.sys, &o, &p.loads, &mut elements, &p.probes, init)
         }
         Kind::Rk4 => {
             let mut o = Rk4Options::new(dt, p.t_end, p.speed);
-            o.record_from = p.record_from;
-            o.spin_dof = p.spin_dof;
+            o.run.record_from = p.record_from;
+            o.run.spin_dof = p.spin_dof;
             rk4(&p.sys, &o, &p.loads, &mut elements, &p.probes, init)
         }
         Kind::Dopri => {
             let mut o = DopriOptions::new(p.t_end, p.speed);
             o.rtol = p.rtol0 / 100f64.powi(level);
             o.atol = o.rtol * 1e-4;
-            o.output_dt = Some(p.output_dt);
-            o.record_from = p.record_from;
-            o.spin_dof = p.spin_dof;
+            o.run.output_dt = Some(p.output_dt);
+            o.run.record_from = p.record_from;
+            o.run.spin_dof = p.spin_dof;
             dopri5(&p.sys, &o, &p.loads, &mut elements, &p.probes, init)
         }
     }
@@ -297,9 +297,9 @@ fn drive_spin_up_convergence_order() {
         "[drive]\ninertia = 1.0\nviscous_torque = 0.2\nmotor = { type = \"linear\", torque = 8.0, no_load_speed_rad_s = 10.0 }\n[solver]\nmethod = \"rk4\"\ndt = 1e-3\nt_end = 2.0\n[[probe]]\nquantity = \"speed\"\n",
     );
     let (model, sys) = system(&src);
-    let run = TransientRun::from_model(&model, &sys).unwrap();
+    let run = TransientProblem::from_model(&model, &sys).unwrap();
     let spin_dof = match &run.integrator {
-        whirl::solve::transient::setup::Integrator::Rk4(o) => o.spin_dof,
+        whirl::solve::problem::Integrator::Rk4(o) => o.run.spin_dof,
         _ => unreachable!(),
     };
     assert!(spin_dof.is_some(), "the drive makes the spin a DOF");
@@ -308,7 +308,7 @@ fn drive_spin_up_convergence_order() {
         probes: run.probes.clone(),
         loads: run.loads.clone(),
         initial: None,
-        elements: Box::new(move || TransientRun::from_model(&model, &sys).unwrap().elements),
+        elements: Box::new(move || TransientProblem::from_model(&model, &sys).unwrap().elements),
         speed: 0.0,
         spin_dof,
         t_end: 2.0,

@@ -1115,7 +1115,7 @@ fn every_force_element_jacobian_matches_central_differences() {
 /// An element whose Jacobian is wrong by 1e-4 of its largest entry in one
 /// entry of ∂f/∂q and one of ∂f/∂q̇: the harness must see both (it is not blind below its
 /// tolerance's margin).
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Skewed(RadialCubic, Contact);
 
 impl ForceElement for Skewed {

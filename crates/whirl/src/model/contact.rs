@@ -1,5 +1,5 @@
 //! `[[contact]]`: rotor–stator contact of transient runs (plain data;
-//! validated in `validate.rs`, built into a force element by
+//! validated in `validate/`, built into a force element by
 //! `solve::problem`). Flat fields, so that sweeps can address
 //! them as `contact[0].stiffness`.
 
