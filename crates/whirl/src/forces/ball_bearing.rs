@@ -29,6 +29,8 @@
 //! so the energy balance books it as element work.
 
 use super::{ElementOutput, ElementState, ForceElement, LateralEnds};
+pub use crate::model::Raceways;
+use crate::model::BALL_BEARING_OUTPUTS;
 
 /// A ball (or roller) bearing with radial clearance between two points.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,35 +52,6 @@ pub struct BallBearing {
     pub cage_angle: f64,
     /// Smoothing length ε of the contact transition, m (0 = the exact law).
     pub smoothing: f64,
-}
-
-/// Raceway geometry and ring speeds of a bearing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Raceways {
-    /// Outer raceway radius R, m.
-    pub outer_radius: f64,
-    /// Inner raceway radius r, m.
-    pub inner_radius: f64,
-    /// Speed ratio of the inner ring to the reference rotor.
-    pub inner_speed_ratio: f64,
-    /// Speed ratio of the outer ring to the reference rotor (0 = fixed).
-    pub outer_speed_ratio: f64,
-}
-
-impl Raceways {
-    /// The cage's speed relative to the reference rotor, κ =
-    /// (s_in r + s_out R)/(R + r) (rolling without slip on both races).
-    pub fn cage_ratio(&self) -> f64 {
-        let (r_o, r_i) = (self.outer_radius, self.inner_radius);
-        (self.inner_speed_ratio * r_i + self.outer_speed_ratio * r_o) / (r_o + r_i)
-    }
-
-    /// Balls passing a point of the outer ring per revolution of the
-    /// reference rotor: the varying-compliance order N_b |κ − s_out|
-    /// (paper 003's B_N = N_b r/(R + r) for a fixed outer race).
-    pub fn varying_compliance_order(&self, balls: usize) -> f64 {
-        balls as f64 * (self.cage_ratio() - self.outer_speed_ratio).abs()
-    }
 }
 
 impl BallBearing {
@@ -195,12 +168,10 @@ impl ForceElement for BallBearing {
         self.ends.scatter(fa, k.map(|x| -x), out);
     }
     fn output_names(&self) -> Vec<String> {
-        let mut names = vec![
-            format!("{}.force_y", self.name),
-            format!("{}.force_z", self.name),
-            format!("{}.loaded_balls", self.name),
-            format!("{}.cage_angle", self.name),
-        ];
+        let mut names: Vec<String> = BALL_BEARING_OUTPUTS
+            .iter()
+            .map(|o| format!("{}.{o}", self.name))
+            .collect();
         names.extend((1..=self.balls).map(|j| format!("{}.ball{j}", self.name)));
         names
     }

@@ -8,6 +8,11 @@ use super::{Model, Point};
 use crate::InputError;
 use serde::{Deserialize, Serialize};
 
+/// The outputs of a ball bearing, `<name>.<output>`, before the load of
+/// each ball `ball1` … `ballN` (the element's recorded channels and the
+/// outputs a ball-bearing probe may name).
+pub const BALL_BEARING_OUTPUTS: &[&str] = &["force_y", "force_z", "loaded_balls", "cage_angle"];
+
 /// A ball (or roller) bearing with N_b rolling elements and clearance r₀.
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -53,6 +58,35 @@ fn three_halves() -> f64 {
     1.5
 }
 
+/// Raceway geometry and ring speeds of a bearing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Raceways {
+    /// Outer raceway radius R, m.
+    pub outer_radius: f64,
+    /// Inner raceway radius r, m.
+    pub inner_radius: f64,
+    /// Speed ratio of the inner ring to the reference rotor.
+    pub inner_speed_ratio: f64,
+    /// Speed ratio of the outer ring to the reference rotor (0 = fixed).
+    pub outer_speed_ratio: f64,
+}
+
+impl Raceways {
+    /// The cage's speed relative to the reference rotor, κ =
+    /// (s_in r + s_out R)/(R + r) (rolling without slip on both races).
+    pub fn cage_ratio(&self) -> f64 {
+        let (r_o, r_i) = (self.outer_radius, self.inner_radius);
+        (self.inner_speed_ratio * r_i + self.outer_speed_ratio * r_o) / (r_o + r_i)
+    }
+
+    /// Balls passing a point of the outer ring per revolution of the
+    /// reference rotor: the varying-compliance order N_b |κ − s_out|
+    /// (paper 003's B_N = N_b r/(R + r) for a fixed outer race).
+    pub fn varying_compliance_order(&self, balls: usize) -> f64 {
+        balls as f64 * (self.cage_ratio() - self.outer_speed_ratio).abs()
+    }
+}
+
 impl Model {
     /// Name of `[[ball_bearing]]` number i.
     pub fn ball_bearing_name(&self, i: usize) -> String {
@@ -75,9 +109,9 @@ impl Model {
     }
 
     /// The raceways and ring speeds of `[[ball_bearing]]` number i.
-    pub fn ball_bearing_raceways(&self, i: usize) -> crate::forces::ball_bearing::Raceways {
+    pub fn ball_bearing_raceways(&self, i: usize) -> Raceways {
         let b = &self.ball_bearings[i];
-        crate::forces::ball_bearing::Raceways {
+        Raceways {
             outer_radius: b.outer_race_radius,
             inner_radius: b.inner_race_radius,
             inner_speed_ratio: b

@@ -5,6 +5,31 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The outputs of a contact element, `<name>.<output>` (the element's
+/// recorded channels and the outputs a contact probe may name).
+pub const CONTACT_OUTPUTS: &[&str] = &[
+    "normal_force",
+    "tangential_force",
+    "penetration",
+    "in_contact",
+    "friction_torque",
+    "contact_angle",
+];
+
+/// When the viscous term of the linear penalty law acts.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingMode {
+    /// F = kδ + cδ̇ while δ > 0, floored at zero (no tensile force).
+    #[default]
+    Floor,
+    /// F = kδ + c·max(δ̇, 0): damping only while approaching.
+    Approach,
+    /// F = kδ + cδ̇ while δ > 0, tensile values allowed: the classical
+    /// spring–dashpot with restitution exp(−πζ/√(1−ζ²)).
+    Linear,
+}
+
 /// Contact geometry kind.
 #[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -168,7 +193,7 @@ pub struct ContactSpec {
     pub damping: Option<f64>,
     /// Penalty damping mode (default floor).
     #[serde(default)]
-    pub damping_mode: Option<super::super::forces::contact::DampingMode>,
+    pub damping_mode: Option<DampingMode>,
     /// Augmented Lagrangian: the penetration (m) the multiplier updates
     /// reduce every closed point to.
     #[serde(default)]

@@ -22,8 +22,10 @@ mod run;
 mod validate;
 mod validate_lumped;
 
-pub use ball_bearing::BallBearingSpec;
-pub use contact::{ContactSpec, FrictionModel, GapZone, GeometryKind, LawKind, Stop};
+pub use ball_bearing::{BallBearingSpec, Raceways, BALL_BEARING_OUTPUTS};
+pub use contact::{
+    ContactSpec, DampingMode, FrictionModel, GapZone, GeometryKind, LawKind, Stop, CONTACT_OUTPUTS,
+};
 pub use lumped::{AbsorberSpec, Looseness, MatrixBlock, RadialSpring, ScalarDof, ShaftData};
 pub use run::{
     Direction, Excitation, ExcitationKind, Initial, Method, ProbeSpec, Quantity, Ramp, Solver,

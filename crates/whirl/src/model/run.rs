@@ -285,11 +285,10 @@ pub struct ProbeSpec {
     /// Contact name (quantity `contact`).
     #[serde(default)]
     pub contact: Option<String>,
-    /// Contact output: `normal_force`, `tangential_force`, `penetration`,
-    /// `in_contact`, `friction_torque`, `contact_angle` (quantity
-    /// `contact`); ball-bearing output: `force_y`, `force_z`,
-    /// `loaded_balls`, `cage_angle`, `ball1`, `ball2`, … (quantity
-    /// `ball_bearing`).
+    /// Contact output, one of [`CONTACT_OUTPUTS`](super::CONTACT_OUTPUTS)
+    /// (quantity `contact`); ball-bearing output, one of
+    /// [`BALL_BEARING_OUTPUTS`](super::BALL_BEARING_OUTPUTS) or `ball1`,
+    /// `ball2`, … (quantity `ball_bearing`).
     #[serde(default)]
     pub output: Option<String>,
     /// Ball-bearing name (quantity `ball_bearing`).

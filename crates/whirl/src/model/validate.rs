@@ -922,14 +922,7 @@ fn run_sections(m: &Model) -> Result<(), InputError> {
                     format!("no contact named `{c}`"),
                 ));
             }
-            const OUTPUTS: [&str; 6] = [
-                "normal_force",
-                "tangential_force",
-                "penetration",
-                "in_contact",
-                "friction_torque",
-                "contact_angle",
-            ];
+            const OUTPUTS: &[&str] = super::CONTACT_OUTPUTS;
             match &p.output {
                 Some(o) if OUTPUTS.contains(&o.as_str()) => {}
                 Some(o) => {
@@ -1356,10 +1349,10 @@ fn ball_bearing_probe(m: &Model, f: &str, p: &super::ProbeSpec) -> Result<(), In
         ));
     };
     let balls = m.ball_bearings[i].balls;
-    let known =
-        "force_y, force_z, loaded_balls, cage_angle, ball1 … ball".to_string() + &balls.to_string();
+    let outputs = super::BALL_BEARING_OUTPUTS;
+    let known = outputs.join(", ") + ", ball1 … ball" + &balls.to_string();
     match p.output.as_deref() {
-        Some("force_y" | "force_z" | "loaded_balls" | "cage_angle") => Ok(()),
+        Some(o) if outputs.contains(&o) => Ok(()),
         Some(o)
             if o.strip_prefix("ball")
                 .and_then(|k| k.parse::<usize>().ok())

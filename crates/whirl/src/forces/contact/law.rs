@@ -7,21 +7,7 @@
 //! Nikravesh, J. Mech. Des. 112 (1990) (paper 004 eqs. 10–15); Flores et
 //! al., Nonlinear Dyn. 65 (2011).
 
-use serde::{Deserialize, Serialize};
-
-/// When the viscous term of the linear penalty law acts.
-#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum DampingMode {
-    /// F = kδ + cδ̇ while δ > 0, floored at zero (no tensile force).
-    #[default]
-    Floor,
-    /// F = kδ + c·max(δ̇, 0): damping only while approaching.
-    Approach,
-    /// F = kδ + cδ̇ while δ > 0, tensile values allowed: the classical
-    /// spring–dashpot with restitution exp(−πζ/√(1−ζ²)).
-    Linear,
-}
+pub use crate::model::DampingMode;
 
 /// A normal law.
 #[derive(Debug, Clone, Copy, PartialEq)]
