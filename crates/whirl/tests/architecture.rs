@@ -17,26 +17,11 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::Path;
 
-/// Edges (from, to) of circles that other branches are cutting right now;
-/// the main session empties this list once they are merged.
-const ALLOWED: &[(&str, &str)] = &[
-    // being removed by issue 23 (model ↔ forces: the model↔forces types
-    // `DampingMode` / `Raceways` / `GapZone` / `Motor` are being moved to
-    // one side on another branch)
-    ("model", "forces"),
-    ("forces", "model"),
-    // being removed by issue 23 (solve::transient: newmark dispatches to
-    // newmark_drive, which takes newmark's options and coefficients; the
-    // integrators are being reshaped on another branch)
-    (
-        "solve::transient::newmark",
-        "solve::transient::newmark_drive",
-    ),
-    (
-        "solve::transient::newmark_drive",
-        "solve::transient::newmark",
-    ),
-];
+/// Edges (from, to) of circles tolerated while they are being cut: none
+/// (issue 23 cut the last ones: model ↔ forces, newmark ↔ newmark_drive,
+/// system::assemble ↔ system::lumped, validation::contact ↔
+/// validation::transient).
+const ALLOWED: &[(&str, &str)] = &[];
 
 /// The top-level modules of the dependency matrix.
 const TOP: &[&str] = &[

@@ -111,10 +111,10 @@ pub(super) fn ball_bearing_probe(m: &Model, f: &str, p: &ProbeSpec) -> Result<()
         ));
     };
     let balls = m.ball_bearings[i].balls;
-    let known =
-        "force_y, force_z, loaded_balls, cage_angle, ball1 … ball".to_string() + &balls.to_string();
+    let outputs = crate::model::BALL_BEARING_OUTPUTS;
+    let known = outputs.join(", ") + ", ball1 … ball" + &balls.to_string();
     match p.output.as_deref() {
-        Some("force_y" | "force_z" | "loaded_balls" | "cage_angle") => Ok(()),
+        Some(o) if outputs.contains(&o) => Ok(()),
         Some(o)
             if o.strip_prefix("ball")
                 .and_then(|k| k.parse::<usize>().ok())

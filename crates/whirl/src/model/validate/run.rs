@@ -299,14 +299,7 @@ fn probes(m: &Model) -> Result<(), InputError> {
                     format!("no contact named `{c}`"),
                 ));
             }
-            const OUTPUTS: [&str; 6] = [
-                "normal_force",
-                "tangential_force",
-                "penetration",
-                "in_contact",
-                "friction_torque",
-                "contact_angle",
-            ];
+            const OUTPUTS: &[&str] = crate::model::CONTACT_OUTPUTS;
             match &p.output {
                 Some(o) if OUTPUTS.contains(&o.as_str()) => {}
                 Some(o) => {
