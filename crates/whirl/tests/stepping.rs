@@ -128,3 +128,78 @@ fn a_stepped_run_is_the_uninterrupted_run() {
         same(method, [full.final_state, restored]);
     }
 }
+
+#[test]
+fn every_method_records_on_a_grid() {
+    // the ring's rotor without the ring: a linear unbalance response from
+    // rest; 400 steps a revolution for the fixed-step methods, a grid of 50
+    // points a revolution over the fifth revolution
+    let linear = RING.split("[[contact]]").next().unwrap().to_string()
+        + RING.split("radius = 0.05").nth(1).unwrap();
+    let period = std::f64::consts::TAU / 160.0;
+    let (dt, out) = (period / 400.0, period / 50.0);
+    let t_end = 5.0 * period;
+    let run = |solver: String| {
+        let src = format!(
+            "{linear}[solver]\n{solver}\nt_end = {t_end:e}\nrecord_from = {:e}\n",
+            4.0 * period
+        );
+        let model = Model::from_toml_str(&src, "linear.toml").unwrap_or_else(|e| panic!("{e}"));
+        let sys = whirl::build_system(&model).unwrap();
+        let mut p = TransientProblem::from_model(&model, &sys).unwrap();
+        let r = p.run(&sys).unwrap();
+        assert_eq!(r.status, RunStatus::Completed);
+        r
+    };
+    let reference = run(format!(
+        "method = \"dopri5\"\nrtol = 1e-11\natol = 1e-16\noutput_dt = {out:e}"
+    ));
+    let y = |r: &whirl::solve::transient::TransientResult| r.channels[0].1.clone();
+    let amplitude = y(&reference).iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(amplitude > 1e-6, "the rotor moves: {amplitude:e} m");
+    for (method, tol) in [
+        // the methods' own error over five revolutions at 400 steps each:
+        // Newmark's phase error (ωh)²/12 per step ≈ 2e-5 rad over 2000
+        // steps → ~1e-4 of the amplitude; RK4's (ωh)⁵/120 per step is far
+        // below the Hermite interpolant's h⁴/384·ω⁴ ≈ 2e-9 of it
+        ("newmark", 5e-3),
+        ("rk4", 1e-6),
+    ] {
+        let r = run(format!(
+            "method = \"{method}\"\ndt = {dt:e}\noutput_dt = {out:e}"
+        ));
+        assert_eq!(
+            r.t.len(),
+            reference.t.len(),
+            "{method}: one sample a grid point"
+        );
+        for (a, b) in r.t.iter().zip(&reference.t) {
+            assert!(
+                (a - b).abs() <= 1e-12 * t_end,
+                "{method}: grid time {a} vs {b}"
+            );
+        }
+        let err = y(&r)
+            .iter()
+            .zip(&y(&reference))
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            err <= tol * amplitude,
+            "{method}: grid error {err:e} of {amplitude:e}"
+        );
+        // a grid point on a step is the step's own state (θ = 1 of the
+        // Hermite interpolant): the run recorded at every 8th step agrees
+        let steps = run(format!(
+            "method = \"{method}\"\ndt = {dt:e}\nrecord_every = 8"
+        ));
+        for (k, t) in r.t.iter().enumerate() {
+            if let Some(j) = steps.t.iter().position(|s| (s - t).abs() < 1e-9 * dt) {
+                let (a, b) = (y(&r)[k], y(&steps)[j]);
+                assert!(
+                    (a - b).abs() <= 1e-12 * amplitude,
+                    "{method} at {t}: {a:e} vs {b:e}"
+                );
+            }
+        }
+    }
+}

@@ -125,8 +125,8 @@ pub struct Solver {
     /// DOPRI event time tolerance relative to the step (default 1e-12).
     #[serde(default)]
     pub event_tol: Option<f64>,
-    /// DOPRI: record on a uniform grid of this spacing (dense output), s;
-    /// default: every accepted step.
+    /// Record on a uniform grid of this spacing through the method's dense
+    /// output, s (any method; not with `record_every`); default: at the steps.
     #[serde(default)]
     pub output_dt: Option<f64>,
     /// Implicit methods: Newton tolerance (default 1e-10).

@@ -150,12 +150,15 @@ fn solver(m: &Model) -> Result<(), InputError> {
             ("h0", s.h0),
             ("h_max", s.h_max),
             ("event_tol", s.event_tol),
-            ("output_dt", s.output_dt),
         ] {
             only(field, v.is_some(), dopri, "`dopri5`")?;
             if let Some(v) = v {
                 positive(&format!("solver.{field}"), v)?;
             }
+        }
+        // every method records on a grid through its dense output
+        if let Some(v) = s.output_dt {
+            positive("solver.output_dt", v)?;
         }
         only("max_steps", s.max_steps.is_some(), dopri, "`dopri5`")?;
         if s.max_steps == Some(0) {
@@ -193,12 +196,12 @@ fn solver(m: &Model) -> Result<(), InputError> {
                 "rounds",
             )?;
         }
-        only(
-            "record_every",
-            s.record_every.is_some(),
-            fixed,
-            "the fixed-step methods",
-        )?;
+        if s.record_every.is_some() && s.output_dt.is_some() {
+            return Err(err(
+                "solver.record_every",
+                "records every k-th step, `output_dt` on a uniform grid: give one of them",
+            ));
+        }
         if s.record_every == Some(0) {
             return Err(err("solver.record_every", "must be ≥ 1"));
         }

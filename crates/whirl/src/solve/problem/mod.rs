@@ -66,6 +66,7 @@ fn model_integrator(s: &crate::model::Solver, speed: &SpeedProfile) -> Integrato
                 _ => Scheme::Newmark,
             };
             o.run.record_every = s.record_every.unwrap_or(1);
+            o.run.output_dt = s.output_dt;
             o.run.record_from = s.record_from;
             o.newton_tol = s.newton_tol.unwrap_or(o.newton_tol);
             o.max_newton = s.max_newton.unwrap_or(o.max_newton);
@@ -76,6 +77,7 @@ fn model_integrator(s: &crate::model::Solver, speed: &SpeedProfile) -> Integrato
         Method::Rk4 => {
             let mut o = Rk4Options::new(s.dt.unwrap_or(f64::NAN), t_end, speed.clone());
             o.run.record_every = s.record_every.unwrap_or(1);
+            o.run.output_dt = s.output_dt;
             o.run.record_from = s.record_from;
             o.run.displacement_limit = limit;
             Integrator::Rk4(o)
@@ -88,6 +90,7 @@ fn model_integrator(s: &crate::model::Solver, speed: &SpeedProfile) -> Integrato
             o.h_max = s.h_max.unwrap_or(o.h_max);
             o.max_steps = s.max_steps.unwrap_or(o.max_steps);
             o.event_tol = s.event_tol.unwrap_or(o.event_tol);
+            o.run.record_every = s.record_every.unwrap_or(1);
             o.run.output_dt = s.output_dt;
             o.run.record_from = s.record_from;
             o.run.displacement_limit = limit;
@@ -225,6 +228,19 @@ impl TransientProblem {
                 );
                 put("record_from", format!("{}", o.run.record_from));
             }
+        }
+        // the grid of a fixed-step run and the stride of a dopri5 run, when
+        // given (listed only then: the summaries of runs without them are
+        // as they always were)
+        let run = self.integrator.run();
+        match (&self.integrator, run.output_dt) {
+            (Integrator::Dopri(_), _) if run.record_every != 1 => {
+                v.push(("record_every".into(), format!("{}", run.record_every)));
+            }
+            (Integrator::Implicit(_) | Integrator::Rk4(_), Some(d)) => {
+                v.push(("output_dt".into(), format!("{d:e}")));
+            }
+            _ => {}
         }
         v
     }

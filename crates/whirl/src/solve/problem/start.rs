@@ -112,17 +112,17 @@ fn steady_state(
 /// Refuse, before it starts, a run whose record would not fit in memory:
 /// samples × (channels + time) × 8 bytes against the smaller of
 /// [`limits::MAX_RECORD_BYTES`] and the memory available now. The samples
-/// are known up front for the fixed-step methods (⌈(t_end − record_from)/
-/// (dt·record_every)⌉) and for DOPRI5 on a grid (`output_dt`); DOPRI5
-/// recording every accepted step is bounded by its step limit and grows as
-/// it fills, so it is not estimated here.
+/// are known up front on a grid (`output_dt`, any method) and for the
+/// fixed-step methods at their steps (⌈(t_end − record_from)/
+/// (dt·record_every)⌉); DOPRI5 recording at its accepted steps is bounded
+/// by its step limit and grows as it fills, so it is not estimated here.
 pub(super) fn record_budget(s: &crate::model::Solver, channels: usize) -> Result<(), InputError> {
     use crate::model::limits::MAX_RECORD_BYTES;
     let span = s.t_end - s.record_from;
     let (samples, field) = match (s.method, s.dt, s.output_dt) {
-        (Method::Dopri5, _, Some(h)) => (span / h, "solver.output_dt"),
+        (_, _, Some(h)) => (span / h, "solver.output_dt"),
         (Method::Dopri5, _, None) => return Ok(()),
-        (_, Some(dt), _) => (
+        (_, Some(dt), None) => (
             span / (dt * s.record_every.unwrap_or(1) as f64),
             "solver.record_every",
         ),

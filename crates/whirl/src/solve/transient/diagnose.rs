@@ -141,62 +141,7 @@ pub(crate) fn diagnose(
                 "; damping makes the fastest mode decay at {lf:.3e} 1/s (stiffness-proportional damping β·K?)"
             );
         }
-        match method {
-            Method::Rk4 => {
-                // RK4's stability region reaches 2.785 along the negative
-                // real axis (an overdamped mode, λ real) but only 2.6198 at
-                // its narrowest, 120–125° from the positive real axis (a
-                // mode of damping ratio ≈ 0.5; 2.828 on the imaginary axis):
-                // an oscillatory mode (|λ| = ω whatever its damping) gets
-                // the bound valid at any damping ratio below 1
-                // the bound valid at any damping ratio below 1; an
-                // overdamped fastest mode (real λ) gets the real-axis one,
-                // unless an oscillatory mode at ω_max sets a smaller step
-                let (crit, rs) = if c_max > 2.0 * w && 2.785 / lf < 2.6 / w {
-                    (2.785 / lf, "2.785")
-                } else {
-                    (2.6 / w, "2.6")
-                };
-                out += &format!(
-                    "; RK4 is stable for dt < {rs}/|λ| = {crit:.3e} s (dt = {h:.3e} s){}",
-                    if h > crit {
-                        format!(": {UNSTABLE_STEP}")
-                    } else {
-                        String::new()
-                    }
-                );
-            }
-            Method::Newton => {
-                out += &format!(
-                    "; the implicit rule is stable at any step (dt = {h:.3e} s; resolving that \
-                     frequency takes dt ≤ period/20 = {:.3e} s): Newton's iteration failed, not the \
-                     step — raise solver.max_newton, or shorten dt to start Newton closer to the solution",
-                    period / 20.0
-                );
-            }
-            Method::Implicit => {
-                out += &format!(
-                    "; to resolve it use dt ≤ period/20 = {:.3e} s (dt = {h:.3e} s){}",
-                    period / 20.0,
-                    if h > period / 20.0 {
-                        ": step too large for the stiffness"
-                    } else {
-                        ""
-                    }
-                );
-            }
-            Method::Dopri => {
-                let crit = 3.3 / lf;
-                out += &format!(
-                    "; an explicit method needs steps below ≈ 3.3/|λ| = {crit:.3e} s (last step {h:.3e} s){}",
-                    if h < crit * 1e-3 {
-                        ": the step collapsed far below it — a discontinuous force or an unbounded response"
-                    } else {
-                        "; a stiff model is better run with the implicit integrator"
-                    }
-                );
-            }
-        }
+        out += &step_advice(method, h, (w, lf, c_max));
     }
     out
 }
@@ -232,5 +177,68 @@ pub(crate) fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64)
         )
     } else {
         format!("non-finite displacement at {}", sys.dofs.label(dof))
+    }
+}
+
+/// The advice of a diagnosis on the step h of `method`, given the highest
+/// natural frequency w (rad/s), the fastest eigenvalue |λ| = lf (1/s) and
+/// the largest damping rate c_max.
+fn step_advice(method: Method, h: f64, (w, lf, c_max): (f64, f64, f64)) -> String {
+    let period = std::f64::consts::TAU / w;
+    match method {
+        Method::Rk4 => {
+            // RK4's stability region reaches 2.785 along the negative
+            // real axis (an overdamped mode, λ real) but only 2.6198 at
+            // its narrowest, 120–125° from the positive real axis (a
+            // mode of damping ratio ≈ 0.5; 2.828 on the imaginary axis):
+            // an oscillatory mode (|λ| = ω whatever its damping) gets
+            // the bound valid at any damping ratio below 1
+            // the bound valid at any damping ratio below 1; an
+            // overdamped fastest mode (real λ) gets the real-axis one,
+            // unless an oscillatory mode at ω_max sets a smaller step
+            let (crit, rs) = if c_max > 2.0 * w && 2.785 / lf < 2.6 / w {
+                (2.785 / lf, "2.785")
+            } else {
+                (2.6 / w, "2.6")
+            };
+            format!(
+                "; RK4 is stable for dt < {rs}/|λ| = {crit:.3e} s (dt = {h:.3e} s){}",
+                if h > crit {
+                    format!(": {UNSTABLE_STEP}")
+                } else {
+                    String::new()
+                }
+            )
+        }
+        Method::Newton => {
+            format!(
+                "; the implicit rule is stable at any step (dt = {h:.3e} s; resolving that \
+                 frequency takes dt ≤ period/20 = {:.3e} s): Newton's iteration failed, not the \
+                 step — raise solver.max_newton, or shorten dt to start Newton closer to the solution",
+                period / 20.0
+            )
+        }
+        Method::Implicit => {
+            format!(
+                "; to resolve it use dt ≤ period/20 = {:.3e} s (dt = {h:.3e} s){}",
+                period / 20.0,
+                if h > period / 20.0 {
+                    ": step too large for the stiffness"
+                } else {
+                    ""
+                }
+            )
+        }
+        Method::Dopri => {
+            let crit = 3.3 / lf;
+            format!(
+                "; an explicit method needs steps below ≈ 3.3/|λ| = {crit:.3e} s (last step {h:.3e} s){}",
+                if h < crit * 1e-3 {
+                    ": the step collapsed far below it — a discontinuous force or an unbounded response"
+                } else {
+                    "; a stiff model is better run with the implicit integrator"
+                }
+            )
+        }
     }
 }

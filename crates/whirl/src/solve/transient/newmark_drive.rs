@@ -699,61 +699,12 @@ impl<'a> NewmarkDrive<'a> {
         self.t0 + k as f64 * self.h
     }
 
-    /// Step k to time t: the predictor, Newton with the drive's spin (the
-    /// line search when plain Newton fails), the displacement check and the
-    /// step's energy increments.
-    fn solve_step(
-        &mut self,
-        elements: &mut [Box<dyn ForceElement>],
-        (k, t): (usize, f64),
-    ) -> Result<StepOutcome, SolveError> {
-        let NewmarkDrive {
-            sys,
-            opts,
-            loads,
-            spin,
-            sc,
-            beta,
-            h,
-            pencil,
-            keff,
-            factorizations,
-            w_ref,
-            k_skew,
-            soft,
-            dr,
-            dense,
-            u,
-            v,
-            acc,
-            f,
-            u1,
-            v1,
-            acc1,
-            f1,
-            hv,
-            r,
-            work,
-            ubar,
-            hist,
-            load,
-            el_work,
-            u_acc,
-            dlt,
-            u_pred,
-            wt,
-            backtracks,
-            globalised,
-            works,
-            newton_total,
-            newton_max,
-            ..
-        } = self;
-        let (sys, opts, loads, spin, sc, beta, h, w_ref, soft) =
-            (*sys, *opts, *loads, *spin, *sc, *beta, *h, *w_ref, *soft);
-        let (am, af) = (sc.am, sc.af);
-        let n = sys.n();
-        let (u, v, acc, f) = (&**u, &**v, &**acc, &**f);
+    /// The predictor of step k at time t: the Newmark displacement update
+    /// with the acceleration extrapolated from the last two steps, and the
+    /// loads at t.
+    fn predict(&mut self, k: usize, t: f64) {
+        let (n, h, beta, spin) = (self.sys.n(), self.h, self.beta, self.spin);
+        let (u, v, acc, acc1, u1) = (&self.u, &self.v, &self.acc, &self.acc1, &mut self.u1);
         // predictor: the Newmark displacement update with the acceleration
         // extrapolated linearly from the last two steps (acc1 still holds
         // the previous step's; constant on the first step): one Newton
@@ -768,7 +719,49 @@ impl<'a> NewmarkDrive<'a> {
         }
         // with a drive the loads hold no unbalance (it moved into the
         // drive element), so they do not depend on the spin
-        loads.eval(t, u1[spin], v[spin] + h * acc[spin], 0.0, f1);
+        self.loads
+            .eval(t, u1[spin], v[spin] + h * acc[spin], 0.0, &mut self.f1);
+    }
+
+    /// Newton with the drive's spin from the predictor in `u1` (the line
+    /// search when plain Newton fails): Ok(iterations, whether the line
+    /// search ran, its backtracks), or the outcome of a failed step.
+    #[allow(clippy::type_complexity)]
+    fn newton(
+        &mut self,
+        elements: &mut [Box<dyn ForceElement>],
+        t: f64,
+    ) -> Result<Result<(usize, bool, usize), StepOutcome>, SolveError> {
+        let NewmarkDrive {
+            sys,
+            opts,
+            spin,
+            sc,
+            h,
+            pencil,
+            keff,
+            factorizations,
+            dr,
+            dense,
+            u,
+            v,
+            acc,
+            u1,
+            v1,
+            acc1,
+            f1,
+            hv,
+            r,
+            hist,
+            u_acc,
+            dlt,
+            u_pred,
+            wt,
+            ..
+        } = self;
+        let (sys, opts, spin, sc, h) = (*sys, *opts, *spin, *sc, *h);
+        let n = sys.n();
+        let (u, v, acc) = (&**u, &**v, &**acc);
         let mut it = 0;
         // the last iteration's corrections (lateral, spin), for the rate θ
         let mut last = (f64::INFINITY, f64::INFINITY);
@@ -790,21 +783,15 @@ impl<'a> NewmarkDrive<'a> {
                 last = (f64::INFINITY, f64::INFINITY);
             }
             if it > SEARCH_ITERATIONS * opts.max_newton {
-                return Ok(StepOutcome::Diverged(diagnose(
-                    sys,
-                    elements,
-                    Method::Newton,
-                    h,
-                    t,
-                    &format!(
-                        "Newton with the drive's spin did not converge in {} iterations, nor in \
-                         {} with the line search ({} backtracks, weighted residual {:.3e} m)",
-                        opts.max_newton,
-                        SEARCH_ITERATIONS * opts.max_newton,
-                        ls.backtracks,
-                        ls.accepted_norm()
-                    ),
-                )));
+                let what = format!(
+                    "Newton with the drive's spin did not converge in {} iterations, nor in \
+                     {} with the line search ({} backtracks, weighted residual {:.3e} m)",
+                    opts.max_newton,
+                    SEARCH_ITERATIONS * opts.max_newton,
+                    ls.backtracks,
+                    ls.accepted_norm()
+                );
+                return Ok(Err(failed(sys, elements, (h, t), &what)));
             }
             residual(
                 sys,
@@ -825,13 +812,7 @@ impl<'a> NewmarkDrive<'a> {
             let mut damped = false;
             if search {
                 loop {
-                    let norm = r
-                        .iter()
-                        .zip(wt.iter())
-                        .map(|(x, w)| (x * w) * (x * w))
-                        .sum::<f64>()
-                        .sqrt();
-                    match ls.check(norm) {
+                    match ls.check(weighted_norm(r, wt)) {
                         Trial::Accept => break,
                         Trial::Retry(lambda) => {
                             damped = true;
@@ -852,19 +833,13 @@ impl<'a> NewmarkDrive<'a> {
                             );
                         }
                         Trial::Exhausted => {
-                            return Ok(StepOutcome::Diverged(diagnose(
-                                sys,
-                                elements,
-                                Method::Newton,
-                                h,
-                                t,
-                                &format!(
+                            let what = format!(
                                 "Newton with the drive's spin stalled at iteration {it}: no step \
                                  along its correction lowers the weighted residual {:.3e} m \
                                  (a singular or inexact Jacobian)",
                                 ls.accepted_norm()
-                            ),
-                            )));
+                            );
+                            return Ok(Err(failed(sys, elements, (h, t), &what)));
                         }
                     }
                 }
@@ -889,59 +864,48 @@ impl<'a> NewmarkDrive<'a> {
                 continue;
             }
             if !solved {
-                return Ok(StepOutcome::Diverged(diagnose(
-                    sys,
-                    elements,
-                    Method::Newton,
-                    h,
-                    t,
-                    "singular Newton matrix with the drive's spin",
-                )));
+                let what = "singular Newton matrix with the drive's spin";
+                return Ok(Err(failed(sys, elements, (h, t), what)));
             }
             u_acc.copy_from_slice(u1);
             dlt.copy_from_slice(r);
-            // u ← u − J⁻¹R; converged when the lateral correction is below
-            // tol·max|u| and the spin's below tol·|Δφ| of the step (φ itself
-            // grows without bound) or at its round-off
-            let (mut lat, mut scale) = (0.0f64, 1e-12f64);
-            for i in 0..n {
-                u1[i] -= r[i];
-                if i != spin {
-                    lat = lat.max(r[i].abs());
-                    scale = scale.max(u1[i].abs()).max(u[i].abs());
-                }
-            }
-            // The iterate's remaining error is bounded by the correction
-            // just taken (the plain test) or, once two corrections show
-            // the contraction θ = |δ_k|/|δ_(k−1)| < 1, by θ/(1 − θ)·|δ_k|
-            // (the geometric tail; Hairer & Wanner, Solving ODEs II, §IV.8):
-            // Newton's θ is small, so this stops an iteration earlier
-            // where the plain test needs one more correction to see it.
-            let ds = r[spin].abs();
-            let tail = |d: f64, prev: f64| {
-                let th = d / prev;
-                if prev.is_finite() && th < 0.5 {
-                    d * th / (1.0 - th)
-                } else {
-                    d
-                }
-            };
-            let (lat_err, ds_err) = (tail(lat, last.0), tail(ds, last.1));
-            last = (lat, ds);
-            let spin_ok = ds_err <= opts.newton_tol * (u1[spin] - u[spin]).abs().max(1e-12)
-                || ds <= 4.0 * f64::EPSILON * u1[spin].abs();
-            if lat_err <= opts.newton_tol * scale && spin_ok {
+            u_acc.copy_from_slice(u1);
+            dlt.copy_from_slice(r);
+            let done;
+            (done, last) = converged(u1, r, u, spin, last, opts.newton_tol);
+            if done {
                 break;
             }
         }
-        *newton_total += plain_its + it;
-        *newton_max = (*newton_max).max(plain_its + it);
-        *backtracks += ls.backtracks;
-        *globalised += usize::from(search);
-        sc.kinematics(u1, (u, v, acc), v1, acc1);
-        let limit = opts.run.displacement_limit;
-        if let Some(dof) = bad_dof_spin(u1, limit, Some(spin)) {
-            let x = u1[dof];
+        Ok(Ok((plain_its + it, search, ls.backtracks)))
+    }
+
+    /// Step k to time t: the predictor, Newton, the displacement check and
+    /// the step's energy increments.
+    fn solve_step(
+        &mut self,
+        elements: &mut [Box<dyn ForceElement>],
+        (k, t): (usize, f64),
+    ) -> Result<StepOutcome, SolveError> {
+        self.predict(k, t);
+        let (its, search, backtracks) = match self.newton(elements, t)? {
+            Ok(x) => x,
+            Err(outcome) => return Ok(outcome),
+        };
+        self.newton_total += its;
+        self.newton_max = self.newton_max.max(its);
+        self.backtracks += backtracks;
+        self.globalised += usize::from(search);
+        let (sys, spin, h) = (self.sys, self.spin, self.h);
+        self.sc.kinematics(
+            &self.u1,
+            (&self.u, &self.v, &self.acc),
+            &mut self.v1,
+            &mut self.acc1,
+        );
+        let limit = self.opts.run.displacement_limit;
+        if let Some(dof) = bad_dof_spin(&self.u1, limit, Some(spin)) {
+            let x = self.u1[dof];
             let d = diagnose(
                 sys,
                 elements,
@@ -957,9 +921,44 @@ impl<'a> NewmarkDrive<'a> {
             });
         }
         // forces at the converged state, for the energy and the history
-        dr.forces(elements, t, spin, u1, v1, acc1, None);
+        self.dr
+            .forces(elements, t, spin, &self.u1, &self.v1, &self.acc1, None);
+        self.energy_increments(elements);
+        Ok(StepOutcome::Step)
+    }
+
+    /// Discrete energy increments of the step (exact for Newmark, see the
+    /// module docs), and the residual's history for the next step.
+    fn energy_increments(&mut self, elements: &[Box<dyn ForceElement>]) {
+        let NewmarkDrive {
+            sys,
+            spin,
+            sc,
+            h,
+            w_ref,
+            k_skew,
+            soft,
+            dr,
+            u,
+            v,
+            f,
+            u1,
+            v1,
+            acc1,
+            f1,
+            hv,
+            work,
+            ubar,
+            hist,
+            load,
+            el_work,
+            works,
+            ..
+        } = self;
+        let (sys, spin, sc, h, w_ref, soft) = (*sys, *spin, *sc, *h, *w_ref, *soft);
+        let (am, af) = (sc.am, sc.af);
+        let n = sys.n();
         let (w0, w1) = (v[spin], v1[spin]);
-        // discrete energy increments (exact for Newmark, see the module docs)
         let mut p_in = 0.0;
         for i in 0..n {
             let vb = 0.5 * (v[i] + v1[i]);
@@ -1001,8 +1000,69 @@ impl<'a> NewmarkDrive<'a> {
             balance(sys, u1, v1, w1, f1, &dr.fnl, hv);
             history(sys, (am, af), acc1, &dr.me, hv, hist);
         }
-        Ok(StepOutcome::Step)
     }
+}
+
+/// A Newton failure at time t (step h): the diagnosis as a step outcome.
+fn failed(
+    sys: &System,
+    elements: &[Box<dyn ForceElement>],
+    (h, t): (f64, f64),
+    what: &str,
+) -> StepOutcome {
+    StepOutcome::Diverged(diagnose(sys, elements, Method::Newton, h, t, what))
+}
+
+/// ‖W R‖, the line search's weighted residual (displacement units).
+fn weighted_norm(r: &[f64], wt: &[f64]) -> f64 {
+    r.iter()
+        .zip(wt.iter())
+        .map(|(x, w)| (x * w) * (x * w))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Apply the Newton correction r to the iterate u1 (u ← u − J⁻¹R) and test
+/// convergence: the lateral correction below tol·max|u| and the spin's
+/// below tol·|Δφ| of the step (φ itself grows without bound) or at its
+/// round-off; `last` holds the previous corrections (lateral, spin) for the
+/// contraction rate. Returns whether converged and this step's corrections.
+fn converged(
+    u1: &mut [f64],
+    r: &[f64],
+    u: &[f64],
+    spin: usize,
+    last: (f64, f64),
+    tol: f64,
+) -> (bool, (f64, f64)) {
+    let n = u1.len();
+    let (mut lat, mut scale) = (0.0f64, 1e-12f64);
+    for i in 0..n {
+        u1[i] -= r[i];
+        if i != spin {
+            lat = lat.max(r[i].abs());
+            scale = scale.max(u1[i].abs()).max(u[i].abs());
+        }
+    }
+    // The iterate's remaining error is bounded by the correction
+    // just taken (the plain test) or, once two corrections show
+    // the contraction θ = |δ_k|/|δ_(k−1)| < 1, by θ/(1 − θ)·|δ_k|
+    // (the geometric tail; Hairer & Wanner, Solving ODEs II, §IV.8):
+    // Newton's θ is small, so this stops an iteration earlier
+    // where the plain test needs one more correction to see it.
+    let ds = r[spin].abs();
+    let tail = |d: f64, prev: f64| {
+        let th = d / prev;
+        if prev.is_finite() && th < 0.5 {
+            d * th / (1.0 - th)
+        } else {
+            d
+        }
+    };
+    let (lat_err, ds_err) = (tail(lat, last.0), tail(ds, last.1));
+    let spin_ok = ds_err <= tol * (u1[spin] - u[spin]).abs().max(1e-12)
+        || ds <= 4.0 * f64::EPSILON * u1[spin].abs();
+    (lat_err <= tol * scale && spin_ok, (lat, ds))
 }
 
 impl Stepper for NewmarkDrive<'_> {

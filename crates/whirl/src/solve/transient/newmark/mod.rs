@@ -95,21 +95,8 @@ pub(crate) struct Newmark<'a> {
     mlu: BandedLu<f64>,
     factorizations: usize,
     w_fact: f64,
-    mb: BandMatrix,
-    cb: BandMatrix,
-    gb: BandMatrix,
-    db: BandMatrix,
-    c_quad: BandMatrix,
-    np: usize,
-    pad: usize,
-    ident: bool,
-    /// Rarely needed products in solver order (HHT/generalized-α terms,
-    /// circulatory work).
-    d_p: Sparse,
-    k_p: Sparse,
-    g_p: Sparse,
-    k2_p: Sparse,
-    k_skew_p: Sparse,
+    /// The band's matrices and the rarely needed products.
+    b: Bands,
     cond: Condensed,
     m: usize,
     fg: Vec<f64>,
@@ -204,68 +191,26 @@ impl<'a> Newmark<'a> {
         let skew_free = k_skew.entries.is_empty();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &[]);
         let lay = &pencil.layout;
-        let mut keff = BandedLu::<f64>::new(lay);
-        pencil.fill(&mut keff, &keff_coefficients((am, af, a0, a1), w_ref));
-        keff.factor()
-            .map_err(|p| singular("Newmark effective matrix", sys, lay, p.row))?;
-        let mut mlu = BandedLu::<f64>::new(lay);
-        pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
-        mlu.factor()
-            .map_err(|p| singular("mass matrix", sys, lay, p.row))?;
+        let (keff, mlu) = factors(sys, &pencil, &keff_coefficients((am, af, a0, a1), w_ref))?;
 
-        // The step loop works in the band's (solver) order on vectors of np ≥ n
-        // entries whose tails stay zero, with M, D and C in diagonal storage
-        // (`BandMatrix`): no permutation and no indexed access per step.
-        let mb = BandMatrix::from_sparse(&sys.m, lay);
-        let cb = BandMatrix::from_sparse(&sys.c, lay);
-        let gb = BandMatrix::from_sparse(&sys.g, lay);
-        let mut db = cb.clone();
-        db.assign_sum(1.0, &cb, w_ref, &gb);
-        let c_quad = BandMatrix::sym_upper(&sys.c, lay);
-        let (np, pad, plen) = (mb.rows(), mb.pad(), mb.padded_len());
-        let ident = lay.perm.iter().enumerate().all(|(i, &p)| i == p);
-        let permuted = |a: &Sparse, needed: bool| {
-            if needed {
-                a.permuted(&lay.iperm)
-            } else {
-                Sparse::zeros(n)
-            }
-        };
-        let d_p = permuted(&d, af != 0.0);
-        let k_p = permuted(&k_ref, af != 0.0);
-        let g_p = permuted(&sys.g, true);
-        let k2_p = permuted(&sys.k2, soft);
-        let k_skew_p = permuted(&k_skew, !skew_free);
-
+        let bands = Bands::new(sys, lay, w_ref, (&d, &k_ref, &k_skew), (af, soft));
+        let (np, plen, ident) = (bands.np, bands.mb.padded_len(), bands.ident);
         let mut sol = vec![0.0; np];
         let mut cond = condense(sys, elements, lay, &keff, 1.0 - af, &mut sol[..n]);
         let m = cond.dofs.len();
 
         // initial acceleration, in global order: M a = f + f_nl − D v − K u
         let (u0, v0) = super::initial_state(n, initial)?;
-        let mut fg = vec![0.0; n];
-        let mut fnl = vec![0.0; m];
         let (phi, w, wd0) = spin(speed, t0);
-        loads.eval(t0, phi, w, wd0, &mut fg);
-        if m > 0 {
-            for (j, &dof) in cond.dofs.iter().enumerate() {
-                cond.x[j] = u0[dof];
-                cond.vx[j] = v0[dof];
-            }
-            eval_elements(elements, &mut cond, t0, phi, w, m);
-            fnl.copy_from_slice(&cond.fx);
-        }
-        let mut tmp = fg.clone();
-        for (j, &dof) in cond.dofs.iter().enumerate() {
-            tmp[dof] += fnl[j];
-        }
-        d.matvec_add(-1.0, &v0, &mut tmp);
-        k_ref.matvec_add(-1.0, &u0, &mut tmp);
-        lay.to_solver(&tmp, &mut sol[..n]);
-        mlu.solve_in_place(&mut sol[..n]);
-        let mut acc0 = vec![0.0; n];
-        lay.from_solver(&sol[..n], &mut acc0);
-
+        let (fg, fnl, acc0, mut tmp) = initial_acceleration(
+            elements,
+            &mut cond,
+            loads,
+            (&d, &k_ref),
+            (lay, &mlu, &mut sol[..n]),
+            (t0, phi, w, wd0),
+            (&u0, &v0),
+        );
         let e0 = super::energies(&sys.m, &k_sym, &u0, &v0, &mut tmp);
         let augmented = elements.iter().any(|e| e.has_multipliers());
         // rigid contacts: velocity-level impact law with M⁻¹ on N
@@ -287,19 +232,8 @@ impl<'a> Newmark<'a> {
             to_solver(&acc0),
             to_solver(&fg),
         );
-        let sc = StepCoeffs {
-            a0,
-            a1,
-            a2,
-            a3,
-            a4,
-            a5,
-            h,
-            gamma,
-            am,
-            af,
-            limit: opts.run.displacement_limit,
-        };
+        let limit = opts.run.displacement_limit;
+        let sc = StepCoeffs::new([a0, a1, a2, a3, a4, a5], (h, gamma), (am, af), limit);
         let global = |len: usize| if ident { Vec::new() } else { vec![0.0; len] };
         let mut nm = Newmark {
             sys,
@@ -314,19 +248,7 @@ impl<'a> Newmark<'a> {
             mlu,
             factorizations: 2,
             w_fact: w_ref,
-            mb,
-            cb,
-            gb,
-            db,
-            c_quad,
-            np,
-            pad,
-            ident,
-            d_p,
-            k_p,
-            g_p,
-            k2_p,
-            k_skew_p,
+            b: bands,
             cond,
             m,
             fg,
@@ -364,18 +286,25 @@ impl<'a> Newmark<'a> {
             t0,
             h,
         };
-        nm.sc.effective_inputs(
-            &nm.u,
-            &nm.v,
-            &nm.acc,
-            &mut nm.xp[pad..pad + np],
-            &mut nm.yp[pad..pad + np],
-        );
-        if m > 0 {
-            // history starts at the initial state (contact already closed, stick anchor)
-            commit(elements, &mut nm.cond, &nm.u, &nm.v, t0, phi, w);
-        }
+        nm.start(elements);
         Ok(nm)
+    }
+
+    /// The first step's effective-load inputs, and the elements' history
+    /// committed at the start (a contact already closed, a stick anchor).
+    fn start(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+        let (pad, np) = (self.b.pad, self.b.np);
+        self.sc.effective_inputs(
+            &self.u,
+            &self.v,
+            &self.acc,
+            &mut self.xp[pad..pad + np],
+            &mut self.yp[pad..pad + np],
+        );
+        if self.m > 0 {
+            let (t0, (phi, w)) = (self.t0, self.spin);
+            commit(elements, &mut self.cond, &self.u, &self.v, t0, phi, w);
+        }
     }
 
     /// Time of step k.
@@ -399,7 +328,7 @@ impl<'a> Newmark<'a> {
         }
         self.factorizations += 1;
         self.w_fact = w1;
-        self.db.assign_sum(1.0, &self.cb, w1, &self.gb);
+        self.b.db.assign_sum(1.0, &self.b.cb, w1, &self.b.gb);
         update_influence(&mut self.cond, &self.keff, 1.0 - af, &mut self.work[..n]);
         Ok(())
     }
@@ -409,10 +338,10 @@ impl<'a> Newmark<'a> {
     /// step's update pass.
     #[allow(clippy::needless_range_loop)] // the formula's index form
     fn effective_load(&mut self, t: f64, (phi1, w1, wd1): (f64, f64, f64)) {
-        let (n, np, af) = (self.sys.n(), self.np, self.sc.af);
+        let (n, np, af) = (self.sys.n(), self.b.np, self.sc.af);
         let (w, w_ref) = (self.spin.1, self.w_ref);
         let lay = &self.pencil.layout;
-        if self.ident {
+        if self.b.ident {
             self.loads.eval(t, phi1, w1, wd1, &mut self.f_new[..n]);
         } else {
             self.loads.eval(t, phi1, w1, wd1, &mut self.fg);
@@ -428,17 +357,18 @@ impl<'a> Newmark<'a> {
             for (j, &p) in self.cond.pos.iter().enumerate() {
                 sol[p] += af * self.fnl[j];
             }
-            self.d_p.matvec_add(-af, &self.v, sol);
+            self.b.d_p.matvec_add(-af, &self.v, sol);
             if w != w_ref {
-                self.g_p.matvec_add(-af * (w - w_ref), &self.v, sol);
+                self.b.g_p.matvec_add(-af * (w - w_ref), &self.v, sol);
             }
-            self.k_p.matvec_add(-af, &self.u, sol);
+            self.b.k_p.matvec_add(-af, &self.u, sol);
             if self.soft && w != w_ref {
-                self.k2_p
+                self.b
+                    .k2_p
                     .matvec_add(af * (w * w - w_ref * w_ref), &self.u, sol);
             }
         }
-        BandMatrix::apply2_add(&self.mb, &self.xp, &self.db, &self.yp, sol);
+        BandMatrix::apply2_add(&self.b.mb, &self.xp, &self.b.db, &self.yp, sol);
     }
 
     /// Newton on the nonlinear DOFs from the linear part u_L in `sol`;
@@ -502,7 +432,7 @@ impl<'a> Newmark<'a> {
         let Some(imp) = self.impact.as_mut() else {
             return;
         };
-        let (n, pad) = (self.sys.n(), self.pad);
+        let (n, pad) = (self.sys.n(), self.b.pad);
         let cond = &mut self.cond;
         for (e, map) in cond.map.iter().enumerate() {
             for (l, &j) in map.iter().enumerate() {
@@ -528,7 +458,7 @@ impl<'a> Newmark<'a> {
             self.totals.impulses += 1;
             let work = &mut self.work;
             work.iter_mut().for_each(|x| *x = 0.0);
-            BandMatrix::apply2_add(&self.db, &self.dvp, &self.db, &self.zp, work);
+            BandMatrix::apply2_add(&self.b.db, &self.dvp, &self.b.db, &self.zp, work);
             for x in work[..n].iter_mut() {
                 *x = -*x;
             }
@@ -549,13 +479,13 @@ impl<'a> Newmark<'a> {
     /// see the module docs); `fw` the load work v̄ᵀf̄ of the update pass.
     #[allow(clippy::needless_range_loop)] // the formula's index form
     fn energy_increments(&mut self, fw: f64, w1: f64) {
-        let (n, pad, h) = (self.sys.n(), self.pad, self.h);
+        let (n, pad, h) = (self.sys.n(), self.b.pad, self.h);
         let (w, w_ref) = (self.spin.1, self.w_ref);
         self.works[0] += h * fw;
         for (j, &p) in self.cond.pos.iter().enumerate() {
             self.works[1] += h * self.vbp[pad + p] * 0.5 * (self.fnl[j] + self.fnl_new[j]);
         }
-        self.works[2] += h * self.c_quad.quad_form(&self.vbp);
+        self.works[2] += h * self.b.c_quad.quad_form(&self.vbp);
         let soft_varies = self.soft && (w != w_ref || w1 != w_ref);
         if !self.skew_free || w1 != w || soft_varies {
             // circulatory work: skew stiffness, the gyroscopic term when
@@ -568,16 +498,20 @@ impl<'a> Newmark<'a> {
                 for i in 0..n {
                     self.ubp[pad + i] = 0.5 * (self.u[i] + self.sol[i]);
                 }
-                self.k_skew_p.matvec_add(1.0, &self.ubp[pad..pad + n], work);
+                self.b
+                    .k_skew_p
+                    .matvec_add(1.0, &self.ubp[pad..pad + n], work);
             }
             if w1 != w {
-                self.g_p.matvec_add(0.5 * w, &self.v, work);
-                self.g_p.matvec_add(0.5 * w1, &self.v_new, work);
+                self.b.g_p.matvec_add(0.5 * w, &self.v, work);
+                self.b.g_p.matvec_add(0.5 * w1, &self.v_new, work);
             }
             if soft_varies {
                 let r2 = w_ref * w_ref;
-                self.k2_p.matvec_add(-0.5 * (w * w - r2), &self.u, work);
-                self.k2_p.matvec_add(-0.5 * (w1 * w1 - r2), &self.sol, work);
+                self.b.k2_p.matvec_add(-0.5 * (w * w - r2), &self.u, work);
+                self.b
+                    .k2_p
+                    .matvec_add(-0.5 * (w1 * w1 - r2), &self.sol, work);
             }
             self.works[3] += h * self.vbp[pad..pad + n]
                 .iter()
@@ -594,6 +528,139 @@ impl<'a> Newmark<'a> {
         self.pencil.layout.from_solver(&x[..n], &mut y);
         y
     }
+}
+
+/// The band's (solver-order) matrices of the step loop and the rarely
+/// needed products.
+struct Bands {
+    mb: BandMatrix,
+    cb: BandMatrix,
+    gb: BandMatrix,
+    db: BandMatrix,
+    c_quad: BandMatrix,
+    np: usize,
+    pad: usize,
+    ident: bool,
+    /// Rarely needed products in solver order (HHT/generalized-α terms,
+    /// circulatory work).
+    d_p: Sparse,
+    k_p: Sparse,
+    g_p: Sparse,
+    k2_p: Sparse,
+    k_skew_p: Sparse,
+}
+
+impl Bands {
+    /// M, C, G, D(Ω_ref) and vᵀCv in diagonal storage, and the products
+    /// D, K, G, K_Ω², K_skew permuted where the scheme (αf ≠ 0), spin
+    /// softening or a skew K needs them.
+    fn new(
+        sys: &System,
+        lay: &crate::linalg::BandedLayout,
+        w_ref: f64,
+        (d, k_ref, k_skew): (&Sparse, &Sparse, &Sparse),
+        (af, soft): (f64, bool),
+    ) -> Bands {
+        let n = sys.n();
+        let skew_free = k_skew.entries.is_empty();
+        // The step loop works in the band's (solver) order on vectors of np ≥ n
+        // entries whose tails stay zero, with M, D and C in diagonal storage
+        // (`BandMatrix`): no permutation and no indexed access per step.
+        let mb = BandMatrix::from_sparse(&sys.m, lay);
+        let cb = BandMatrix::from_sparse(&sys.c, lay);
+        let gb = BandMatrix::from_sparse(&sys.g, lay);
+        let mut db = cb.clone();
+        db.assign_sum(1.0, &cb, w_ref, &gb);
+        let c_quad = BandMatrix::sym_upper(&sys.c, lay);
+        let (np, pad) = (mb.rows(), mb.pad());
+        let ident = lay.perm.iter().enumerate().all(|(i, &p)| i == p);
+        let permuted = |a: &Sparse, needed: bool| match needed {
+            true => a.permuted(&lay.iperm),
+            false => Sparse::zeros(n),
+        };
+        let [d_p, k_p, g_p, k2_p, k_skew_p] = [
+            (d, af != 0.0),
+            (k_ref, af != 0.0),
+            (&sys.g, true),
+            (&sys.k2, soft),
+            (k_skew, !skew_free),
+        ]
+        .map(|(a, needed)| permuted(a, needed));
+
+        Bands {
+            mb,
+            cb,
+            gb,
+            db,
+            c_quad,
+            np,
+            pad,
+            ident,
+            d_p,
+            k_p,
+            g_p,
+            k2_p,
+            k_skew_p,
+        }
+    }
+}
+
+/// K_eff factored at the pencil's coefficients `c`, and M factored.
+fn factors(
+    sys: &System,
+    pencil: &Pencil,
+    c: &[f64; 5],
+) -> Result<(BandedLu<f64>, BandedLu<f64>), SolveError> {
+    let lay = &pencil.layout;
+    let mut keff = BandedLu::<f64>::new(lay);
+    pencil.fill(&mut keff, c);
+    keff.factor()
+        .map_err(|p| singular("Newmark effective matrix", sys, lay, p.row))?;
+    let mut mlu = BandedLu::<f64>::new(lay);
+    pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
+    mlu.factor()
+        .map_err(|p| singular("mass matrix", sys, lay, p.row))?;
+    Ok((keff, mlu))
+}
+
+/// The start's loads f, element forces f_N, acceleration (global order)
+/// from M a = f + f_nl − D v − K u at (t0, u0, v0), and a scratch vector
+/// of length n (`sol`: solver-order scratch).
+#[allow(clippy::type_complexity)]
+fn initial_acceleration(
+    elements: &[Box<dyn ForceElement>],
+    cond: &mut Condensed,
+    loads: &Loads,
+    (d, k_ref): (&Sparse, &Sparse),
+    (lay, mlu, sol): (&crate::linalg::BandedLayout, &BandedLu<f64>, &mut [f64]),
+    (t0, phi, w, wd0): (f64, f64, f64, f64),
+    (u0, v0): (&[f64], &[f64]),
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = u0.len();
+    let m = cond.dofs.len();
+    let mut fg = vec![0.0; n];
+    let mut fnl = vec![0.0; m];
+    loads.eval(t0, phi, w, wd0, &mut fg);
+    if m > 0 {
+        for (j, &dof) in cond.dofs.iter().enumerate() {
+            cond.x[j] = u0[dof];
+            cond.vx[j] = v0[dof];
+        }
+        eval_elements(elements, cond, t0, phi, w, m);
+        fnl.copy_from_slice(&cond.fx);
+    }
+    let mut tmp = fg.clone();
+    for (j, &dof) in cond.dofs.iter().enumerate() {
+        tmp[dof] += fnl[j];
+    }
+    d.matvec_add(-1.0, v0, &mut tmp);
+    k_ref.matvec_add(-1.0, u0, &mut tmp);
+    lay.to_solver(&tmp, sol);
+    mlu.solve_in_place(sol);
+    let mut acc0 = vec![0.0; n];
+    lay.from_solver(sol, &mut acc0);
+
+    (fg, fnl, acc0, tmp)
 }
 
 /// Coefficients of [M, C, G, K, K_Ω²] in K_eff at speed w.
@@ -622,7 +689,7 @@ impl Stepper for Newmark<'_> {
         _t_stop: f64,
     ) -> Result<StepOutcome, SolveError> {
         let n = self.sys.n();
-        let (np, pad, h) = (self.np, self.pad, self.h);
+        let (np, pad, h) = (self.b.np, self.b.pad, self.h);
         let t = self.t_of(self.k + 1);
         let (phi1, w1, wd1) = spin(&self.opts.run.speed, t);
         if w1 != self.w_fact {
@@ -752,7 +819,7 @@ impl Stepper for Newmark<'_> {
     fn state(&mut self, _elements: &[Box<dyn ForceElement>], _acc: bool) -> StateView<'_> {
         let n = self.sys.n();
         let t = self.time();
-        if self.ident {
+        if self.b.ident {
             return StateView {
                 t,
                 u: &self.u[..n],

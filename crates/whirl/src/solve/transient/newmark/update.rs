@@ -24,6 +24,29 @@ pub(super) struct StepCoeffs {
 const LANES: usize = 8;
 
 impl StepCoeffs {
+    /// The coefficients of a step h of the scheme (γ, αm, αf) with the
+    /// Newmark constants a0…a5 and the displacement limit.
+    pub(super) fn new(
+        [a0, a1, a2, a3, a4, a5]: [f64; 6],
+        (h, gamma): (f64, f64),
+        (am, af): (f64, f64),
+        limit: f64,
+    ) -> StepCoeffs {
+        StepCoeffs {
+            a0,
+            a1,
+            a2,
+            a3,
+            a4,
+            a5,
+            h,
+            gamma,
+            am,
+            af,
+            limit,
+        }
+    }
+
     /// The inputs of the effective load, x = (1−αm)(a0 u + a2 v + a3 a) − αm a
     /// and y = (1−αf)(a1 u + a4 v + a5 a).
     #[inline(always)]
