@@ -203,3 +203,50 @@ fn every_method_records_on_a_grid() {
         }
     }
 }
+
+#[test]
+fn fixed_step_methods_locate_events_on_their_dense_output() {
+    // the ring's first contact onset from rest, by DOPRI5 (which cuts its
+    // steps at events) and by Newmark and RK4 at 400 steps a revolution
+    // locating on their cubic Hermite output
+    let period = std::f64::consts::TAU / 160.0;
+    let dt = period / 400.0;
+    let t_end = 3.0 * period;
+    let events = |solver: String| {
+        let model = ring(&format!("{solver}\nt_end = {t_end:e}"));
+        let sys = whirl::build_system(&model).unwrap();
+        let mut p = TransientProblem::from_model(&model, &sys).unwrap();
+        let r = p.run(&sys).unwrap();
+        assert_eq!(r.status, RunStatus::Completed);
+        r.events
+    };
+    let reference = events("method = \"dopri5\"\nrtol = 1e-10\natol = 1e-15".into());
+    assert!(reference.len() >= 2, "the ring closes: {reference:?}");
+    for method in ["newmark", "rk4"] {
+        let off = events(format!("method = \"{method}\"\ndt = {dt:e}"));
+        assert!(off.is_empty(), "{method}: no events unless asked");
+        let found = events(format!(
+            "method = \"{method}\"\ndt = {dt:e}\nlocate_events = true"
+        ));
+        let (a, b) = (&found[0], &reference[0]);
+        assert_eq!(
+            (a.element.as_str(), a.direction),
+            (b.element.as_str(), b.direction)
+        );
+        // the first onset within a tenth of a step of the reference: the
+        // interpolant's error at 400 steps a revolution (and, for Newmark,
+        // its phase error after the first revolution) is far below that
+        assert!(
+            (a.t - b.t).abs() < 0.1 * dt,
+            "{method}: onset {} vs {}",
+            a.t,
+            b.t
+        );
+        // onsets and separations alternate
+        for w in found.windows(2) {
+            if w[0].element == w[1].element && w[0].index == w[1].index {
+                assert_ne!(w[0].direction, w[1].direction, "{method}: {w:?}");
+            }
+        }
+    }
+}

@@ -129,6 +129,10 @@ pub struct Solver {
     /// output, s (any method; not with `record_every`); default: at the steps.
     #[serde(default)]
     pub output_dt: Option<f64>,
+    /// Fixed-step methods: locate contact events on the dense output
+    /// (default false; dopri5 always locates them).
+    #[serde(default)]
+    pub locate_events: Option<bool>,
     /// Implicit methods: Newton tolerance (default 1e-10).
     #[serde(default)]
     pub newton_tol: Option<f64>,

@@ -27,7 +27,8 @@ use crate::signal::{
     max_radius, poincare_by_angle, Interpolation, Periodicity, RubForm, Window,
 };
 use crate::solve::problem::speed_profile;
-use crate::solve::transient::{Probe, ProbeKind, TransientResult};
+use crate::solve::problem::{Probe, ProbeKind};
+use crate::solve::transient::TransientResult;
 use crate::system::System;
 
 /// Spectral lines kept per case.
@@ -95,7 +96,7 @@ impl Schema {
             .collect();
         // the contact node's pair, else the first two displacement channels
         let at_contact = model.contacts.first().and_then(|c| {
-            let [dy, dz] = crate::solve::transient::contact_rotor_dofs(model, sys, c)?;
+            let [dy, dz] = crate::solve::problem::contact_rotor_dofs(model, sys, c)?;
             let y = disp.iter().copied().find(|&i| probes[i].dof == dy)?;
             let z = disp.iter().copied().find(|&i| probes[i].dof == dz)?;
             Some((y, z))

@@ -415,7 +415,7 @@ pub fn run_case(
         }
     }
     if let Some(c) = cancel {
-        run.set_control(crate::solve::transient::Control {
+        run.set_control(crate::solve::problem::Control {
             cancel: Some(c.clone()),
             progress: None,
         });

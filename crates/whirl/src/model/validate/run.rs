@@ -156,6 +156,12 @@ fn solver(m: &Model) -> Result<(), InputError> {
                 positive(&format!("solver.{field}"), v)?;
             }
         }
+        if s.locate_events == Some(false) && dopri {
+            return Err(err(
+                "solver.locate_events",
+                "dopri5 always locates events (it ends its steps at them)",
+            ));
+        }
         // every method records on a grid through its dense output
         if let Some(v) = s.output_dt {
             positive("solver.output_dt", v)?;

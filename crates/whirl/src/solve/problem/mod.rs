@@ -150,6 +150,7 @@ impl TransientProblem {
         })?;
         let speed = speed_profile(model);
         let mut integrator = model_integrator(s, &speed);
+        integrator.run_mut().locate_events = s.locate_events.unwrap_or(false);
         let drive = model.drive.as_ref().map(|d| d.build()).transpose()?;
         let spin_dof = drive
             .as_ref()
@@ -241,6 +242,9 @@ impl TransientProblem {
                 v.push(("output_dt".into(), format!("{d:e}")));
             }
             _ => {}
+        }
+        if run.locate_events && !matches!(self.integrator, Integrator::Dopri(_)) {
+            v.push(("locate_events".into(), "true".into()));
         }
         v
     }

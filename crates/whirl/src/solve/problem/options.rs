@@ -54,6 +54,11 @@ pub struct RunSettings {
     /// A non-ideal drive's spin DOF: the spin angle and speed are then
     /// states of the integration, not the imposed `speed` (default none).
     pub spin_dof: Option<usize>,
+    /// Locate the force elements' events (contact closing and opening) on
+    /// the dense output of a fixed-step method: reported as events, and the
+    /// contact statistics count from the located times (default false;
+    /// DOPRI5 always locates them, ending its steps there).
+    pub locate_events: bool,
 }
 
 impl RunSettings {
@@ -69,6 +74,7 @@ impl RunSettings {
             displacement_limit: 1.0,
             control: Control::default(),
             spin_dof: None,
+            locate_events: false,
         }
     }
 }

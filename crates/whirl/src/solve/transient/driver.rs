@@ -5,6 +5,7 @@
 //! API over it; [`TransientProblem::run`] runs a problem to its end
 //! (example: the module documentation of [`super`]).
 
+use super::events::Locator;
 use super::record::{Recorder, Ticker};
 use super::stepper::{Observed, Snapshot, StepOutcome, Stepper};
 use super::{Event, RunStatus, TransientResult};
@@ -31,6 +32,9 @@ pub struct Simulation<'a> {
     clock: std::time::Instant,
     /// Scratch of the grid output (u, v, a).
     grid: (Vec<f64>, Vec<f64>, Vec<f64>),
+    /// Events located on the dense output of a method that does not
+    /// locate them itself (`RunSettings::locate_events`).
+    locator: Option<Locator>,
 }
 
 impl<'a> Simulation<'a> {
@@ -84,8 +88,13 @@ impl<'a> Simulation<'a> {
         let t0 = stepper.time();
         let slack = stepper.record_slack();
         observe(&mut rec, stepper.as_mut(), elements, 0.0);
+        let locate = run.locate_events && !stepper.locates_events();
         let s = stepper.state(elements, want_acc);
         rec.push(t0, slack, s.u, s.v, s.a, s.spin, elements);
+        let locator = locate.then(|| {
+            let drive = (run.speed.clone(), run.spin_dof);
+            Locator::new(elements, (t0, s.u, s.v), drive, 1e-12)
+        });
         Ok(Simulation {
             stepper,
             elements,
@@ -100,6 +109,7 @@ impl<'a> Simulation<'a> {
             next_out: 1,
             clock,
             grid: (vec![0.0; n], vec![0.0; n], vec![0.0; n]),
+            locator,
         })
     }
 
@@ -126,7 +136,17 @@ impl<'a> Simulation<'a> {
             self.diagnosis = Some(format!("interrupted at t = {t:.6e} s"));
             return Ok(None);
         }
-        let outcome = self.stepper.step(self.elements, t_stop)?;
+        let mut outcome = self.stepper.step(self.elements, t_stop)?;
+        if let (Some(loc), StepOutcome::Step) = (self.locator.as_mut(), &outcome) {
+            let (t, h) = self.stepper.pending();
+            let (stepper, elements) = (&mut self.stepper, &*self.elements);
+            let dense = |theta: f64, u: &mut [f64], v: &mut [f64]| {
+                stepper.dense(elements, (t + theta * h, theta), u, v, None);
+            };
+            if let Some((event, element)) = loc.locate(elements, (t, h), dense) {
+                outcome = StepOutcome::Event { event, element };
+            }
+        }
         match &outcome {
             StepOutcome::Diverged(d) | StepOutcome::Limit(d) => {
                 self.status = RunStatus::Diverged;

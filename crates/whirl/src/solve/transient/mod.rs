@@ -51,6 +51,7 @@
 
 mod diagnose;
 pub mod driver;
+mod events;
 pub mod explicit;
 mod impact;
 pub mod newmark;

@@ -159,6 +159,13 @@ pub trait Stepper {
         t_stop: f64,
     ) -> Result<StepOutcome, crate::SolveError>;
 
+    /// Whether the method locates the force elements' events itself (and
+    /// ends its steps at them); otherwise the driver can locate them on the
+    /// dense output (`RunSettings::locate_events`).
+    fn locates_events(&self) -> bool {
+        false
+    }
+
     /// An event located on the step that then stopped the run (it still
     /// belongs to the run's events).
     fn stop_event(&mut self) -> Option<Event> {

@@ -30,11 +30,10 @@
 //! their switching functions on the structural first-order form and report
 //! the events.
 
-mod events;
 pub(crate) mod rhs;
 pub(crate) mod tableau;
 
-use events::{switch_values, Illinois};
+use super::events::{switch_values, Illinois};
 use rhs::{Powers, Rhs};
 use tableau::{Solution, Tableau};
 
@@ -924,6 +923,10 @@ impl Stepper for Explicit<'_> {
             Control::Fixed(h) => self.step_fixed(elements, h),
             Control::Adaptive(o) => self.step_adaptive(elements, o, t_stop),
         })
+    }
+
+    fn locates_events(&self) -> bool {
+        matches!(self.control, Control::Adaptive(_))
     }
 
     fn stop_event(&mut self) -> Option<Event> {
