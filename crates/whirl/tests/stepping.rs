@@ -250,3 +250,47 @@ fn fixed_step_methods_locate_events_on_their_dense_output() {
         }
     }
 }
+
+#[test]
+fn a_run_started_afresh_at_a_state_follows_the_run_through_it() {
+    // shooting's building block: start at t₀ = 20 revolutions from the
+    // (u, v) the run had there, integrate one revolution, compare with the
+    // run. The state (u, v) determines the motion, so a fresh start differs
+    // from the run by round-off only for the one-step methods (Newmark: its
+    // start acceleration solves the same balance the step enforced; RK4
+    // carries no memory) — 1e-9 of the orbit is far above that round-off
+    // and far below any method error; DOPRI5 restarts its step-size control,
+    // so it agrees to its tolerance (rtol 1e-10 → 1e-6 of the orbit).
+    let period = std::f64::consts::TAU / 160.0;
+    let dt = period / 400.0;
+    let (t1, t2) = (20.0 * period, 21.0 * period);
+    for (solver, tol) in [
+        (format!("method = \"newmark\"\ndt = {dt:e}"), 1e-9),
+        (format!("method = \"rk4\"\ndt = {dt:e}"), 1e-9),
+        (
+            "method = \"dopri5\"\nrtol = 1e-10\natol = 1e-15".to_string(),
+            1e-6,
+        ),
+    ] {
+        let model = ring(&format!("{solver}\nt_end = {t2:e}"));
+        let sys = whirl::build_system(&model).unwrap();
+        let mut pa = TransientProblem::from_model(&model, &sys).unwrap();
+        let mut a = Simulation::new(&sys, &mut pa).unwrap();
+        a.advance_to(t1).unwrap();
+        let (_, u1, v1, _) = a.state();
+        a.advance_to(t2).unwrap();
+        let (_, ua, _, _) = a.state();
+        let mut pb = TransientProblem::from_model(&model, &sys).unwrap();
+        pb.initial = Some((u1, v1));
+        let mut b = Simulation::start_at(&sys, &mut pb, t1).unwrap();
+        assert_eq!(b.advance_to(t2).unwrap(), RunStatus::Completed);
+        let (tb, ub, _, _) = b.state();
+        assert!((tb - t2).abs() <= 1e-9 * t2, "{solver}: ends at {tb}");
+        let orbit = ua.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let err = ua
+            .iter()
+            .zip(&ub)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(err <= tol * orbit, "{solver}: {err:e} of {orbit:e}");
+    }
+}

@@ -40,6 +40,26 @@ pub struct Simulation<'a> {
 impl<'a> Simulation<'a> {
     /// The run of `problem` on its system, at its initial state (t = 0).
     pub fn new(sys: &'a System, problem: &'a mut TransientProblem) -> Result<Self, SolveError> {
+        Simulation::start_at(sys, problem, 0.0)
+    }
+
+    /// The run of `problem` started afresh at time `t0` (s) from the
+    /// problem's initial state (`problem.initial`, in global DOF order): the
+    /// acceleration from the equations of motion there, the elements'
+    /// history committed there — what a shooting method or a monodromy
+    /// matrix starts each trial period from. (A [`Snapshot`] continues a
+    /// run exactly instead.)
+    pub fn start_at(
+        sys: &'a System,
+        problem: &'a mut TransientProblem,
+        t0: f64,
+    ) -> Result<Self, SolveError> {
+        if !t0.is_finite() || t0 < 0.0 {
+            return Err(SolveError::Argument {
+                name: "t0".into(),
+                reason: format!("must be finite and ≥ 0, got {t0}"),
+            });
+        }
         let clock = std::time::Instant::now();
         let TransientProblem {
             integrator,
@@ -49,8 +69,14 @@ impl<'a> Simulation<'a> {
             elements,
         } = problem;
         let init = initial.as_ref().map(|(u, v)| (u.as_slice(), v.as_slice()));
-        let stepper = super::stepper_for(sys, integrator, loads, elements, init)?;
-        Simulation::with_stepper(sys, stepper, integrator.run(), elements, probes, clock)
+        let stepper = super::stepper_for(sys, integrator, loads, elements, (t0, init))?;
+        let mut sim =
+            Simulation::with_stepper(sys, stepper, integrator.run(), elements, probes, clock)?;
+        if let Some(d) = sim.run.output_dt {
+            // the first grid point after the start
+            sim.next_out = (t0 / d).floor() as usize + 1;
+        }
+        Ok(sim)
     }
 
     /// The run of a given stepper (built on these `elements`), recording `probes`.

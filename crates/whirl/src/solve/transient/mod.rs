@@ -104,7 +104,7 @@ fn implicit_stepper<'a>(
     o: &'a NewmarkOptions,
     loads: &'a Loads,
     elements: &mut [Box<dyn ForceElement>],
-    initial: Option<(&[f64], &[f64])>,
+    (t0, initial): stepper::Start<'_>,
 ) -> Result<Box<dyn Stepper + 'a>, SolveError> {
     let n = sys.n();
     let (h, t_end) = (o.dt, o.run.t_end);
@@ -138,7 +138,7 @@ fn implicit_stepper<'a>(
             o,
             loads,
             elements,
-            (0.0, initial),
+            (t0, initial),
             (spin, newmark_drive::DENSE_MAX),
         )?));
     }
@@ -153,21 +153,21 @@ fn implicit_stepper<'a>(
         o,
         loads,
         elements,
-        (0.0, initial),
+        (t0, initial),
     )?))
 }
 
-/// The stepper of a problem's integrator, at its initial state.
+/// The stepper of a problem's integrator, starting at (t0, u0, v0).
 pub(crate) fn stepper_for<'a>(
     sys: &'a System,
     integrator: &'a Integrator,
     loads: &'a Loads,
     elements: &mut [Box<dyn ForceElement>],
-    initial: Option<(&[f64], &[f64])>,
+    (t0, initial): stepper::Start<'_>,
 ) -> Result<Box<dyn Stepper + 'a>, SolveError> {
     use explicit::{tableau, Control, Explicit};
     match integrator {
-        Integrator::Implicit(o) => implicit_stepper(sys, o, loads, elements, initial),
+        Integrator::Implicit(o) => implicit_stepper(sys, o, loads, elements, (t0, initial)),
         Integrator::Rk4(o) => {
             let (h, t_end) = (o.dt, o.run.t_end);
             if !(h > 0.0 && h.is_finite() && t_end > 0.0 && t_end.is_finite())
@@ -185,7 +185,7 @@ pub(crate) fn stepper_for<'a>(
                 method,
                 loads,
                 elements,
-                (0.0, initial),
+                (t0, initial),
             )?))
         }
         Integrator::Dopri(o) => {
@@ -203,7 +203,7 @@ pub(crate) fn stepper_for<'a>(
                 method,
                 loads,
                 elements,
-                (0.0, initial),
+                (t0, initial),
             )?))
         }
     }
@@ -220,7 +220,7 @@ fn run_parts(
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
     let clock = std::time::Instant::now();
-    let stepper = stepper_for(sys, integrator, loads, elements, initial)?;
+    let stepper = stepper_for(sys, integrator, loads, elements, (0.0, initial))?;
     let sim = Simulation::with_stepper(sys, stepper, integrator.run(), elements, probes, clock)?;
     driver::run_to_end(sim)
 }
