@@ -101,6 +101,8 @@ struct Adaptive {
 pub(crate) struct Explicit<'a> {
     sys: &'a System,
     tab: &'static Tableau,
+    /// Each stage's nonzero couplings (l, a_sl), in order.
+    terms: Vec<Vec<(usize, f64)>>,
     control: Control<'a>,
     run: &'a RunSettings,
     rhs: Rhs<'a>,
@@ -198,9 +200,18 @@ impl<'a> Explicit<'a> {
             Control::Fixed(h) => h,
             Control::Adaptive(o) => o.h0.min(o.h_max),
         };
+        let terms = tab
+            .a
+            .iter()
+            .map(|row| {
+                let nonzero = row.iter().enumerate().filter(|(_, &c)| c != 0.0);
+                nonzero.map(|(l, &c)| (l, c)).collect()
+            })
+            .collect();
         let mut ex = Explicit {
             sys,
             tab,
+            terms,
             control,
             run,
             rhs,
@@ -346,7 +357,7 @@ impl<'a> Explicit<'a> {
             self.rhs.stage_powers(&mut st.ep, 0);
         }
         for s in 1..tab.stages() {
-            stage_state(tab, st, s, h, (&self.u, &self.v));
+            stage_state((tab, &self.terms[s]), st, s, h, (&self.u, &self.v));
             let (ku, kv) = (&st.ku[s], &mut st.kv[s]);
             // the powers straight into their slot (a returned array came back
             // through a temporary whose wide reload stalled)
@@ -728,25 +739,29 @@ impl<'a> Explicit<'a> {
 /// Stage s's state into (st.us, st.ku[s]): u + h Σ_l a_sl k_u,l and
 /// v + h Σ_l a_sl k_v,l (the stage velocity is the next displacement slope:
 /// written there directly).
-fn stage_state(tab: &Tableau, st: &mut Stages, s: usize, h: f64, (u, v): (&[f64], &[f64])) {
-    let row = tab.a[s];
-    let mut terms = row.iter().enumerate().filter(|(_, &c)| c != 0.0);
-    let Some((l0, &c0)) = terms.next() else {
+#[inline]
+fn stage_state(
+    (tab, terms): (&Tableau, &[(usize, f64)]),
+    st: &mut Stages,
+    s: usize,
+    h: f64,
+    (u, v): (&[f64], &[f64]),
+) {
+    let Some((&(l0, c0), rest)) = terms.split_first() else {
         // no coupling: the stage is at the step's start
         st.us.copy_from_slice(u);
         st.ku[s].copy_from_slice(v);
         return;
     };
-    let single = row.iter().filter(|&&c| c != 0.0).count() == 1;
-    if single && !tab.sum_from_zero {
+    if rest.is_empty() && !tab.sum_from_zero {
         // the classic formula u + (a h) k in one pass (a h k rounds the same
         // as h (a k): a is a power of two or one in RK4's rows)
-        let (prev, rest) = st.ku.split_at_mut(s);
+        let (prev, next) = st.ku.split_at_mut(s);
         let (kul, kvl) = (&prev[l0], &st.kv[l0]);
         for ((((us, vs), u), v), (du, dv)) in st
             .us
             .iter_mut()
-            .zip(rest[0].iter_mut())
+            .zip(next[0].iter_mut())
             .zip(u)
             .zip(v)
             .zip(kul.iter().zip(kvl))
@@ -763,7 +778,7 @@ fn stage_state(tab: &Tableau, st: &mut Stages, s: usize, h: f64, (u, v): (&[f64]
     let zero = if tab.sum_from_zero { 0.0 } else { -0.0 };
     first(&mut st.du, zero, c0, &st.ku[l0]);
     first(&mut st.dv, zero, c0, &st.kv[l0]);
-    for (l, &c) in terms {
+    for &(l, c) in rest {
         axpy(&mut st.du, c, &st.ku[l]);
         axpy(&mut st.dv, c, &st.kv[l]);
     }
