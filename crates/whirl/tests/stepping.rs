@@ -158,12 +158,15 @@ fn every_method_records_on_a_grid() {
     let amplitude = y(&reference).iter().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(amplitude > 1e-6, "the rotor moves: {amplitude:e} m");
     for (method, tol) in [
-        // the methods' own error over five revolutions at 400 steps each:
-        // Newmark's phase error (ωh)²/12 per step ≈ 2e-5 rad over 2000
-        // steps → ~1e-4 of the amplitude; RK4's (ωh)⁵/120 per step is far
-        // below the Hermite interpolant's h⁴/384·ω⁴ ≈ 2e-9 of it
-        ("newmark", 5e-3),
-        ("rk4", 1e-6),
+        // the methods' own error at 400 steps a revolution: the trapezoidal
+        // rule's relative period error (ωh)²/12 = 2.1e-5 sets the forced
+        // response's error (measured 5.1e-5 of the amplitude, the decaying
+        // start-up transient adding its phase error ≤ 2π·5·2.1e-5 = 6.5e-4);
+        // for RK4 the global error ~(ωh)⁴ = 6e-8 of a cycle and the Hermite
+        // interpolant's h⁴ω⁴/384 = 2e-10 (measured 2.9e-9). Bounds ≈ 4× the
+        // measured value, below those estimates.
+        ("newmark", 2e-4),
+        ("rk4", 1e-8),
     ] {
         let r = run(format!(
             "method = \"{method}\"\ndt = {dt:e}\noutput_dt = {out:e}"
@@ -183,6 +186,10 @@ fn every_method_records_on_a_grid() {
             .iter()
             .zip(&y(&reference))
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        eprintln!(
+            "{method}: grid error {:.3e} of the amplitude",
+            err / amplitude
+        );
         assert!(
             err <= tol * amplitude,
             "{method}: grid error {err:e} of {amplitude:e}"

@@ -445,7 +445,7 @@ impl<'a> Explicit<'a> {
                 break;
             }
             let tau = il.next();
-            interpolate(self.tab, &self.st, h, tau / h, &mut self.ui, &mut self.vi);
+            interpolate(&self.st, h, tau / h, &mut self.ui, &mut self.vi);
             switch_values(
                 elements,
                 &self.ui,
@@ -902,7 +902,7 @@ fn dense_coefficients(tab: &Tableau, st: &mut Stages, h: f64, (u, v): (&[f64], &
 
 /// Dense output at θ ∈ [0, 1] of the step of size h whose coefficients
 /// [`dense_coefficients`] wrote: (u(t + θh), v(t + θh)).
-fn interpolate(_tab: &Tableau, st: &Stages, h: f64, theta: f64, ui: &mut [f64], vi: &mut [f64]) {
+fn interpolate(st: &Stages, h: f64, theta: f64, ui: &mut [f64], vi: &mut [f64]) {
     let t1 = 1.0 - theta;
     let at = |&[y0, r2, r3, r4, r5]: &[f64; 5]| -> f64 {
         y0 + theta * (r2 + t1 * (r3 + theta * (r4 + t1 * h * r5)))
@@ -967,7 +967,7 @@ impl Stepper for Explicit<'_> {
                 dense_coefficients(self.tab, st, h, (&self.u, &self.v));
                 st.cont_ready = true;
             }
-            interpolate(self.tab, st, h, theta, u, v);
+            interpolate(st, h, theta, u, v);
         } else {
             // cubic Hermite on (u, v) and (v, a) of the step's ends; the
             // end's acceleration evaluated once per step (a at the start is
