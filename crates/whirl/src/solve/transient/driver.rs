@@ -16,9 +16,12 @@ use crate::SolveError;
 
 /// A transient run that can be stepped: built from a problem, advanced
 /// one step or to a time, its state read, saved and restored, and finished
-/// into the [`TransientResult`] an uninterrupted run gives.
-pub struct Simulation<'a> {
-    stepper: Box<dyn Stepper + 'a>,
+/// into the [`TransientResult`] an uninterrupted run gives. The stepper is
+/// a `dyn Stepper` unless named: [`TransientProblem::run`] drives the
+/// concrete one, so that the loop compiles per method and its calls into
+/// the stepper inline.
+pub struct Simulation<'a, S: Stepper + ?Sized + 'a = dyn Stepper + 'a> {
+    stepper: Box<S>,
     elements: &'a mut [Box<dyn ForceElement>],
     run: &'a RunSettings,
     rec: Recorder<'a>,
@@ -60,29 +63,84 @@ impl<'a> Simulation<'a> {
                 reason: format!("must be finite and ≥ 0, got {t0}"),
             });
         }
-        let clock = std::time::Instant::now();
+        problem.with_stepper(sys, t0, Build::new(sys))
+    }
+}
+
+impl TransientProblem {
+    /// Integrate the problem on its system from its initial state to
+    /// `t_end`. Setup problems are errors; a run that diverges or is
+    /// interrupted returns what it computed with its status and a diagnosis.
+    pub fn run(&mut self, sys: &System) -> Result<TransientResult, SolveError> {
+        self.with_stepper(sys, 0.0, RunToEnd(Build::new(sys)))
+    }
+
+    /// Hand the stepper of the problem's method, started at `t0`, to `w`.
+    fn with_stepper<'a, W: super::WithStepper<'a>>(
+        &'a mut self,
+        sys: &'a System,
+        t0: f64,
+        w: W,
+    ) -> Result<W::Output, SolveError> {
         let TransientProblem {
             integrator,
             loads,
             probes,
             initial,
             elements,
-        } = problem;
+        } = self;
         let init = initial.as_ref().map(|(u, v)| (u.as_slice(), v.as_slice()));
-        let stepper = super::stepper_for(sys, integrator, loads, elements, (t0, init))?;
-        let mut sim =
-            Simulation::with_stepper(sys, stepper, integrator.run(), elements, probes, clock)?;
-        if let Some(d) = sim.run.output_dt {
-            // the first grid point after the start
-            sim.next_out = (t0 / d).floor() as usize + 1;
-        }
-        Ok(sim)
+        let parts = (&mut elements[..], &probes[..], integrator.run());
+        super::build_stepper(sys, (integrator, loads), parts, (t0, init), w)
     }
+}
 
+/// A [`Simulation`] of the stepper given (boxed as `dyn Stepper`).
+pub(crate) struct Build<'a> {
+    sys: &'a System,
+    clock: std::time::Instant,
+}
+
+impl<'a> Build<'a> {
+    pub(crate) fn new(sys: &'a System) -> Self {
+        let clock = std::time::Instant::now();
+        Build { sys, clock }
+    }
+}
+
+impl<'a> super::WithStepper<'a> for Build<'a> {
+    type Output = Simulation<'a>;
+    fn with<S: Stepper + 'a>(
+        self,
+        stepper: S,
+        (elements, probes, run): super::Parts<'a>,
+    ) -> Result<Simulation<'a>, SolveError> {
+        let stepper: Box<dyn Stepper + 'a> = Box::new(stepper);
+        Simulation::with_stepper(self.sys, stepper, run, elements, probes, self.clock)
+    }
+}
+
+/// The run to its end of the stepper given (the concrete type).
+pub(crate) struct RunToEnd<'a>(pub(crate) Build<'a>);
+
+impl<'a> super::WithStepper<'a> for RunToEnd<'a> {
+    type Output = TransientResult;
+    fn with<S: Stepper + 'a>(
+        self,
+        stepper: S,
+        (elements, probes, run): super::Parts<'a>,
+    ) -> Result<TransientResult, SolveError> {
+        let Build { sys, clock } = self.0;
+        let sim = Simulation::with_stepper(sys, Box::new(stepper), run, elements, probes, clock)?;
+        run_to_end(sim)
+    }
+}
+
+impl<'a, S: Stepper + ?Sized + 'a> Simulation<'a, S> {
     /// The run of a given stepper (built on these `elements`), recording `probes`.
-    pub(crate) fn with_stepper(
+    fn with_stepper(
         sys: &System,
-        mut stepper: Box<dyn Stepper + 'a>,
+        mut stepper: Box<S>,
         run: &'a RunSettings,
         elements: &'a mut [Box<dyn ForceElement>],
         probes: &'a [Probe],
@@ -132,7 +190,8 @@ impl<'a> Simulation<'a> {
             status: RunStatus::Completed,
             diagnosis: None,
             steps: 0,
-            next_out: 1,
+            // the first grid point after the start
+            next_out: run.output_dt.map_or(1, |d| (t0 / d).floor() as usize + 1),
             clock,
             grid: (vec![0.0; n], vec![0.0; n], vec![0.0; n]),
             locator,
@@ -297,9 +356,9 @@ impl<'a> Simulation<'a> {
 }
 
 /// Contact statistics of the accepted state (step length h).
-fn observe(
+fn observe<S: Stepper + ?Sized>(
     rec: &mut Recorder<'_>,
-    stepper: &mut dyn Stepper,
+    stepper: &mut S,
     elements: &[Box<dyn ForceElement>],
     h: f64,
 ) {
@@ -311,17 +370,10 @@ fn observe(
 }
 
 /// Run a simulation to the end of its settings and return the result.
-pub(crate) fn run_to_end(mut sim: Simulation<'_>) -> Result<TransientResult, SolveError> {
+pub(crate) fn run_to_end<S: Stepper + ?Sized>(
+    mut sim: Simulation<'_, S>,
+) -> Result<TransientResult, SolveError> {
     let t_end = sim.run.t_end;
     sim.advance_to(t_end)?;
     Ok(sim.finish())
-}
-
-impl TransientProblem {
-    /// Integrate the problem on its system from its initial state to
-    /// `t_end`. Setup problems are errors; a run that diverges or is
-    /// interrupted returns what it computed with its status and a diagnosis.
-    pub fn run(&mut self, sys: &System) -> Result<TransientResult, SolveError> {
-        run_to_end(Simulation::new(sys, self)?)
-    }
 }

@@ -98,14 +98,37 @@ fn check_run(sys: &System) -> Result<(), SolveError> {
     Ok(())
 }
 
+/// What a run's elements, probes and settings are handed on as.
+pub(crate) type Parts<'a> = (
+    &'a mut [Box<dyn ForceElement>],
+    &'a [Probe],
+    &'a RunSettings,
+);
+
+/// What is done with the stepper of a problem's method, given as its
+/// concrete type: the driver loop then compiles per method and its calls
+/// into the stepper inline (through a `dyn Stepper` the glue cost the
+/// small explicit models ~8 % of their time, issue 23's A/B).
+pub(crate) trait WithStepper<'a> {
+    /// What it gives.
+    type Output;
+    /// Use `stepper`, built on the elements in `parts`.
+    fn with<S: Stepper + 'a>(
+        self,
+        stepper: S,
+        parts: Parts<'a>,
+    ) -> Result<Self::Output, SolveError>;
+}
+
 /// The stepper of an implicit run (the drive's path with a spin DOF).
-fn implicit_stepper<'a>(
+fn implicit_stepper<'a, W: WithStepper<'a>>(
     sys: &'a System,
-    o: &'a NewmarkOptions,
-    loads: &'a Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    (o, loads): (&'a NewmarkOptions, &'a Loads),
+    parts: Parts<'a>,
     (t0, initial): stepper::Start<'_>,
-) -> Result<Box<dyn Stepper + 'a>, SolveError> {
+    w: W,
+) -> Result<W::Output, SolveError> {
+    let elements = &mut *parts.0;
     let n = sys.n();
     let (h, t_end) = (o.dt, o.run.t_end);
     if !(h > 0.0 && h.is_finite() && t_end > 0.0 && t_end.is_finite()) {
@@ -133,14 +156,10 @@ fn implicit_stepper<'a>(
         // the spin is a state: its own path (φ̇ enters the effective
         // matrix, which is then refactorised per Newton iteration); models
         // without a drive keep the factor-once path
-        return Ok(Box::new(newmark_drive::NewmarkDrive::new(
-            sys,
-            o,
-            loads,
-            elements,
-            (t0, initial),
-            (spin, newmark_drive::DENSE_MAX),
-        )?));
+        let drive = (spin, newmark_drive::DENSE_MAX);
+        let stepper =
+            newmark_drive::NewmarkDrive::new(sys, o, loads, elements, (t0, initial), drive)?;
+        return w.with(stepper, parts);
     }
     if let Some(e) = elements.iter().find(|e| e.has_mass()) {
         return Err(SolveError::Argument {
@@ -148,26 +167,23 @@ fn implicit_stepper<'a>(
             reason: "an element with a time-varying mass (the absorber) needs an explicit method, dopri5 or rk4".into(),
         });
     }
-    Ok(Box::new(newmark::Newmark::new(
-        sys,
-        o,
-        loads,
-        elements,
-        (t0, initial),
-    )?))
+    let stepper = newmark::Newmark::new(sys, o, loads, elements, (t0, initial))?;
+    w.with(stepper, parts)
 }
 
-/// The stepper of a problem's integrator, starting at (t0, u0, v0).
-pub(crate) fn stepper_for<'a>(
+/// Hand the stepper of a problem's integrator, started at (t0, u0, v0), to `w`.
+pub(crate) fn build_stepper<'a, W: WithStepper<'a>>(
     sys: &'a System,
-    integrator: &'a Integrator,
-    loads: &'a Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    (integrator, loads): (&'a Integrator, &'a Loads),
+    parts: Parts<'a>,
     (t0, initial): stepper::Start<'_>,
-) -> Result<Box<dyn Stepper + 'a>, SolveError> {
-    use explicit::{tableau, Control, Explicit};
+    w: W,
+) -> Result<W::Output, SolveError> {
+    use explicit::tableau::{Dopri5, Rk4};
+    use explicit::{Control, Explicit};
+    let elements = &mut *parts.0;
     match integrator {
-        Integrator::Implicit(o) => implicit_stepper(sys, o, loads, elements, (t0, initial)),
+        Integrator::Implicit(o) => implicit_stepper(sys, (o, loads), parts, (t0, initial), w),
         Integrator::Rk4(o) => {
             let (h, t_end) = (o.dt, o.run.t_end);
             if !(h > 0.0 && h.is_finite() && t_end > 0.0 && t_end.is_finite())
@@ -179,14 +195,9 @@ pub(crate) fn stepper_for<'a>(
                 });
             }
             check_run(sys)?;
-            let method = (&tableau::RK4, Control::Fixed(h), &o.run);
-            Ok(Box::new(Explicit::new(
-                sys,
-                method,
-                loads,
-                elements,
-                (t0, initial),
-            )?))
+            let method = (Control::Fixed(h), &o.run);
+            let stepper = Explicit::<Rk4>::new(sys, method, loads, elements, (t0, initial))?;
+            w.with(stepper, parts)
         }
         Integrator::Dopri(o) => {
             if !(o.rtol > 0.0 && o.atol > 0.0 && o.run.t_end > 0.0 && o.h0 > 0.0 && o.h_max > 0.0)
@@ -197,14 +208,9 @@ pub(crate) fn stepper_for<'a>(
                     reason: "tolerances, t_end, h0, h_max and output_dt must be > 0".into(),
                 });
             }
-            let method = (&tableau::DOPRI5, Control::Adaptive(o), &o.run);
-            Ok(Box::new(Explicit::new(
-                sys,
-                method,
-                loads,
-                elements,
-                (t0, initial),
-            )?))
+            let method = (Control::Adaptive(o), &o.run);
+            let stepper = Explicit::<Dopri5>::new(sys, method, loads, elements, (t0, initial))?;
+            w.with(stepper, parts)
         }
     }
 }
@@ -219,10 +225,9 @@ fn run_parts(
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
-    let clock = std::time::Instant::now();
-    let stepper = stepper_for(sys, integrator, loads, elements, (0.0, initial))?;
-    let sim = Simulation::with_stepper(sys, stepper, integrator.run(), elements, probes, clock)?;
-    driver::run_to_end(sim)
+    let run = driver::RunToEnd(driver::Build::new(sys));
+    let parts = (elements, probes, integrator.run());
+    build_stepper(sys, (integrator, loads), parts, (0.0, initial), run)
 }
 
 /// Integrate with the implicit generalized-α family from (u0, v0) (zeros

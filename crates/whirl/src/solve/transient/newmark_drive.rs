@@ -61,7 +61,8 @@
 //! contact's), and the balance takes their sum.
 
 use super::stepper::{
-    restore_elements, wrong_snapshot, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals,
+    restore_elements, wrong_snapshot, Clock, Observed, Snapshot, StateView, StepOutcome, Stepper,
+    Totals,
 };
 use super::{bad_dof_spin, diagnose, EnergyBalance, Method};
 use crate::forces::{ElementScratch, ForceElement};
@@ -499,7 +500,6 @@ pub(super) struct NewmarkDrive<'a> {
     spin: usize,
     sc: Scheme,
     beta: f64,
-    h: f64,
     pencil: Pencil,
     keff: BandedLu<f64>,
     factorizations: usize,
@@ -538,16 +538,15 @@ pub(super) struct NewmarkDrive<'a> {
     newton_total: usize,
     newton_max: usize,
     e0: (f64, f64),
-    k: usize,
-    t0: f64,
+    /// Steps taken, the start time and the step.
+    clock: Clock,
 }
 
 /// What a saved drive state holds besides u, v, a.
 #[derive(Clone)]
 struct Memory {
     n: usize,
-    k: usize,
-    t0: f64,
+    clock: Clock,
     vectors: [Vec<f64>; 3],
     load: Vec<Vec<f64>>,
     el_work: Vec<f64>,
@@ -654,7 +653,6 @@ impl<'a> NewmarkDrive<'a> {
             spin,
             sc,
             beta,
-            h,
             pencil,
             keff,
             factorizations: 1,
@@ -689,21 +687,15 @@ impl<'a> NewmarkDrive<'a> {
             newton_total: 0,
             newton_max: 0,
             e0,
-            k: 0,
-            t0,
+            clock: Clock::new(h, t0),
         })
-    }
-
-    /// Time of step k.
-    fn t_of(&self, k: usize) -> f64 {
-        self.t0 + k as f64 * self.h
     }
 
     /// The predictor of step k at time t: the Newmark displacement update
     /// with the acceleration extrapolated from the last two steps, and the
     /// loads at t.
     fn predict(&mut self, k: usize, t: f64) {
-        let (n, h, beta, spin) = (self.sys.n(), self.h, self.beta, self.spin);
+        let (n, h, beta, spin) = (self.sys.n(), self.clock.h, self.beta, self.spin);
         let (u, v, acc, acc1, u1) = (&self.u, &self.v, &self.acc, &self.acc1, &mut self.u1);
         // predictor: the Newmark displacement update with the acceleration
         // extrapolated linearly from the last two steps (acc1 still holds
@@ -737,7 +729,7 @@ impl<'a> NewmarkDrive<'a> {
             opts,
             spin,
             sc,
-            h,
+            clock,
             pencil,
             keff,
             factorizations,
@@ -759,6 +751,7 @@ impl<'a> NewmarkDrive<'a> {
             wt,
             ..
         } = self;
+        let h = &clock.h;
         let (sys, opts, spin, sc, h) = (*sys, *opts, *spin, *sc, *h);
         let n = sys.n();
         let (u, v, acc) = (&**u, &**v, &**acc);
@@ -896,7 +889,7 @@ impl<'a> NewmarkDrive<'a> {
         self.newton_max = self.newton_max.max(its);
         self.backtracks += backtracks;
         self.globalised += usize::from(search);
-        let (sys, spin, h) = (self.sys, self.spin, self.h);
+        let (sys, spin, h) = (self.sys, self.spin, self.clock.h);
         self.sc.kinematics(
             &self.u1,
             (&self.u, &self.v, &self.acc),
@@ -934,7 +927,7 @@ impl<'a> NewmarkDrive<'a> {
             sys,
             spin,
             sc,
-            h,
+            clock,
             w_ref,
             k_skew,
             soft,
@@ -955,6 +948,7 @@ impl<'a> NewmarkDrive<'a> {
             works,
             ..
         } = self;
+        let h = &clock.h;
         let (sys, spin, sc, h, w_ref, soft) = (*sys, *spin, *sc, *h, *w_ref, *soft);
         let (am, af) = (sc.am, sc.af);
         let n = sys.n();
@@ -1067,11 +1061,11 @@ fn converged(
 
 impl Stepper for NewmarkDrive<'_> {
     fn time(&self) -> f64 {
-        self.t_of(self.k)
+        self.clock.t()
     }
 
-    fn finished(&self, t_stop: f64) -> bool {
-        self.k >= ((t_stop - self.t0) / self.h).round() as usize
+    fn finished(&mut self, t_stop: f64) -> bool {
+        self.clock.finished(t_stop)
     }
 
     fn step(
@@ -1079,13 +1073,13 @@ impl Stepper for NewmarkDrive<'_> {
         elements: &mut [Box<dyn ForceElement>],
         _t_stop: f64,
     ) -> Result<StepOutcome, SolveError> {
-        let k = self.k + 1;
-        let t = self.t_of(k);
+        let k = self.clock.k + 1;
+        let t = self.clock.at(k);
         self.solve_step(elements, (k, t))
     }
 
     fn pending(&self) -> (f64, f64) {
-        (self.time(), self.h)
+        (self.time(), self.clock.h)
     }
 
     fn dense(
@@ -1096,7 +1090,7 @@ impl Stepper for NewmarkDrive<'_> {
         v: &mut [f64],
         a: Option<&mut [f64]>,
     ) -> (f64, f64) {
-        let h = self.h;
+        let h = self.clock.h;
         for i in 0..u.len() {
             u[i] = super::hermite(theta, h, (self.u[i], self.v[i]), (self.u1[i], self.v1[i]));
             v[i] = super::hermite(
@@ -1119,7 +1113,7 @@ impl Stepper for NewmarkDrive<'_> {
         std::mem::swap(&mut self.v, &mut self.v1);
         std::mem::swap(&mut self.acc, &mut self.acc1);
         std::mem::swap(&mut self.f, &mut self.f1);
-        self.k += 1;
+        self.clock.k += 1;
         let t = self.time();
         let sp = (self.u[self.spin], self.v[self.spin]);
         for (e, el) in elements.iter_mut().enumerate() {
@@ -1128,15 +1122,15 @@ impl Stepper for NewmarkDrive<'_> {
     }
 
     fn last_step(&self) -> f64 {
-        self.h
+        self.clock.h
     }
 
     fn record_slack(&self) -> f64 {
-        1e-12 * self.h
+        self.clock.slack()
     }
 
     fn planned_steps(&self, t_stop: f64) -> Option<usize> {
-        Some(((t_stop - self.t0) / self.h).round() as usize)
+        Some(self.clock.steps_to(t_stop))
     }
 
     fn observed(&mut self) -> Observed<'_> {
@@ -1156,8 +1150,7 @@ impl Stepper for NewmarkDrive<'_> {
     fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
         let memory = Memory {
             n: self.sys.n(),
-            k: self.k,
-            t0: self.t0,
+            clock: self.clock.clone(),
             // the previous step's acceleration (the predictor's
             // extrapolation), the load and the residual's history
             vectors: [self.acc1.clone(), self.f.clone(), self.hist.clone()],
@@ -1199,7 +1192,7 @@ impl Stepper for NewmarkDrive<'_> {
         self.acc.copy_from_slice(&snapshot.a);
         let [acc1, f, hist] = m.vectors;
         (self.acc1, self.f, self.hist, self.load) = (acc1, f, hist, m.load);
-        (self.k, self.t0, self.e0) = (m.k, m.t0, m.e0);
+        (self.clock, self.e0) = (m.clock, m.e0);
         (self.el_work, self.works) = (m.el_work, m.works);
         [
             self.factorizations,
@@ -1241,7 +1234,8 @@ fn newmark_drive(
     spin: usize,
     dense_max: usize,
 ) -> Result<super::TransientResult, SolveError> {
-    let clock = std::time::Instant::now();
+    use super::WithStepper;
+    let run = super::driver::RunToEnd(super::driver::Build::new(sys));
     let stepper = NewmarkDrive::new(
         sys,
         opts,
@@ -1250,15 +1244,7 @@ fn newmark_drive(
         (0.0, initial),
         (spin, dense_max),
     )?;
-    let sim = super::Simulation::with_stepper(
-        sys,
-        Box::new(stepper),
-        &opts.run,
-        elements,
-        probes,
-        clock,
-    )?;
-    super::driver::run_to_end(sim)
+    run.with(stepper, (elements, probes, &opts.run))
 }
 
 #[cfg(test)]

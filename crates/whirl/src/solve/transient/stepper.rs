@@ -18,6 +18,61 @@ use crate::forces::ForceElement;
 /// DOF order (zeros when `None`).
 pub type Start<'s> = (f64, Option<(&'s [f64], &'s [f64])>);
 
+/// The clock of a fixed-step method: step k ends at t0 + k·h (a product,
+/// not a running sum of h's, which would drift by round-off). The step
+/// count to a stop time is remembered: the driver asks at every step.
+#[derive(Debug, Clone)]
+pub(crate) struct Clock {
+    /// Step, s.
+    pub h: f64,
+    /// Start time, s.
+    pub t0: f64,
+    /// Steps taken since t0.
+    pub k: usize,
+    /// The last stop time asked for and the step count it ends at.
+    stop: (f64, usize),
+}
+
+impl Clock {
+    /// No step taken yet from t0, step h.
+    pub fn new(h: f64, t0: f64) -> Self {
+        Clock {
+            h,
+            t0,
+            k: 0,
+            stop: (f64::NAN, 0),
+        }
+    }
+
+    /// Time at the end of step k, s.
+    pub fn at(&self, k: usize) -> f64 {
+        self.t0 + k as f64 * self.h
+    }
+
+    /// Time of the current state, s.
+    pub fn t(&self) -> f64 {
+        self.at(self.k)
+    }
+
+    /// The step count from t0 that ends at `t_stop` (s), rounded.
+    pub fn steps_to(&self, t_stop: f64) -> usize {
+        ((t_stop - self.t0) / self.h).round() as usize
+    }
+
+    /// Whether the state is at `t_stop` (its step count remembered).
+    pub fn finished(&mut self, t_stop: f64) -> bool {
+        if self.stop.0 != t_stop {
+            self.stop = (t_stop, self.steps_to(t_stop));
+        }
+        self.k >= self.stop.1
+    }
+
+    /// The recorder's tolerance on the grid times, s.
+    pub fn slack(&self) -> f64 {
+        1e-12 * self.h
+    }
+}
+
 /// Why a step ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepOutcome {
@@ -145,7 +200,7 @@ pub trait Stepper {
     /// Whether the current state is at `t_stop` (s): a fixed-step method
     /// has taken round((t_stop − t₀)/h) steps, an adaptive one is within
     /// round-off of it.
-    fn finished(&self, t_stop: f64) -> bool;
+    fn finished(&mut self, t_stop: f64) -> bool;
 
     /// Compute the next step from the current state, ending at `t_stop`
     /// at the latest (an adaptive method lands on it). Returns why it

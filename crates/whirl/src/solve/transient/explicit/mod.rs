@@ -35,10 +35,11 @@ pub(crate) mod tableau;
 
 use super::events::{switch_values, Illinois};
 use rhs::{Powers, Rhs};
-use tableau::{Solution, Tableau};
+use tableau::{Butcher, Solution, Tableau};
 
 use super::stepper::{
-    restore_elements, wrong_snapshot, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals,
+    restore_elements, wrong_snapshot, Clock, Observed, Snapshot, StateView, StepOutcome, Stepper,
+    Totals,
 };
 use super::{bad_dof_spin, diagnose, EnergyBalance, Event, Method};
 use crate::forces::ForceElement;
@@ -56,10 +57,13 @@ pub(crate) enum Control<'a> {
     Adaptive(&'a DopriOptions),
 }
 
+/// The most stages a tableau may have (DOPRI5's seven).
+const MAX_STAGES: usize = 7;
+
 /// The stages of one step and their work buffers.
 struct Stages {
     /// Stage powers (load, elements, dissipation, circulatory).
-    p: Vec<Powers>,
+    p: [Powers; MAX_STAGES],
     /// Stage powers of each element, stage s at [s·ne, (s + 1)·ne).
     ep: Vec<f64>,
     /// Stage slopes: k_u (the stage velocity) and k_v (the stage acceleration).
@@ -98,11 +102,9 @@ struct Adaptive {
 }
 
 /// An explicit Runge–Kutta method as a [`Stepper`].
-pub(crate) struct Explicit<'a> {
+pub(crate) struct Explicit<'a, M: Butcher> {
+    method: std::marker::PhantomData<M>,
     sys: &'a System,
-    tab: &'static Tableau,
-    /// Each stage's nonzero couplings (l, a_sl), in order.
-    terms: Vec<Vec<(usize, f64)>>,
     control: Control<'a>,
     run: &'a RunSettings,
     rhs: Rhs<'a>,
@@ -117,9 +119,9 @@ pub(crate) struct Explicit<'a> {
     spin: (f64, f64),
     p0: Powers,
     ep0: Vec<f64>,
-    /// Fixed step: steps since t0; the time of the current state.
-    k: usize,
-    t0: f64,
+    /// The fixed step's clock (the start time t0 for both controls); the
+    /// time of the current state.
+    clock: Clock,
     t: f64,
     /// The pending step: start and length.
     pending: (f64, f64),
@@ -150,8 +152,7 @@ pub(crate) struct Explicit<'a> {
 struct Memory {
     name: &'static str,
     n: usize,
-    k: usize,
-    t0: f64,
+    clock: Clock,
     t: f64,
     acc_ok: bool,
     spin: (f64, f64),
@@ -166,13 +167,15 @@ struct Memory {
     held: bool,
 }
 
-impl<'a> Explicit<'a> {
+impl<'a, M: Butcher> Explicit<'a, M> {
+    const TAB: &'static Tableau = M::TAB;
+
     /// Set up the run from (u0, v0) at time `t0` (zeros when `None`):
     /// the right-hand side, the first stage, and the elements' history
     /// committed at the start.
     pub(crate) fn new(
         sys: &'a System,
-        (tab, control, run): (&'static Tableau, Control<'a>, &'a RunSettings),
+        (control, run): (Control<'a>, &'a RunSettings),
         loads: &'a Loads,
         elements: &mut [Box<dyn ForceElement>],
         (t0, initial): super::stepper::Start<'_>,
@@ -180,10 +183,11 @@ impl<'a> Explicit<'a> {
         let n = sys.n();
         let (rhs, k_sym) = Rhs::new(sys, loads, elements, &run.speed, run.spin_dof)?;
         let (u, v) = super::initial_state(n, initial)?;
+        let tab = Self::TAB;
         let ns = tab.stages();
         let ne = elements.len();
         let st = Stages {
-            p: vec![[0.0; 4]; ns],
+            p: [[0.0; 4]; MAX_STAGES],
             ep: vec![0.0; ns * ne],
             ku: vec![vec![0.0; n]; ns],
             kv: vec![vec![0.0; n]; ns],
@@ -200,18 +204,9 @@ impl<'a> Explicit<'a> {
             Control::Fixed(h) => h,
             Control::Adaptive(o) => o.h0.min(o.h_max),
         };
-        let terms = tab
-            .a
-            .iter()
-            .map(|row| {
-                let nonzero = row.iter().enumerate().filter(|(_, &c)| c != 0.0);
-                nonzero.map(|(l, &c)| (l, c)).collect()
-            })
-            .collect();
         let mut ex = Explicit {
+            method: std::marker::PhantomData,
             sys,
-            tab,
-            terms,
             control,
             run,
             rhs,
@@ -222,8 +217,7 @@ impl<'a> Explicit<'a> {
             spin: (0.0, 0.0),
             p0: [0.0; 4],
             ep0: vec![0.0; ne],
-            k: 0,
-            t0,
+            clock: Clock::new(h0, t0),
             t: t0,
             pending: (t0, h0),
             last_h: h0,
@@ -275,7 +269,7 @@ impl<'a> Explicit<'a> {
 
     /// RK4's start: the acceleration, the commits, the held spin.
     fn start_fixed(&mut self, elements: &mut [Box<dyn ForceElement>]) {
-        let t0 = self.t0;
+        let t0 = self.clock.t0;
         self.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
         self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
         self.acc_ok = true;
@@ -288,7 +282,7 @@ impl<'a> Explicit<'a> {
     /// DOPRI5's start: the first stage, the switching functions, the
     /// regime held from the first commit, the held spin.
     fn start_adaptive(&mut self, elements: &mut [Box<dyn ForceElement>]) {
-        let t0 = self.t0;
+        let t0 = self.clock.t0;
         let drive = (&self.run.speed, self.run.spin_dof);
         self.p0 = self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
         self.acc_ok = true;
@@ -343,7 +337,7 @@ impl<'a> Explicit<'a> {
     /// otherwise). The first stage is (v, a) with powers p0 for a FSAL
     /// method, evaluated here otherwise.
     fn stages(&mut self, elements: &[Box<dyn ForceElement>], t: f64, h: f64) -> f64 {
-        let tab = self.tab;
+        let tab = Self::TAB;
         let st = &mut self.st;
         let ne = elements.len();
         st.ku[0].copy_from_slice(&self.v);
@@ -352,19 +346,19 @@ impl<'a> Explicit<'a> {
             st.p[0] = self.p0;
             st.ep[..ne].copy_from_slice(&self.ep0);
         } else {
+            let powers = (&mut st.p[0], &mut st.ep[..ne]);
             self.rhs
-                .eval_into(elements, t, &self.u, &self.v, &mut st.kv[0], &mut st.p[0]);
-            self.rhs.stage_powers(&mut st.ep, 0);
+                .eval_into(elements, t, &self.u, &self.v, &mut st.kv[0], powers);
         }
-        for s in 1..tab.stages() {
-            stage_state((tab, &self.terms[s]), st, s, h, (&self.u, &self.v));
-            let (ku, kv) = (&st.ku[s], &mut st.kv[s]);
-            // the powers straight into their slot (a returned array came back
-            // through a temporary whose wide reload stalled)
-            self.rhs
-                .eval_into(elements, t + tab.c[s] * h, &st.us, ku, kv, &mut st.p[s]);
-            self.rhs.stage_powers(&mut st.ep, s);
-        }
+        // stage by stage, each compiled with its row of the tableau as
+        // constants (a loop over s kept them data: ~140 instructions a stage)
+        self.stage::<1>(elements, t, h);
+        self.stage::<2>(elements, t, h);
+        self.stage::<3>(elements, t, h);
+        self.stage::<4>(elements, t, h);
+        self.stage::<5>(elements, t, h);
+        self.stage::<6>(elements, t, h);
+        let st = &mut self.st;
         solution(tab, st, h, (&self.u, &self.v));
         match tab.error {
             Some(e) => error_norm(e, st, h, (&self.u, &self.v), self.control),
@@ -372,43 +366,57 @@ impl<'a> Explicit<'a> {
         }
     }
 
+    /// Stage S ≥ 1 of a step of size h from (t, u, v), when the method has it.
+    #[inline(always)]
+    fn stage<const S: usize>(&mut self, elements: &[Box<dyn ForceElement>], t: f64, h: f64) {
+        const {
+            assert!(
+                M::TAB.stages() <= MAX_STAGES,
+                "the stages are unrolled up to 7"
+            )
+        };
+        let tab = Self::TAB;
+        if S >= tab.stages() {
+            return;
+        }
+        let st = &mut self.st;
+        stage_state(tab, st, S, h, (&self.u, &self.v));
+        let (ku, kv) = (&st.ku[S], &mut st.kv[S]);
+        // the powers straight into their slots (a returned array came back
+        // through a temporary whose wide reload stalled; a copy of the
+        // element powers was a memcpy call a stage)
+        let ne = self.ep0.len();
+        let powers = (&mut st.p[S], &mut st.ep[S * ne..(S + 1) * ne]);
+        self.rhs
+            .eval_into(elements, t + tab.c[S] * h, &st.us, ku, kv, powers);
+    }
+
     /// Energy increments of the step just taken, in total and by element,
-    /// with the method's weights.
+    /// with the method's weights: (h/divisor)·Σ w_l p_l, or h·Σ b_l p_l
+    /// over the stages before the last for a FSAL method.
     fn step_work(&mut self, h: f64) {
+        let tab = Self::TAB;
+        let (c, wt): (f64, &[f64]) = match &tab.solution {
+            Solution::Weighted { divisor, weights } => (h / divisor, weights),
+            Solution::Fsal => (h, tab.a[tab.stages() - 1]),
+        };
         let (st, ne) = (&self.st, self.el_work.len());
-        match &self.tab.solution {
-            Solution::Weighted { divisor, weights } => {
-                let c = h / divisor;
-                for (q, w) in self.work.iter_mut().enumerate() {
-                    let mut s = weights[0] * st.p[0][q];
-                    for (wl, p) in weights.iter().zip(&st.p).skip(1) {
-                        s += wl * p[q];
-                    }
-                    *w += c * s;
-                }
-                for (e, w) in self.el_work.iter_mut().enumerate() {
-                    let mut s = weights[0] * st.ep[e];
-                    for (l, wl) in weights.iter().enumerate().skip(1) {
-                        s += wl * st.ep[l * ne + e];
-                    }
-                    *w += c * s;
-                }
+        // indexed over the weights (a constant count): the loops unroll
+        #[allow(clippy::needless_range_loop)]
+        for (q, w) in self.work.iter_mut().enumerate() {
+            let mut s = wt[0] * st.p[0][q];
+            for l in 1..wt.len() {
+                s += wt[l] * st.p[l][q];
             }
-            Solution::Fsal => {
-                let b = &self.tab.a[self.tab.stages() - 1];
-                for (q, w) in self.work.iter_mut().enumerate() {
-                    let acc: f64 = b.iter().zip(&st.p).map(|(b, p)| b * p[q]).sum();
-                    *w += h * acc;
-                }
-                for (e, w) in self.el_work.iter_mut().enumerate() {
-                    let acc: f64 = b
-                        .iter()
-                        .enumerate()
-                        .map(|(l, b)| b * st.ep[l * ne + e])
-                        .sum();
-                    *w += h * acc;
-                }
+            *w += c * s;
+        }
+        #[allow(clippy::needless_range_loop)]
+        for (e, w) in self.el_work.iter_mut().enumerate() {
+            let mut s = wt[0] * st.ep[e];
+            for l in 1..wt.len() {
+                s += wt[l] * st.ep[l * ne + e];
             }
+            *w += c * s;
         }
     }
 
@@ -478,7 +486,7 @@ impl<'a> Explicit<'a> {
         // event_tol. Where the extension is off by more, the bracket keeps
         // what the trials confirmed and Illinois goes on as without the seed.
         let mut il = Illinois::new((0.0, self.g0[k]), (hh, self.g1[k]), event_tol * hh);
-        dense_coefficients(self.tab, &mut self.st, hh, (&self.u, &self.v));
+        dense_coefficients(Self::TAB, &mut self.st, hh, (&self.u, &self.v));
         let seed = self.interpolant_root(elements, (hh, k), il);
         let mut last = hh; // where the stages in `st` end
         for probe in [seed - 4e-6 * hh, seed + 4e-6 * hh] {
@@ -519,7 +527,7 @@ impl<'a> Explicit<'a> {
     fn step_fixed(&mut self, elements: &[Box<dyn ForceElement>], h: f64) -> StepOutcome {
         // t + h, not (k + 1)·h: the latter moves RK4 results by round-off,
         // which flips paper002_rk4_crosscheck's sensitive absorber case
-        let t = self.t0 + self.k as f64 * h;
+        let t = self.clock.t();
         let t1 = t + h;
         self.stages(elements, t, h);
         let limit = self.run.displacement_limit;
@@ -659,7 +667,7 @@ impl<'a> Explicit<'a> {
         let t1 = t + h;
         std::mem::swap(&mut self.u, &mut self.st.u1);
         std::mem::swap(&mut self.v, &mut self.st.v1);
-        self.k += 1;
+        self.clock.k += 1;
         self.t = t1;
         self.last_h = h;
         self.acc_ok = false;
@@ -682,7 +690,7 @@ impl<'a> Explicit<'a> {
         // FSAL: the last stage was evaluated at this very (t, u, v) and
         // before the commit, as a fresh evaluation here would be (the
         // same numbers bit for bit, one evaluation per step fewer)
-        let last = self.tab.stages() - 1;
+        let last = Self::TAB.stages() - 1;
         let ne = self.ep0.len();
         self.a.copy_from_slice(&self.st.kv[last]);
         self.p0 = self.st.p[last];
@@ -739,21 +747,17 @@ impl<'a> Explicit<'a> {
 /// Stage s's state into (st.us, st.ku[s]): u + h Σ_l a_sl k_u,l and
 /// v + h Σ_l a_sl k_v,l (the stage velocity is the next displacement slope:
 /// written there directly).
-#[inline]
-fn stage_state(
-    (tab, terms): (&Tableau, &[(usize, f64)]),
-    st: &mut Stages,
-    s: usize,
-    h: f64,
-    (u, v): (&[f64], &[f64]),
-) {
-    let Some((&(l0, c0), rest)) = terms.split_first() else {
+#[inline(always)]
+fn stage_state(tab: &Tableau, st: &mut Stages, s: usize, h: f64, (u, v): (&[f64], &[f64])) {
+    // the row's nonzero couplings (l, a_sl), in order
+    let mut terms = tab.a[s].iter().enumerate().filter(|(_, &c)| c != 0.0);
+    let Some((l0, &c0)) = terms.next() else {
         // no coupling: the stage is at the step's start
         st.us.copy_from_slice(u);
         st.ku[s].copy_from_slice(v);
         return;
     };
-    if rest.is_empty() && !tab.sum_from_zero {
+    if tab.a[s].iter().filter(|&&c| c != 0.0).count() == 1 && !tab.sum_from_zero {
         // the classic formula u + (a h) k in one pass (a h k rounds the same
         // as h (a k): a is a power of two or one in RK4's rows)
         let (prev, next) = st.ku.split_at_mut(s);
@@ -778,7 +782,7 @@ fn stage_state(
     let zero = if tab.sum_from_zero { 0.0 } else { -0.0 };
     first(&mut st.du, zero, c0, &st.ku[l0]);
     first(&mut st.dv, zero, c0, &st.kv[l0]);
-    for &(l, c) in rest {
+    for (l, &c) in terms {
         axpy(&mut st.du, c, &st.ku[l]);
         axpy(&mut st.dv, c, &st.kv[l]);
     }
@@ -791,6 +795,7 @@ fn stage_state(
 }
 
 /// The step's solution into (st.u1, st.v1).
+#[inline(always)]
 fn solution(tab: &Tableau, st: &mut Stages, h: f64, (u, v): (&[f64], &[f64])) {
     match tab.solution {
         Solution::Fsal => {
@@ -807,6 +812,7 @@ fn solution(tab: &Tableau, st: &mut Stages, h: f64, (u, v): (&[f64], &[f64])) {
 }
 
 /// y + c Σ_l w_l k_l into `out` (the sum from its first term, in stage order).
+#[inline(always)]
 fn combine(out: &mut [f64], y: &[f64], k: &[Vec<f64>], w: &[f64], c: f64) {
     if let [k1, k2, k3, k4] = k {
         // four stages (RK4): one pass
@@ -916,14 +922,14 @@ fn interpolate(st: &Stages, h: f64, theta: f64, ui: &mut [f64], vi: &mut [f64]) 
     }
 }
 
-impl Stepper for Explicit<'_> {
+impl<M: Butcher> Stepper for Explicit<'_, M> {
     fn time(&self) -> f64 {
         self.t
     }
 
-    fn finished(&self, t_stop: f64) -> bool {
+    fn finished(&mut self, t_stop: f64) -> bool {
         match self.control {
-            Control::Fixed(h) => self.k >= ((t_stop - self.t0) / h).round() as usize,
+            Control::Fixed(_) => self.clock.finished(t_stop),
             Control::Adaptive(_) => self.t >= t_stop * (1.0 - 1e-15),
         }
     }
@@ -962,9 +968,9 @@ impl Stepper for Explicit<'_> {
     ) -> (f64, f64) {
         let (_, h) = self.pending;
         let st = &mut self.st;
-        if self.tab.dense.is_some() {
+        if Self::TAB.dense.is_some() {
             if !st.cont_ready {
-                dense_coefficients(self.tab, st, h, (&self.u, &self.v));
+                dense_coefficients(Self::TAB, st, h, (&self.u, &self.v));
                 st.cont_ready = true;
             }
             interpolate(st, h, theta, u, v);
@@ -1009,7 +1015,7 @@ impl Stepper for Explicit<'_> {
 
     fn planned_steps(&self, t_stop: f64) -> Option<usize> {
         match self.control {
-            Control::Fixed(h) => Some(((t_stop - self.t0) / h).round() as usize),
+            Control::Fixed(_) => Some(self.clock.steps_to(t_stop)),
             Control::Adaptive(_) => None,
         }
     }
@@ -1035,10 +1041,9 @@ impl Stepper for Explicit<'_> {
 
     fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
         let memory = Memory {
-            name: self.tab.name,
+            name: Self::TAB.name,
             n: self.u.len(),
-            k: self.k,
-            t0: self.t0,
+            clock: self.clock.clone(),
             t: self.t,
             acc_ok: self.acc_ok,
             spin: self.spin,
@@ -1069,14 +1074,14 @@ impl Stepper for Explicit<'_> {
     ) -> Result<(), SolveError> {
         let m = snapshot
             .memory::<Memory>()
-            .filter(|m| m.name == self.tab.name && m.n == self.u.len())
-            .ok_or_else(|| wrong_snapshot(self.tab.name))?
+            .filter(|m| m.name == Self::TAB.name && m.n == self.u.len())
+            .ok_or_else(|| wrong_snapshot(Self::TAB.name))?
             .clone();
         restore_elements(snapshot, elements)?;
         self.u.copy_from_slice(&snapshot.u);
         self.v.copy_from_slice(&snapshot.v);
         self.a.copy_from_slice(&snapshot.a);
-        (self.k, self.t0, self.t, self.acc_ok, self.spin) = (m.k, m.t0, m.t, m.acc_ok, m.spin);
+        (self.clock, self.t, self.acc_ok, self.spin) = (m.clock, m.t, m.acc_ok, m.spin);
         (self.p0, self.ep0, self.last_h) = (m.p0, m.ep0, m.last_h);
         (self.e0, self.work, self.el_work) = (m.e0, m.work, m.el_work);
         (self.ad, self.g0) = (m.ad, m.g0);
@@ -1091,8 +1096,8 @@ impl Stepper for Explicit<'_> {
             }
         }
         let e1 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
-        if let Control::Fixed(h) = self.control {
-            let t = self.t0 + self.k as f64 * h;
+        if let Control::Fixed(_) = self.control {
+            let t = self.clock.t();
             self.rhs.eval(elements, t, &self.u, &self.v, &mut self.a);
         }
         Totals {

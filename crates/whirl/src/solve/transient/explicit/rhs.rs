@@ -337,7 +337,11 @@ impl Rhs<'_> {
         a: &mut [f64],
     ) -> Powers {
         let mut p = [0.0; 4];
-        self.eval_into(elements, t, u, v, a, &mut p);
+        // the element powers into `el_power` (taken out for the call: no
+        // allocation, the buffer goes back)
+        let mut el_power = std::mem::take(&mut self.el_power);
+        self.eval_into(elements, t, u, v, a, (&mut p, &mut el_power));
+        self.el_power = el_power;
         p
     }
 
@@ -349,7 +353,7 @@ impl Rhs<'_> {
         u: &[f64],
         v: &[f64],
         a: &mut [f64],
-        powers: &mut Powers,
+        (powers, el_power): (&mut Powers, &mut [f64]),
     ) {
         let n = u.len();
         let (phi, w, wd) = self.spin(t, u, v);
@@ -405,7 +409,7 @@ impl Rhs<'_> {
                 self.r[dof] += f;
                 power += f * v[dof];
             }
-            self.el_power[e] = power;
+            el_power[e] = power;
             p_el += power;
         }
         // D v once: its part in the balance, and vᵀDv = vᵀCv (G is skew:
@@ -475,21 +479,12 @@ impl Rhs<'_> {
             self.hold_spin(k, &mut a[..n]);
         }
         if let Some(mu) = &self.mass {
-            p_el += mu.power(v, &a[..n], &mut self.el_power);
+            p_el += mu.power(v, &a[..n], el_power);
         }
         powers[0] = p_load;
         powers[1] = p_el;
         powers[2] = p_diss;
         powers[3] = p_circ;
-    }
-
-    /// Copy the last evaluation's element powers into stage `s` of `out`
-    /// (element by element: scalar stores that later scalar loads forward).
-    pub(crate) fn stage_powers(&self, out: &mut [f64], s: usize) {
-        let ne = self.el_power.len();
-        for (o, p) in out[s * ne..(s + 1) * ne].iter_mut().zip(&self.el_power) {
-            *o = *p;
-        }
     }
 
     /// The held spin: a ← a − c a_k / c_k with c = (M + M_e)⁻¹e_k, the

@@ -48,9 +48,29 @@ pub(crate) struct Tableau {
 
 impl Tableau {
     /// Number of stages.
-    pub fn stages(&self) -> usize {
+    pub const fn stages(&self) -> usize {
         self.c.len()
     }
+}
+
+/// A method given by its tableau as a type: the engine is compiled per
+/// method, so that the coefficients are constants there — the stage loop
+/// unrolls and the zero couplings drop out.
+pub(crate) trait Butcher: 'static {
+    /// The method's tableau.
+    const TAB: &'static Tableau;
+}
+
+/// Classic RK4, [`RK4`].
+pub(crate) struct Rk4;
+impl Butcher for Rk4 {
+    const TAB: &'static Tableau = &RK4;
+}
+
+/// Dormand–Prince 5(4), [`DOPRI5`].
+pub(crate) struct Dopri5;
+impl Butcher for Dopri5 {
+    const TAB: &'static Tableau = &DOPRI5;
 }
 
 /// Classic fourth-order Runge–Kutta.

@@ -56,7 +56,8 @@ use condensed::{commit, condense, eval_elements, newton, update_influence, Conde
 use update::StepCoeffs;
 
 use super::stepper::{
-    restore_elements, wrong_snapshot, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals,
+    restore_elements, wrong_snapshot, Clock, Observed, Snapshot, StateView, StepOutcome, Stepper,
+    Totals,
 };
 use super::{bad_dof, diagnose, spin, EnergyBalance, Method};
 use crate::forces::ForceElement;
@@ -136,17 +137,14 @@ pub(crate) struct Newmark<'a> {
     ug: Vec<f64>,
     vg: Vec<f64>,
     ag: Vec<f64>,
-    /// Steps taken since `t0`, the start time and the step.
-    k: usize,
-    t0: f64,
-    h: f64,
+    /// Steps taken, the start time and the step.
+    clock: Clock,
 }
 
 /// What a saved Newmark state holds besides u, v, a.
 #[derive(Clone)]
 struct Memory {
-    k: usize,
-    t0: f64,
+    clock: Clock,
     n: usize,
     state: [Vec<f64>; 7],
     fnl: Vec<f64>,
@@ -282,9 +280,7 @@ impl<'a> Newmark<'a> {
             vg: global(n),
             ag: global(n),
             pencil,
-            k: 0,
-            t0,
-            h,
+            clock: Clock::new(h, t0),
         };
         nm.start(elements);
         Ok(nm)
@@ -302,14 +298,9 @@ impl<'a> Newmark<'a> {
             &mut self.yp[pad..pad + np],
         );
         if self.m > 0 {
-            let (t0, (phi, w)) = (self.t0, self.spin);
+            let (t0, (phi, w)) = (self.clock.t0, self.spin);
             commit(elements, &mut self.cond, &self.u, &self.v, t0, phi, w);
         }
-    }
-
-    /// Time of step k.
-    fn t_of(&self, k: usize) -> f64 {
-        self.t0 + k as f64 * self.h
     }
 
     /// Run-up: D = C + ΩG changed, so K_eff and S change.
@@ -405,7 +396,7 @@ impl<'a> Newmark<'a> {
                     self.sys,
                     elements,
                     Method::Newton,
-                    self.h,
+                    self.clock.h,
                     t,
                     &format!("Newton on the nonlinear DOFs failed: {detail}"),
                 ));
@@ -479,7 +470,7 @@ impl<'a> Newmark<'a> {
     /// see the module docs); `fw` the load work v̄ᵀf̄ of the update pass.
     #[allow(clippy::needless_range_loop)] // the formula's index form
     fn energy_increments(&mut self, fw: f64, w1: f64) {
-        let (n, pad, h) = (self.sys.n(), self.b.pad, self.h);
+        let (n, pad, h) = (self.sys.n(), self.b.pad, self.clock.h);
         let (w, w_ref) = (self.spin.1, self.w_ref);
         self.works[0] += h * fw;
         for (j, &p) in self.cond.pos.iter().enumerate() {
@@ -676,11 +667,11 @@ fn keff_coefficients((am, af, a0, a1): (f64, f64, f64, f64), w: f64) -> [f64; 5]
 
 impl Stepper for Newmark<'_> {
     fn time(&self) -> f64 {
-        self.t_of(self.k)
+        self.clock.t()
     }
 
-    fn finished(&self, t_stop: f64) -> bool {
-        self.k >= ((t_stop - self.t0) / self.h).round() as usize
+    fn finished(&mut self, t_stop: f64) -> bool {
+        self.clock.finished(t_stop)
     }
 
     fn step(
@@ -689,8 +680,8 @@ impl Stepper for Newmark<'_> {
         _t_stop: f64,
     ) -> Result<StepOutcome, SolveError> {
         let n = self.sys.n();
-        let (np, pad, h) = (self.b.np, self.b.pad, self.h);
-        let t = self.t_of(self.k + 1);
+        let (np, pad, h) = (self.b.np, self.b.pad, self.clock.h);
+        let t = self.clock.at(self.clock.k + 1);
         let (phi1, w1, wd1) = spin(&self.opts.run.speed, t);
         if w1 != self.w_fact {
             self.refactor(w1)?;
@@ -749,7 +740,7 @@ impl Stepper for Newmark<'_> {
     }
 
     fn pending(&self) -> (f64, f64) {
-        (self.time(), self.h)
+        (self.time(), self.clock.h)
     }
 
     fn dense(
@@ -762,7 +753,7 @@ impl Stepper for Newmark<'_> {
     ) -> (f64, f64) {
         let n = self.sys.n();
         let lay = &self.pencil.layout;
-        let h = self.h;
+        let h = self.clock.h;
         // cubic Hermite on (u, v) and on (v, a) of the step's ends, in
         // solver order, then to global order
         let (u0, v0, a0) = (&self.u, &self.v, &self.acc);
@@ -792,24 +783,24 @@ impl Stepper for Newmark<'_> {
         std::mem::swap(&mut self.f, &mut self.f_new);
         std::mem::swap(&mut self.fnl, &mut self.fnl_new);
         self.spin = self.spin_new;
-        self.k += 1;
+        self.clock.k += 1;
         if self.m > 0 {
-            let t = self.t_of(self.k);
+            let t = self.clock.t();
             let (phi, w) = self.spin;
             commit(elements, &mut self.cond, &self.u, &self.v, t, phi, w);
         }
     }
 
     fn last_step(&self) -> f64 {
-        self.h
+        self.clock.h
     }
 
     fn record_slack(&self) -> f64 {
-        1e-12 * self.h
+        self.clock.slack()
     }
 
     fn planned_steps(&self, t_stop: f64) -> Option<usize> {
-        Some(((t_stop - self.t0) / self.h).round() as usize)
+        Some(self.clock.steps_to(t_stop))
     }
 
     fn observed(&mut self) -> Observed<'_> {
@@ -843,8 +834,7 @@ impl Stepper for Newmark<'_> {
 
     fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
         let memory = Memory {
-            k: self.k,
-            t0: self.t0,
+            clock: self.clock.clone(),
             n: self.sys.n(),
             state: [
                 self.u.clone(),
@@ -887,7 +877,7 @@ impl Stepper for Newmark<'_> {
         (self.u, self.v, self.acc, self.f, self.xp, self.yp) = (u, v, acc, f, xp, yp);
         self.cond.x = x;
         self.fnl = mem.fnl;
-        (self.k, self.t0, self.spin) = (mem.k, mem.t0, mem.spin);
+        (self.clock, self.spin) = (mem.clock, mem.spin);
         (self.e0, self.works) = (mem.e0, mem.works);
         let factorizations = mem.totals.factorizations;
         self.totals = mem.totals;
