@@ -183,6 +183,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         let n = sys.n();
         let (rhs, k_sym) = Rhs::new(sys, loads, elements, &run.speed, run.spin_dof)?;
         let (u, v) = super::initial_state(n, initial)?;
+        const { assert!(M::TAB.stages() <= MAX_STAGES, "at most 7 stages") };
         let tab = Self::TAB;
         let ns = tab.stages();
         let ne = elements.len();
@@ -350,14 +351,21 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             self.rhs
                 .eval_into(elements, t, &self.u, &self.v, &mut st.kv[0], powers);
         }
-        // stage by stage, each compiled with its row of the tableau as
-        // constants (a loop over s kept them data: ~140 instructions a stage)
-        self.stage::<1>(elements, t, h);
-        self.stage::<2>(elements, t, h);
-        self.stage::<3>(elements, t, h);
-        self.stage::<4>(elements, t, h);
-        self.stage::<5>(elements, t, h);
-        self.stage::<6>(elements, t, h);
+        if tab.stages() == 4 {
+            // a four-stage tableau (RK4) stage by stage, each compiled with its
+            // row as constants: a loop over s kept them data, ~140
+            // instructions a stage on a 5-DOF model (callgrind)
+            self.stage(elements, (t, h), 1);
+            self.stage(elements, (t, h), 2);
+            self.stage(elements, (t, h), 3);
+        } else {
+            // a long one (DOPRI5) as a loop: unrolled, its six stages' code
+            // overflowed the instruction cache (3× the I1 misses, +5 % time
+            // at 0.5 % fewer instructions)
+            for s in 1..tab.stages() {
+                self.stage(elements, (t, h), s);
+            }
+        }
         let st = &mut self.st;
         solution(tab, st, h, (&self.u, &self.v));
         match tab.error {
@@ -366,29 +374,20 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         }
     }
 
-    /// Stage S ≥ 1 of a step of size h from (t, u, v), when the method has it.
+    /// Stage s ≥ 1 of a step of size h from (t, u, v).
     #[inline(always)]
-    fn stage<const S: usize>(&mut self, elements: &[Box<dyn ForceElement>], t: f64, h: f64) {
-        const {
-            assert!(
-                M::TAB.stages() <= MAX_STAGES,
-                "the stages are unrolled up to 7"
-            )
-        };
+    fn stage(&mut self, elements: &[Box<dyn ForceElement>], (t, h): (f64, f64), s: usize) {
         let tab = Self::TAB;
-        if S >= tab.stages() {
-            return;
-        }
         let st = &mut self.st;
-        stage_state(tab, st, S, h, (&self.u, &self.v));
-        let (ku, kv) = (&st.ku[S], &mut st.kv[S]);
+        stage_state(tab, st, s, h, (&self.u, &self.v));
+        let (ku, kv) = (&st.ku[s], &mut st.kv[s]);
         // the powers straight into their slots (a returned array came back
         // through a temporary whose wide reload stalled; a copy of the
         // element powers was a memcpy call a stage)
         let ne = self.ep0.len();
-        let powers = (&mut st.p[S], &mut st.ep[S * ne..(S + 1) * ne]);
+        let powers = (&mut st.p[s], &mut st.ep[s * ne..(s + 1) * ne]);
         self.rhs
-            .eval_into(elements, t + tab.c[S] * h, &st.us, ku, kv, powers);
+            .eval_into(elements, t + tab.c[s] * h, &st.us, ku, kv, powers);
     }
 
     /// Energy increments of the step just taken, in total and by element,
@@ -757,7 +756,7 @@ fn stage_state(tab: &Tableau, st: &mut Stages, s: usize, h: f64, (u, v): (&[f64]
         st.ku[s].copy_from_slice(v);
         return;
     };
-    if tab.a[s].iter().filter(|&&c| c != 0.0).count() == 1 && !tab.sum_from_zero {
+    if !tab.sum_from_zero && tab.a[s].iter().filter(|&&c| c != 0.0).count() == 1 {
         // the classic formula u + (a h) k in one pass (a h k rounds the same
         // as h (a k): a is a power of two or one in RK4's rows)
         let (prev, next) = st.ku.split_at_mut(s);
@@ -837,6 +836,7 @@ fn combine(out: &mut [f64], y: &[f64], k: &[Vec<f64>], w: &[f64], c: f64) {
 }
 
 /// The mixed absolute/relative RMS norm of the embedded error estimate.
+#[inline(always)]
 fn error_norm(
     e: &[f64],
     st: &mut Stages,
@@ -850,9 +850,12 @@ fn error_norm(
     let n = u.len();
     first(&mut st.du, 0.0, e[0], &st.ku[0]);
     first(&mut st.dv, 0.0, e[0], &st.kv[0]);
-    for (l, &c) in e.iter().enumerate().skip(1).filter(|(_, &c)| c != 0.0) {
-        axpy(&mut st.du, c, &st.ku[l]);
-        axpy(&mut st.dv, c, &st.kv[l]);
+    // over the (constant) weights, zero ones skipped: the loop unrolls
+    for (l, &c) in e.iter().enumerate().skip(1) {
+        if c != 0.0 {
+            axpy(&mut st.du, c, &st.ku[l]);
+            axpy(&mut st.dv, c, &st.kv[l]);
+        }
     }
     let mut acc = 0.0;
     for i in 0..n {
@@ -884,26 +887,32 @@ fn axpy(y: &mut [f64], c: f64, x: &[f64]) {
 /// The dense output's coefficients (y₀, r₂, r₃, r₄, r₅) of each component
 /// of the step of size h from (u, v) to (st.u1, st.v1), u's then v's, into
 /// `st.cont`: computed once per step however many output points it holds.
+#[inline(always)]
 fn dense_coefficients(tab: &Tableau, st: &mut Stages, h: f64, (u, v): (&[f64], &[f64])) {
     let Some(d) = tab.dense else {
         return;
     };
     let n = u.len();
-    let last = tab.stages() - 1;
-    let one = |y0: f64, y1: f64, k: &[Vec<f64>], i: usize| -> [f64; 5] {
-        let r2 = y1 - y0;
-        let r3 = h * k[0][i] - r2;
-        let r4 = r2 - h * k[last][i] - r3;
-        let mut r5 = 0.0;
-        for (dl, kl) in d.iter().zip(k) {
-            r5 += dl * kl[i];
-        }
-        [y0, r2, r3, r4, r5]
-    };
     for i in 0..n {
-        st.cont[i] = one(u[i], st.u1[i], &st.ku, i);
-        st.cont[n + i] = one(v[i], st.v1[i], &st.kv, i);
+        st.cont[i] = dense_component(d, h, (u[i], st.u1[i]), &st.ku, i);
+        st.cont[n + i] = dense_component(d, h, (v[i], st.v1[i]), &st.kv, i);
     }
+}
+
+/// One component's (y₀, r₂, r₃, r₄, r₅) from its ends and stage slopes k
+/// (inlined where the coefficients d are constants: the sum unrolls).
+#[inline(always)]
+fn dense_component(d: &[f64], h: f64, (y0, y1): (f64, f64), k: &[Vec<f64>], i: usize) -> [f64; 5] {
+    let last = d.len() - 1;
+    let r2 = y1 - y0;
+    let r3 = h * k[0][i] - r2;
+    let r4 = r2 - h * k[last][i] - r3;
+    let mut r5 = 0.0;
+    #[allow(clippy::needless_range_loop)]
+    for l in 0..d.len() {
+        r5 += d[l] * k[l][i];
+    }
+    [y0, r2, r3, r4, r5]
 }
 
 /// Dense output at θ ∈ [0, 1] of the step of size h whose coefficients
