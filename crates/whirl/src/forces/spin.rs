@@ -37,14 +37,20 @@ thread_local! {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let bits = x.to_bits();
     MEMO.with(|m| {
-        // a slot at a time, in place: moving the whole table to keep it in
-        // recency order cost more than the lookups (wide reloads of the
-        // entries just stored)
-        for slot in &m.slots {
-            let (b, s, c) = slot.get();
-            if b == bits {
-                return (s, c);
-            }
+        // every slot compared and the match selected without a branch per
+        // slot: which slot holds an angle changes from call to call, and a
+        // chain of branches mispredicted there (the load after it was a
+        // fifth of the contact element's time in a DOPRI5 rub run). In
+        // place: moving the table to keep it in recency order cost more
+        // (wide reloads of entries just stored). A key held twice (the
+        // initial zeros) holds the same values.
+        let mut hit = SLOTS;
+        for (k, slot) in m.slots.iter().enumerate() {
+            hit = if slot.get().0 == bits { k } else { hit };
+        }
+        if let Some(slot) = m.slots.get(hit) {
+            let (_, s, c) = slot.get();
+            return (s, c);
         }
         let (s, c) = x.sin_cos();
         let k = m.next.get();
