@@ -756,7 +756,7 @@ fn stage_state(tab: &Tableau, st: &mut Stages, s: usize, h: f64, (u, v): (&[f64]
         st.ku[s].copy_from_slice(v);
         return;
     };
-    if !tab.sum_from_zero && tab.a[s].iter().filter(|&&c| c != 0.0).count() == 1 {
+    if !tab.sum_from_zero && terms.clone().next().is_none() {
         // the classic formula u + (a h) k in one pass (a h k rounds the same
         // as h (a k): a is a power of two or one in RK4's rows)
         let (prev, next) = st.ku.split_at_mut(s);

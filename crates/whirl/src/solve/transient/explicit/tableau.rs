@@ -54,8 +54,9 @@ impl Tableau {
 }
 
 /// A method given by its tableau as a type: the engine is compiled per
-/// method, so that the coefficients are constants there — the stage loop
-/// unrolls and the zero couplings drop out.
+/// method, so that the coefficients are constants there — the zero
+/// couplings drop out, and RK4's stages are unrolled
+/// (`Explicit::stages`; DOPRI5's stay a loop, its code kept small).
 pub(crate) trait Butcher: 'static {
     /// The method's tableau.
     const TAB: &'static Tableau;
