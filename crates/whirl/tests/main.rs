@@ -8,6 +8,7 @@ mod contact;
 mod conventions;
 mod drive;
 mod elements;
+mod hb;
 mod input_errors;
 mod jeffcott;
 mod lumped;

@@ -115,6 +115,9 @@ impl ForceElement for Absorber {
     fn has_mass(&self) -> bool {
         true
     }
+    fn periodic_limit(&self, _turns: f64) -> Option<String> {
+        Some("its mass matrix varies with its slide's state (a state-dependent inertia harmonic balance's force sampling does not carry)".into())
+    }
     /// The coupling m·e between the disc and the slide.
     fn mass(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let (e, _) = self.frame(s.phi);

@@ -194,6 +194,16 @@ impl ForceElement for BallBearing {
     }
     /// Tangent stiffness of the set at a deformation of 10 µm beyond the
     /// clearance on every ball of one half: an estimate for step advice.
+    fn periodic_limit(&self, turns: f64) -> Option<String> {
+        // the ball set's pattern repeats at the ball-pass angle N_b·r_c·φ
+        let pass = self.balls as f64 * self.cage_ratio * turns;
+        (!crate::forces::is_whole(pass)).then(|| {
+            format!(
+                "its balls pass at {:.6} times the spin frequency (the cage ratio times the ball count), not periodic in an orbit of {turns} revolutions",
+                self.balls as f64 * self.cage_ratio
+            )
+        })
+    }
     fn max_stiffness(&self) -> f64 {
         let (_, dq) = self.ball_law(1e-5);
         0.5 * self.balls as f64 * dq

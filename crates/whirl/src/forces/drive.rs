@@ -136,6 +136,10 @@ impl ForceElement for DriveElement {
         !self.unbalances.is_empty()
     }
 
+    fn periodic_limit(&self, _turns: f64) -> Option<String> {
+        Some("a non-ideal drive's spin is a state, not a given speed".into())
+    }
+
     fn mass(&self, s: &ElementState<'_>, out: &mut [f64]) {
         let k = self.dofs.len();
         let phi = s.q[0];

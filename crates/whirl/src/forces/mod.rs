@@ -243,6 +243,22 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync + CloneElement {
     fn max_stiffness(&self) -> f64 {
         0.0
     }
+    /// Why harmonic balance cannot treat the element over a period in
+    /// which the reference spin turns `turns` revolutions (ν of a period-ν
+    /// orbit): a force that depends on history (a latched impact velocity,
+    /// a stick anchor, multipliers, a varying mass) or on an angle that is
+    /// not periodic in that period. `None` (the default): the force is a
+    /// function of (q, q̇), the spin angle and the speed alone, periodic
+    /// with the spin.
+    fn periodic_limit(&self, _turns: f64) -> Option<String> {
+        None
+    }
+}
+
+/// Whether x is an integer to round-off (a frequency ratio that makes a
+/// force periodic in a period of whole revolutions).
+pub fn is_whole(x: f64) -> bool {
+    (x - x.round()).abs() <= 1e-9 * x.abs().max(1.0)
 }
 
 /// Local buffers of a list of elements (state in, force and Jacobians out),

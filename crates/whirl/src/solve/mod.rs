@@ -2,6 +2,7 @@
 
 pub mod campbell;
 pub mod damping;
+pub mod hb;
 pub mod modal;
 pub(crate) mod newton;
 pub mod problem;

@@ -110,18 +110,20 @@ pub struct Peak {
 /// refined "peak" would be whatever the search's last bracket gives.
 pub const UNBOUNDED_WIDTH: f64 = 2e-6;
 
-/// Solver reused across speeds: pencil, factor storage and work vectors.
-pub struct UnbalanceSolver<'a> {
+/// The dynamic stiffness of the assembled system at spin speed Ω and
+/// excitation frequency ν (rad/s),
+/// Z = K + K_s(Ω) − Ω²K_Ω² − ν²M + iν(C + C_s(Ω) + ΩG),
+/// as one banded complex LU (the speed-dependent connections' k, c at Ω):
+/// the unbalance response's and the harmonic balance's linear part.
+pub struct DynamicStiffness<'a> {
     sys: &'a System,
     pencil: Pencil,
     lu: BandedLu<C64>,
     sd_pos: Vec<usize>,
-    rhs: Vec<C64>,
-    sol: Vec<C64>,
 }
 
-impl<'a> UnbalanceSolver<'a> {
-    /// Prepare for `sys`.
+impl<'a> DynamicStiffness<'a> {
+    /// Pattern and factor storage for `sys`.
     pub fn new(sys: &'a System) -> Self {
         let extra = sys.speed_dependent_pattern();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &extra);
@@ -130,27 +132,20 @@ impl<'a> UnbalanceSolver<'a> {
             .map(|&(i, j)| pencil.layout.index(i, j))
             .collect();
         let lu = BandedLu::new(&pencil.layout);
-        let n = sys.n();
-        UnbalanceSolver {
+        DynamicStiffness {
             sys,
             pencil,
             lu,
             sd_pos,
-            rhs: vec![C64::new(0.0, 0.0); n],
-            sol: vec![C64::new(0.0, 0.0); n],
         }
     }
 
-    /// Solve at speed `w` (rad/s); the full complex response (global order) is
-    /// returned as a slice valid until the next call. The excitation
-    /// frequency is r·w for unbalances on a rotor of speed ratio r (all
-    /// unbalances must share one ratio; see [`unbalance_response`]).
-    pub fn solve(&mut self, w: f64) -> Result<&[C64], SolveError> {
+    /// Fill and factor Z at spin `w` and frequency `we` (rad/s); false
+    /// when it is singular.
+    pub fn factor(&mut self, w: f64, we: f64) -> bool {
         let i = C64::new(0.0, 1.0);
         let one = C64::new(1.0, 0.0);
         let sys = self.sys;
-        let r = sys.unbalances.first().map(|u| u.speed_ratio).unwrap_or(1.0);
-        let we = r * w;
         self.pencil.fill(
             &mut self.lu,
             &[
@@ -174,10 +169,53 @@ impl<'a> UnbalanceSolver<'a> {
                 });
             }
         }
-        self.lu.factor().map_err(|_| SolveError::Singular {
-            what: format!("dynamic stiffness at {:.3} rpm", crate::rad_s_to_rpm(w)),
-            hint: "undamped resonance or unsupported rigid-body motion".into(),
-        })?;
+        self.lu.factor().is_ok()
+    }
+
+    /// Solve Z x = b in place for `b` in global order (`work`: n entries).
+    pub fn solve(&self, b: &mut [C64], work: &mut [C64]) {
+        let lay = &self.pencil.layout;
+        lay.to_solver(b, work);
+        self.lu.solve_in_place(work);
+        lay.from_solver(work, b);
+    }
+}
+
+/// Solver reused across speeds: the dynamic stiffness and work vectors.
+pub struct UnbalanceSolver<'a> {
+    sys: &'a System,
+    z: DynamicStiffness<'a>,
+    rhs: Vec<C64>,
+    sol: Vec<C64>,
+}
+
+impl<'a> UnbalanceSolver<'a> {
+    /// Prepare for `sys`.
+    pub fn new(sys: &'a System) -> Self {
+        let n = sys.n();
+        UnbalanceSolver {
+            sys,
+            z: DynamicStiffness::new(sys),
+            rhs: vec![C64::new(0.0, 0.0); n],
+            sol: vec![C64::new(0.0, 0.0); n],
+        }
+    }
+
+    /// Solve at speed `w` (rad/s); the full complex response (global order) is
+    /// returned as a slice valid until the next call. The excitation
+    /// frequency is r·w for unbalances on a rotor of speed ratio r (all
+    /// unbalances must share one ratio; see [`unbalance_response`]).
+    pub fn solve(&mut self, w: f64) -> Result<&[C64], SolveError> {
+        let i = C64::new(0.0, 1.0);
+        let sys = self.sys;
+        let r = sys.unbalances.first().map(|u| u.speed_ratio).unwrap_or(1.0);
+        let we = r * w;
+        if !self.z.factor(w, we) {
+            return Err(SolveError::Singular {
+                what: format!("dynamic stiffness at {:.3} rpm", crate::rad_s_to_rpm(w)),
+                hint: "undamped resonance or unsupported rigid-body motion".into(),
+            });
+        }
         self.sol.iter_mut().for_each(|v| *v = C64::new(0.0, 0.0));
         // F = m e (rΩ)² (cos(rΩt + β), sin(rΩt + β)) = Re((1, −i) m e (rΩ)² e^{iβ} e^{i rΩ t})
         for u in &sys.unbalances {
@@ -185,9 +223,7 @@ impl<'a> UnbalanceSolver<'a> {
             self.sol[u.y] += fy;
             self.sol[u.z] += -i * fy;
         }
-        self.pencil.layout.to_solver(&self.sol, &mut self.rhs);
-        self.lu.solve_in_place(&mut self.rhs);
-        self.pencil.layout.from_solver(&self.rhs, &mut self.sol);
+        self.z.solve(&mut self.sol, &mut self.rhs);
         Ok(&self.sol)
     }
 }

@@ -210,6 +210,32 @@ impl ForceElement for Contact {
         self.locked
     }
 
+    fn periodic_limit(&self, turns: f64) -> Option<String> {
+        let why = match (&self.law, &self.friction) {
+            (NormalLaw::HuntCrossley { .. }, _)
+            | (NormalLaw::LankaraniNikravesh { .. }, _)
+            | (NormalLaw::Flores { .. }, _) => {
+                "its dissipative term divides by the approach velocity latched at each impact (a history)"
+            }
+            (NormalLaw::AugmentedLagrangian { .. }, _) => {
+                "its multipliers are updated from step to step (a history); use the penalty law"
+            }
+            (_, Friction::StickSlip { .. }) => {
+                "its elastic stick keeps an anchor from step to step (a history); use regularised friction (\"tanh\" or \"linear\")"
+            }
+            _ if self.spin || self.hold.is_some() => {
+                "its friction acts on a non-ideal drive's spin, which is a state"
+            }
+            _ if matches!(self.geometry, super::Geometry::Blades { .. })
+                && !crate::forces::is_whole(self.speed_ratio * turns) =>
+            {
+                "its blade pattern turns at a speed ratio that is not periodic in the orbit's period"
+            }
+            _ => return None,
+        };
+        Some(why.into())
+    }
+
     fn max_stiffness(&self) -> f64 {
         let normal = self.normal_stiffness();
         match self.friction {

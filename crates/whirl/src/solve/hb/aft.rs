@@ -1,0 +1,251 @@
+//! Alternating frequency–time: the force elements' Fourier coefficients
+//! and their exact Jacobian from the coefficients of the nonlinear DOFs.
+//!
+//! The displacements and velocities are synthesised at N samples of the
+//! period, every element is evaluated at each (with its own ∂f/∂q and
+//! ∂f/∂q̇), and the forces are analysed back. The Jacobian of coefficient
+//! (k, ·) of a force with respect to coefficient (l, ·) of a DOF is a
+//! moment of the sampled ∂f/∂q (or ∂f/∂q̇) against cos/sin kτ · cos/sin lτ,
+//! i.e. by the product-to-sum rules a combination of the sampled
+//! Jacobian's own harmonics k ± l: one transform per nonzero (force, DOF)
+//! pair instead of one per unknown — the same numbers as transforming
+//! the sampled derivative of every column, to round-off.
+
+use super::fourier::{cos_index, derivative, Fourier};
+use crate::forces::{ElementScratch, ForceElement};
+
+/// Buffers of the AFT on m nonlinear DOFs, H harmonics, N samples.
+#[derive(Debug)]
+pub struct Aft {
+    m: usize,
+    h: usize,
+    n: usize,
+    fourier: Fourier,
+    /// Per element: local DOF → nonlinear-DOF index.
+    map: Vec<Vec<usize>>,
+    /// Samples per nonlinear DOF i at [i·N, (i + 1)·N): q, q̇, force.
+    q: Vec<f64>,
+    v: Vec<f64>,
+    f: Vec<f64>,
+    /// The (force row, DOF column) pairs some element couples, and the
+    /// index of each pair (r·m + d) in them (usize::MAX: none).
+    pairs: Vec<(usize, usize)>,
+    pair_of: Vec<usize>,
+    /// Samples of ∂f/∂q and ∂f/∂q̇ per pair.
+    jq: Vec<f64>,
+    jv: Vec<f64>,
+    scratch: ElementScratch,
+    c: Vec<f64>,
+    cv: Vec<f64>,
+    gc: Vec<f64>,
+    gs: Vec<f64>,
+}
+
+impl Aft {
+    /// For `elements` acting on the nonlinear DOFs `nl` (global indices,
+    /// every element DOF among them), H harmonics on N samples.
+    pub fn new(elements: &[Box<dyn ForceElement>], nl: &[usize], h: usize, n: usize) -> Aft {
+        let m = nl.len();
+        let map: Vec<Vec<usize>> = elements
+            .iter()
+            .map(|e| {
+                e.dofs()
+                    .iter()
+                    .map(|d| {
+                        nl.iter()
+                            .position(|x| x == d)
+                            .expect("element DOF in the set")
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut pair_of = vec![usize::MAX; m * m];
+        let mut pairs = Vec::new();
+        for loc in &map {
+            for &r in loc {
+                for &d in loc {
+                    if pair_of[r * m + d] == usize::MAX {
+                        pair_of[r * m + d] = pairs.len();
+                        pairs.push((r, d));
+                    }
+                }
+            }
+        }
+        let np = pairs.len();
+        Aft {
+            m,
+            h,
+            n,
+            fourier: Fourier::new(h, n),
+            map,
+            q: vec![0.0; m * n],
+            v: vec![0.0; m * n],
+            f: vec![0.0; m * n],
+            jq: vec![0.0; np * n],
+            jv: vec![0.0; np * n],
+            pairs,
+            pair_of,
+            scratch: ElementScratch::new(elements),
+            c: vec![0.0; 2 * h + 1],
+            cv: vec![0.0; 2 * h + 1],
+            gc: vec![0.0; 2 * h + 1],
+            gs: vec![0.0; 2 * h + 1],
+        }
+    }
+
+    /// Samples N.
+    pub fn samples(&self) -> usize {
+        self.n
+    }
+
+    /// Sampled displacement of nonlinear DOF i after [`eval`](Self::eval).
+    pub fn q_samples(&self, i: usize) -> &[f64] {
+        &self.q[i * self.n..(i + 1) * self.n]
+    }
+
+    /// The force coefficients `fz` (m(2H + 1), coefficient-major: entry
+    /// c·m + i) of the elements at the coefficients `z` (same layout), at
+    /// spin speed `spin` (φ = spin·t) and base frequency ω; with `jac`,
+    /// ∂F/∂z from ∂f/∂q and from ∂f/∂q̇ (row-major nz × nz each; the total
+    /// Jacobian is J_q + J_v ∇).
+    pub fn eval(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        z: &[f64],
+        (spin, omega): (f64, f64),
+        fz: &mut [f64],
+        jac: Option<(&mut [f64], &mut [f64])>,
+    ) {
+        let (m, n, nc) = (self.m, self.n, 2 * self.h + 1);
+        for i in 0..m {
+            for (c, cz) in self.c.iter_mut().zip(z.iter().skip(i).step_by(m)) {
+                *c = *cz;
+            }
+            derivative(&self.c, omega, &mut self.cv);
+            self.fourier
+                .synthesize(&self.c, &mut self.q[i * n..(i + 1) * n]);
+            self.fourier
+                .synthesize(&self.cv, &mut self.v[i * n..(i + 1) * n]);
+        }
+        let want = jac.is_some();
+        self.f.fill(0.0);
+        if want {
+            self.jq.fill(0.0);
+            self.jv.fill(0.0);
+        }
+        let period = std::f64::consts::TAU / omega;
+        for j in 0..n {
+            let t = period * j as f64 / n as f64;
+            for (e, el) in elements.iter().enumerate() {
+                let loc = &self.map[e];
+                for (l, &i) in loc.iter().enumerate() {
+                    self.scratch.q[e][l] = self.q[i * n + j];
+                    self.scratch.v[e][l] = self.v[i * n + j];
+                }
+                if want {
+                    self.scratch.eval(e, el.as_ref(), t, spin * t, spin);
+                } else {
+                    self.scratch.eval_force(e, el.as_ref(), t, spin * t, spin);
+                }
+                let me = loc.len();
+                for (l, &r) in loc.iter().enumerate() {
+                    self.f[r * n + j] += self.scratch.f[e][l];
+                    if want {
+                        for (l2, &d) in loc.iter().enumerate() {
+                            let p = self.pair_of[r * m + d];
+                            self.jq[p * n + j] += self.scratch.dfdq[e][l * me + l2];
+                            self.jv[p * n + j] += self.scratch.dfdv[e][l * me + l2];
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..m {
+            self.fourier
+                .analyse(&self.f[i * n..(i + 1) * n], &mut self.c);
+            for (c, &v) in self.c.iter().enumerate() {
+                fz[c * m + i] = v;
+            }
+        }
+        let Some((jq, jv)) = jac else {
+            return;
+        };
+        let nz = m * nc;
+        jq[..nz * nz].fill(0.0);
+        jv[..nz * nz].fill(0.0);
+        for (p, &(r, d)) in self.pairs.iter().enumerate() {
+            self.fourier
+                .moments(&self.jq[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
+            fill_block(jq, (m, self.h), (r, d), (&self.gc, &self.gs));
+            self.fourier
+                .moments(&self.jv[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
+            fill_block(jv, (m, self.h), (r, d), (&self.gc, &self.gs));
+        }
+    }
+}
+
+/// The coefficient block of force row r and DOF column d from the moments
+/// (gc, gs) of the sampled derivative (n = 0 … 2H), by product to sum:
+/// with w_k = 1 for k = 0, 2 otherwise,
+/// (cos k, cos l): w_k/2 (C_{k−l} + C_{k+l}), (cos k, sin l): w_k/2 (S_{l+k} + S_{l−k}),
+/// (sin k, cos l): S_{k+l} + S_{k−l}, (sin k, sin l): C_{k−l} − C_{k+l},
+/// with C₋ₙ = Cₙ and S₋ₙ = −Sₙ.
+fn fill_block(
+    mat: &mut [f64],
+    (m, h): (usize, usize),
+    (r, d): (usize, usize),
+    (gc, gs): (&[f64], &[f64]),
+) {
+    let nz = m * (2 * h + 1);
+    let cc = |n: isize| gc[n.unsigned_abs()];
+    let ss = |n: isize| {
+        if n < 0 {
+            -gs[(-n) as usize]
+        } else {
+            gs[n as usize]
+        }
+    };
+    let at = |c: usize, i: usize| c * m + i;
+    for k in 0..=h {
+        let (ki, wk) = (k as isize, if k == 0 { 0.5 } else { 1.0 });
+        for l in 0..=h {
+            let li = l as isize;
+            let (rc, cc_col) = (
+                if k == 0 { 0 } else { cos_index(k) },
+                if l == 0 { 0 } else { cos_index(l) },
+            );
+            mat[at(rc, r) * nz + at(cc_col, d)] += wk * (cc(ki - li) + cc(ki + li));
+            if l > 0 {
+                mat[at(rc, r) * nz + at(cc_col + 1, d)] += wk * (ss(li + ki) + ss(li - ki));
+            }
+            if k > 0 {
+                mat[at(rc + 1, r) * nz + at(cc_col, d)] += ss(ki + li) + ss(ki - li);
+                if l > 0 {
+                    mat[at(rc + 1, r) * nz + at(cc_col + 1, d)] += cc(ki - li) - cc(ki + li);
+                }
+            }
+        }
+    }
+}
+
+/// J_q + J_v ∇ into `out` (nz × nz, row-major): the total derivative of
+/// the force coefficients, the velocity's coefficients being ∇z.
+pub fn total_jacobian(jq: &[f64], jv: &[f64], (m, h): (usize, usize), omega: f64, out: &mut [f64]) {
+    let nz = m * (2 * h + 1);
+    out[..nz * nz].copy_from_slice(&jq[..nz * nz]);
+    // (J_v ∇)[:, a_l] = −lω J_v[:, b_l], (J_v ∇)[:, b_l] = lω J_v[:, a_l]
+    for row in 0..nz {
+        let (o, v) = (
+            &mut out[row * nz..(row + 1) * nz],
+            &jv[row * nz..(row + 1) * nz],
+        );
+        for l in 1..=h {
+            let lw = l as f64 * omega;
+            let (a, b) = (cos_index(l) * m, (cos_index(l) + 1) * m);
+            for d in 0..m {
+                o[a + d] -= lw * v[b + d];
+                o[b + d] += lw * v[a + d];
+            }
+        }
+    }
+}

@@ -1,0 +1,546 @@
+//! Pseudo-arclength continuation of the balance R(z, λ) = 0: tangent
+//! predictor, Newton corrector on the bordered system with the arclength
+//! condition, step control by the corrector's iterations, through turning
+//! points, from the start of a λ range to its end (either direction).
+//!
+//! The unknowns are scaled, ẑ = z/z_s and λ̂ = λ/λ_s (z_s the largest
+//! coefficient of the start, λ_s the range's length), so that a step of
+//! arclength s moves the point by about s of the range. ∂R/∂λ is a central
+//! difference (λ enters the linear part, the loads and the elements'
+//! spin). All buffers are allocated before the first point: no allocation
+//! inside the corrector's Newton loop.
+
+use super::stability::{self, Floquet};
+use super::{Evaluator, HbProblem};
+use crate::linalg::dense::dense_solve;
+use crate::linalg::C64;
+use crate::SolveError;
+use serde::Serialize;
+
+/// Settings of a continuation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationSettings {
+    /// λ at the start and the end of the range, rad/s.
+    pub range: (f64, f64),
+    /// At most this many points.
+    pub max_points: usize,
+    /// First, smallest and largest step, in scaled arclength (1 ≈ the range).
+    pub step: (f64, f64, f64),
+    /// Residual tolerance relative to the balance's scale.
+    pub tol: f64,
+    /// Newton iterations per point at the most.
+    pub max_iter: usize,
+    /// Floquet multipliers of every point (Hill's method).
+    pub stability: bool,
+}
+
+impl ContinuationSettings {
+    /// Defaults over `range` (rad/s): 2000 points at the most, steps
+    /// 0.01 (1e-7 … 0.5), tolerance 1e-10, 25 iterations, stability on.
+    pub fn new(range: (f64, f64)) -> Self {
+        ContinuationSettings {
+            range,
+            max_points: 2000,
+            step: (0.01, 1e-7, 0.5),
+            tol: 1e-10,
+            max_iter: 25,
+            stability: true,
+        }
+    }
+}
+
+/// One converged point of a branch.
+#[derive(Debug, Clone, Serialize)]
+pub struct BranchPoint {
+    /// λ, rad/s.
+    pub lambda: f64,
+    /// Coefficients at the nonlinear DOFs (coefficient-major).
+    pub z: Vec<f64>,
+    /// Arclength from the start (scaled).
+    pub arclength: f64,
+    /// Newton iterations of the corrector.
+    pub iterations: usize,
+    /// dλ/ds of the unit tangent (scaled): its sign changes at a fold.
+    pub tangent_lambda: f64,
+    /// Floquet multipliers (empty when not computed).
+    #[serde(skip)]
+    pub multipliers: Vec<C64>,
+    /// Whether every multiplier is inside the unit circle (None: not computed).
+    pub stable: Option<bool>,
+}
+
+impl BranchPoint {
+    /// The largest |multiplier| (NaN when not computed).
+    pub fn max_multiplier(&self) -> f64 {
+        self.multipliers
+            .iter()
+            .map(|m| m.norm())
+            .fold(f64::NAN, f64::max)
+    }
+}
+
+/// The kind of a bifurcation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BifurcationKind {
+    /// Turning point (saddle-node): a real multiplier through +1, dλ/ds = 0.
+    Fold,
+    /// A real multiplier through +1 without a fold: branches cross.
+    BranchPoint,
+    /// A real multiplier through −1: a period-2ν orbit is born.
+    PeriodDoubling,
+    /// A complex pair leaves (or enters) the unit circle: quasi-periodic motion.
+    NeimarkSacker,
+}
+
+/// A located bifurcation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Bifurcation {
+    /// Kind.
+    pub kind: BifurcationKind,
+    /// λ at the located point, rad/s.
+    pub lambda: f64,
+    /// Between branch points `after` and `after + 1`.
+    pub after: usize,
+    /// The critical multiplier at the located point (re, im).
+    pub multiplier: (f64, f64),
+    /// The located point's coefficients at the nonlinear DOFs.
+    #[serde(skip)]
+    pub z: Vec<f64>,
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// It reached the end of the range (or left it at the start).
+    RangeEnd,
+    /// The step fell below the smallest: a point did not converge.
+    StepFloor,
+    /// The point budget was used.
+    PointBudget,
+}
+
+/// A computed branch.
+#[derive(Debug, Clone, Serialize)]
+pub struct Branch {
+    /// Converged points in arclength order.
+    pub points: Vec<BranchPoint>,
+    /// Located bifurcations.
+    pub bifurcations: Vec<Bifurcation>,
+    /// Why it ended.
+    pub stop: Stop,
+    /// What failed, when it ended at the step floor.
+    pub diagnosis: Option<String>,
+    /// Newton iterations of all corrections.
+    pub newton_iterations: usize,
+    /// Scales (z_s, λ_s).
+    pub scales: (f64, f64),
+    /// What was not computed and why (stability of a large model).
+    pub notes: Vec<String>,
+}
+
+/// The corrector's work buffers (allocated once).
+struct Work {
+    nz: usize,
+    r: Vec<f64>,
+    rp: Vec<f64>,
+    rl: Vec<f64>,
+    jac: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    y: Vec<f64>,
+    pred: Vec<f64>,
+}
+
+/// The continuation's state: the evaluator, the scales and buffers.
+pub struct Continuer<'p, 'a> {
+    /// The residual's evaluator.
+    pub ev: Evaluator<'p, 'a>,
+    set: ContinuationSettings,
+    zs: f64,
+    ls: f64,
+    w: Work,
+    iterations: usize,
+    floquet: Option<Floquet>,
+    notes: Vec<String>,
+}
+
+impl<'p, 'a> Continuer<'p, 'a> {
+    /// Ready to continue `problem` with `set`.
+    pub fn new(problem: &'p HbProblem<'a>, set: ContinuationSettings) -> Result<Self, SolveError> {
+        let (l0, l1) = set.range;
+        if !(l0.is_finite() && l1.is_finite()) || l0 == l1 {
+            return Err(SolveError::Argument {
+                name: "range".into(),
+                reason: format!("needs two different finite ends, got {l0}…{l1}"),
+            });
+        }
+        if l0.min(l1) <= 0.0 {
+            return Err(SolveError::Argument {
+                name: "range".into(),
+                reason: "the base frequency must stay above zero: a periodic orbit needs a period"
+                    .into(),
+            });
+        }
+        let nz = problem.unknowns();
+        let (floquet, notes) = match set.stability.then(|| Floquet::new(problem)) {
+            Some(Ok(f)) => (Some(f), Vec::new()),
+            Some(Err(why)) => (None, vec![why]),
+            None => (None, Vec::new()),
+        };
+        let v = |k: usize| vec![0.0; k];
+        Ok(Continuer {
+            ev: Evaluator::new(problem),
+            zs: 1.0,
+            ls: (l1 - l0).abs(),
+            w: Work {
+                nz,
+                r: v(nz),
+                rp: v(nz),
+                rl: v(nz),
+                jac: v(nz * nz),
+                a: v((nz + 1) * (nz + 1)),
+                b: v(nz + 1),
+                y: v(nz + 1),
+                pred: v(nz + 1),
+            },
+            set,
+            iterations: 0,
+            floquet,
+            notes,
+        })
+    }
+
+    /// R, ∂R/∂z and ∂R/∂λ at (z, λ) = w.y (unscaled) into the buffers;
+    /// returns ‖R‖∞ relative to the balance's scale.
+    fn linearise(&mut self) -> Result<f64, SolveError> {
+        let w = &mut self.w;
+        let nz = w.nz;
+        let (z, lambda) = (&w.y[..nz], w.y[nz]);
+        let d = 1e-6 * self.ls;
+        self.ev.residual(z, lambda + d, &mut w.rp, None)?;
+        self.ev.residual(z, lambda - d, &mut w.rl, None)?;
+        for (p, m) in w.rl.iter_mut().zip(&w.rp) {
+            *p = (m - *p) / (2.0 * d);
+        }
+        self.ev.residual(z, lambda, &mut w.r, Some(&mut w.jac))?;
+        let scale = self.ev.scale().max(f64::MIN_POSITIVE);
+        let rn = w.r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        Ok(if rn.is_finite() {
+            rn / scale
+        } else {
+            f64::INFINITY
+        })
+    }
+
+    /// The bordered matrix [J z_s, R_λ λ_s; rowᵀ] into w.a.
+    fn bordered(&mut self, row: &[f64]) {
+        let w = &mut self.w;
+        let nz = w.nz;
+        let k = nz + 1;
+        for i in 0..nz {
+            for j in 0..nz {
+                w.a[i * k + j] = w.jac[i * nz + j] * self.zs;
+            }
+            w.a[i * k + nz] = w.rl[i] * self.ls;
+        }
+        w.a[nz * k..nz * k + k].copy_from_slice(row);
+    }
+
+    /// Newton from w.y on R = 0 and t̂ᵀ(ŷ − ŷ_pred) = 0 (`t` scaled; with
+    /// t = e_λ the λ of the predictor is kept). Returns the iterations, or
+    /// None when it does not converge.
+    fn correct(&mut self, t: &[f64]) -> Result<Option<usize>, SolveError> {
+        let nz = self.w.nz;
+        for it in 0..=self.set.max_iter {
+            let rel = match self.linearise() {
+                Ok(r) => r,
+                // a singular linear part at a trial λ: no point here
+                Err(SolveError::Singular { .. }) => return Ok(None),
+                Err(e) => return Err(e),
+            };
+            if !rel.is_finite() {
+                return Ok(None);
+            }
+            if rel <= self.set.tol {
+                self.iterations += it;
+                return Ok(Some(it));
+            }
+            if it == self.set.max_iter {
+                break;
+            }
+            self.bordered(t);
+            let w = &mut self.w;
+            let mut arc = 0.0;
+            for (i, ((ti, y), p)) in t.iter().zip(&w.y).zip(&w.pred).enumerate() {
+                let s = if i < nz { self.zs } else { self.ls };
+                arc += ti * (y - p) / s;
+            }
+            for i in 0..nz {
+                w.b[i] = -w.r[i];
+            }
+            w.b[nz] = -arc;
+            if !dense_solve(&mut w.a, &mut w.b, nz + 1) {
+                return Ok(None);
+            }
+            for i in 0..=nz {
+                let s = if i < nz { self.zs } else { self.ls };
+                w.y[i] += w.b[i] * s;
+            }
+        }
+        Ok(None)
+    }
+
+    /// The unit tangent (scaled) at the converged w.y, oriented along
+    /// `prev` (the previous tangent), into `t`.
+    fn tangent(&mut self, prev: &[f64], t: &mut [f64]) -> bool {
+        let nz = self.w.nz;
+        self.bordered(prev);
+        let w = &mut self.w;
+        w.b.fill(0.0);
+        w.b[nz] = 1.0;
+        if !dense_solve(&mut w.a, &mut w.b, nz + 1) {
+            return false;
+        }
+        let norm = w.b.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let dot: f64 = w.b.iter().zip(prev).map(|(a, b)| a * b).sum();
+        let s = if dot < 0.0 { -1.0 } else { 1.0 } / norm;
+        for (o, b) in t.iter_mut().zip(&w.b) {
+            *o = s * b;
+        }
+        norm.is_finite()
+    }
+
+    /// The point at w.y with its tangent and (when asked) multipliers.
+    fn point(
+        &mut self,
+        arclength: f64,
+        iterations: usize,
+        t: &[f64],
+    ) -> Result<BranchPoint, SolveError> {
+        let nz = self.w.nz;
+        let (z, lambda) = (self.w.y[..nz].to_vec(), self.w.y[nz]);
+        let multipliers = match self.floquet.as_mut() {
+            Some(f) => f.multipliers(&self.ev, lambda)?,
+            None => Vec::new(),
+        };
+        let stable = self.floquet.is_some().then(|| {
+            multipliers
+                .iter()
+                .all(|m| m.norm() <= 1.0 + stability::UNIT_TOL)
+        });
+        Ok(BranchPoint {
+            lambda,
+            z,
+            arclength,
+            iterations,
+            tangent_lambda: t[nz],
+            multipliers,
+            stable,
+        })
+    }
+
+    /// Continue from the linear response at the range's start.
+    pub fn run(mut self) -> Result<Branch, SolveError> {
+        let nz = self.w.nz;
+        let (l0, l1) = self.set.range;
+        let dir = (l1 - l0).signum();
+        let mut z0 = vec![0.0; nz];
+        self.ev.linear_start(l0, &mut z0)?;
+        self.zs = z0.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-12);
+        self.w.y[..nz].copy_from_slice(&z0);
+        self.w.y[nz] = l0;
+        self.w.pred.copy_from_slice(&self.w.y);
+        // the first point at λ₀ (the arclength row is e_λ)
+        let mut t = vec![0.0; nz + 1];
+        t[nz] = dir;
+        let first = self.correct(&t)?.ok_or_else(|| SolveError::NoConvergence {
+            what: format!("harmonic balance at the start λ = {l0:.6e} rad/s"),
+            detail: "from the linear response; try more harmonics or a start away from a resonance"
+                .into(),
+        })?;
+        let mut tn = vec![0.0; nz + 1];
+        let e = t.clone();
+        if !self.tangent(&e, &mut tn) {
+            return Err(SolveError::Singular {
+                what: "the continuation's bordered Jacobian at the start".into(),
+                hint: "a bifurcation at the start point".into(),
+            });
+        }
+        t.copy_from_slice(&tn);
+        let mut points = vec![self.point(0.0, first, &t)?];
+        let mut bifurcations = Vec::new();
+        let (mut s, s_min, s_max) = self.set.step;
+        let mut stop = Stop::PointBudget;
+        let mut diagnosis = None;
+        let mut y_prev = self.w.y.clone();
+        while points.len() < self.set.max_points {
+            // predictor
+            for i in 0..=nz {
+                let sc = if i < nz { self.zs } else { self.ls };
+                self.w.pred[i] = y_prev[i] + s * t[i] * sc;
+            }
+            let beyond = (self.w.pred[nz] - l1) * dir > 0.0;
+            let before = (self.w.pred[nz] - l0) * dir < 0.0;
+            self.w.y.copy_from_slice(&self.w.pred);
+            let mut fixed = vec![0.0; 0];
+            let row: &[f64] = if beyond || before {
+                // land on the range's end
+                self.w.pred[nz] = if beyond { l1 } else { l0 };
+                self.w.y[nz] = self.w.pred[nz];
+                fixed.resize(nz + 1, 0.0);
+                fixed[nz] = 1.0;
+                &fixed
+            } else {
+                &t
+            };
+            let row = row.to_vec();
+            match self.correct(&row)? {
+                Some(it) => {
+                    if !self.tangent(&t, &mut tn) {
+                        diagnosis = Some(format!(
+                            "singular bordered Jacobian at λ = {:.6e} rad/s",
+                            self.w.y[nz]
+                        ));
+                        stop = Stop::StepFloor;
+                        break;
+                    }
+                    let arc = points.last().map_or(0.0, |p| p.arclength) + s;
+                    let p = self.point(arc, it, &tn)?;
+                    let i = points.len() - 1;
+                    let prev_t = t.clone();
+                    t.copy_from_slice(&tn);
+                    let yp = std::mem::replace(&mut y_prev, self.w.y.clone());
+                    if let Some(b) = self.detect(&points[i], &p, (&yp, &prev_t), s, i)? {
+                        bifurcations.push(b);
+                    }
+                    // restore the state at the new point after the location
+                    self.w.y.copy_from_slice(&y_prev);
+                    points.push(p);
+                    if beyond || before {
+                        stop = Stop::RangeEnd;
+                        break;
+                    }
+                    s = if it <= 3 {
+                        (1.5 * s).min(s_max)
+                    } else if it >= 8 {
+                        0.6 * s
+                    } else {
+                        s
+                    };
+                }
+                None => {
+                    s *= 0.5;
+                    if s < s_min {
+                        stop = Stop::StepFloor;
+                        diagnosis = Some(format!(
+                            "no convergence of the corrector beyond λ = {:.6e} rad/s with the step at its floor {s_min:e}",
+                            y_prev[nz]
+                        ));
+                        break;
+                    }
+                }
+            }
+        }
+        Ok(Branch {
+            points,
+            bifurcations,
+            stop,
+            diagnosis,
+            newton_iterations: self.iterations,
+            scales: (self.zs, self.ls),
+            notes: self.notes,
+        })
+    }
+
+    /// A bifurcation between points a and b (a at y_a with tangent t_a,
+    /// the step s between them), located by regula falsi on the arclength.
+    fn detect(
+        &mut self,
+        a: &BranchPoint,
+        b: &BranchPoint,
+        (y_a, t_a): (&[f64], &[f64]),
+        s: f64,
+        after: usize,
+    ) -> Result<Option<Bifurcation>, SolveError> {
+        let fold = a.tangent_lambda * b.tangent_lambda < 0.0;
+        let crossing = stability::crossing(&a.multipliers, &b.multipliers);
+        let kind = match (fold, crossing) {
+            (true, _) => BifurcationKind::Fold,
+            (false, Some(k)) => k,
+            (false, None) => return Ok(None),
+        };
+        let nz = self.w.nz;
+        // the test function along the arclength σ from a
+        let test =
+            |me: &mut Self, sigma: f64| -> Result<Option<(f64, C64, Vec<f64>)>, SolveError> {
+                for i in 0..=nz {
+                    let sc = if i < nz { me.zs } else { me.ls };
+                    me.w.pred[i] = y_a[i] + sigma * t_a[i] * sc;
+                }
+                me.w.y.copy_from_slice(&me.w.pred);
+                if me.correct(t_a)?.is_none() {
+                    return Ok(None);
+                }
+                let mut tn = vec![0.0; nz + 1];
+                if !me.tangent(t_a, &mut tn) {
+                    return Ok(None);
+                }
+                let lambda = me.w.y[nz];
+                let mults = match me.floquet.as_mut() {
+                    Some(f) => f.multipliers(&me.ev, lambda)?,
+                    None => Vec::new(),
+                };
+                let (g, mu) = match kind {
+                    BifurcationKind::Fold => (tn[nz], stability::critical(&mults, kind)),
+                    _ => {
+                        let mu = stability::critical(&mults, kind);
+                        (mu.norm() - 1.0, mu)
+                    }
+                };
+                Ok(Some((g, mu, me.w.y[..nz].to_vec())))
+            };
+        let ga = match kind {
+            BifurcationKind::Fold => a.tangent_lambda,
+            _ => stability::critical(&a.multipliers, kind).norm() - 1.0,
+        };
+        let gb = match kind {
+            BifurcationKind::Fold => b.tangent_lambda,
+            _ => stability::critical(&b.multipliers, kind).norm() - 1.0,
+        };
+        let (mut lo, mut hi, mut flo, mut fhi) = (0.0, s, ga, gb);
+        let mut best = (
+            b.lambda,
+            stability::critical(&b.multipliers, kind),
+            b.z.clone(),
+        );
+        for _ in 0..12 {
+            if flo * fhi >= 0.0 || !(flo * fhi).is_finite() {
+                break;
+            }
+            let sigma = (lo * fhi - hi * flo) / (fhi - flo);
+            let Some((g, mu, z)) = test(self, sigma)? else {
+                break;
+            };
+            best = (self.w.y[nz], mu, z);
+            if g.abs() < 1e-10 || (hi - lo) < 1e-12 {
+                break;
+            }
+            if g * flo < 0.0 {
+                (hi, fhi) = (sigma, g);
+                flo *= 0.5;
+            } else {
+                (lo, flo) = (sigma, g);
+                fhi *= 0.5;
+            }
+        }
+        Ok(Some(Bifurcation {
+            kind,
+            lambda: best.0,
+            after,
+            multiplier: (best.1.re, best.1.im),
+            z: best.2,
+        }))
+    }
+}

@@ -1,0 +1,177 @@
+//! Real Fourier coefficients of one period and the transforms between them
+//! and N time samples (`realfft`), for the harmonic balance.
+//!
+//! A periodic signal of base frequency ω over τ = ωt ∈ [0, 2π) is held by
+//! its 2H + 1 coefficients in the order [a₀, a₁, b₁, …, a_H, b_H]:
+//! x(τ) = a₀ + Σ_k a_k cos kτ + b_k sin kτ. Its complex amplitude of
+//! harmonic k is X_k = a_k − i b_k (x = Re Σ X_k e^{ikτ}, the unbalance
+//! response's convention). Samples are at τ_j = 2πj/N.
+
+use crate::linalg::C64;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use std::sync::Arc;
+
+/// Index of a_k (k ≥ 1) in the coefficient order; b_k is the next one.
+pub fn cos_index(k: usize) -> usize {
+    2 * k - 1
+}
+
+/// The default sample count for H harmonics: the power of two ≥ 4(2H + 1).
+/// The product of two retained harmonics reaches 2H; a non-smooth force
+/// (a contact switching on and off) has a slowly decaying spectrum, and
+/// its harmonics above N/2 alias onto the retained ones: N ≥ 4(2H + 1)
+/// puts the first alias (N − H) beyond three times the retained band.
+pub fn default_samples(h: usize) -> usize {
+    (4 * (2 * h + 1)).next_power_of_two()
+}
+
+/// Plans and buffers of the transforms for H harmonics on N samples.
+pub struct Fourier {
+    h: usize,
+    n: usize,
+    fwd: Arc<dyn RealToComplex<f64>>,
+    inv: Arc<dyn ComplexToReal<f64>>,
+    spec: Vec<C64>,
+    buf: Vec<f64>,
+    scratch: Vec<C64>,
+}
+
+impl std::fmt::Debug for Fourier {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Fourier {{ h: {}, n: {} }}", self.h, self.n)
+    }
+}
+
+impl Fourier {
+    /// Transforms for `h` harmonics on `n` samples (n even, n > 4h: the
+    /// Jacobian needs the samples' harmonics up to 2H unaliased).
+    pub fn new(h: usize, n: usize) -> Fourier {
+        assert!(
+            n.is_multiple_of(2) && n > 4 * h,
+            "N = {n} samples for H = {h}"
+        );
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fwd = planner.plan_fft_forward(n);
+        let inv = planner.plan_fft_inverse(n);
+        let scratch = vec![C64::new(0.0, 0.0); fwd.get_scratch_len().max(inv.get_scratch_len())];
+        Fourier {
+            h,
+            n,
+            fwd,
+            inv,
+            spec: vec![C64::new(0.0, 0.0); n / 2 + 1],
+            buf: vec![0.0; n],
+            scratch,
+        }
+    }
+
+    /// Harmonics H.
+    pub fn harmonics(&self) -> usize {
+        self.h
+    }
+
+    /// Samples N.
+    pub fn samples(&self) -> usize {
+        self.n
+    }
+
+    /// The samples x(τ_j) of the coefficients `c` (2H + 1) into `out` (N).
+    pub fn synthesize(&mut self, c: &[f64], out: &mut [f64]) {
+        self.spec.fill(C64::new(0.0, 0.0));
+        self.spec[0] = C64::new(c[0], 0.0);
+        for k in 1..=self.h {
+            let i = cos_index(k);
+            self.spec[k] = C64::new(0.5 * c[i], -0.5 * c[i + 1]);
+        }
+        // (n > 4h: the Nyquist bin stays zero, as the inverse requires)
+        self.inv
+            .process_with_scratch(&mut self.spec, out, &mut self.scratch)
+            .expect("a Hermitian spectrum of the planned length");
+    }
+
+    /// The coefficients (2H + 1) of the samples `x` (N) into `c`.
+    pub fn analyse(&mut self, x: &[f64], c: &mut [f64]) {
+        self.forward(x);
+        let s = 1.0 / self.n as f64;
+        c[0] = self.spec[0].re * s;
+        for k in 1..=self.h {
+            let i = cos_index(k);
+            c[i] = 2.0 * self.spec[k].re * s;
+            c[i + 1] = -2.0 * self.spec[k].im * s;
+        }
+    }
+
+    /// The moments (1/N) Σ_j g_j cos nτ_j and (1/N) Σ_j g_j sin nτ_j for
+    /// n = 0 … 2H into `gc`, `gs` (each 2H + 1): what the Jacobian of a
+    /// sampled force needs (a product of harmonics k and l holds k ± l).
+    pub fn moments(&mut self, g: &[f64], gc: &mut [f64], gs: &mut [f64]) {
+        self.forward(g);
+        let s = 1.0 / self.n as f64;
+        for k in 0..=2 * self.h {
+            gc[k] = self.spec[k].re * s;
+            gs[k] = -self.spec[k].im * s;
+        }
+    }
+
+    fn forward(&mut self, x: &[f64]) {
+        self.buf.copy_from_slice(x);
+        self.fwd
+            .process_with_scratch(&mut self.buf, &mut self.spec, &mut self.scratch)
+            .expect("buffers of the planned length");
+    }
+}
+
+/// The coefficients of the time derivative of `c` (base frequency ω) into
+/// `out`: ẋ = Σ kω (b_k cos kτ − a_k sin kτ).
+pub fn derivative(c: &[f64], omega: f64, out: &mut [f64]) {
+    out[0] = 0.0;
+    let h = (c.len() - 1) / 2;
+    for k in 1..=h {
+        let i = cos_index(k);
+        let kw = k as f64 * omega;
+        out[i] = kw * c[i + 1];
+        out[i + 1] = -kw * c[i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Synthesis and analysis are inverse on the retained harmonics, and
+    /// agree with the direct sums of the definition (round-off).
+    #[test]
+    fn transforms_match_the_definition() {
+        let (h, n) = (5, default_samples(5));
+        assert_eq!(n, 64);
+        let mut f = Fourier::new(h, n);
+        let c: Vec<f64> = (0..2 * h + 1)
+            .map(|i| (i as f64 * 0.37).sin() + 0.1)
+            .collect();
+        let mut x = vec![0.0; n];
+        f.synthesize(&c, &mut x);
+        for (j, &xj) in x.iter().enumerate() {
+            let tau = std::f64::consts::TAU * j as f64 / n as f64;
+            let mut direct = c[0];
+            for k in 1..=h {
+                let kt = k as f64 * tau;
+                direct += c[cos_index(k)] * kt.cos() + c[cos_index(k) + 1] * kt.sin();
+            }
+            assert!((xj - direct).abs() < 1e-13, "{xj} vs {direct}");
+        }
+        let mut back = vec![0.0; 2 * h + 1];
+        f.analyse(&x, &mut back);
+        for (a, b) in c.iter().zip(&back) {
+            assert!((a - b).abs() < 1e-14, "{a} vs {b}");
+        }
+    }
+
+    /// The default rule: a power of two at least 4(2H + 1).
+    #[test]
+    fn default_sample_rule() {
+        for h in 1..40 {
+            let n = default_samples(h);
+            assert!(n.is_power_of_two() && n >= 4 * (2 * h + 1) && n / 2 < 4 * (2 * h + 1));
+        }
+    }
+}

@@ -1,0 +1,377 @@
+//! Periodic steady states by harmonic balance (HB): the Fourier
+//! coefficients (harmonics 0 … H of the base frequency ω = Ω/ν, ν ≥ 1 for
+//! period-ν orbits) of the displacements, the force elements by
+//! alternating frequency–time ([`aft`]), the linear structure condensed
+//! onto the elements' DOFs ([`linear`]), pseudo-arclength continuation in
+//! the speed or the excitation frequency ([`continuation`]), and the
+//! Floquet multipliers of every point by Hill's method ([`stability`]).
+//!
+//! The residual at the nonlinear DOFs, in real coefficients z (entry c·m +
+//! i: coefficient c of nonlinear DOF i), is R(z, λ) = S z − G − F(z): S
+//! and G the condensed dynamic stiffness and load, F the elements' force
+//! coefficients. Its Jacobian S − (J_q + J_v ∇) is exact: the elements'
+//! own ∂f/∂q and ∂f/∂q̇ through the same transforms.
+//!
+//! Only elements whose force is a function of the state, the spin angle
+//! and the speed can be balanced this way; the others say why
+//! ([`ForceElement::periodic_limit`]) and the problem refuses them.
+
+pub mod aft;
+pub mod continuation;
+pub mod fourier;
+pub mod linear;
+pub mod stability;
+
+use crate::forces::ForceElement;
+use crate::linalg::C64;
+use crate::solve::problem::Loads;
+use crate::system::System;
+use crate::SolveError;
+use aft::Aft;
+use linear::{Linear, LoadHarmonic};
+
+/// What the continuation parameter λ (rad/s) is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Parameter {
+    /// The reference spin speed Ω = λ (unbalances and the elements' spin
+    /// follow it); base frequency ω = λ/ν.
+    Speed,
+    /// The frequency of every harmonic excitation, λ (rad/s), at the fixed
+    /// spin `spin` (rad/s); base frequency ω = λ/ν.
+    Frequency {
+        /// The spin speed, rad/s.
+        spin: f64,
+    },
+}
+
+/// The truncation and sampling of the balance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HbSettings {
+    /// Harmonics H ≥ 1 of the base frequency (default 7).
+    pub harmonics: usize,
+    /// The period in base periods of the forcing, ν ≥ 1 (1: synchronous;
+    /// 2, 3…: period-ν subharmonic orbits).
+    pub subharmonic: usize,
+    /// Samples N of the period (`None`: [`fourier::default_samples`]).
+    pub samples: Option<usize>,
+}
+
+impl Default for HbSettings {
+    fn default() -> Self {
+        HbSettings {
+            harmonics: 7,
+            subharmonic: 1,
+            samples: None,
+        }
+    }
+}
+
+/// Unknowns above which the Newton system's memory is refused up front.
+pub const MAX_UNKNOWNS: usize = 4096;
+
+/// A harmonic-balance problem: the structure, its force elements and
+/// loads, the truncation, and what λ is.
+#[derive(Debug)]
+pub struct HbProblem<'a> {
+    /// The assembled structure.
+    pub sys: &'a System,
+    /// Force elements (all memoryless: checked by [`HbProblem::new`]).
+    pub elements: Vec<Box<dyn ForceElement>>,
+    /// External loads (unbalances, harmonic and constant forces).
+    pub loads: Loads,
+    /// Truncation and sampling.
+    pub settings: HbSettings,
+    /// The parameter.
+    pub parameter: Parameter,
+    /// The nonlinear DOFs (every element DOF, sorted), global.
+    pub nl: Vec<usize>,
+}
+
+impl<'a> HbProblem<'a> {
+    /// Check and assemble the problem. Errors name the element or load HB
+    /// cannot treat and why.
+    pub fn new(
+        sys: &'a System,
+        elements: Vec<Box<dyn ForceElement>>,
+        loads: Loads,
+        settings: HbSettings,
+        parameter: Parameter,
+    ) -> Result<Self, SolveError> {
+        let arg = |name: &str, reason: String| SolveError::Argument {
+            name: name.into(),
+            reason,
+        };
+        if settings.harmonics < 1 {
+            return Err(arg("harmonics", "must be ≥ 1".into()));
+        }
+        if settings.subharmonic < 1 {
+            return Err(arg("subharmonic", "must be ≥ 1 (1: synchronous)".into()));
+        }
+        for e in &elements {
+            if let Some(why) = e.periodic_limit(settings.subharmonic as f64) {
+                return Err(arg(
+                    e.name(),
+                    format!("harmonic balance cannot treat this element: {why}"),
+                ));
+            }
+        }
+        if !loads.impulses.is_empty() {
+            return Err(arg(
+                "excitation",
+                "an impulse is not periodic: harmonic balance computes periodic steady states (remove the impulse)".into(),
+            ));
+        }
+        if let Some(i) = loads.unbalances.iter().position(|u| u.change.is_some()) {
+            return Err(arg(
+                &format!("unbalance[{i}]"),
+                "a sudden unbalance change is not periodic: harmonic balance computes periodic steady states (remove change_time/change_rev)".into(),
+            ));
+        }
+        loads.check(sys.n())?;
+        let mut nl: Vec<usize> = elements.iter().flat_map(|e| e.dofs().to_vec()).collect();
+        nl.sort_unstable();
+        nl.dedup();
+        let n = settings
+            .samples
+            .unwrap_or(fourier::default_samples(settings.harmonics));
+        if !n.is_multiple_of(2) || n <= 4 * settings.harmonics {
+            return Err(arg(
+                "samples",
+                format!("must be even and above 4H = {} (the Jacobian needs the harmonics up to 2H unaliased)", 4 * settings.harmonics),
+            ));
+        }
+        let nz = nl.len() * (2 * settings.harmonics + 1);
+        if nz > MAX_UNKNOWNS {
+            return Err(arg(
+                "harmonics",
+                format!(
+                    "{} harmonics on {} nonlinear DOFs are {nz} unknowns (a {:.0} MB Newton matrix); at most {MAX_UNKNOWNS}",
+                    settings.harmonics,
+                    nl.len(),
+                    (nz * nz * 8 * 4) as f64 / 1e6
+                ),
+            ));
+        }
+        Ok(HbProblem {
+            sys,
+            elements,
+            loads,
+            settings,
+            parameter,
+            nl,
+        })
+    }
+
+    /// Unknowns of the condensed balance, m(2H + 1).
+    pub fn unknowns(&self) -> usize {
+        self.nl.len() * (2 * self.settings.harmonics + 1)
+    }
+
+    /// (spin Ω, base frequency ω) at λ, rad/s.
+    pub fn frequencies(&self, lambda: f64) -> (f64, f64) {
+        let nu = self.settings.subharmonic as f64;
+        match self.parameter {
+            Parameter::Speed => (lambda, lambda / nu),
+            Parameter::Frequency { spin } => (spin, lambda / nu),
+        }
+    }
+
+    /// The loads' harmonics at λ into `out` (cleared first; no allocation
+    /// once its capacity is reached). Errors when a load's frequency is not
+    /// a retained harmonic of the base frequency.
+    pub fn load_harmonics(
+        &self,
+        lambda: f64,
+        out: &mut Vec<LoadHarmonic>,
+    ) -> Result<(), SolveError> {
+        out.clear();
+        let (spin, omega) = self.frequencies(lambda);
+        let h = self.settings.harmonics;
+        let harmonic = |freq: f64, what: String| -> Result<usize, SolveError> {
+            let k = freq / omega;
+            if !crate::forces::is_whole(k) || k.round() as usize > h {
+                return Err(SolveError::Argument {
+                    name: what,
+                    reason: format!(
+                        "its frequency is {k:.6} times the base frequency: not one of the harmonics 0…{h} (raise harmonics or change subharmonic)"
+                    ),
+                });
+            }
+            Ok(k.round() as usize)
+        };
+        if !self.loads.constant.is_empty() {
+            for (d, &f) in self.loads.constant.iter().enumerate() {
+                if f != 0.0 {
+                    out.push(LoadHarmonic {
+                        k: 0,
+                        dof: d,
+                        amplitude: C64::new(f, 0.0),
+                    });
+                }
+            }
+        }
+        let i = C64::new(0.0, 1.0);
+        for (n, u) in self.loads.unbalances.iter().enumerate() {
+            let we = u.speed_ratio * spin;
+            if we == 0.0 {
+                continue;
+            }
+            let k = harmonic(we.abs(), format!("unbalance[{n}]"))?;
+            // m e (rΩ)² (cos(rΩt + β), sin(rΩt + β)), as the unbalance response
+            let fy = C64::from_polar(u.me * we * we, u.phase);
+            let fz = if we > 0.0 { -i * fy } else { i * fy };
+            out.push(LoadHarmonic {
+                k,
+                dof: u.y,
+                amplitude: fy,
+            });
+            out.push(LoadHarmonic {
+                k,
+                dof: u.z,
+                amplitude: fz,
+            });
+        }
+        for (n, x) in self.loads.harmonics.iter().enumerate() {
+            let freq = match self.parameter {
+                Parameter::Frequency { .. } => lambda,
+                Parameter::Speed => std::f64::consts::TAU * x.frequency,
+            };
+            let k = harmonic(freq, format!("excitation harmonic {n}"))?;
+            out.push(LoadHarmonic {
+                k,
+                dof: x.dof,
+                amplitude: C64::from_polar(x.amplitude, x.phase),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The residual R(z, λ) = S z − G − F(z) and its Jacobian, with the work
+/// buffers of one problem: allocated once, reused at every evaluation.
+pub struct Evaluator<'p, 'a> {
+    /// The problem.
+    pub problem: &'p HbProblem<'a>,
+    aft: Aft,
+    lin: Linear<'a>,
+    loads: Vec<LoadHarmonic>,
+    /// λ the linear part is condensed at.
+    condensed_at: Option<f64>,
+    /// Force coefficients at the last evaluation.
+    pub f: Vec<f64>,
+    /// J_q and J_v of the last evaluation with the Jacobian.
+    pub jq: Vec<f64>,
+    /// See [`jq`](Self::jq).
+    pub jv: Vec<f64>,
+    jt: Vec<f64>,
+}
+
+impl<'p, 'a> Evaluator<'p, 'a> {
+    /// Buffers for `problem`.
+    pub fn new(problem: &'p HbProblem<'a>) -> Self {
+        let h = problem.settings.harmonics;
+        let n = problem
+            .settings
+            .samples
+            .unwrap_or(fourier::default_samples(h));
+        let nz = problem.unknowns();
+        Evaluator {
+            problem,
+            aft: Aft::new(&problem.elements, &problem.nl, h, n),
+            lin: Linear::new(problem.sys, &problem.nl, h),
+            loads: Vec::with_capacity(
+                2 * problem.loads.unbalances.len()
+                    + problem.loads.harmonics.len()
+                    + problem.sys.n(),
+            ),
+            condensed_at: None,
+            f: vec![0.0; nz],
+            jq: vec![0.0; nz * nz],
+            jv: vec![0.0; nz * nz],
+            jt: vec![0.0; nz * nz],
+        }
+    }
+
+    /// Condense the linear part at λ (kept while λ does not change).
+    pub fn at(&mut self, lambda: f64) -> Result<(), SolveError> {
+        if self.condensed_at == Some(lambda) {
+            return Ok(());
+        }
+        self.problem.load_harmonics(lambda, &mut self.loads)?;
+        let (spin, omega) = self.problem.frequencies(lambda);
+        self.condensed_at = None;
+        self.lin.condense(spin, omega, &self.loads)?;
+        self.condensed_at = Some(lambda);
+        Ok(())
+    }
+
+    /// The linear response's coefficients at the nonlinear DOFs at λ (the
+    /// balance without the elements): S⁻¹G.
+    pub fn linear_start(&mut self, lambda: f64, z: &mut [f64]) -> Result<(), SolveError> {
+        self.at(lambda)?;
+        let nz = z.len();
+        self.jt[..nz * nz].copy_from_slice(&self.lin.s);
+        z.copy_from_slice(&self.lin.g);
+        if !crate::linalg::dense::dense_solve(&mut self.jt[..nz * nz], z, nz) {
+            return Err(SolveError::Singular {
+                what: "condensed dynamic stiffness".into(),
+                hint: "an undamped resonance".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// R(z, λ) into `r`; with `jac`, ∂R/∂z into it (nz × nz, row-major).
+    pub fn residual(
+        &mut self,
+        z: &[f64],
+        lambda: f64,
+        r: &mut [f64],
+        jac: Option<&mut [f64]>,
+    ) -> Result<(), SolveError> {
+        self.at(lambda)?;
+        let nz = z.len();
+        let (spin, omega) = self.problem.frequencies(lambda);
+        let want = jac.is_some();
+        self.aft.eval(
+            &self.problem.elements,
+            z,
+            (spin, omega),
+            &mut self.f,
+            want.then_some((&mut self.jq[..], &mut self.jv[..])),
+        );
+        let s = &self.lin.s;
+        for i in 0..nz {
+            let row = &s[i * nz..(i + 1) * nz];
+            let sz: f64 = row.iter().zip(z).map(|(a, b)| a * b).sum();
+            r[i] = sz - self.lin.g[i] - self.f[i];
+        }
+        if let Some(j) = jac {
+            let h = self.problem.settings.harmonics;
+            let m = self.problem.nl.len();
+            aft::total_jacobian(&self.jq, &self.jv, (m, h), omega, &mut self.jt);
+            for ((o, s), t) in j[..nz * nz].iter_mut().zip(s).zip(&self.jt) {
+                *o = s - t;
+            }
+        }
+        Ok(())
+    }
+
+    /// A scale of the residual at the last evaluation: the largest of |G|,
+    /// |F| (what the balance weighs), for the convergence test.
+    pub fn scale(&self) -> f64 {
+        let g = self.lin.g.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let f = self.f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        g.max(f)
+    }
+
+    /// The full response's coefficients (n(2H + 1), coefficient-major) at
+    /// the converged (z, λ) (evaluated there last).
+    pub fn recover(&mut self, z: &[f64], lambda: f64, out: &mut [f64]) -> Result<(), SolveError> {
+        let nz = z.len();
+        let mut r = vec![0.0; nz];
+        self.residual(z, lambda, &mut r, None)?;
+        let (spin, omega) = self.problem.frequencies(lambda);
+        self.lin.recover(spin, omega, &self.loads, &self.f, out)
+    }
+}

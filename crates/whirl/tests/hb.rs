@@ -1,0 +1,356 @@
+//! Harmonic balance, continuation and Floquet stability against closed
+//! forms and a second method (the unbalance response; the monodromy
+//! matrix of the variational equations).
+
+use super::common;
+use whirl::forces::radial::RadialCubic;
+use whirl::forces::{ElementScratch, ForceElement};
+use whirl::linalg::C64;
+use whirl::solve::hb::continuation::{BifurcationKind, ContinuationSettings, Continuer};
+use whirl::solve::hb::fourier::cos_index;
+use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
+use whirl::solve::problem::Loads;
+use whirl::solve::unbalance::UnbalanceSolver;
+
+/// A Jeffcott disc, m = 10 kg, k = 1e5 N/m, c = 100 N·s/m (ζ = 0.05),
+/// unbalance m·e = 1e-3 kg·m.
+const JEFFCOTT: &str = r#"
+[meta]
+name = "jeffcott"
+[[body]]
+name = "disc"
+mass = 10.0
+ky = 1e5
+kz = 1e5
+cy = 100.0
+cz = 100.0
+[[unbalance]]
+body = "disc"
+magnitude = 1e-3
+"#;
+
+const M: f64 = 10.0;
+const K: f64 = 1e5;
+const C: f64 = 100.0;
+const ME: f64 = 1e-3;
+/// The cubic radial stiffness, N/m³: k_α r² = 0.3 k at r = 1 mm, enough
+/// hardening for two folds at ζ = 0.05.
+const KA: f64 = 3e10;
+
+/// The closed form of the circular synchronous orbit of radius r = √ρ of
+/// the Jeffcott rotor with the radial cubic spring (exact: on a circle
+/// the cubic force is a linear one of stiffness k_α r²):
+/// ((k − mΩ² + k_α ρ)² + (cΩ)²) ρ − (m e Ω²)², divided by (m e Ω²)².
+fn circle_residual(rho: f64, w: f64) -> f64 {
+    let d = K - M * w * w + KA * rho;
+    ((d * d + (C * w).powi(2)) * rho - (ME * w * w).powi(2)) / (ME * w * w).powi(2)
+}
+
+/// The number of positive roots ρ of the closed form at Ω (1 or 3).
+fn circle_roots(w: f64) -> usize {
+    // ρ ↦ residual is a cubic with a positive leading coefficient, negative
+    // at 0: count the sign changes on a fine logarithmic grid
+    let mut n = 0;
+    let mut prev = circle_residual(0.0, w);
+    for i in 0..=20000 {
+        let rho = 1e-12 * (1e12f64).powf(i as f64 / 20000.0) * 1e-4;
+        let r = circle_residual(rho, w);
+        if r * prev < 0.0 {
+            n += 1;
+        }
+        prev = r;
+    }
+    n
+}
+
+fn jeffcott_cubic() -> (whirl::system::System, Vec<Box<dyn ForceElement>>) {
+    let sys = common::system_from_str(JEFFCOTT);
+    let (y, z) = (
+        sys.dofs.find("disc.y").unwrap(),
+        sys.dofs.find("disc.z").unwrap(),
+    );
+    let e: Box<dyn ForceElement> = Box::new(RadialCubic::new(
+        "cubic",
+        [Some(y), Some(z)],
+        [None, None],
+        K,
+        KA,
+    ));
+    (sys, vec![e])
+}
+
+/// The orbit radius of the first harmonic of DOF i (of m) in coefficients z.
+fn radius(z: &[f64], m: usize, i: usize) -> f64 {
+    let a = cos_index(1) * m;
+    (z[a + i].powi(2) + z[a + m + i].powi(2)).sqrt()
+}
+
+/// The hardening Jeffcott's branch through both folds: every point on the
+/// closed-form circle (1e-9: the residual of the closed form relative to
+/// its forcing term, round-off of a converged Newton at 1e-10), both
+/// folds where the closed form's root count changes (bisected to 1e-6
+/// rad/s; the tolerance 1e-4 relative the issue sets), the middle branch
+/// unstable and the outer ones stable.
+#[test]
+fn jeffcott_cubic_branch_matches_the_closed_form_circle() {
+    let (sys, elements) = jeffcott_cubic();
+    let p = HbProblem::new(
+        &sys,
+        elements,
+        Loads::from_system(&sys),
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let set = ContinuationSettings::new((60.0, 200.0));
+    let b = Continuer::new(&p, set).unwrap().run().unwrap();
+    assert_eq!(
+        b.stop,
+        whirl::solve::hb::continuation::Stop::RangeEnd,
+        "{:?}",
+        b.diagnosis
+    );
+    let m = p.nl.len();
+    for pt in &b.points {
+        let r = radius(&pt.z, m, 0);
+        let rz = radius(&pt.z, m, 1);
+        assert!(
+            (r - rz).abs() <= 1e-9 * r,
+            "not circular at {}: {r} vs {rz}",
+            pt.lambda
+        );
+        let res = circle_residual(r * r, pt.lambda);
+        assert!(
+            res.abs() < 1e-9,
+            "closed form residual {res:e} at Ω = {}",
+            pt.lambda
+        );
+    }
+    // the folds of the closed form: where the root count changes
+    let bisect = |mut lo: f64, mut hi: f64| {
+        let n_lo = circle_roots(lo);
+        while hi - lo > 1e-6 {
+            let mid = 0.5 * (lo + hi);
+            if circle_roots(mid) == n_lo {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let folds: Vec<f64> = b
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::Fold)
+        .map(|f| f.lambda)
+        .collect();
+    assert_eq!(folds.len(), 2, "{:?}", b.bifurcations);
+    let (lo, hi) = (folds[0].min(folds[1]), folds[0].max(folds[1]));
+    let exact_lo = bisect(lo - 2.0, lo + 2.0);
+    let exact_hi = bisect(hi - 2.0, hi + 2.0);
+    eprintln!(
+        "{} points, {} Newton iterations; folds {lo:.6} (closed form {exact_lo:.6}), {hi:.6} ({exact_hi:.6}) rad/s",
+        b.points.len(),
+        b.newton_iterations
+    );
+    assert!(common::rel(lo, exact_lo) < 1e-4, "{lo} vs {exact_lo}");
+    assert!(common::rel(hi, exact_hi) < 1e-4, "{hi} vs {exact_hi}");
+    // stability: unstable exactly between the folds along the arclength
+    let first = b
+        .points
+        .iter()
+        .position(|p| p.tangent_lambda < 0.0)
+        .unwrap();
+    let last = b
+        .points
+        .iter()
+        .rposition(|p| p.tangent_lambda < 0.0)
+        .unwrap();
+    for (i, pt) in b.points.iter().enumerate() {
+        let middle = i >= first && i <= last;
+        assert_eq!(
+            pt.stable,
+            Some(!middle),
+            "point {i} at {} (|μ| {})",
+            pt.lambda,
+            pt.max_multiplier()
+        );
+    }
+}
+
+/// Without force elements the branch is the unbalance response: every
+/// DOF's first harmonic equals `whirl unbalance`'s on the two-disk rotor
+/// (1e-9 relative to the largest amplitude: the same banded solve).
+#[test]
+fn linear_branch_equals_the_unbalance_response() {
+    let model = whirl::model::Model::from_file(&common::example("two_disk_rotor.toml")).unwrap();
+    let sys = whirl::build_system(&model).unwrap();
+    let loads = Loads::from_system(&sys);
+    let p = HbProblem::new(
+        &sys,
+        Vec::new(),
+        loads,
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let (w0, w1) = (whirl::rpm_to_rad_s(300.0), whirl::rpm_to_rad_s(3000.0));
+    let mut set = ContinuationSettings::new((w0, w1));
+    set.stability = false;
+    let mut c = Continuer::new(&p, set).unwrap();
+    let mut ev = whirl::solve::hb::Evaluator::new(&p);
+    let _ = &mut c;
+    let b = c.run().unwrap();
+    assert!(b.points.len() > 10);
+    let n = sys.n();
+    let h = p.settings.harmonics;
+    let mut full = vec![0.0; n * (2 * h + 1)];
+    let mut us = UnbalanceSolver::new(&sys);
+    for pt in &b.points {
+        ev.recover(&pt.z, pt.lambda, &mut full).unwrap();
+        let q = us.solve(pt.lambda).unwrap();
+        let top = q.iter().fold(0.0f64, |m, x| m.max(x.norm()));
+        let a = cos_index(1) * n;
+        for d in 0..n {
+            let hb = C64::new(full[a + d], -full[a + n + d]);
+            assert!(
+                (hb - q[d]).norm() <= 1e-9 * top,
+                "DOF {d} at {}: {hb} vs {}",
+                pt.lambda,
+                q[d]
+            );
+        }
+    }
+}
+
+/// The monodromy matrix of the variational equations along the HB orbit
+/// (RK4, 4000 steps a period on the first-order form) has the
+/// multipliers Hill's method gives, on a stable and an unstable point of
+/// the hardening Jeffcott (1e-6: Hill at H = 7 on a circular orbit, whose
+/// Jacobian holds harmonics 0 and 2 only; RK4's error ~1e-12).
+#[test]
+fn hill_multipliers_match_the_monodromy_matrix() {
+    let (sys, elements) = jeffcott_cubic();
+    let p = HbProblem::new(
+        &sys,
+        elements,
+        Loads::from_system(&sys),
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let b = Continuer::new(&p, ContinuationSettings::new((60.0, 200.0)))
+        .unwrap()
+        .run()
+        .unwrap();
+    let stable = b
+        .points
+        .iter()
+        .find(|p| p.stable == Some(true) && p.lambda > 110.0)
+        .unwrap();
+    let unstable = b.points.iter().find(|p| p.stable == Some(false)).unwrap();
+    for pt in [stable, unstable] {
+        let mono = monodromy(&p, &pt.z, pt.lambda);
+        eprintln!(
+            "Ω = {:.4}: Hill {:?}, monodromy {:?}",
+            pt.lambda, pt.multipliers, mono
+        );
+        for mu in &pt.multipliers {
+            let d = mono
+                .iter()
+                .map(|x| (x - mu).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d < 1e-6 * mu.norm().max(1.0),
+                "Hill μ {mu} not among {mono:?} at {}",
+                pt.lambda
+            );
+        }
+    }
+}
+
+/// Eigenvalues of the monodromy matrix of M ẍ + D ẋ + K x = J_q x + J_v ẋ
+/// along the orbit z (all DOFs nonlinear), by RK4.
+fn monodromy(p: &HbProblem<'_>, z: &[f64], w: f64) -> Vec<C64> {
+    let n = p.sys.n();
+    let h = p.settings.harmonics;
+    let (spin, omega) = p.frequencies(w);
+    let t_end = std::f64::consts::TAU / omega;
+    let (mm, cc, kk) = (p.sys.m.to_dense(), p.sys.c.to_dense(), p.sys.k.to_dense());
+    let mut scratch = ElementScratch::new(&p.elements);
+    // A(t) of the first-order form
+    let mut a_of = |t: f64| -> Vec<f64> {
+        let mut jq = vec![0.0; n * n];
+        let mut jv = vec![0.0; n * n];
+        for (e, el) in p.elements.iter().enumerate() {
+            for (l, &d) in el.dofs().iter().enumerate() {
+                let i = p.nl.iter().position(|x| *x == d).unwrap();
+                let m = p.nl.len();
+                let (mut q, mut v) = (z[i], 0.0);
+                for k in 1..=h {
+                    let (ca, cb) = (z[cos_index(k) * m + i], z[(cos_index(k) + 1) * m + i]);
+                    let kt = k as f64 * omega * t;
+                    q += ca * kt.cos() + cb * kt.sin();
+                    v += k as f64 * omega * (cb * kt.cos() - ca * kt.sin());
+                }
+                scratch.q[e][l] = q;
+                scratch.v[e][l] = v;
+            }
+            scratch.eval(e, el.as_ref(), t, spin * t, spin);
+            let me = el.dofs().len();
+            for (l, &r) in el.dofs().iter().enumerate() {
+                for (l2, &d) in el.dofs().iter().enumerate() {
+                    jq[r * n + d] += scratch.dfdq[e][l * me + l2];
+                    jv[r * n + d] += scratch.dfdv[e][l * me + l2];
+                }
+            }
+        }
+        // diagonal M (lumped bodies): M⁻¹ row by row
+        let mut a = vec![0.0; 4 * n * n];
+        for i in 0..n {
+            a[i * 2 * n + n + i] = 1.0;
+            let mi = mm[(i, i)];
+            for j in 0..n {
+                a[(n + i) * 2 * n + j] = (-kk[(i, j)] + jq[i * n + j]) / mi;
+                a[(n + i) * 2 * n + n + j] = (-cc[(i, j)] + jv[i * n + j]) / mi;
+            }
+        }
+        a
+    };
+    let s = 2 * n;
+    let steps = 4000;
+    let dt = t_end / steps as f64;
+    let mut phi = vec![0.0; s * s];
+    for i in 0..s {
+        phi[i * s + i] = 1.0;
+    }
+    let mul = |a: &[f64], x: &[f64]| -> Vec<f64> {
+        let mut y = vec![0.0; s * s];
+        for i in 0..s {
+            for k in 0..s {
+                let aik = a[i * s + k];
+                for j in 0..s {
+                    y[i * s + j] += aik * x[k * s + j];
+                }
+            }
+        }
+        y
+    };
+    for st in 0..steps {
+        let t = st as f64 * dt;
+        let (a0, ah, a1) = (a_of(t), a_of(t + 0.5 * dt), a_of(t + dt));
+        let k1 = mul(&a0, &phi);
+        let x2: Vec<f64> = phi.iter().zip(&k1).map(|(p, k)| p + 0.5 * dt * k).collect();
+        let k2 = mul(&ah, &x2);
+        let x3: Vec<f64> = phi.iter().zip(&k2).map(|(p, k)| p + 0.5 * dt * k).collect();
+        let k3 = mul(&ah, &x3);
+        let x4: Vec<f64> = phi.iter().zip(&k3).map(|(p, k)| p + dt * k).collect();
+        let k4 = mul(&a1, &x4);
+        for i in 0..s * s {
+            phi[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    let mat = faer::Mat::<f64>::from_fn(s, s, |i, j| phi[i * s + j]);
+    whirl::linalg::dense::real_eigenvalues(&mat).unwrap()
+}
