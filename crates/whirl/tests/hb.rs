@@ -354,3 +354,153 @@ fn monodromy(p: &HbProblem<'_>, z: &[f64], w: f64) -> Vec<C64> {
     let mat = faer::Mat::<f64>::from_fn(s, s, |i, j| phi[i * s + j]);
     whirl::linalg::dense::real_eigenvalues(&mat).unwrap()
 }
+
+/// The Jeffcott rotor in an elastic ring with friction (m = 2 kg,
+/// k = 8e4 N/m, ζ = 0.1, clearance c = 0.1 mm, unbalance ε = e/c = 0.5,
+/// ring κ = 5, μ = 0.1 saturated): from η = Ω/ω_n = 0.3 to 3 the branch
+/// carries the no-contact orbit, the stable full rub, the fold, the
+/// unstable full rub back to the ring, and the no-contact orbit again.
+/// Every point is on its closed form — the linear orbit
+/// R = εη²/√((1 − η²)² + (2ζη)²) below the ring, and
+/// R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)² on it
+/// (1e-6 relative, the bound: both are exact for a circular orbit
+/// of the penalty ring with saturated friction) — and the fold is where
+/// the full rub's closed form loses its roots (1e-4).
+#[test]
+fn jeffcott_ring_branch_carries_both_full_rub_orbits() {
+    use whirl::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
+    let (m, k, zeta, kappa, eps, mu, clr) = (2.0, 8e4, 0.1, 5.0, 0.5, 0.1, 1e-4);
+    let wn = (k / m as f64).sqrt();
+    let c = 2.0 * zeta * (k * m as f64).sqrt();
+    let src = format!(
+        "[meta]\nname = \"ring\"\n[[body]]\nname = \"disc\"\nmass = {m}\nky = {k}\nkz = {k}\ncy = {c}\ncz = {c}\n[[unbalance]]\nbody = \"disc\"\nmagnitude = {}\n",
+        eps * clr * m
+    );
+    let sys = common::system_from_str(&src);
+    let (y, z) = (
+        sys.dofs.find("disc.y").unwrap(),
+        sys.dofs.find("disc.z").unwrap(),
+    );
+    let ring: Box<dyn ForceElement> = Box::new(Contact::new(
+        "ring",
+        [y, z],
+        None,
+        Geometry::Annular { clearance: clr },
+        NormalLaw::Penalty {
+            k: kappa * k,
+            c: 0.0,
+            mode: DampingMode::Floor,
+        },
+        Friction::Tanh { mu, velocity: 1e-3 },
+        0.05,
+    ));
+    let p = HbProblem::new(
+        &sys,
+        vec![ring],
+        Loads::from_system(&sys),
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let b = Continuer::new(&p, ContinuationSettings::new((0.3 * wn, 3.0 * wn)))
+        .unwrap()
+        .run()
+        .unwrap();
+    assert_eq!(
+        b.stop,
+        whirl::solve::hb::continuation::Stop::RangeEnd,
+        "{:?}",
+        b.diagnosis
+    );
+    let rub = |r: f64, eta: f64| {
+        let s = kappa * (1.0 - 1.0 / r);
+        (r * r * ((1.0 - eta * eta + s).powi(2) + (2.0 * zeta * eta + mu * s).powi(2))).sqrt()
+            / (eps * eta * eta)
+            - 1.0
+    };
+    let (mut free, mut rubbing, mut unstable_rub) = (0, 0, 0);
+    for pt in &b.points {
+        let eta = pt.lambda / wn;
+        let r = radius(&pt.z, 2, 0) / clr;
+        if r < 1.0 {
+            let exact =
+                eps * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt();
+            assert!(
+                common::rel(r, exact) < 1e-6,
+                "free orbit at η = {eta}: {r} vs {exact}"
+            );
+            free += 1;
+        } else {
+            assert!(
+                rub(r, eta).abs() < 1e-6,
+                "full rub at η = {eta}: R = {r}, residual {:e}",
+                rub(r, eta)
+            );
+            rubbing += 1;
+            if pt.stable == Some(false) {
+                unstable_rub += 1;
+            }
+        }
+    }
+    // the fold: the largest η with a full-rub root R > 1
+    let roots = |eta: f64| {
+        let mut n = 0;
+        let mut prev = rub(1.0 + 1e-12, eta);
+        for i in 1..=20000 {
+            let r = 1.0 + 1e-12 + 200.0 * (i as f64 / 20000.0).powi(2);
+            let v = rub(r, eta);
+            if v * prev < 0.0 {
+                n += 1;
+            }
+            prev = v;
+        }
+        n
+    };
+    let folds: Vec<f64> = b
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::Fold)
+        .map(|f| f.lambda / wn)
+        .collect();
+    if std::env::var("HB_DEBUG").is_ok() {
+        for pt in b.points.iter() {
+            eprintln!(
+                "η {:.4} R {:.5} stable {:?} tλ {:.3e} |μ| {:.4}",
+                pt.lambda / wn,
+                radius(&pt.z, 2, 0) / clr,
+                pt.stable,
+                pt.tangent_lambda,
+                pt.max_multiplier()
+            );
+        }
+    }
+    assert!(!folds.is_empty(), "{:?}", b.bifurcations);
+    let f = folds.iter().cloned().fold(0.0, f64::max);
+    let (mut lo, mut hi) = (f - 0.05, f + 0.05);
+    let n_lo = roots(lo);
+    assert_ne!(n_lo, roots(hi), "no change of the root count around {f}");
+    while hi - lo > 1e-8 {
+        let mid = 0.5 * (lo + hi);
+        if roots(mid) == n_lo {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    eprintln!(
+        "{} points ({free} free, {rubbing} rubbing of which {unstable_rub} unstable); folds at η = {folds:?}, closed form {lo:.8}",
+        b.points.len()
+    );
+    assert!(common::rel(f, lo) < 1e-4, "fold at η = {f} vs {lo}");
+    assert!(free > 0 && rubbing > 0 && unstable_rub > 0);
+    // the unstable points are exactly those between the fold and the
+    // branch's return to the ring (where dλ/ds < 0)
+    for pt in &b.points {
+        assert_eq!(
+            pt.stable,
+            Some(pt.tangent_lambda > 0.0),
+            "at η = {}",
+            pt.lambda / wn
+        );
+    }
+}

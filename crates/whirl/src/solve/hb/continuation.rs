@@ -36,12 +36,12 @@ pub struct ContinuationSettings {
 
 impl ContinuationSettings {
     /// Defaults over `range` (rad/s): 2000 points at the most, steps
-    /// 0.01 (1e-7 … 0.5), tolerance 1e-10, 25 iterations, stability on.
+    /// 0.01 (1e-7 … 0.2), tolerance 1e-10, 25 iterations, stability on.
     pub fn new(range: (f64, f64)) -> Self {
         ContinuationSettings {
             range,
             max_points: 2000,
-            step: (0.01, 1e-7, 0.5),
+            step: (0.01, 1e-7, 0.2),
             tol: 1e-10,
             max_iter: 25,
             stability: true,
@@ -396,7 +396,23 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 &t
             };
             let row = row.to_vec();
-            match self.correct(&row)? {
+            let mut landed = beyond || before;
+            let mut result = self.correct(&row)?;
+            if let (Some(_), false) = (result, landed) {
+                // a corrected point past an end of the range: land on it
+                let lam = self.w.y[nz];
+                let past = (lam - l1) * dir > 0.0;
+                if past || (lam - l0) * dir < 0.0 {
+                    let bound = if past { l1 } else { l0 };
+                    self.w.pred.copy_from_slice(&self.w.y);
+                    (self.w.pred[nz], self.w.y[nz]) = (bound, bound);
+                    let mut e = vec![0.0; nz + 1];
+                    e[nz] = 1.0;
+                    result = self.correct(&e)?;
+                    landed = true;
+                }
+            }
+            match result {
                 Some(it) => {
                     if !self.tangent(&t, &mut tn) {
                         diagnosis = Some(format!(
@@ -405,6 +421,24 @@ impl<'p, 'a> Continuer<'p, 'a> {
                         ));
                         stop = Stop::StepFloor;
                         break;
+                    }
+                    // a tangent turned by more than ~45°: the step jumped
+                    // (across a fold onto the branch behind, or to another
+                    // one); again with half the step, unless at a kink (a
+                    // contact closing) that no step resolves
+                    let cos: f64 = tn.iter().zip(&t).map(|(a, b)| a * b).sum();
+                    // ... or the corrector went further than the step from
+                    // the predictor (onto another part of the branch)
+                    let moved = (0..=nz)
+                        .map(|i| {
+                            let sc = if i < nz { self.zs } else { self.ls };
+                            ((self.w.y[i] - self.w.pred[i]) / sc).powi(2)
+                        })
+                        .sum::<f64>()
+                        .sqrt();
+                    if (cos < 0.7 || moved > s) && !landed && s > 64.0 * s_min {
+                        s *= 0.5;
+                        continue;
                     }
                     let arc = points.last().map_or(0.0, |p| p.arclength) + s;
                     let p = self.point(arc, it, &tn)?;
@@ -418,7 +452,8 @@ impl<'p, 'a> Continuer<'p, 'a> {
                     // restore the state at the new point after the location
                     self.w.y.copy_from_slice(&y_prev);
                     points.push(p);
-                    if beyond || before {
+                    self.rescale(&mut t);
+                    if landed {
                         stop = Stop::RangeEnd;
                         break;
                     }
@@ -452,6 +487,25 @@ impl<'p, 'a> Continuer<'p, 'a> {
             scales: (self.zs, self.ls),
             notes: self.notes,
         })
+    }
+
+    /// The displacement scale follows the branch: when the coefficients
+    /// outgrow it twice over, it is their largest, and the tangent is
+    /// expressed in the new scale (a resonance peak tens of times the
+    /// start's would otherwise take tens of times the points).
+    fn rescale(&mut self, t: &mut [f64]) {
+        let nz = self.w.nz;
+        let top = self.w.y[..nz].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if top <= 2.0 * self.zs {
+            return;
+        }
+        let r = self.zs / top;
+        self.zs = top;
+        for x in &mut t[..nz] {
+            *x *= r;
+        }
+        let norm = t.iter().map(|x| x * x).sum::<f64>().sqrt();
+        t.iter_mut().for_each(|x| *x /= norm);
     }
 
     /// A bifurcation between points a and b (a at y_a with tangent t_a,
