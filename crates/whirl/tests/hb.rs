@@ -370,8 +370,8 @@ fn monodromy(p: &HbProblem<'_>, z: &[f64], w: f64) -> Vec<C64> {
 fn jeffcott_ring_branch_carries_both_full_rub_orbits() {
     use whirl::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
     let (m, k, zeta, kappa, eps, mu, clr) = (2.0, 8e4, 0.1, 5.0, 0.5, 0.1, 1e-4);
-    let wn = (k / m as f64).sqrt();
-    let c = 2.0 * zeta * (k * m as f64).sqrt();
+    let wn = (k / m).sqrt();
+    let c = 2.0 * zeta * (k * m).sqrt();
     let src = format!(
         "[meta]\nname = \"ring\"\n[[body]]\nname = \"disc\"\nmass = {m}\nky = {k}\nkz = {k}\ncy = {c}\ncz = {c}\n[[unbalance]]\nbody = \"disc\"\nmagnitude = {}\n",
         eps * clr * m
