@@ -369,7 +369,8 @@ fn monodromy(p: &HbProblem<'_>, z: &[f64], w: f64) -> Vec<C64> {
 #[test]
 fn jeffcott_ring_branch_carries_both_full_rub_orbits() {
     use whirl::forces::contact::{Contact, DampingMode, Friction, Geometry, NormalLaw};
-    let (m, k, zeta, kappa, eps, mu, clr) = (2.0, 8e4, 0.1, 5.0, 0.5, 0.1, 1e-4);
+    let (m, k, zeta, kappa, eps, mu, clr): (f64, f64, f64, f64, f64, f64, f64) =
+        (2.0, 8e4, 0.1, 5.0, 0.5, 0.1, 1e-4);
     let wn = (k / m).sqrt();
     let c = 2.0 * zeta * (k * m).sqrt();
     let src = format!(
