@@ -12,7 +12,7 @@ use whirl::system::System;
 use whirl_io::{num, write_json, Csv};
 
 /// SHA-256 of the model file's bytes (hex).
-fn model_hash(path: &Path) -> String {
+pub(crate) fn model_hash(path: &Path) -> String {
     use sha2::{Digest, Sha256};
     format!(
         "{:x}",

@@ -612,6 +612,77 @@ fn spin_angle(
     Some(t.iter().map(|t| om * t).collect())
 }
 
+/// A harmonic-balance branch: each displacement probe's largest |x| over
+/// the period against the parameter, stable parts solid and unstable ones
+/// dashed (the same colour per probe), the bifurcations marked.
+pub fn branch(
+    b: &whirl::solve::hb::continuation::Branch,
+    r: &[whirl::solve::hb::response::PointResponse],
+    (scale, path, unit): (f64, &str, &str),
+    model: &str,
+) -> Figure {
+    let mut panel = Panel::new(
+        "Periodic steady states (harmonic balance)",
+        format!("{path} [{unit}]"),
+        "largest |x| over the period [m]",
+    );
+    let x: Vec<f64> = b.points.iter().map(|p| p.lambda / scale).collect();
+    let probes = r.first().map_or(0, |f| f.probes.len());
+    for i in 0..probes {
+        let name = &r[0].probes[i].name;
+        let y: Vec<f64> = r.iter().map(|p| p.probes[i].max_abs).collect();
+        // runs of equal stability, each sharing its end point with the next
+        let mut start = 0;
+        let (mut solid_named, mut dashed_named) = (false, false);
+        while start + 1 < x.len() {
+            let s = b.points[start].stable;
+            let mut end = start + 1;
+            while end + 1 < x.len() && b.points[end].stable == s {
+                end += 1;
+            }
+            let unstable = s == Some(false);
+            let label = match (unstable, solid_named, dashed_named) {
+                (false, false, _) => {
+                    solid_named = true;
+                    name.clone()
+                }
+                (true, _, false) => {
+                    dashed_named = true;
+                    format!("{name} (unstable)")
+                }
+                _ => String::new(),
+            };
+            let (xs, ys) = (x[start..=end].to_vec(), y[start..=end].to_vec());
+            let series = if unstable {
+                Series::dashed(label, xs, ys)
+            } else {
+                Series::line(label, xs, ys)
+            };
+            panel = panel.with_series(series.with_color(i));
+            start = end;
+        }
+    }
+    if probes > 0 {
+        for f in &b.bifurcations {
+            let k = (f.after + 1).min(r.len() - 1);
+            let kind = match f.kind {
+                whirl::solve::hb::continuation::BifurcationKind::Fold => "fold",
+                whirl::solve::hb::continuation::BifurcationKind::BranchPoint => "branch point",
+                whirl::solve::hb::continuation::BifurcationKind::PeriodDoubling => {
+                    "period doubling"
+                }
+                whirl::solve::hb::continuation::BifurcationKind::NeimarkSacker => "Neimark–Sacker",
+            };
+            panel = panel.with_marker(Marker::new(
+                f.lambda / scale,
+                r[k].probes[0].max_abs,
+                format!("{kind} {:.4} {unit}", f.lambda / scale),
+            ));
+        }
+    }
+    Figure::new(title(model, "periodic steady-state branch")).with_panel(panel)
+}
+
 #[cfg(test)]
 mod tests {
     use super::decimate;

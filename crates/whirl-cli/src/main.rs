@@ -13,6 +13,7 @@ macro_rules! say {
 }
 
 mod analysis;
+mod branch;
 mod commands;
 mod figures;
 mod interrupt;
@@ -163,6 +164,22 @@ enum Command {
         #[command(flatten)]
         options: sweep::Options,
     },
+    /// Periodic steady states over a speed (or excitation-frequency) range
+    /// by harmonic balance and arclength continuation: stable and unstable
+    /// branches, Floquet multipliers, folds, period doublings and
+    /// Neimark–Sacker points.
+    #[command(
+        after_help = "Writes DIR/branch.parquet (one row per point: the parameter, arclength, stability, the largest\n|multiplier|, per probe the largest |x|, RMS and harmonic magnitudes over the period, per contact\nthe share of the period in contact and the largest normal force), DIR/summary.json (points,\nbifurcations with their parameter, kind and multiplier, Newton iterations, wall time, the\ntruncation check), with --csv DIR/branch.csv, with --plots DIR/branch.png and .svg. Elements\nwith a history (Hunt–Crossley/Lankarani–Nikravesh/Flores latches, stick–slip, augmented\nLagrangian, a non-ideal drive, the absorber, ball bearings) are refused with the reason. A branch\nthat stops before the range's end exits 1 with the converged part written. See docs/harmonic-balance.md.\n\nExample:\n  whirl branch examples/sweeps/jeffcott_ring.toml --param speed.rpm=465:2800 --out out/ring_branch --plots"
+    )]
+    Branch {
+        /// Model file (TOML); [solver] is not needed.
+        model: PathBuf,
+        /// Output directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        #[command(flatten)]
+        options: branch::Options,
+    },
     /// Merge the stores of a sharded sweep into one.
     #[command(after_help = "Example:\n  whirl merge out/s0 out/s1 out/s2 --out out/all")]
     Merge {
@@ -296,6 +313,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
         } => {
             outdir::check(&out, true)?;
             sweep::sweep(&model, &out, &options)
+        }
+        Command::Branch {
+            model,
+            out,
+            options,
+        } => {
+            outdir::check(&out, false)?;
+            branch::branch(&model, &out, &options)
         }
         Command::Merge { dirs, out, plots } => {
             outdir::check(&out, true)?;

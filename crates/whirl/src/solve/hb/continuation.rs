@@ -10,6 +10,8 @@
 //! spin). All buffers are allocated before the first point: no allocation
 //! inside the corrector's Newton loop.
 
+use super::bifurcation as bif;
+pub use super::bifurcation::{Bifurcation, BifurcationKind};
 use super::stability::{self, Floquet};
 use super::{Evaluator, HbProblem};
 use crate::linalg::dense::dense_solve;
@@ -77,36 +79,6 @@ impl BranchPoint {
             .map(|m| m.norm())
             .fold(f64::NAN, f64::max)
     }
-}
-
-/// The kind of a bifurcation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BifurcationKind {
-    /// Turning point (saddle-node): a real multiplier through +1, dλ/ds = 0.
-    Fold,
-    /// A real multiplier through +1 without a fold: branches cross.
-    BranchPoint,
-    /// A real multiplier through −1: a period-2ν orbit is born.
-    PeriodDoubling,
-    /// A complex pair leaves (or enters) the unit circle: quasi-periodic motion.
-    NeimarkSacker,
-}
-
-/// A located bifurcation.
-#[derive(Debug, Clone, Serialize)]
-pub struct Bifurcation {
-    /// Kind.
-    pub kind: BifurcationKind,
-    /// λ at the located point, rad/s.
-    pub lambda: f64,
-    /// Between branch points `after` and `after + 1`.
-    pub after: usize,
-    /// The critical multiplier at the located point (re, im).
-    pub multiplier: (f64, f64),
-    /// The located point's coefficients at the nonlinear DOFs.
-    #[serde(skip)]
-    pub z: Vec<f64>,
 }
 
 /// Why a branch ended.
@@ -325,7 +297,8 @@ impl<'p, 'a> Continuer<'p, 'a> {
             Some(f) => f.multipliers(&self.ev, lambda)?,
             None => Vec::new(),
         };
-        let stable = self.floquet.is_some().then(|| {
+        let computed = self.floquet.is_some() && !multipliers.is_empty();
+        let stable = computed.then(|| {
             multipliers
                 .iter()
                 .all(|m| m.norm() <= 1.0 + stability::UNIT_TOL)
@@ -485,7 +458,23 @@ impl<'p, 'a> Continuer<'p, 'a> {
             diagnosis,
             newton_iterations: self.iterations,
             scales: (self.zs, self.ls),
-            notes: self.notes,
+            notes: {
+                let mut notes = self.notes;
+                if let Some(f) = self.floquet.as_ref().filter(|f| f.too_large > 0) {
+                    notes.push(format!(
+                        "Hill's matrix of {} unknowns (after the reduction onto the nonlinear DOFs and the modes in the band) exceeds {}: those points have no stability",
+                        f.too_large,
+                        stability::HILL_MAX
+                    ));
+                }
+                if let Some(f) = self.floquet.as_ref().filter(|f| f.above_band > 0) {
+                    notes.push(format!(
+                        "{} Floquet exponent(s) per point beyond the retained band (|λ| > H·ω: stiff or quasi-static modes) are left out of the stability: the balance does not resolve them (the structure is linear there)",
+                        f.above_band
+                    ));
+                }
+                notes
+            },
         })
     }
 
@@ -519,7 +508,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
         after: usize,
     ) -> Result<Option<Bifurcation>, SolveError> {
         let fold = a.tangent_lambda * b.tangent_lambda < 0.0;
-        let crossing = stability::crossing(&a.multipliers, &b.multipliers);
+        let crossing = bif::crossing(&a.multipliers, &b.multipliers);
         let kind = match (fold, crossing) {
             (true, _) => BifurcationKind::Fold,
             (false, Some(k)) => k,
@@ -547,9 +536,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
                     None => Vec::new(),
                 };
                 let (g, mu) = match kind {
-                    BifurcationKind::Fold => (tn[nz], stability::critical(&mults, kind)),
+                    BifurcationKind::Fold => (tn[nz], bif::critical(&mults, kind)),
                     _ => {
-                        let mu = stability::critical(&mults, kind);
+                        let mu = bif::critical(&mults, kind);
                         (mu.norm() - 1.0, mu)
                     }
                 };
@@ -557,18 +546,14 @@ impl<'p, 'a> Continuer<'p, 'a> {
             };
         let ga = match kind {
             BifurcationKind::Fold => a.tangent_lambda,
-            _ => stability::critical(&a.multipliers, kind).norm() - 1.0,
+            _ => bif::critical(&a.multipliers, kind).norm() - 1.0,
         };
         let gb = match kind {
             BifurcationKind::Fold => b.tangent_lambda,
-            _ => stability::critical(&b.multipliers, kind).norm() - 1.0,
+            _ => bif::critical(&b.multipliers, kind).norm() - 1.0,
         };
         let (mut lo, mut hi, mut flo, mut fhi) = (0.0, s, ga, gb);
-        let mut best = (
-            b.lambda,
-            stability::critical(&b.multipliers, kind),
-            b.z.clone(),
-        );
+        let mut best = (b.lambda, bif::critical(&b.multipliers, kind), b.z.clone());
         for _ in 0..12 {
             if flo * fhi >= 0.0 || !(flo * fhi).is_finite() {
                 break;

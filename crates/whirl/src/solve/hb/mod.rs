@@ -17,9 +17,11 @@
 //! ([`ForceElement::periodic_limit`]) and the problem refuses them.
 
 pub mod aft;
+pub mod bifurcation;
 pub mod continuation;
 pub mod fourier;
 pub mod linear;
+pub mod response;
 pub mod stability;
 
 use crate::forces::ForceElement;

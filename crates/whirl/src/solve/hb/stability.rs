@@ -13,7 +13,6 @@
 //! condensed balance would need the condensed stiffness at the complex
 //! frequencies kω − iλ.
 
-use super::continuation::BifurcationKind;
 use super::fourier::cos_index;
 use super::{Evaluator, HbProblem};
 use crate::linalg::C64;
@@ -28,11 +27,16 @@ pub const HILL_MAX: usize = 600;
 
 /// The full system's dense matrices at a spin, for Hill's matrix.
 pub struct Floquet {
+    /// The most exponents of one point left out as beyond the retained
+    /// band (see [`select`]).
+    pub above_band: usize,
+    /// The largest reduced Hill matrix met above [`HILL_MAX`] (its points
+    /// have no multipliers), 0 when none.
+    pub too_large: usize,
     n: usize,
     h: usize,
     nl: Vec<usize>,
     m: Mat<f64>,
-    minv: Mat<f64>,
     c: Mat<f64>,
     g: Mat<f64>,
     k: Mat<f64>,
@@ -40,37 +44,18 @@ pub struct Floquet {
 }
 
 impl Floquet {
-    /// For `problem`; an error (the reason) when its Hill matrix is above
-    /// [`HILL_MAX`] or the mass matrix is singular.
+    /// For `problem`.
     pub fn new(problem: &HbProblem<'_>) -> Result<Floquet, String> {
         let sys = problem.sys;
         let (n, h) = (sys.n(), problem.settings.harmonics);
-        if n * (2 * h + 1) > HILL_MAX {
-            return Err(format!(
-                "Hill's matrix of {n} DOFs × {} coefficients exceeds {HILL_MAX}: stability not computed",
-                2 * h + 1
-            ));
-        }
         let m = sys.m.to_dense();
-        let mut minv = Mat::<f64>::identity(n, n);
-        let mut a: Vec<f64> = (0..n * n).map(|i| m[(i / n, i % n)]).collect();
-        for j in 0..n {
-            let mut col: Vec<f64> = (0..n).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
-            let mut aa = a.clone();
-            if !crate::linalg::dense::dense_solve(&mut aa, &mut col, n) {
-                return Err("the mass matrix is singular: Hill's method needs M⁻¹".into());
-            }
-            for i in 0..n {
-                minv[(i, j)] = col[i];
-            }
-        }
-        a.clear();
         Ok(Floquet {
+            above_band: 0,
+            too_large: 0,
             n,
             h,
             nl: problem.nl.clone(),
             m,
-            minv,
             c: sys.c.to_dense(),
             g: sys.g.to_dense(),
             k: sys.k.to_dense(),
@@ -88,7 +73,6 @@ impl Floquet {
         let (n, h) = (self.n, self.h);
         let (spin, omega) = ev.problem.frequencies(lambda);
         let nc = 2 * h + 1;
-        let nh = n * nc;
         // D and K at the spin (speed-dependent connections added)
         let mut d = Mat::<f64>::zeros(n, n);
         let mut k = Mat::<f64>::zeros(n, n);
@@ -110,6 +94,16 @@ impl Floquet {
                 d[(i, j)] += cv;
             });
         }
+        // the structure reduced onto the nonlinear DOFs and its modes in
+        // the band (Craig–Bampton): the stiff and quasi-static interior is
+        // linear, beyond the band, and only ill-conditions Hill's matrix
+        let (mm, d, k, nl) = reduce(&self.m, &d, &k, &self.nl, 4.0 * h as f64 * omega);
+        let n = mm.nrows();
+        let nh = n * nc;
+        if nh > HILL_MAX {
+            self.too_large = self.too_large.max(nh);
+            return Ok(Vec::new());
+        }
         let mut d0 = Mat::<f64>::zeros(nh, nh);
         let mut d1 = Mat::<f64>::zeros(nh, nh);
         // the linear blocks per harmonic
@@ -124,7 +118,7 @@ impl Floquet {
             let (a, b) = (cos_index(kk) * n, (cos_index(kk) + 1) * n);
             for i in 0..n {
                 for j in 0..n {
-                    let stiff = k[(i, j)] - kw * kw * self.m[(i, j)];
+                    let stiff = k[(i, j)] - kw * kw * mm[(i, j)];
                     d0[(a + i, a + j)] = stiff;
                     d0[(b + i, b + j)] = stiff;
                     d0[(a + i, b + j)] = kw * d[(i, j)];
@@ -132,17 +126,17 @@ impl Floquet {
                     d1[(a + i, a + j)] = d[(i, j)];
                     d1[(b + i, b + j)] = d[(i, j)];
                     // 2 M̃∇: ∇ takes b_k to a_k (×kω) and a_k to b_k (×−kω)
-                    d1[(a + i, b + j)] = 2.0 * kw * self.m[(i, j)];
-                    d1[(b + i, a + j)] = -2.0 * kw * self.m[(i, j)];
+                    d1[(a + i, b + j)] = 2.0 * kw * mm[(i, j)];
+                    d1[(b + i, a + j)] = -2.0 * kw * mm[(i, j)];
                 }
             }
         }
         // the elements' J_q, J_v at the nonlinear DOFs
-        let m = self.nl.len();
+        let m = nl.len();
         let nz = m * nc;
         let mut jt = vec![0.0; nz * nz];
         super::aft::total_jacobian(&ev.jq, &ev.jv, (m, h), omega, &mut jt);
-        let full = |c: usize, i: usize| c * n + self.nl[i];
+        let full = |c: usize, i: usize| c * n + nl[i];
         for rc in 0..nc {
             for ri in 0..m {
                 let row = rc * m + ri;
@@ -155,92 +149,149 @@ impl Floquet {
                 }
             }
         }
-        // companion [0 I; −M̃⁻¹Δ₀ −M̃⁻¹Δ₁]
-        let mut a = Mat::<f64>::zeros(2 * nh, 2 * nh);
-        for i in 0..nh {
-            a[(i, nh + i)] = 1.0;
-        }
+        // the inverted companion [0 I; −Δ₀⁻¹Δ₂ −Δ₀⁻¹Δ₁] of σ = 1/λ: its norm
+        // is that of the orbit's slow dynamics, not of the stiffest mode's
+        // K/M (a bearing of 1e13 N/m on a light shaft node: 1e17 s⁻², whose
+        // round-off in the direct companion swamped exponents of 1e2 s⁻¹)
+        let mut rhs = Mat::<f64>::zeros(nh, 2 * nh);
         for c in 0..nc {
             for i in 0..n {
-                let r = c * n + i;
-                for col in 0..nh {
-                    let (mut s0, mut s1) = (0.0, 0.0);
-                    for l in 0..n {
-                        let w = self.minv[(i, l)];
-                        if w != 0.0 {
-                            s0 += w * d0[(c * n + l, col)];
-                            s1 += w * d1[(c * n + l, col)];
-                        }
-                    }
-                    a[(nh + r, col)] = -s0;
-                    a[(nh + r, nh + col)] = -s1;
+                for j in 0..n {
+                    rhs[(c * n + i, c * n + j)] = mm[(i, j)];
                 }
             }
         }
-        let ev_ = crate::linalg::dense::real_eigenvalues(&a).map_err(|_| {
-            crate::SolveError::NoConvergence {
+        for i in 0..nh {
+            for j in 0..nh {
+                rhs[(i, nh + j)] = d1[(i, j)];
+            }
+        }
+        let x = {
+            use faer::linalg::solvers::Solve;
+            d0.partial_piv_lu().solve(&rhs)
+        };
+        let mut a = Mat::<f64>::zeros(2 * nh, 2 * nh);
+        for i in 0..nh {
+            a[(i, nh + i)] = 1.0;
+            for j in 0..2 * nh {
+                a[(nh + i, j)] = -x[(i, j)];
+            }
+        }
+        if !(0..2 * nh).all(|i| (0..2 * nh).all(|j| a[(i, j)].is_finite())) {
+            return Err(crate::SolveError::Singular {
+                what: "the balance's Jacobian in Hill's method".into(),
+                hint: "a point on a fold".into(),
+            });
+        }
+        let (sig, vecs) =
+            crate::linalg::dense::real_eigen(&a).map_err(|_| crate::SolveError::NoConvergence {
                 what: "Hill's eigenproblem".into(),
                 detail: "the orbit's linearisation".into(),
-            }
-        })?;
-        Ok(select(ev_, n, omega))
+            })?;
+        // each exponent with the harmonic centroid of its eigenvector's p
+        let mut exps: Vec<(C64, f64)> = sig
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.norm() > 0.0)
+            .map(|(col, s)| {
+                let (mut w, mut wk) = (0.0, 0.0);
+                for c in 0..nc {
+                    let k = c.div_ceil(2) as f64;
+                    let e: f64 = (0..n).map(|i| vecs[(c * n + i, col)].norm_sqr()).sum();
+                    w += e;
+                    wk += k * e;
+                }
+                (
+                    C64::new(1.0, 0.0) / s,
+                    if w > 0.0 { wk / w } else { f64::INFINITY },
+                )
+            })
+            .collect();
+        let (mu, above) = select(&mut exps, n, omega, h as f64 * omega);
+        self.above_band = self.above_band.max(above);
+        Ok(mu)
     }
 }
 
-/// The 2n exponents of smallest |Im λ| as multipliers e^{λT}, T = 2π/ω, by
-/// |μ| descending.
-pub fn select(mut exps: Vec<C64>, n: usize, omega: f64) -> Vec<C64> {
-    exps.sort_by(|a, b| a.im.abs().total_cmp(&b.im.abs()));
-    exps.truncate(2 * n);
+/// The 2n physical exponents of Hill's 2n(2H + 1) as multipliers e^{λT},
+/// T = 2π/ω, by |μ| descending: those whose eigenvectors are the most
+/// centred on harmonic 0 (the others are the same exponents shifted by
+/// multiples of iω, their eigenvectors shifted by as many harmonics —
+/// the eigenvector criterion of Lazarus & Thomas 2010 rather than the
+/// smallest |Im λ|, which takes the edge harmonics of slow families for a
+/// stiff mode whose family lies wholly beyond Hω).
+pub fn select(exps: &mut [(C64, f64)], n: usize, omega: f64, band: f64) -> (Vec<C64>, usize) {
+    exps.sort_by(|a, b| {
+        a.1.total_cmp(&b.1)
+            .then(a.0.im.abs().total_cmp(&b.0.im.abs()))
+    });
     let t = std::f64::consts::TAU / omega;
-    let mut mu: Vec<C64> = exps.into_iter().map(|l| (l * t).exp()).collect();
-    mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-    mu
-}
-
-/// Which kind of multiplier left or entered the unit circle from `a` to `b`
-/// (None: the count outside did not change). A real one through +1 is
-/// reported as a branch point (the caller tells a fold by dλ/ds).
-pub fn crossing(a: &[C64], b: &[C64]) -> Option<BifurcationKind> {
-    if a.is_empty() || b.is_empty() {
-        return None;
-    }
-    let outside = |m: &[C64], f: &dyn Fn(&C64) -> bool| {
-        m.iter()
-            .filter(|x| x.norm() > 1.0 + UNIT_TOL && f(x))
-            .count()
-    };
-    let real_pos = |x: &C64| is_real(x) && x.re > 0.0;
-    let real_neg = |x: &C64| is_real(x) && x.re < 0.0;
-    let complex = |x: &C64| !is_real(x);
-    if outside(a, &real_neg) != outside(b, &real_neg) {
-        Some(BifurcationKind::PeriodDoubling)
-    } else if outside(a, &complex) != outside(b, &complex) {
-        Some(BifurcationKind::NeimarkSacker)
-    } else if outside(a, &real_pos) != outside(b, &real_pos) {
-        Some(BifurcationKind::BranchPoint)
-    } else {
-        None
-    }
-}
-
-fn is_real(x: &C64) -> bool {
-    x.im.abs() <= 1e-7 * x.norm().max(1e-300)
-}
-
-/// The multiplier of the family `kind` nearest the unit circle (a fold's
-/// and a branch point's: real positive; period doubling: real negative;
-/// Neimark–Sacker: complex).
-pub fn critical(mults: &[C64], kind: BifurcationKind) -> C64 {
-    let fam = |x: &C64| match kind {
-        BifurcationKind::Fold | BifurcationKind::BranchPoint => is_real(x) && x.re > 0.0,
-        BifurcationKind::PeriodDoubling => is_real(x) && x.re < 0.0,
-        BifurcationKind::NeimarkSacker => !is_real(x),
-    };
-    mults
+    let chosen = &exps[..exps.len().min(2 * n)];
+    // an exponent beyond the retained band (|λ| > Hω: the mode of a stiff
+    // bearing node, or the quasi-static one of a light DOF) is not resolved
+    // by the balance — round-off swamps its |μ| − 1 — and the structure is
+    // linear there: left out, and counted
+    let above = chosen.iter().filter(|(l, _)| l.norm() > band).count();
+    let mut mu: Vec<C64> = chosen
         .iter()
-        .filter(|x| fam(x))
-        .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
-        .copied()
-        .unwrap_or(C64::new(f64::NAN, f64::NAN))
+        .filter(|(l, _)| l.norm() <= band)
+        .map(|(l, _)| (l * t).exp())
+        .collect();
+    mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    (mu, above)
+}
+
+/// Craig–Bampton reduction of (M, D, K) onto the boundary DOFs `nl` and
+/// the fixed-interface modes of the interior below `cutoff` (rad/s):
+/// x = [I 0; Ψ Φ] (x_B, η) with Ψ = −K_II⁻¹K_IB. Returns the reduced
+/// matrices and the boundary's indices in them (the first m). Without an
+/// interior, or when its stiffness is singular, the system as it is.
+fn reduce(
+    m: &Mat<f64>,
+    d: &Mat<f64>,
+    k: &Mat<f64>,
+    nl: &[usize],
+    cutoff: f64,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Vec<usize>) {
+    let n = m.nrows();
+    let interior: Vec<usize> = (0..n).filter(|i| !nl.contains(i)).collect();
+    let same = || (m.clone(), d.clone(), k.clone(), nl.to_vec());
+    let (nb, ni) = (nl.len(), interior.len());
+    if ni == 0 {
+        return same();
+    }
+    let sub = |a: &Mat<f64>, r: &[usize], c: &[usize]| {
+        Mat::<f64>::from_fn(r.len(), c.len(), |i, j| a[(r[i], c[j])])
+    };
+    let kii = sub(k, &interior, &interior);
+    let kib = sub(k, &interior, nl);
+    let psi = {
+        use faer::linalg::solvers::Solve;
+        kii.partial_piv_lu().solve(&kib)
+    };
+    if !(0..ni).all(|i| (0..nb).all(|j| psi[(i, j)].is_finite())) {
+        return same();
+    }
+    let ksym = Mat::<f64>::from_fn(ni, ni, |i, j| 0.5 * (kii[(i, j)] + kii[(j, i)]));
+    let mii = sub(m, &interior, &interior);
+    let Ok((w2, phi)) = crate::linalg::dense::sym_generalized_eigen(&ksym, &mii) else {
+        return same();
+    };
+    let keep: Vec<usize> = (0..ni).filter(|&i| w2[i] <= cutoff * cutoff).collect();
+    let nr = nb + keep.len();
+    // T (n × nr)
+    let mut t = Mat::<f64>::zeros(n, nr);
+    for (j, &b) in nl.iter().enumerate() {
+        t[(b, j)] = 1.0;
+        for (i, &r) in interior.iter().enumerate() {
+            t[(r, j)] = -psi[(i, j)];
+        }
+    }
+    for (c, &mode) in keep.iter().enumerate() {
+        for (i, &r) in interior.iter().enumerate() {
+            t[(r, nb + c)] = phi[(i, mode)];
+        }
+    }
+    let project = |a: &Mat<f64>| t.transpose() * a * &t;
+    (project(m), project(d), project(k), (0..nb).collect())
 }

@@ -250,6 +250,43 @@ impl TransientProblem {
     }
 }
 
+/// What a periodic steady-state analysis (harmonic balance) takes from a
+/// model: the loads, the force elements (as the implicit methods build
+/// them) and the probes. No `[solver]` section is needed.
+#[derive(Debug)]
+pub struct SteadyParts {
+    /// External loads: the unbalances, gravity and `[[excitation]]`.
+    pub loads: Loads,
+    /// Nonlinear force elements, in the transient run's order.
+    pub elements: Vec<Box<dyn ForceElement>>,
+    /// Recorded channels.
+    pub probes: Vec<Probe>,
+}
+
+impl SteadyParts {
+    /// The parts of a validated model on its assembled system. Errors name
+    /// the field.
+    pub fn from_model(model: &Model, sys: &System) -> Result<SteadyParts, InputError> {
+        let speed = speed_profile(model);
+        // times given in revolutions need an end; the steady state has
+        // none (the balance refuses the sudden changes they time)
+        let t_end = model.solver.as_ref().map_or(1e9, |s| s.t_end);
+        let mut loads = loads::model_loads(model, sys, &speed, t_end)?;
+        let drive = model.drive.as_ref().map(|d| d.build()).transpose()?;
+        let spin_dof = drive
+            .as_ref()
+            .and_then(|_| sys.dofs.find(crate::system::SPIN_LABEL));
+        let elements =
+            elements::model_elements(model, sys, drive.as_ref(), spin_dof, true, &mut loads)?;
+        let probes = probes::model_probes(model, sys, &elements, spin_dof)?;
+        Ok(SteadyParts {
+            loads,
+            elements,
+            probes,
+        })
+    }
+}
+
 fn err(field: impl Into<String>, reason: impl Into<String>) -> InputError {
     InputError::field(field, reason)
 }
