@@ -338,6 +338,10 @@ fn table(b: &Branch, r: &[PointResponse], p: &Param, h: usize) -> Vec<(String, C
             Col::F(b.points.iter().map(|x| x.iterations as f64).collect()),
         ),
         (
+            "residual".into(),
+            Col::F(b.points.iter().map(|x| x.residual).collect()),
+        ),
+        (
             "top_harmonic_share".into(),
             Col::F(r.iter().map(|x| x.top_harmonic_share).collect()),
         ),

@@ -62,6 +62,8 @@ pub struct BranchPoint {
     pub arclength: f64,
     /// Newton iterations of the corrector.
     pub iterations: usize,
+    /// The converged residual relative to the balance's scale.
+    pub residual: f64,
     /// dλ/ds of the unit tangent (scaled): its sign changes at a fold.
     pub tangent_lambda: f64,
     /// Floquet multipliers (empty when not computed).
@@ -136,7 +138,12 @@ pub struct Continuer<'p, 'a> {
     iterations: usize,
     floquet: Option<Floquet>,
     notes: Vec<String>,
+    last_residual: f64,
 }
+
+/// The residual (relative to the balance's scale) a point whose Newton
+/// update has reached round-off is accepted at (see `correct`).
+pub const STALL_TOL: f64 = 1e-6;
 
 impl<'p, 'a> Continuer<'p, 'a> {
     /// Ready to continue `problem` with `set`.
@@ -181,6 +188,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
             iterations: 0,
             floquet,
             notes,
+            last_residual: 0.0,
         })
     }
 
@@ -199,6 +207,24 @@ impl<'p, 'a> Continuer<'p, 'a> {
         self.ev.residual(z, lambda, &mut w.r, Some(&mut w.jac))?;
         let scale = self.ev.scale().max(f64::MIN_POSITIVE);
         let rn = w.r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        Ok(if rn.is_finite() {
+            rn / scale
+        } else {
+            f64::INFINITY
+        })
+    }
+
+    /// ‖R‖∞ relative at w.y, the residual only (w.r is left as it was).
+    fn trial_residual(&mut self) -> Result<f64, SolveError> {
+        let w = &mut self.w;
+        let nz = w.nz;
+        match self.ev.residual(&w.y[..nz], w.y[nz], &mut w.rp, None) {
+            Ok(()) => {}
+            Err(SolveError::Singular { .. }) => return Ok(f64::INFINITY),
+            Err(e) => return Err(e),
+        }
+        let scale = self.ev.scale().max(f64::MIN_POSITIVE);
+        let rn = w.rp.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         Ok(if rn.is_finite() {
             rn / scale
         } else {
@@ -225,6 +251,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
     /// None when it does not converge.
     fn correct(&mut self, t: &[f64]) -> Result<Option<usize>, SolveError> {
         let nz = self.w.nz;
+        let mut step = f64::INFINITY;
         for it in 0..=self.set.max_iter {
             let rel = match self.linearise() {
                 Ok(r) => r,
@@ -235,8 +262,14 @@ impl<'p, 'a> Continuer<'p, 'a> {
             if !rel.is_finite() {
                 return Ok(None);
             }
-            if rel <= self.set.tol {
+            // converged: the residual at the tolerance, or — a force with a
+            // jump (a damping that switches with the side of a gap), whose
+            // Jacobian misses the jump's contribution and whose Newton then
+            // stalls above it — the update at round-off of the scaled
+            // unknowns with the residual at STALL_TOL
+            if rel <= self.set.tol || (step <= 1e-12 && rel <= STALL_TOL) {
                 self.iterations += it;
+                self.last_residual = rel;
                 return Ok(Some(it));
             }
             if it == self.set.max_iter {
@@ -256,10 +289,43 @@ impl<'p, 'a> Continuer<'p, 'a> {
             if !dense_solve(&mut w.a, &mut w.b, nz + 1) {
                 return Ok(None);
             }
-            for i in 0..=nz {
-                let s = if i < nz { self.zs } else { self.ls };
-                w.y[i] += w.b[i] * s;
+            // the update, halved while the residual grows (a force with a
+            // jump: a sample switching sides of a gap between iterations
+            // makes the full Newton step cycle)
+            let mut alpha = 1.0;
+            loop {
+                let w = &mut self.w;
+                for i in 0..=nz {
+                    let s = if i < nz { self.zs } else { self.ls };
+                    w.y[i] += alpha * w.b[i] * s;
+                }
+                if it == 0 || alpha < 1.0 / 256.0 {
+                    break;
+                }
+                let trial = self.trial_residual()?;
+                if trial < rel {
+                    break;
+                }
+                let w = &mut self.w;
+                for i in 0..=nz {
+                    let s = if i < nz { self.zs } else { self.ls };
+                    w.y[i] -= alpha * w.b[i] * s;
+                }
+                alpha *= 0.5;
+                if alpha < 1.0 / 256.0 {
+                    // no descent along the update: stalled where the
+                    // sampled force jumps; accepted at STALL_TOL
+                    if rel <= STALL_TOL {
+                        self.iterations += it;
+                        self.last_residual = rel;
+                        // the linearisation at this (unchanged) point stands
+                        self.linearise()?;
+                        return Ok(Some(it));
+                    }
+                    return Ok(None);
+                }
             }
+            step = alpha * self.w.b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         }
         Ok(None)
     }
@@ -308,6 +374,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
             z,
             arclength,
             iterations,
+            residual: self.last_residual,
             tangent_lambda: t[nz],
             multipliers,
             stable,
