@@ -116,3 +116,54 @@ fn newmark_steps_with_a_drive_do_not_allocate() {
     }
     assert_eq!(counts[0], counts[1], "{counts:?}");
 }
+
+/// The harmonic balance's Newton loop does not allocate: a full solve of
+/// the Jeffcott rotor's full annular rub at one speed (condensation, AFT,
+/// Jacobians, bordered solves) from the linear response, after one warm-up
+/// solve, counts zero allocations.
+#[test]
+fn harmonic_balance_newton_does_not_allocate() {
+    use whirl::forces::contact::{DampingMode, Friction, Geometry, NormalLaw};
+    use whirl::solve::hb::continuation::{ContinuationSettings, Continuer};
+    use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
+    let src = "[meta]\nname = \"ring\"\n[[body]]\nname = \"disc\"\nmass = 2.0\nky = 8e4\nkz = 8e4\ncy = 80.0\ncz = 80.0\n[[unbalance]]\nbody = \"disc\"\nmagnitude = 1e-4\n";
+    let sys = crate::common::system_from_str(src);
+    let (y, z) = (
+        sys.dofs.find("disc.y").unwrap(),
+        sys.dofs.find("disc.z").unwrap(),
+    );
+    let ring: Box<dyn ForceElement> = Box::new(Contact::new(
+        "ring",
+        [y, z],
+        None,
+        Geometry::Annular { clearance: 1e-4 },
+        NormalLaw::Penalty {
+            k: 4e5,
+            c: 0.0,
+            mode: DampingMode::Floor,
+        },
+        Friction::Tanh {
+            mu: 0.1,
+            velocity: 1e-3,
+        },
+        0.05,
+    ));
+    let p = HbProblem::new(
+        &sys,
+        vec![ring],
+        Loads::from_system(&sys),
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let mut c = Continuer::new(&p, ContinuationSettings::new((100.0, 400.0))).unwrap();
+    // η = 0.85: the linear orbit (R = 1.11) penetrates the ring; the full
+    // rub is reached from it in several iterations
+    let w = 170.0;
+    assert!(c.solve_at(w).unwrap().is_some());
+    let mut iterations = None;
+    let n = count(|| iterations = c.solve_at(w).unwrap());
+    let it = iterations.expect("converged");
+    assert!(it >= 3, "{it} iterations: the test must exercise the loop");
+    assert_eq!(n, 0, "{n} allocations in {it} Newton iterations");
+}

@@ -125,6 +125,8 @@ struct Work {
     b: Vec<f64>,
     y: Vec<f64>,
     pred: Vec<f64>,
+    /// e_λ, the arclength row of a fixed-λ solve.
+    e: Vec<f64>,
 }
 
 /// The continuation's state: the evaluator, the scales and buffers.
@@ -183,6 +185,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 b: v(nz + 1),
                 y: v(nz + 1),
                 pred: v(nz + 1),
+                e: v(nz + 1),
             },
             set,
             iterations: 0,
@@ -379,6 +382,29 @@ impl<'p, 'a> Continuer<'p, 'a> {
             multipliers,
             stable,
         })
+    }
+
+    /// The periodic solution at a fixed λ (rad/s) by Newton from the
+    /// linear response there: the iterations, or None when it does not
+    /// converge. The coefficients are then [`state`](Self::state). No
+    /// allocation (the buffers are the continuation's).
+    pub fn solve_at(&mut self, lambda: f64) -> Result<Option<usize>, SolveError> {
+        let nz = self.w.nz;
+        let Work { y, pred, e, .. } = &mut self.w;
+        self.ev.linear_start(lambda, &mut y[..nz])?;
+        y[nz] = lambda;
+        pred.copy_from_slice(y);
+        e.fill(0.0);
+        e[nz] = 1.0;
+        let t = std::mem::take(&mut self.w.e);
+        let r = self.correct(&t);
+        self.w.e = t;
+        r
+    }
+
+    /// The current unknowns (z, λ) of the corrector.
+    pub fn state(&self) -> &[f64] {
+        &self.w.y
     }
 
     /// Continue from the linear response at the range's start.

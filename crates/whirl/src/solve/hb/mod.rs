@@ -189,11 +189,11 @@ impl<'a> HbProblem<'a> {
         out.clear();
         let (spin, omega) = self.frequencies(lambda);
         let h = self.settings.harmonics;
-        let harmonic = |freq: f64, what: String| -> Result<usize, SolveError> {
+        let harmonic = |freq: f64, what: &dyn Fn() -> String| -> Result<usize, SolveError> {
             let k = freq / omega;
             if !crate::forces::is_whole(k) || k.round() as usize > h {
                 return Err(SolveError::Argument {
-                    name: what,
+                    name: what(),
                     reason: format!(
                         "its frequency is {k:.6} times the base frequency: not one of the harmonics 0…{h} (raise harmonics or change subharmonic)"
                     ),
@@ -218,7 +218,7 @@ impl<'a> HbProblem<'a> {
             if we == 0.0 {
                 continue;
             }
-            let k = harmonic(we.abs(), format!("unbalance[{n}]"))?;
+            let k = harmonic(we.abs(), &|| format!("unbalance[{n}]"))?;
             // m e (rΩ)² (cos(rΩt + β), sin(rΩt + β)), as the unbalance response
             let fy = C64::from_polar(u.me * we * we, u.phase);
             let fz = if we > 0.0 { -i * fy } else { i * fy };
@@ -238,7 +238,7 @@ impl<'a> HbProblem<'a> {
                 Parameter::Frequency { .. } => lambda,
                 Parameter::Speed => std::f64::consts::TAU * x.frequency,
             };
-            let k = harmonic(freq, format!("excitation harmonic {n}"))?;
+            let k = harmonic(freq, &|| format!("excitation harmonic {n}"))?;
             out.push(LoadHarmonic {
                 k,
                 dof: x.dof,
