@@ -505,3 +505,176 @@ fn jeffcott_ring_branch_carries_both_full_rub_orbits() {
         );
     }
 }
+
+/// The Duffing oscillator m ÿ + c ẏ + k y + k₃ y³ = F cos ωt from the radial
+/// cubic spring on one direction (end b and the z side held: d = (y, 0)),
+/// continued in the excitation frequency. With H = 1 the balance is the
+/// classical first-harmonic relation A²[(k − mω² + ¾k₃A²)² + (cω)²] = F²
+/// exactly (y³'s first harmonic is ¾A² y's; its third harmonic aliases to
+/// N − 3, outside the retained one): every point on it to 1e-9, both turning
+/// points where its root count changes (1e-6). At H = 7 with the same
+/// forcing the middle branch (dλ/ds < 0) is unstable and the rest stable
+/// (H = 1's Hill matrix is too coarse for the saddle). With H = 7 the curve differs from the first-harmonic one by
+/// the third harmonic's feedback: at weak nonlinearity (¾k₃A²/k ≤ 0.03)
+/// by less than 1e-3 relative in amplitude (the correction is of the
+/// order of that ratio squared).
+#[test]
+fn duffing_branch_matches_the_first_harmonic_relation() {
+    use whirl::system::excitation::Harmonic;
+    let (m, k, c, k3, f) = (1.0f64, 1e4f64, 4.0f64, 1e7f64, 10.0f64);
+    let src = format!(
+        "[meta]\nname = \"duffing\"\n[[body]]\nname = \"mass\"\nmass = {m}\nky = {k}\nkz = {k}\ncy = {c}\ncz = {c}\n"
+    );
+    let sys = common::system_from_str(&src);
+    let y = sys.dofs.find("mass.y").unwrap();
+    let spring = || -> Vec<Box<dyn ForceElement>> {
+        vec![Box::new(RadialCubic::new(
+            "cubic",
+            [Some(y), None],
+            [None, None],
+            k,
+            k3,
+        ))]
+    };
+    let loads = Loads {
+        harmonics: vec![Harmonic {
+            dof: y,
+            amplitude: f,
+            frequency: 10.0,
+            phase: 0.0,
+            start: 0.0,
+        }],
+        ..Loads::default()
+    };
+    let relation = |a: f64, w: f64| {
+        (a * a * ((k - m * w * w + 0.75 * k3 * a * a).powi(2) + (c * w).powi(2))).sqrt() / f - 1.0
+    };
+    let settings = HbSettings {
+        harmonics: 1,
+        ..HbSettings::default()
+    };
+    let p = HbProblem::new(
+        &sys,
+        spring(),
+        loads.clone(),
+        settings,
+        Parameter::Frequency { spin: 0.0 },
+    )
+    .unwrap();
+    let b = Continuer::new(&p, ContinuationSettings::new((50.0, 250.0)))
+        .unwrap()
+        .run()
+        .unwrap();
+    assert_eq!(
+        b.stop,
+        whirl::solve::hb::continuation::Stop::RangeEnd,
+        "{:?}",
+        b.diagnosis
+    );
+    let m_nl = p.nl.len();
+    let iy = p.nl.iter().position(|&d| d == y).unwrap();
+    for pt in &b.points {
+        let a = radius(&pt.z, m_nl, iy);
+        assert!(
+            relation(a, pt.lambda).abs() < 1e-9,
+            "ω = {}: A = {a}, {:e}",
+            pt.lambda,
+            relation(a, pt.lambda)
+        );
+    }
+    let roots = |w: f64| {
+        let (mut n, mut prev) = (0, relation(1e-9, w));
+        for i in 1..=40000 {
+            let a = 1e-9 + 0.1 * (i as f64 / 40000.0).powi(2);
+            let v = relation(a, w);
+            if v * prev < 0.0 {
+                n += 1;
+            }
+            prev = v;
+        }
+        n
+    };
+    let folds: Vec<f64> = b
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::Fold)
+        .map(|f| f.lambda)
+        .collect();
+    assert_eq!(folds.len(), 2, "{:?}", b.bifurcations);
+    for &fw in &folds {
+        let (mut lo, mut hi) = (fw - 1.0, fw + 1.0);
+        let n_lo = roots(lo);
+        assert_ne!(
+            n_lo,
+            roots(hi),
+            "no turning point of the relation near {fw}"
+        );
+        while hi - lo > 1e-7 * fw {
+            let mid = 0.5 * (lo + hi);
+            if roots(mid) == n_lo {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        assert!(common::rel(fw, lo) < 1e-6, "fold at {fw} vs {lo}");
+    }
+    // the stability at H = 7 (H = 1's Hill matrix is too coarse to show
+    // the middle branch's saddle; the folds move with the third harmonic)
+    let p7s = HbProblem::new(
+        &sys,
+        spring(),
+        loads.clone(),
+        HbSettings::default(),
+        Parameter::Frequency { spin: 0.0 },
+    )
+    .unwrap();
+    let b7s = Continuer::new(&p7s, ContinuationSettings::new((50.0, 250.0)))
+        .unwrap()
+        .run()
+        .unwrap();
+    for pt in &b7s.points {
+        assert_eq!(
+            pt.stable,
+            Some(pt.tangent_lambda > 0.0),
+            "H = 7, ω = {}",
+            pt.lambda
+        );
+    }
+    // H = 7 at weak nonlinearity: a smaller force, ¾k₃A²/k ≤ 0.03
+    let weak = Loads {
+        harmonics: vec![Harmonic {
+            amplitude: 1.0,
+            ..loads.harmonics[0].clone()
+        }],
+        ..Loads::default()
+    };
+    let p7 = HbProblem::new(
+        &sys,
+        spring(),
+        weak,
+        HbSettings::default(),
+        Parameter::Frequency { spin: 0.0 },
+    )
+    .unwrap();
+    let b7 = Continuer::new(&p7, ContinuationSettings::new((50.0, 250.0)))
+        .unwrap()
+        .run()
+        .unwrap();
+    let mut worst = 0.0f64;
+    for pt in &b7.points {
+        let a = radius(&pt.z, m_nl, iy);
+        assert!(
+            0.75 * k3 * a * a / k <= 0.03,
+            "not weak at ω = {}: A = {a}",
+            pt.lambda
+        );
+        let r1 = (a
+            * a
+            * ((k - m * pt.lambda.powi(2) + 0.75 * k3 * a * a).powi(2) + (c * pt.lambda).powi(2)))
+        .sqrt();
+        worst = worst.max((r1 - 1.0).abs());
+    }
+    eprintln!("Duffing: H = 1 folds at {folds:?}; H = 7 weak forcing: worst first-harmonic relation misfit {worst:.2e}");
+    assert!(worst < 1e-3, "{worst}");
+}

@@ -562,7 +562,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 }
                 if let Some(f) = self.floquet.as_ref().filter(|f| f.above_band > 0) {
                     notes.push(format!(
-                        "{} Floquet exponent(s) per point beyond the retained band (|λ| > H·ω: stiff or quasi-static modes) are left out of the stability: the balance does not resolve them (the structure is linear there)",
+                        "{} Floquet exponent(s) per point too large to resolve (|λ|·T > 1e4: stiff or quasi-static modes of the nonlinear DOFs) are left out of the stability (the structure is linear there)",
                         f.above_band
                     ));
                 }

@@ -27,8 +27,8 @@ pub const HILL_MAX: usize = 600;
 
 /// The full system's dense matrices at a spin, for Hill's matrix.
 pub struct Floquet {
-    /// The most exponents of one point left out as beyond the retained
-    /// band (see [`select`]).
+    /// The most exponents of one point left out as unresolved (see
+    /// [`select`]).
     pub above_band: usize,
     /// The largest reduced Hill matrix met above [`HILL_MAX`] (its points
     /// have no multipliers), 0 when none.
@@ -189,56 +189,102 @@ impl Floquet {
                 detail: "the orbit's linearisation".into(),
             })?;
         // each exponent with the harmonic centroid of its eigenvector's p
-        let mut exps: Vec<(C64, f64)> = sig
+        // and the share of each DOF in it (family members — the same
+        // exponent shifted by ikω — have the same shares, shifted harmonics)
+        let mut exps: Vec<Candidate> = sig
             .iter()
             .enumerate()
             .filter(|(_, s)| s.norm() > 0.0)
             .map(|(col, s)| {
                 let (mut w, mut wk) = (0.0, 0.0);
+                let mut dofs = vec![0.0; n];
                 for c in 0..nc {
                     let k = c.div_ceil(2) as f64;
-                    let e: f64 = (0..n).map(|i| vecs[(c * n + i, col)].norm_sqr()).sum();
-                    w += e;
-                    wk += k * e;
+                    for (i, d) in dofs.iter_mut().enumerate() {
+                        let e = vecs[(c * n + i, col)].norm_sqr();
+                        *d += e;
+                        w += e;
+                        wk += k * e;
+                    }
                 }
-                (
-                    C64::new(1.0, 0.0) / s,
-                    if w > 0.0 { wk / w } else { f64::INFINITY },
-                )
+                dofs.iter_mut().for_each(|d| *d /= w.max(f64::MIN_POSITIVE));
+                Candidate {
+                    exponent: C64::new(1.0, 0.0) / s,
+                    centroid: if w > 0.0 { wk / w } else { f64::INFINITY },
+                    dofs,
+                }
             })
             .collect();
-        let (mu, above) = select(&mut exps, n, omega, h as f64 * omega);
+        // an exponent so large that its round-off (~1e-10 |λ| after the
+        // reduction) moves |μ| = e^{Re λ T} by more than UNIT_TOL is not
+        // resolved: |λ| T > 1e4
+        let resolved = 1e4 * omega / std::f64::consts::TAU;
+        let (mu, above) = select(&mut exps, n, omega, resolved);
         self.above_band = self.above_band.max(above);
         Ok(mu)
     }
 }
 
 /// The 2n physical exponents of Hill's 2n(2H + 1) as multipliers e^{λT},
-/// T = 2π/ω, by |μ| descending: those whose eigenvectors are the most
-/// centred on harmonic 0 (the others are the same exponents shifted by
-/// multiples of iω, their eigenvectors shifted by as many harmonics —
-/// the eigenvector criterion of Lazarus & Thomas 2010 rather than the
-/// smallest |Im λ|, which takes the edge harmonics of slow families for a
-/// stiff mode whose family lies wholly beyond Hω).
-pub fn select(exps: &mut [(C64, f64)], n: usize, omega: f64, band: f64) -> (Vec<C64>, usize) {
+/// T = 2π/ω, by |μ| descending: by the eigenvector criterion of Lazarus &
+/// Thomas 2010 (the others are the same exponents shifted by multiples of
+/// iω, their eigenvectors shifted by as many harmonics), the most centred
+/// on harmonic 0 first, one per family (rather than the smallest |Im λ|,
+/// which takes the edge harmonics of slow families for a stiff mode whose
+/// family lies wholly beyond Hω).
+pub fn select(exps: &mut [Candidate], n: usize, omega: f64, band: f64) -> (Vec<C64>, usize) {
     exps.sort_by(|a, b| {
-        a.1.total_cmp(&b.1)
-            .then(a.0.im.abs().total_cmp(&b.0.im.abs()))
+        a.centroid
+            .total_cmp(&b.centroid)
+            .then(a.exponent.im.abs().total_cmp(&b.exponent.im.abs()))
     });
     let t = std::f64::consts::TAU / omega;
-    let chosen = &exps[..exps.len().min(2 * n)];
-    // an exponent beyond the retained band (|λ| > Hω: the mode of a stiff
-    // bearing node, or the quasi-static one of a light DOF) is not resolved
-    // by the balance — round-off swamps its |μ| − 1 — and the structure is
-    // linear there: left out, and counted
-    let above = chosen.iter().filter(|(l, _)| l.norm() > band).count();
+    // one member per family: the exponent reduced to |Im| ≤ ω/2 and the
+    // DOF shares tell a shifted member (a real saddle's λ ± iω are both
+    // centred, conjugates of one another, and would hide its partner λ′)
+    let reduced = |l: C64| {
+        let im = l.im - omega * (l.im / omega).round();
+        C64::new(l.re, im)
+    };
+    let mut chosen: Vec<&Candidate> = Vec::with_capacity(2 * n);
+    for c in exps.iter() {
+        if chosen.len() == 2 * n {
+            break;
+        }
+        let r = reduced(c.exponent);
+        let duplicate = chosen.iter().any(|o| {
+            let close = (reduced(o.exponent) - r).norm() <= 1e-3 * (omega + r.norm());
+            let shares: f64 = o.dofs.iter().zip(&c.dofs).map(|(a, b)| (a - b).abs()).sum();
+            close && shares < 0.2
+        });
+        if !duplicate {
+            chosen.push(c);
+        }
+    }
+    // an exponent beyond `band` (|λ| T > 1e4: the mode of a stiff bearing
+    // node, or the quasi-static one of a light DOF, kept as a boundary DOF)
+    // is not resolved — round-off swamps its |μ| − 1 — and the structure
+    // is linear there: left out, and counted
+    let above = chosen.iter().filter(|c| c.exponent.norm() > band).count();
     let mut mu: Vec<C64> = chosen
         .iter()
-        .filter(|(l, _)| l.norm() <= band)
-        .map(|(l, _)| (l * t).exp())
+        .filter(|c| c.exponent.norm() <= band)
+        .map(|c| (c.exponent * t).exp())
         .collect();
     mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
     (mu, above)
+}
+
+/// A Hill exponent with what tells the physical one among its family: its
+/// eigenvector's harmonic centroid and the DOFs' shares of it.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    /// The exponent λ, 1/s.
+    pub exponent: C64,
+    /// Σ k e_k / Σ e_k over the eigenvector's harmonic energies e_k.
+    pub centroid: f64,
+    /// Each DOF's share of the eigenvector's energy.
+    pub dofs: Vec<f64>,
 }
 
 /// Craig–Bampton reduction of (M, D, K) onto the boundary DOFs `nl` and
