@@ -27,6 +27,8 @@
 mod arguments;
 #[path = "cli/bad_input.rs"]
 mod bad_input;
+#[path = "cli/branch.rs"]
+mod branch;
 #[path = "cli/common.rs"]
 mod common;
 #[path = "cli/contract.rs"]

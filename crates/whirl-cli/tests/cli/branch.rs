@@ -1,0 +1,221 @@
+//! `whirl branch`: the harmonic-balance branch of the Jeffcott rotor in its
+//! ring (files, the two turning points at the closed form's speeds), bad
+//! input (exit 2, one line naming what and why), and a branch that stops
+//! early (exit 1 with the converged part written).
+
+use crate::common::{example, read_json, whirl, TempDir};
+
+fn ring() -> String {
+    example("sweeps/jeffcott_ring.toml").display().to_string()
+}
+
+/// The branch's files and its folds: the full rub's jump-down speed and
+/// the unstable full rub's return to the ring, where the closed form
+/// R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)² (κ = 5,
+/// μ = 0.1, ζ = 0.1, ε = 0.5) turns: η = 2.13398 and 1.38501 of the
+/// example's ω_n = 930.76 rpm (the library test bisects them), 1e-3 here
+/// for ω_n's rounding in the example's header.
+#[test]
+fn jeffcott_ring_branch_writes_its_files_and_folds() {
+    let out = TempDir::new("branch");
+    let o = out.path().display().to_string();
+    let run = whirl([
+        "branch",
+        &ring(),
+        "--param",
+        "speed.rpm=465:2800",
+        "--out",
+        &o,
+        "--csv",
+        "--plots",
+    ]);
+    run.expect_ok();
+    for f in [
+        "branch.parquet",
+        "branch.csv",
+        "branch.png",
+        "branch.svg",
+        "summary.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["stop"], "range_end");
+    assert_eq!(s["stability"], true);
+    let folds: Vec<f64> = s["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "fold")
+        .map(|b| b["parameter"].as_f64().unwrap())
+        .collect();
+    assert_eq!(folds.len(), 2, "{s}");
+    let wn = 930.76;
+    for (f, eta) in folds.iter().zip([2.133_981, 1.385_01]) {
+        assert!(
+            (f / wn - eta).abs() < 1e-3 * eta,
+            "fold at {f} rpm = η {} vs {eta}",
+            f / wn
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("branch.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "speed.rpm",
+        "stability",
+        "rotor.n2.y.max_abs",
+        "ring.contact_fraction",
+        "residual",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == col),
+            "column {col} missing: {header}"
+        );
+    }
+}
+
+/// Bad input: exit 2, one line naming the field and the reason, no files.
+#[test]
+fn bad_branch_input_exits_2_naming_it() {
+    let out = TempDir::new("branch_bad");
+    let o = out.path().display().to_string();
+    let case3 = example("rub_forms/case3.toml").display().to_string();
+    let lankarani = example("rub_forms/annular_c1.toml").display().to_string();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![&case3, "--param", "speed.rpm=500:3000"],
+            vec!["unbalance[0]", "not periodic"],
+        ),
+        (
+            vec![&lankarani, "--param", "speed.rpm=500:500"],
+            vec!["--param", "zero length"],
+        ),
+        (
+            vec![&lankarani, "--param", "contact[0].clearance=1e-4:2e-4"],
+            vec!["--param", "contact[0].clearance", "not available"],
+        ),
+        (
+            vec![&lankarani, "--param", "speed.rpm=-5:300"],
+            vec!["--param", "above zero"],
+        ),
+        (
+            vec![
+                &lankarani,
+                "--param",
+                "speed.rpm=500:3000",
+                "--subharmonic",
+                "0",
+            ],
+            vec!["--subharmonic", "≥ 1"],
+        ),
+        (
+            vec![
+                &lankarani,
+                "--param",
+                "speed.rpm=500:3000",
+                "--harmonics",
+                "0",
+            ],
+            vec!["--harmonics", "≥ 1"],
+        ),
+        (
+            vec![
+                &lankarani,
+                "--param",
+                "speed.rpm=500:3000",
+                "--harmonics",
+                "100000",
+            ],
+            vec!["harmonics", "unknowns", "MB"],
+        ),
+        (
+            vec![
+                &lankarani,
+                "--param",
+                "speed.rpm=500:3000",
+                "--samples",
+                "7",
+            ],
+            vec!["samples", "even"],
+        ),
+        (
+            vec![&lankarani, "--param", "speed.rpm=a:b"],
+            vec!["--param", "not a finite number"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let mut all = vec!["branch"];
+        all.extend(args);
+        all.extend(["--out", &o]);
+        let run = whirl(&all);
+        let line = run.expect_bad_input().to_string();
+        for n in needles {
+            assert!(
+                line.contains(n),
+                "`{}`: `{n}` missing from {line}",
+                run.cmdline
+            );
+        }
+        assert!(
+            !out.join("summary.json").exists(),
+            "`{}` wrote files",
+            run.cmdline
+        );
+    }
+}
+
+/// Elements with a history, a state as spin or a frequency not periodic
+/// in the orbit's period are refused, each with its name and the reason.
+#[test]
+fn elements_harmonic_balance_cannot_treat_are_refused() {
+    let out = TempDir::new("branch_refused");
+    let o = out.path().display().to_string();
+    for (model, needles) in [
+        ("drive/sommerfeld.toml", vec!["`drive`", "spin is a state"]),
+        (
+            "rotor_casing_nes/absorber.toml",
+            vec!["`nes`", "mass matrix varies"],
+        ),
+        (
+            "ball_bearing/varying_compliance_s1.toml",
+            vec!["`S1`", "balls pass at 5.503650"],
+        ),
+        (
+            "backup_bearing/greased.toml",
+            vec!["harmonic balance cannot treat", "latched"],
+        ),
+    ] {
+        let m = example(model).display().to_string();
+        let run = whirl(["branch", &m, "--param", "speed.rpm=100:2000", "--out", &o]);
+        let line = run.expect_bad_input().to_string();
+        for n in needles {
+            assert!(line.contains(n), "{model}: `{n}` missing from {line}");
+        }
+    }
+}
+
+/// A branch that cannot go on (paper 002's loose pedestal at the speed
+/// where it first reaches its stop) exits 1 with what converged written
+/// and the diagnosis in summary.json.
+#[test]
+fn a_branch_that_stops_early_keeps_its_points() {
+    let out = TempDir::new("branch_stop");
+    let o = out.path().display().to_string();
+    let model = example("rotor_casing_nes/looseness.toml")
+        .display()
+        .to_string();
+    let run = whirl([
+        "branch",
+        &model,
+        "--param",
+        "speed.rad_s=100:300",
+        "--out",
+        &o,
+    ]);
+    run.expect_code(1);
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["stop"], "step_floor");
+    assert!(s["points"].as_u64().unwrap() > 5);
+    assert!(s["diagnosis"].as_str().unwrap().contains("no convergence"));
+    assert!(out.join("branch.parquet").exists());
+}
