@@ -4,7 +4,7 @@
 
 use crate::common::whirl;
 
-const SUBCOMMANDS: [&str; 4] = ["check", "modal", "campbell", "unbalance"];
+const SUBCOMMANDS: [&str; 5] = ["check", "modal", "campbell", "unbalance", "branch"];
 
 #[test]
 fn every_subcommand_help_has_an_example() {
