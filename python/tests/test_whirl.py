@@ -319,3 +319,29 @@ def test_campbell_and_unbalance_of_the_jeffcott_rotor():
     amp = np.abs(u["rotor.n2"]["y"])
     exact = 0.5e-4 * eta**2 / np.sqrt((1 - eta**2) ** 2 + (0.2 * eta) ** 2)
     assert np.allclose(amp, exact, rtol=1e-4)
+
+
+def test_branch_finds_the_ring_folds_and_matches_the_cli(tmp_path):
+    """whirl.branch on the Jeffcott rotor in its ring: the two turning points
+    of the closed form (η = 2.13398, 1.38501 of ω_n = 930.76 rpm, 1e-3 for
+    the example's rounded ω_n), unstable points between them, and the same
+    folds as `whirl branch` (one library call behind both)."""
+    m = whirl.load(ROOT / "examples/sweeps/jeffcott_ring.toml")
+    b = whirl.branch(m, "speed.rpm", 465.0, 2800.0)
+    assert b["stop"] == "range_end" and b["unit"] == "rpm"
+    folds = [f["parameter"] for f in b["bifurcations"] if f["kind"] == "fold"]
+    assert len(folds) == 2
+    for f, eta in zip(folds, [2.133981, 1.38501]):
+        assert abs(f / 930.76 - eta) < 1e-3 * eta
+    assert any(s is False for s in b["stable"]) and any(s is True for s in b["stable"])
+    amp = b["probes"]["rotor.n2.y"]["max_abs"]
+    assert isinstance(amp, np.ndarray) and amp.shape == b["parameter"].shape
+    out = tmp_path / "b"
+    subprocess.run([BIN, "branch", str(ROOT / "examples/sweeps/jeffcott_ring.toml"),
+                    "--param", "speed.rpm=465:2800", "--out", str(out)], check=True,
+                   capture_output=True)
+    import json
+    cli = [f["parameter"] for f in json.load(open(out / "summary.json"))["bifurcations"]]
+    assert cli == folds
+    with pytest.raises(whirl.InputError, match="harmonic balance cannot treat"):
+        whirl.branch(whirl.load(ROOT / "examples/drive/sommerfeld.toml"), "speed.rpm", 100.0, 200.0)

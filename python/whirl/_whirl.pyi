@@ -43,4 +43,14 @@ def sweep(
     threads: int = 0,
     timeseries: bool = False,
 ) -> dict[str, Union[npt.NDArray[np.float64], npt.NDArray[np.int64], list[str]]]: ...
+def branch(
+    model: Model,
+    param: str,
+    start: float,
+    end: float,
+    harmonics: int = 7,
+    subharmonic: int = 1,
+    stability: bool = True,
+    max_points: int = 2000,
+) -> dict[str, Any]: ...
 def merge(dirs: Sequence[Union[str, PathLike[str]]], out: Union[str, PathLike[str]]) -> int: ...

@@ -6,11 +6,9 @@ use crate::outdir::{self, Files};
 use crate::Failure;
 use serde_json::json;
 use std::path::Path;
-use whirl::solve::hb::continuation::{Branch, ContinuationSettings, Continuer, Stop};
-use whirl::solve::hb::response::{respond, PointResponse};
-use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
-use whirl::solve::problem::{speed_profile, ProbeKind, SteadyParts};
-use whirl::system::speed::SpeedProfile;
+use whirl::solve::hb::continuation::{Branch, ContinuationSettings, Stop};
+use whirl::solve::hb::response::PointResponse;
+use whirl::solve::hb::HbSettings;
 use whirl_io::{json_number, num, write_json, ColumnRef, Csv};
 
 /// Options of `whirl branch`.
@@ -55,7 +53,6 @@ struct Param {
     /// λ (rad/s) per unit.
     scale: f64,
     range: (f64, f64),
-    frequency: bool,
 }
 
 fn parse_param(arg: &str) -> Result<Param, Failure> {
@@ -74,18 +71,12 @@ fn parse_param(arg: &str) -> Result<Param, Failure> {
             .ok_or_else(|| bad(format!("{s:?} is not a finite number")))
     };
     let (a, b) = (num(a)?, num(b)?);
-    let tau = std::f64::consts::TAU;
-    let (unit, scale, frequency) = match path.trim() {
-        "speed.rpm" => ("rpm", tau / 60.0, false),
-        "speed.rad_s" => ("rad/s", 1.0, false),
-        "speed.hz" => ("Hz", tau, false),
-        "excitation.frequency_hz" => ("Hz", tau, true),
-        other => {
-            return Err(bad(format!(
-                "continuation in {other:?} is not available: the parameter is the speed (speed.rpm, speed.rad_s, speed.hz) or the excitation frequency (excitation.frequency_hz)"
-            )))
-        }
-    };
+    let (unit, scale, _) = whirl::solve::hb::parameter_path(path).ok_or_else(|| {
+        bad(format!(
+            "continuation in {:?} is not available: the parameter is the speed (speed.rpm, speed.rad_s, speed.hz) or the excitation frequency (excitation.frequency_hz)",
+            path.trim()
+        ))
+    })?;
     if a == b {
         return Err(bad("the range has zero length".into()));
     }
@@ -99,7 +90,6 @@ fn parse_param(arg: &str) -> Result<Param, Failure> {
         unit,
         scale,
         range: (a, b),
-        frequency,
     })
 }
 
@@ -116,59 +106,32 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         ));
     }
     let model = whirl::model::Model::from_file(path)?;
-    let sys = whirl::build_system(&model).map_err(crate::commands::placed(path))?;
-    let parts = SteadyParts::from_model(&model, &sys)
-        .map_err(|e| whirl::model::Model::place_error(path, e))?;
-    let parameter = if param.frequency {
-        match speed_profile(&model) {
-            SpeedProfile::Constant(w) => Parameter::Frequency { spin: w },
-            _ => {
-                return Err(Failure::Input(format!(
-                    "{}: speed: the excitation-frequency branch needs a constant speed",
-                    path.display()
-                )))
-            }
-        }
-    } else {
-        Parameter::Speed
-    };
     let settings = HbSettings {
         harmonics: o.harmonics,
         subharmonic: o.subharmonic,
         samples: o.samples,
     };
-    let named = |e: whirl::SolveError| Failure::Input(format!("{}: {e}", path.display()));
-    let problem =
-        HbProblem::new(&sys, parts.elements, parts.loads, settings, parameter).map_err(named)?;
-    let mut set =
-        ContinuationSettings::new((param.range.0 * param.scale, param.range.1 * param.scale));
+    let mut set = ContinuationSettings::new((0.0, 0.0));
     set.max_points = o.max_points.max(2);
     set.stability = !o.no_stability;
-    let cont = Continuer::new(&problem, set).map_err(named)?;
-    let b = cont.run()?;
-    let mut ev = whirl::solve::hb::Evaluator::new(&problem);
-    let probes: Vec<_> = parts
-        .probes
-        .iter()
-        .filter(|p| {
-            matches!(
-                p.kind,
-                ProbeKind::Displacement | ProbeKind::Velocity | ProbeKind::Acceleration
-            )
-        })
-        .cloned()
-        .collect();
-    let responses = b
-        .points
-        .iter()
-        .map(|p| respond(&mut ev, &p.z, p.lambda, &probes))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mb = whirl::solve::hb::model_branch(&model, &param.path, param.range, settings, set)
+        .map_err(|e| match e {
+            whirl::SolveError::Input(i) => {
+                Failure::Input(whirl::model::Model::place_error(path, i).to_string())
+            }
+            whirl::SolveError::Argument { .. } => {
+                Failure::Input(format!("{}: {e}", path.display()))
+            }
+            e => Failure::Failed(format!("{}: {e}", path.display())),
+        })?;
+    let (b, responses) = (&mb.branch, &mb.responses);
+    let (samples, unknowns, dofs) = mb.sizes;
     let wall = started.elapsed().as_secs_f64();
 
     outdir::prepare(out)?;
     let mut files = Files::new();
     files.add("branch.parquet").add("summary.json");
-    let table = table(&b, &responses, &param, o.harmonics);
+    let table = table(b, responses, &param, o.harmonics);
     let meta = [
         ("whirl_version", env!("CARGO_PKG_VERSION").to_string()),
         ("model_sha256", crate::commands::model_hash(path)),
@@ -211,8 +174,8 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
     if o.plots {
         files.add("branch.png").add("branch.svg");
         let fig = crate::figures::branch(
-            &b,
-            &responses,
+            b,
+            responses,
             (param.scale, &param.path, param.unit),
             &crate::figures::model_name(&model, path),
         );
@@ -230,9 +193,9 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         "parameter": {"path": param.path, "unit": param.unit, "from": param.range.0, "to": param.range.1},
         "harmonics": o.harmonics,
         "subharmonic": o.subharmonic,
-        "samples": problem.settings.samples.unwrap_or(whirl::solve::hb::fourier::default_samples(o.harmonics)),
-        "unknowns": problem.unknowns(),
-        "dofs": sys.n(),
+        "samples": samples,
+        "unknowns": unknowns,
+        "dofs": dofs,
         "points": b.points.len(),
         "stop": b.stop,
         "diagnosis": b.diagnosis,

@@ -466,6 +466,87 @@ fn merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
         .map_err(|e| SolveError::new_err(e.to_string()))
 }
 
+/// Periodic steady states by harmonic balance and continuation (see
+/// docs/harmonic-balance.md): `param` is "speed.rpm", "speed.rad_s",
+/// "speed.hz" or "excitation.frequency_hz", from `start` to `end` in its
+/// unit. Returns a dict: `parameter`, `lambda_rad_s`, `arclength`,
+/// `max_multiplier` (numpy arrays), `stable` (list of True/False/None),
+/// `probes` (name → dict of numpy `max_abs`, `rms`), `bifurcations` (list of
+/// dicts: kind, parameter, multiplier), `stop`, `diagnosis`, `notes`.
+#[pyfunction]
+#[pyo3(signature = (model, param, start, end, harmonics = 7, subharmonic = 1, stability = true, max_points = 2000))]
+#[allow(clippy::too_many_arguments)]
+fn branch<'py>(
+    py: Python<'py>,
+    model: &Model,
+    param: String,
+    start: f64,
+    end: f64,
+    harmonics: usize,
+    subharmonic: usize,
+    stability: bool,
+    max_points: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = model.inner.clone();
+    let p2 = param.clone();
+    let mb = py
+        .allow_threads(move || {
+            let settings = whirl::solve::hb::HbSettings {
+                harmonics,
+                subharmonic,
+                samples: None,
+            };
+            let mut set = whirl::solve::hb::continuation::ContinuationSettings::new((start, end));
+            set.stability = stability;
+            set.max_points = max_points.max(2);
+            whirl::solve::hb::model_branch(&m, &p2, (start, end), settings, set)
+        })
+        .map_err(solve_err)?;
+    let (b, scale) = (&mb.branch, mb.unit.1);
+    let d = PyDict::new(py);
+    let col = |f: &dyn Fn(&whirl::solve::hb::continuation::BranchPoint) -> f64| -> Vec<f64> {
+        b.points.iter().map(f).collect()
+    };
+    d.set_item("parameter", col(&|p| p.lambda / scale).into_pyarray(py))?;
+    d.set_item("unit", mb.unit.0)?;
+    d.set_item("lambda_rad_s", col(&|p| p.lambda).into_pyarray(py))?;
+    d.set_item("arclength", col(&|p| p.arclength).into_pyarray(py))?;
+    d.set_item(
+        "max_multiplier",
+        col(&|p| p.max_multiplier()).into_pyarray(py),
+    )?;
+    d.set_item(
+        "stable",
+        b.points.iter().map(|p| p.stable).collect::<Vec<_>>(),
+    )?;
+    let probes = PyDict::new(py);
+    if let Some(first) = mb.responses.first() {
+        for (i, pr) in first.probes.iter().enumerate() {
+            let e = PyDict::new(py);
+            let get = |f: &dyn Fn(&whirl::solve::hb::response::ProbeResponse) -> f64| -> Vec<f64> {
+                mb.responses.iter().map(|r| f(&r.probes[i])).collect()
+            };
+            e.set_item("max_abs", get(&|x| x.max_abs).into_pyarray(py))?;
+            e.set_item("rms", get(&|x| x.rms).into_pyarray(py))?;
+            probes.set_item(&pr.name, e)?;
+        }
+    }
+    d.set_item("probes", probes)?;
+    let bif = PyList::empty(py);
+    for f in &b.bifurcations {
+        let e = PyDict::new(py);
+        e.set_item("kind", f.kind.as_str())?;
+        e.set_item("parameter", f.lambda / scale)?;
+        e.set_item("multiplier", (f.multiplier.0, f.multiplier.1))?;
+        bif.append(e)?;
+    }
+    d.set_item("bifurcations", bif)?;
+    d.set_item("stop", b.stop.as_str())?;
+    d.set_item("diagnosis", b.diagnosis.clone())?;
+    d.set_item("notes", b.notes.clone())?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _whirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -480,5 +561,6 @@ fn _whirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(branch, m)?)?;
     Ok(())
 }

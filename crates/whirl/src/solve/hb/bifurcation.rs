@@ -21,6 +21,19 @@ pub enum BifurcationKind {
     NeimarkSacker,
 }
 
+impl BifurcationKind {
+    /// The name used in outputs: fold, branch_point, period_doubling,
+    /// neimark_sacker.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BifurcationKind::Fold => "fold",
+            BifurcationKind::BranchPoint => "branch_point",
+            BifurcationKind::PeriodDoubling => "period_doubling",
+            BifurcationKind::NeimarkSacker => "neimark_sacker",
+        }
+    }
+}
+
 /// A located bifurcation.
 #[derive(Debug, Clone, Serialize)]
 pub struct Bifurcation {

@@ -95,6 +95,17 @@ pub enum Stop {
     PointBudget,
 }
 
+impl Stop {
+    /// The name used in outputs: range_end, step_floor, point_budget.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Stop::RangeEnd => "range_end",
+            Stop::StepFloor => "step_floor",
+            Stop::PointBudget => "point_budget",
+        }
+    }
+}
+
 /// A computed branch.
 #[derive(Debug, Clone, Serialize)]
 pub struct Branch {

@@ -377,3 +377,93 @@ impl<'p, 'a> Evaluator<'p, 'a> {
         self.lin.recover(spin, omega, &self.loads, &self.f, out)
     }
 }
+
+/// A continuation parameter named as on the command line and in Python:
+/// `speed.rpm`, `speed.rad_s`, `speed.hz` (the spin) or
+/// `excitation.frequency_hz` (every harmonic excitation's frequency at the
+/// model's constant speed). Returns (unit, rad/s per unit, is frequency).
+pub fn parameter_path(path: &str) -> Option<(&'static str, f64, bool)> {
+    let tau = std::f64::consts::TAU;
+    Some(match path.trim() {
+        "speed.rpm" => ("rpm", tau / 60.0, false),
+        "speed.rad_s" => ("rad/s", 1.0, false),
+        "speed.hz" => ("Hz", tau, false),
+        "excitation.frequency_hz" => ("Hz", tau, true),
+        _ => return None,
+    })
+}
+
+/// What [`model_branch`] computes: the branch, each point's response at
+/// the model's probes, and the problem's sizes.
+#[derive(Debug)]
+pub struct ModelBranch {
+    /// The branch (λ in rad/s).
+    pub branch: continuation::Branch,
+    /// Each point's response at the probes and contacts.
+    pub responses: Vec<response::PointResponse>,
+    /// The parameter's unit and rad/s per unit.
+    pub unit: (&'static str, f64),
+    /// Samples N, unknowns m(2H + 1), DOFs n.
+    pub sizes: (usize, usize, usize),
+}
+
+/// The branch of a validated model over `range` (in the parameter's unit)
+/// of `path` ([`parameter_path`]): the model → problem step, the
+/// continuation, every point's response. `set` gives the settings other
+/// than the range (which this sets).
+pub fn model_branch(
+    model: &crate::model::Model,
+    path: &str,
+    range: (f64, f64),
+    settings: HbSettings,
+    mut set: continuation::ContinuationSettings,
+) -> Result<ModelBranch, SolveError> {
+    let arg = |reason: String| SolveError::Argument {
+        name: path.to_string(),
+        reason,
+    };
+    let (unit, scale, frequency) = parameter_path(path).ok_or_else(|| {
+        arg("continuation is in the speed (speed.rpm, speed.rad_s, speed.hz) or the excitation frequency (excitation.frequency_hz)".into())
+    })?;
+    let sys = crate::build_system(model)?;
+    let parts = crate::solve::problem::SteadyParts::from_model(model, &sys)?;
+    let parameter = if frequency {
+        match crate::solve::problem::speed_profile(model) {
+            crate::system::speed::SpeedProfile::Constant(w) => Parameter::Frequency { spin: w },
+            _ => {
+                return Err(arg(
+                    "the excitation-frequency branch needs a constant [speed]".into(),
+                ))
+            }
+        }
+    } else {
+        Parameter::Speed
+    };
+    let problem = HbProblem::new(&sys, parts.elements, parts.loads, settings, parameter)?;
+    set.range = (range.0 * scale, range.1 * scale);
+    let branch = continuation::Continuer::new(&problem, set)?.run()?;
+    let mut ev = Evaluator::new(&problem);
+    let probes: Vec<_> = parts
+        .probes
+        .iter()
+        .filter(|p| {
+            use crate::solve::problem::ProbeKind as K;
+            matches!(p.kind, K::Displacement | K::Velocity | K::Acceleration)
+        })
+        .cloned()
+        .collect();
+    let responses = branch
+        .points
+        .iter()
+        .map(|p| response::respond(&mut ev, &p.z, p.lambda, &probes))
+        .collect::<Result<Vec<_>, _>>()?;
+    let samples = settings
+        .samples
+        .unwrap_or(fourier::default_samples(settings.harmonics));
+    Ok(ModelBranch {
+        sizes: (samples, problem.unknowns(), sys.n()),
+        branch,
+        responses,
+        unit: (unit, scale),
+    })
+}
