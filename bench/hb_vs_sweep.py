@@ -55,24 +55,24 @@ def main():
     runs = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     tmp = tempfile.mkdtemp()
     try:
-        for model, hb, sweep in CASES:
+        for c, (model, hb, sweep) in enumerate(CASES):
             tb, ts = [], []
             for k in range(runs):
-                tb.append(timed([WHIRL, "branch", model, *hb, "--out", f"{tmp}/b{k}"]))
-                ts.append(timed([WHIRL, "sweep", model, *sweep, "--out", f"{tmp}/s{k}", "--quiet"]))
+                tb.append(timed([WHIRL, "branch", model, *hb, "--out", f"{tmp}/b{c}_{k}"]))
+                ts.append(timed([WHIRL, "sweep", model, *sweep, "--out", f"{tmp}/s{c}_{k}", "--quiet"]))
             mb, ms = statistics.median(tb), statistics.median(ts)
-            s = json.load(open(f"{tmp}/b0/summary.json"))
+            s = json.load(open(f"{tmp}/b{c}_0/summary.json"))
             print(f"{model}: branch {mb:.3f} s ({s['points']} points, {len(s['bifurcations'])} "
-                  f"bifurcations), sweep {ms:.2f} s: sweep/branch = {ms / mb:.0f}")
+                  f"bifurcations), sweep {ms:.2f} s: sweep/branch = {ms / mb:.2f}")
             try:
                 import pyarrow.parquet as pq
                 import glob
-                b = pq.read_table(f"{tmp}/b0/branch.parquet").to_pydict()
+                b = pq.read_table(f"{tmp}/b{c}_0/branch.parquet").to_pydict()
                 col = next(c for c in b if c.endswith(".max_abs"))
                 i = max(range(len(b[col])), key=lambda j: b[col][j])
                 par = hb[1].split("=")[0]
                 print(f"  branch: largest {col} {b[col][i]:.4e} at {par} = {b[par][i]:.2f}")
-                parts = [pq.read_table(p).to_pydict() for p in glob.glob(f"{tmp}/s0/results/*.parquet")]
+                parts = [pq.read_table(p).to_pydict() for p in glob.glob(f"{tmp}/s{c}_0/results/*.parquet")]
                 name = col.replace(".max_abs", "")
                 keys = [c for c in parts[0] if c.startswith(name) and c.endswith("amplitude")]
                 if keys:
