@@ -49,18 +49,8 @@ fn circle_residual(rho: f64, w: f64) -> f64 {
 /// The number of positive roots ρ of the closed form at Ω (1 or 3).
 fn circle_roots(w: f64) -> usize {
     // ρ ↦ residual is a cubic with a positive leading coefficient, negative
-    // at 0: count the sign changes on a fine logarithmic grid
-    let mut n = 0;
-    let mut prev = circle_residual(0.0, w);
-    for i in 0..=20000 {
-        let rho = 1e-12 * (1e12f64).powf(i as f64 / 20000.0) * 1e-4;
-        let r = circle_residual(rho, w);
-        if r * prev < 0.0 {
-            n += 1;
-        }
-        prev = r;
-    }
-    n
+    // at 0: its sign changes over ρ ≤ (10 mm)²
+    root_count(|rho| circle_residual(rho, w), 0.0, 1e-4, 40000)
 }
 
 fn jeffcott_cubic() -> (whirl::system::System, Vec<Box<dyn ForceElement>>) {
@@ -83,6 +73,37 @@ fn jeffcott_cubic() -> (whirl::system::System, Vec<Box<dyn ForceElement>>) {
 fn radius(z: &[f64], m: usize, i: usize) -> f64 {
     let a = cos_index(1) * m;
     (z[a + i].powi(2) + z[a + m + i].powi(2)).sqrt()
+}
+
+/// How many roots x ↦ f(x) has on x = x₀ + span·(i/n)², i = 0 … n (sign
+/// changes on a grid fine near x₀): the branches a closed form has.
+fn root_count(f: impl Fn(f64) -> f64, x0: f64, span: f64, n: usize) -> usize {
+    let mut prev = f(x0);
+    let mut count = 0;
+    for i in 1..=n {
+        let v = f(x0 + span * (i as f64 / n as f64).powi(2));
+        if v * prev < 0.0 {
+            count += 1;
+        }
+        prev = v;
+    }
+    count
+}
+
+/// Where `count` changes between `lo` and `hi` (which must differ in it),
+/// bisected to `tol`: a closed form's turning point.
+fn bisect_count(count: impl Fn(f64) -> usize, mut lo: f64, mut hi: f64, tol: f64) -> f64 {
+    let n_lo = count(lo);
+    assert_ne!(n_lo, count(hi), "no turning point between {lo} and {hi}");
+    while hi - lo > tol {
+        let mid = 0.5 * (lo + hi);
+        if count(mid) == n_lo {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// The hardening Jeffcott's branch through both folds: every point on the
@@ -127,18 +148,7 @@ fn jeffcott_cubic_branch_matches_the_closed_form_circle() {
         );
     }
     // the folds of the closed form: where the root count changes
-    let bisect = |mut lo: f64, mut hi: f64| {
-        let n_lo = circle_roots(lo);
-        while hi - lo > 1e-6 {
-            let mid = 0.5 * (lo + hi);
-            if circle_roots(mid) == n_lo {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    };
+    let bisect = |lo: f64, hi: f64| bisect_count(circle_roots, lo, hi, 1e-6);
     let folds: Vec<f64> = b
         .bifurcations
         .iter()
@@ -444,50 +454,16 @@ fn jeffcott_ring_branch_carries_both_full_rub_orbits() {
         }
     }
     // the fold: the largest η with a full-rub root R > 1
-    let roots = |eta: f64| {
-        let mut n = 0;
-        let mut prev = rub(1.0 + 1e-12, eta);
-        for i in 1..=20000 {
-            let r = 1.0 + 1e-12 + 200.0 * (i as f64 / 20000.0).powi(2);
-            let v = rub(r, eta);
-            if v * prev < 0.0 {
-                n += 1;
-            }
-            prev = v;
-        }
-        n
-    };
+    let roots = |eta: f64| root_count(|r| rub(r, eta), 1.0 + 1e-12, 200.0, 20000);
     let folds: Vec<f64> = b
         .bifurcations
         .iter()
         .filter(|f| f.kind == BifurcationKind::Fold)
         .map(|f| f.lambda / wn)
         .collect();
-    if std::env::var("HB_DEBUG").is_ok() {
-        for pt in b.points.iter() {
-            eprintln!(
-                "η {:.4} R {:.5} stable {:?} tλ {:.3e} |μ| {:.4}",
-                pt.lambda / wn,
-                radius(&pt.z, 2, 0) / clr,
-                pt.stable,
-                pt.tangent_lambda,
-                pt.max_multiplier()
-            );
-        }
-    }
     assert!(!folds.is_empty(), "{:?}", b.bifurcations);
     let f = folds.iter().cloned().fold(0.0, f64::max);
-    let (mut lo, mut hi) = (f - 0.05, f + 0.05);
-    let n_lo = roots(lo);
-    assert_ne!(n_lo, roots(hi), "no change of the root count around {f}");
-    while hi - lo > 1e-8 {
-        let mid = 0.5 * (lo + hi);
-        if roots(mid) == n_lo {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let lo = bisect_count(roots, f - 0.05, f + 0.05, 1e-8);
     eprintln!(
         "{} points ({free} free, {rubbing} rubbing of which {unstable_rub} unstable); folds at η = {folds:?}, closed form {lo:.8}",
         b.points.len()
@@ -582,18 +558,7 @@ fn duffing_branch_matches_the_first_harmonic_relation() {
             relation(a, pt.lambda)
         );
     }
-    let roots = |w: f64| {
-        let (mut n, mut prev) = (0, relation(1e-9, w));
-        for i in 1..=40000 {
-            let a = 1e-9 + 0.1 * (i as f64 / 40000.0).powi(2);
-            let v = relation(a, w);
-            if v * prev < 0.0 {
-                n += 1;
-            }
-            prev = v;
-        }
-        n
-    };
+    let roots = |w: f64| root_count(|a| relation(a, w), 1e-9, 0.1, 40000);
     let folds: Vec<f64> = b
         .bifurcations
         .iter()
@@ -602,21 +567,7 @@ fn duffing_branch_matches_the_first_harmonic_relation() {
         .collect();
     assert_eq!(folds.len(), 2, "{:?}", b.bifurcations);
     for &fw in &folds {
-        let (mut lo, mut hi) = (fw - 1.0, fw + 1.0);
-        let n_lo = roots(lo);
-        assert_ne!(
-            n_lo,
-            roots(hi),
-            "no turning point of the relation near {fw}"
-        );
-        while hi - lo > 1e-7 * fw {
-            let mid = 0.5 * (lo + hi);
-            if roots(mid) == n_lo {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
+        let lo = bisect_count(roots, fw - 1.0, fw + 1.0, 1e-7 * fw);
         assert!(common::rel(fw, lo) < 1e-6, "fold at {fw} vs {lo}");
     }
     // the stability at H = 7 (H = 1's Hill matrix is too coarse to show
