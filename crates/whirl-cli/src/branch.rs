@@ -176,6 +176,7 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         let fig = crate::figures::branch(
             b,
             responses,
+            &mb.bifurcation_responses,
             (param.scale, &param.path, param.unit),
             &crate::figures::model_name(&model, path),
         );

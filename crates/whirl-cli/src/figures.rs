@@ -618,6 +618,7 @@ fn spin_angle(
 pub fn branch(
     b: &whirl::solve::hb::continuation::Branch,
     r: &[whirl::solve::hb::response::PointResponse],
+    located: &[whirl::solve::hb::response::PointResponse],
     (scale, path, unit): (f64, &str, &str),
     model: &str,
 ) -> Figure {
@@ -663,8 +664,7 @@ pub fn branch(
         }
     }
     if probes > 0 {
-        for f in &b.bifurcations {
-            let k = (f.after + 1).min(r.len() - 1);
+        for (f, at) in b.bifurcations.iter().zip(located) {
             let kind = match f.kind {
                 whirl::solve::hb::continuation::BifurcationKind::Fold => "fold",
                 whirl::solve::hb::continuation::BifurcationKind::BranchPoint => "branch point",
@@ -675,7 +675,7 @@ pub fn branch(
             };
             panel = panel.with_marker(Marker::new(
                 f.lambda / scale,
-                r[k].probes[0].max_abs,
+                at.probes[0].max_abs,
                 format!("{kind} {:.4} {unit}", f.lambda / scale),
             ));
         }

@@ -401,6 +401,8 @@ pub struct ModelBranch {
     pub branch: continuation::Branch,
     /// Each point's response at the probes and contacts.
     pub responses: Vec<response::PointResponse>,
+    /// Each located bifurcation's response.
+    pub bifurcation_responses: Vec<response::PointResponse>,
     /// The parameter's unit and rad/s per unit.
     pub unit: (&'static str, f64),
     /// Samples N, unknowns m(2H + 1), DOFs n.
@@ -457,6 +459,11 @@ pub fn model_branch(
         .iter()
         .map(|p| response::respond(&mut ev, &p.z, p.lambda, &probes))
         .collect::<Result<Vec<_>, _>>()?;
+    let bifurcation_responses = branch
+        .bifurcations
+        .iter()
+        .map(|f| response::respond(&mut ev, &f.z, f.lambda, &probes))
+        .collect::<Result<Vec<_>, _>>()?;
     let samples = settings
         .samples
         .unwrap_or(fourier::default_samples(settings.harmonics));
@@ -464,6 +471,7 @@ pub fn model_branch(
         sizes: (samples, problem.unknowns(), sys.n()),
         branch,
         responses,
+        bifurcation_responses,
         unit: (unit, scale),
     })
 }
