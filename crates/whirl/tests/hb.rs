@@ -208,9 +208,8 @@ fn linear_branch_equals_the_unbalance_response() {
     let (w0, w1) = (whirl::rpm_to_rad_s(300.0), whirl::rpm_to_rad_s(3000.0));
     let mut set = ContinuationSettings::new((w0, w1));
     set.stability = false;
-    let mut c = Continuer::new(&p, set).unwrap();
+    let c = Continuer::new(&p, set).unwrap();
     let mut ev = whirl::solve::hb::Evaluator::new(&p);
-    let _ = &mut c;
     let b = c.run().unwrap();
     assert!(b.points.len() > 10);
     let n = sys.n();

@@ -21,6 +21,11 @@ use faer::Mat;
 /// |μ| within this of 1 counts as on the unit circle.
 pub const UNIT_TOL: f64 = 1e-6;
 
+/// The most DOFs whose dense matrices Hill's method builds (and reduces
+/// per point): above it stability is not computed (a note says so) rather
+/// than holding five dense n × n matrices of a large model.
+pub const DENSE_MAX: usize = 2000;
+
 /// The largest Hill matrix n(2H + 1) computed per point (its companion
 /// eigenproblem is (2·this)² in size).
 pub const HILL_MAX: usize = 600;
@@ -44,10 +49,15 @@ pub struct Floquet {
 }
 
 impl Floquet {
-    /// For `problem`.
+    /// For `problem`; the reason when it has more than [`DENSE_MAX`] DOFs.
     pub fn new(problem: &HbProblem<'_>) -> Result<Floquet, String> {
         let sys = problem.sys;
         let (n, h) = (sys.n(), problem.settings.harmonics);
+        if n > DENSE_MAX {
+            return Err(format!(
+                "stability not computed: Hill's method reduces the structure from dense matrices, and {n} DOFs exceed {DENSE_MAX}"
+            ));
+        }
         let m = sys.m.to_dense();
         Ok(Floquet {
             above_band: 0,
