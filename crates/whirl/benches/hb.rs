@@ -92,6 +92,18 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    // the same branch without the multipliers (the split of the cost)
+    let mut bare = set.clone();
+    bare.stability = false;
+    g.bench_function("jeffcott_ring_branch_no_stability", |bch| {
+        bch.iter(|| {
+            Continuer::new(black_box(&p), bare.clone())
+                .unwrap()
+                .run()
+                .unwrap()
+        })
+    });
+
     // the FE model of the same rotor
     let fe = Model::from_file(&example("sweeps/jeffcott_ring.toml")).unwrap();
     let fsys = whirl::build_system(&fe).unwrap();

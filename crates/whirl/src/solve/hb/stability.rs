@@ -30,6 +30,17 @@ pub const DENSE_MAX: usize = 2000;
 /// eigenproblem is (2·this)² in size).
 pub const HILL_MAX: usize = 600;
 
+/// The companion dimension 2n(2H + 1) from which the exponents are first
+/// sought by restarted Arnoldi ([`partial`]) rather than from the whole
+/// spectrum. Measured (`benches/hb.rs`): at 60 both cost ~1 ms (the
+/// Arnoldi's small Ritz problems and restarts cost what the (2nh)³ saves);
+/// at 120 (the FE ring, 4 reduced DOFs) the Arnoldi often misses a family
+/// whose centred member is far from the origin (a stiff mode's family
+/// beyond Hω) and the dense fallback after it made the branch 15× slower.
+/// Above this the dense decomposition costs ≳ 0.3 s a point and a
+/// successful Arnoldi saves it.
+pub const KRYLOV_FROM: usize = 400;
+
 /// The full system's dense matrices at a spin, for Hill's matrix.
 pub struct Floquet {
     /// The most exponents of one point left out as unresolved (see
@@ -114,124 +125,220 @@ impl Floquet {
             self.too_large = self.too_large.max(nh);
             return Ok(Vec::new());
         }
-        let mut d0 = Mat::<f64>::zeros(nh, nh);
-        let mut d1 = Mat::<f64>::zeros(nh, nh);
-        // the linear blocks per harmonic
-        for i in 0..n {
-            for j in 0..n {
-                d0[(i, j)] = k[(i, j)];
-                d1[(i, j)] = d[(i, j)];
-            }
-        }
-        for kk in 1..=h {
-            let kw = kk as f64 * omega;
-            let (a, b) = (cos_index(kk) * n, (cos_index(kk) + 1) * n);
-            for i in 0..n {
-                for j in 0..n {
-                    let stiff = k[(i, j)] - kw * kw * mm[(i, j)];
-                    d0[(a + i, a + j)] = stiff;
-                    d0[(b + i, b + j)] = stiff;
-                    d0[(a + i, b + j)] = kw * d[(i, j)];
-                    d0[(b + i, a + j)] = -kw * d[(i, j)];
-                    d1[(a + i, a + j)] = d[(i, j)];
-                    d1[(b + i, b + j)] = d[(i, j)];
-                    // 2 M̃∇: ∇ takes b_k to a_k (×kω) and a_k to b_k (×−kω)
-                    d1[(a + i, b + j)] = 2.0 * kw * mm[(i, j)];
-                    d1[(b + i, a + j)] = -2.0 * kw * mm[(i, j)];
-                }
-            }
-        }
         // the elements' J_q, J_v at the nonlinear DOFs
         let m = nl.len();
         let nz = m * nc;
         let mut jt = vec![0.0; nz * nz];
         super::aft::total_jacobian(&ev.jq, &ev.jv, (m, h), omega, &mut jt);
-        let full = |c: usize, i: usize| c * n + nl[i];
-        for rc in 0..nc {
-            for ri in 0..m {
-                let row = rc * m + ri;
-                for cc in 0..nc {
-                    for ci in 0..m {
-                        let col = cc * m + ci;
-                        d0[(full(rc, ri), full(cc, ci))] -= jt[row * nz + col];
-                        d1[(full(rc, ri), full(cc, ci))] -= ev.jv[row * nz + col];
-                    }
-                }
-            }
-        }
-        // the inverted companion [0 I; −Δ₀⁻¹Δ₂ −Δ₀⁻¹Δ₁] of σ = 1/λ: its norm
-        // is that of the orbit's slow dynamics, not of the stiffest mode's
-        // K/M (a bearing of 1e13 N/m on a light shaft node: 1e17 s⁻², whose
-        // round-off in the direct companion swamped exponents of 1e2 s⁻¹)
-        let mut rhs = Mat::<f64>::zeros(nh, 2 * nh);
-        for c in 0..nc {
-            for i in 0..n {
-                for j in 0..n {
-                    rhs[(c * n + i, c * n + j)] = mm[(i, j)];
-                }
-            }
-        }
-        for i in 0..nh {
-            for j in 0..nh {
-                rhs[(i, nh + j)] = d1[(i, j)];
-            }
-        }
-        let x = {
-            use faer::linalg::solvers::Solve;
-            d0.partial_piv_lu().solve(&rhs)
-        };
-        let mut a = Mat::<f64>::zeros(2 * nh, 2 * nh);
-        for i in 0..nh {
-            a[(i, nh + i)] = 1.0;
-            for j in 0..2 * nh {
-                a[(nh + i, j)] = -x[(i, j)];
-            }
-        }
-        if !(0..2 * nh).all(|i| (0..2 * nh).all(|j| a[(i, j)].is_finite())) {
+        let x = hill_operator(&mm, &d, &k, (&nl, &jt, &ev.jv), h, omega);
+        if !(0..nh).all(|i| (0..2 * nh).all(|j| x[(i, j)].is_finite())) {
             return Err(crate::SolveError::Singular {
                 what: "the balance's Jacobian in Hill's method".into(),
                 hint: "a point on a fold".into(),
             });
         }
-        let (sig, vecs) =
-            crate::linalg::dense::real_eigen(&a).map_err(|_| crate::SolveError::NoConvergence {
-                what: "Hill's eigenproblem".into(),
-                detail: "the orbit's linearisation".into(),
-            })?;
-        // each exponent with the harmonic centroid of its eigenvector's p
-        // and the share of each DOF in it (family members — the same
-        // exponent shifted by ikω — have the same shares, shifted harmonics)
-        let mut exps: Vec<Candidate> = sig
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.norm() > 0.0)
-            .map(|(col, s)| {
-                let (mut w, mut wk) = (0.0, 0.0);
-                let mut dofs = vec![0.0; n];
-                for c in 0..nc {
-                    let k = c.div_ceil(2) as f64;
-                    for (i, d) in dofs.iter_mut().enumerate() {
-                        let e = vecs[(c * n + i, col)].norm_sqr();
-                        *d += e;
-                        w += e;
-                        wk += k * e;
-                    }
-                }
-                dofs.iter_mut().for_each(|d| *d /= w.max(f64::MIN_POSITIVE));
-                Candidate {
-                    exponent: C64::new(1.0, 0.0) / s,
-                    centroid: if w > 0.0 { wk / w } else { f64::INFINITY },
-                    dofs,
-                }
-            })
-            .collect();
         // an exponent so large that its round-off (~1e-10 |λ| after the
         // reduction) moves |μ| = e^{Re λ T} by more than UNIT_TOL is not
         // resolved: |λ| T > 1e4
         let resolved = 1e4 * omega / std::f64::consts::TAU;
-        let (mu, above) = select(&mut exps, n, omega, resolved);
+        let krylov = 2 * nh >= KRYLOV_FROM;
+        let (mu, above) = match krylov
+            .then(|| partial(&x, n, nc, omega, resolved))
+            .flatten()
+        {
+            Some(found) => found,
+            None => {
+                let mut exps = dense(&x, n, nc)?;
+                select(&mut exps, n, omega, resolved)
+            }
+        };
         self.above_band = self.above_band.max(above);
         Ok(mu)
+    }
+}
+
+/// X = Δ₀⁻¹[Δ₂ Δ₁] (nh × 2nh, nh = n(2H + 1)) of Hill's quadratic
+/// eigenproblem for the (reduced) structure M, D, K and the elements'
+/// harmonic blocks at the nonlinear DOFs `nl` (the balance's total
+/// J̃_q + J̃_v∇ and J̃_v, each (m(2H + 1))², row-major): the inverted
+/// companion of σ = 1/λ is [0 I; −X].
+fn hill_operator(
+    mm: &Mat<f64>,
+    d: &Mat<f64>,
+    k: &Mat<f64>,
+    (nl, jt, jv): (&[usize], &[f64], &[f64]),
+    h: usize,
+    omega: f64,
+) -> Mat<f64> {
+    let (n, nc) = (mm.nrows(), 2 * h + 1);
+    let nh = n * nc;
+    let mut d0 = Mat::<f64>::zeros(nh, nh);
+    let mut d1 = Mat::<f64>::zeros(nh, nh);
+    // the linear blocks per harmonic
+    for i in 0..n {
+        for j in 0..n {
+            d0[(i, j)] = k[(i, j)];
+            d1[(i, j)] = d[(i, j)];
+        }
+    }
+    for kk in 1..=h {
+        let kw = kk as f64 * omega;
+        let (a, b) = (cos_index(kk) * n, (cos_index(kk) + 1) * n);
+        for i in 0..n {
+            for j in 0..n {
+                let stiff = k[(i, j)] - kw * kw * mm[(i, j)];
+                d0[(a + i, a + j)] = stiff;
+                d0[(b + i, b + j)] = stiff;
+                d0[(a + i, b + j)] = kw * d[(i, j)];
+                d0[(b + i, a + j)] = -kw * d[(i, j)];
+                d1[(a + i, a + j)] = d[(i, j)];
+                d1[(b + i, b + j)] = d[(i, j)];
+                // 2 M̃∇: ∇ takes b_k to a_k (×kω) and a_k to b_k (×−kω)
+                d1[(a + i, b + j)] = 2.0 * kw * mm[(i, j)];
+                d1[(b + i, a + j)] = -2.0 * kw * mm[(i, j)];
+            }
+        }
+    }
+    // the elements' J_q, J_v at the nonlinear DOFs
+    let m = nl.len();
+    let nz = m * nc;
+    let full = |c: usize, i: usize| c * n + nl[i];
+    for rc in 0..nc {
+        for ri in 0..m {
+            let row = rc * m + ri;
+            for cc in 0..nc {
+                for ci in 0..m {
+                    let col = cc * m + ci;
+                    d0[(full(rc, ri), full(cc, ci))] -= jt[row * nz + col];
+                    d1[(full(rc, ri), full(cc, ci))] -= jv[row * nz + col];
+                }
+            }
+        }
+    }
+    // the inverted companion [0 I; −Δ₀⁻¹Δ₂ −Δ₀⁻¹Δ₁] of σ = 1/λ: its norm
+    // is that of the orbit's slow dynamics, not of the stiffest mode's
+    // K/M (a bearing of 1e13 N/m on a light shaft node: 1e17 s⁻², whose
+    // round-off in the direct companion swamped exponents of 1e2 s⁻¹)
+    let mut rhs = Mat::<f64>::zeros(nh, 2 * nh);
+    for c in 0..nc {
+        for i in 0..n {
+            for j in 0..n {
+                rhs[(c * n + i, c * n + j)] = mm[(i, j)];
+            }
+        }
+    }
+    for i in 0..nh {
+        for j in 0..nh {
+            rhs[(i, nh + j)] = d1[(i, j)];
+        }
+    }
+    use faer::linalg::solvers::Solve;
+    d0.partial_piv_lu().solve(&rhs)
+}
+
+/// Hill's exponents λ = 1/σ from every eigenvalue σ of the inverted
+/// companion [0 I; −X] with X = Δ₀⁻¹[Δ₂ Δ₁] (nh × 2nh), by a dense
+/// eigen-decomposition.
+fn dense(x: &Mat<f64>, n: usize, nc: usize) -> Result<Vec<Candidate>, crate::SolveError> {
+    let nh = x.nrows();
+    let mut a = Mat::<f64>::zeros(2 * nh, 2 * nh);
+    for i in 0..nh {
+        a[(i, nh + i)] = 1.0;
+        for j in 0..2 * nh {
+            a[(nh + i, j)] = -x[(i, j)];
+        }
+    }
+    let (sig, vecs) =
+        crate::linalg::dense::real_eigen(&a).map_err(|_| crate::SolveError::NoConvergence {
+            what: "Hill's eigenproblem".into(),
+            detail: "the orbit's linearisation".into(),
+        })?;
+    Ok(sig
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.norm() > 0.0)
+        .map(|(col, s)| candidate(*s, |r| vecs[(r, col)], n, nc))
+        .collect())
+}
+
+/// The exponents of [`dense`] from only the companion's largest |σ| — the
+/// smallest |λ|, where each family's centred member is (its others are it
+/// shifted by ikω) — by restarted Arnoldi ([`crate::linalg::krylov`]),
+/// more of them until the selection has its 2n or the next exponent is
+/// beyond `band` (its family too: counted as unresolved). The cost is a
+/// few products with X instead of the (2nh)³ of the whole spectrum. None
+/// when the Krylov solver fails or would need most of the spectrum (the
+/// dense decomposition is then the cheaper).
+fn partial(x: &Mat<f64>, n: usize, nc: usize, omega: f64, band: f64) -> Option<(Vec<C64>, usize)> {
+    use crate::linalg::krylov::{largest_eigenpairs, KrylovOptions};
+    let nh = x.nrows();
+    let dim = 2 * nh;
+    // X row-major for the products
+    let xr: Vec<f64> = (0..nh)
+        .flat_map(|i| (0..dim).map(move |j| (i, j)))
+        .map(|(i, j)| x[(i, j)])
+        .collect();
+    let mut op = |v: &[C64], y: &mut [C64]| {
+        y[..nh].copy_from_slice(&v[nh..]);
+        for (i, row) in xr.chunks_exact(dim).enumerate() {
+            let mut s = C64::new(0.0, 0.0);
+            for (a, b) in row.iter().zip(v) {
+                s += b * *a;
+            }
+            y[nh + i] = -s;
+        }
+    };
+    let mut nev = 2 * n + 2;
+    while 3 * nev <= dim {
+        let opts = KrylovOptions {
+            nev,
+            ncv: (2 * nev + 6).min(dim),
+            tol: 1e-12,
+            max_restarts: 60,
+        };
+        let pairs = largest_eigenpairs::<C64>(dim, &opts, &mut op, None).ok()?;
+        let mut exps: Vec<Candidate> = pairs
+            .values
+            .iter()
+            .zip(&pairs.vectors)
+            .filter(|(s, _)| s.norm() > 0.0)
+            .map(|(s, v)| candidate(*s, |r| v[r], n, nc))
+            .collect();
+        let farthest = exps.iter().map(|c| c.exponent.norm()).fold(0.0, f64::max);
+        let (mu, above) = select(&mut exps, n, omega, band);
+        let found = mu.len() + above;
+        if found == 2 * n {
+            return Some((mu, above));
+        }
+        if farthest > band {
+            return Some((mu, above + 2 * n - found));
+        }
+        nev *= 2;
+    }
+    None
+}
+
+/// The exponent 1/σ with its eigenvector's harmonic centroid and DOF
+/// shares (of its top half p, entry r = c·n + i for harmonic slot c and
+/// DOF i): family members — the same exponent shifted by ikω — have the
+/// same shares, shifted harmonics.
+fn candidate(sigma: C64, p: impl Fn(usize) -> C64, n: usize, nc: usize) -> Candidate {
+    let (mut w, mut wk) = (0.0, 0.0);
+    let mut dofs = vec![0.0; n];
+    for c in 0..nc {
+        let k = c.div_ceil(2) as f64;
+        for (i, d) in dofs.iter_mut().enumerate() {
+            let e = p(c * n + i).norm_sqr();
+            *d += e;
+            w += e;
+            wk += k * e;
+        }
+    }
+    dofs.iter_mut().for_each(|d| *d /= w.max(f64::MIN_POSITIVE));
+    Candidate {
+        exponent: C64::new(1.0, 0.0) / sigma,
+        centroid: if w > 0.0 { wk / w } else { f64::INFINITY },
+        dofs,
     }
 }
 
@@ -350,4 +457,71 @@ fn reduce(
     }
     let project = |a: &Mat<f64>| t.transpose() * a * &t;
     (project(m), project(d), project(k), (0..nb).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A linear, time-invariant 4-DOF chain with gyroscopic coupling: its
+    /// Hill matrix is block diagonal (each harmonic block gives the
+    /// exponents shifted by ikω exactly), so the selected multipliers are
+    /// e^{λT} of the state matrix's eigenvalues λ to round-off (1e-9
+    /// relative) — by the Arnoldi path (called directly, companion
+    /// dimension 168) and by the dense one alike.
+    #[test]
+    fn hill_selection_recovers_the_exponents_of_a_linear_system() {
+        let n = 4;
+        let masses = [1.0, 2.0, 1.5, 1.0];
+        let springs = [1e4, 2e4, 1.5e4, 1e4];
+        let mut k = Mat::<f64>::zeros(n, n);
+        for (i, &s) in springs.iter().enumerate() {
+            k[(i, i)] += s;
+            if i + 1 < n {
+                k[(i, i)] += springs[i + 1];
+                k[(i, i + 1)] -= springs[i + 1];
+                k[(i + 1, i)] -= springs[i + 1];
+            }
+        }
+        let mm = Mat::<f64>::from_fn(n, n, |i, j| if i == j { masses[i] } else { 0.0 });
+        let mut d = Mat::<f64>::from_fn(n, n, |i, j| 1e-4 * k[(i, j)] + 0.5 * mm[(i, j)]);
+        for (a, b) in [(0, 1), (2, 3)] {
+            d[(a, b)] += 3.0;
+            d[(b, a)] -= 3.0;
+        }
+        let (h, omega) = (10, 60.0);
+        let nc = 2 * h + 1;
+        let x = hill_operator(&mm, &d, &k, (&[], &[], &[]), h, omega);
+        // the state matrix's eigenvalues, the independent value
+        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -k[(i, j)] / masses[i];
+                a[(n + i, n + j)] = -d[(i, j)] / masses[i];
+            }
+        }
+        let t = std::f64::consts::TAU / omega;
+        let exact: Vec<C64> = crate::linalg::dense::real_eigenvalues(&a)
+            .unwrap()
+            .into_iter()
+            .map(|l| (l * t).exp())
+            .collect();
+        let band = 1e4 * omega / std::f64::consts::TAU;
+        let (arnoldi, above) = partial(&x, n, nc, omega, band).expect("Arnoldi converges");
+        assert_eq!(above, 0);
+        let mut all = dense(&x, n, nc).unwrap();
+        let (full, above) = select(&mut all, n, omega, band);
+        assert_eq!(above, 0);
+        for (what, mu) in [("Arnoldi", &arnoldi), ("dense", &full)] {
+            assert_eq!(mu.len(), 2 * n, "{what}: {mu:?}");
+            for e in &exact {
+                let best = mu
+                    .iter()
+                    .map(|m| (m - e).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(best <= 1e-9 * e.norm(), "{what}: {e} missing from {mu:?}");
+            }
+        }
+    }
 }
