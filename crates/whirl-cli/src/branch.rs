@@ -6,7 +6,7 @@ use crate::outdir::{self, Files};
 use crate::Failure;
 use serde_json::json;
 use std::path::Path;
-use whirl::solve::hb::continuation::{Branch, ContinuationSettings, Stop};
+use whirl::solve::hb::continuation::{Branch, ContinuationSettings};
 use whirl::solve::hb::response::PointResponse;
 use whirl::solve::hb::HbSettings;
 use whirl_io::{json_number, num, write_json, ColumnRef, Csv};
@@ -55,6 +55,22 @@ struct Param {
     range: (f64, f64),
 }
 
+impl Param {
+    /// A model field (not the speed or the excitation frequency).
+    fn is_field(&self) -> bool {
+        self.unit == whirl::solve::hb::FIELD_UNIT
+    }
+}
+
+/// Six significant digits, in exponent form away from 1e-3…1e6.
+fn sig6(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.6e}")
+    }
+}
+
 fn parse_param(arg: &str) -> Result<Param, Failure> {
     let bad = |r: String| Failure::Input(format!("--param {arg}: {r}"));
     let (path, range) = arg
@@ -71,16 +87,14 @@ fn parse_param(arg: &str) -> Result<Param, Failure> {
             .ok_or_else(|| bad(format!("{s:?} is not a finite number")))
     };
     let (a, b) = (num(a)?, num(b)?);
-    let (unit, scale, _) = whirl::solve::hb::parameter_path(path).ok_or_else(|| {
-        bad(format!(
-            "continuation in {:?} is not available: the parameter is the speed (speed.rpm, speed.rad_s, speed.hz) or the excitation frequency (excitation.frequency_hz)",
-            path.trim()
-        ))
-    })?;
+    // a model field (checked against the model when it is loaded) is in
+    // the file's unit
+    let special = whirl::solve::hb::parameter_path(path);
+    let (unit, scale, _) = special.unwrap_or((whirl::solve::hb::FIELD_UNIT, 1.0, false));
     if a == b {
         return Err(bad("the range has zero length".into()));
     }
-    if a.min(b) <= 0.0 {
+    if special.is_some() && a.min(b) <= 0.0 {
         return Err(bad(
             "the range must stay above zero (a periodic orbit needs a period)".into(),
         ));
@@ -205,7 +219,7 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         "bifurcations": b.bifurcations.iter().map(|f| json!({
             "kind": f.kind,
             "parameter": json_number(f.lambda / param.scale),
-            "lambda_rad_s": json_number(f.lambda),
+            "lambda_rad_s": if param.is_field() { serde_json::Value::Null } else { json_number(f.lambda) },
             "after_point": f.after,
             "multiplier": [json_number(f.multiplier.0), json_number(f.multiplier.1)],
             "multiplier_abs": json_number(f.multiplier.0.hypot(f.multiplier.1)),
@@ -220,10 +234,12 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
     crate::say!(
         "{} points from {} to {} {} ({:?}); {} bifurcation(s){}",
         b.points.len(),
-        b.points
-            .first()
-            .map_or(f64::NAN, |p| p.lambda / param.scale),
-        b.points.last().map_or(f64::NAN, |p| p.lambda / param.scale),
+        sig6(
+            b.points
+                .first()
+                .map_or(f64::NAN, |p| p.lambda / param.scale)
+        ),
+        sig6(b.points.last().map_or(f64::NAN, |p| p.lambda / param.scale)),
         param.unit,
         b.stop,
         b.bifurcations.len(),
@@ -238,14 +254,14 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
     );
     for f in &b.bifurcations {
         crate::say!(
-            "  {:?} at {:.6} {} (|μ| = {:.6})",
+            "  {:?} at {} {} (|μ| = {:.6})",
             f.kind,
-            f.lambda / param.scale,
+            sig6(f.lambda / param.scale),
             param.unit,
             f.multiplier.0.hypot(f.multiplier.1)
         );
     }
-    if b.stop == Stop::StepFloor {
+    if b.stop.is_failure() {
         return Err(Failure::Failed(format!(
             "{}: the branch stopped: {} (the converged part is written)",
             path.display(),
@@ -267,15 +283,17 @@ enum Col {
 /// One row per point: the parameter, the arclength, stability, per probe
 /// and per contact the period's figures.
 fn table(b: &Branch, r: &[PointResponse], p: &Param, h: usize) -> Vec<(String, Col)> {
-    let mut t: Vec<(String, Col)> = vec![
-        (
-            p.path.clone(),
-            Col::F(b.points.iter().map(|x| x.lambda / p.scale).collect()),
-        ),
-        (
+    let mut t: Vec<(String, Col)> = vec![(
+        p.path.clone(),
+        Col::F(b.points.iter().map(|x| x.lambda / p.scale).collect()),
+    )];
+    if !p.is_field() {
+        t.push((
             "lambda_rad_s".into(),
             Col::F(b.points.iter().map(|x| x.lambda).collect()),
-        ),
+        ));
+    }
+    t.extend([
         (
             "arclength".into(),
             Col::F(b.points.iter().map(|x| x.arclength).collect()),
@@ -309,7 +327,7 @@ fn table(b: &Branch, r: &[PointResponse], p: &Param, h: usize) -> Vec<(String, C
             "top_harmonic_share".into(),
             Col::F(r.iter().map(|x| x.top_harmonic_share).collect()),
         ),
-    ];
+    ]);
     if let Some(first) = r.first() {
         for (i, pr) in first.probes.iter().enumerate() {
             t.push((

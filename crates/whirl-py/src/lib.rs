@@ -89,7 +89,7 @@ impl Model {
     /// A copy with the number at a dotted path (`speed.rpm`,
     /// `contact[0].clearance`, …) set to `value`, validated.
     fn set(&self, path: &str, value: f64) -> PyResult<Model> {
-        let inner = whirl::sweep::path::set_number(&self.inner, path, value).map_err(input)?;
+        let inner = whirl::model::path::set_number(&self.inner, path, value).map_err(input)?;
         Ok(Model {
             inner,
             source: self.source.clone(),
@@ -99,7 +99,7 @@ impl Model {
 
     /// The number at a dotted path, or None.
     fn get(&self, path: &str) -> Option<f64> {
-        whirl::sweep::path::get_number(&self.inner, path)
+        whirl::model::path::get_number(&self.inner, path)
     }
 
     /// The model as TOML text (includes resolved): what to send to another
@@ -468,8 +468,9 @@ fn merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
 
 /// Periodic steady states by harmonic balance and continuation (see
 /// docs/harmonic-balance.md): `param` is "speed.rpm", "speed.rad_s",
-/// "speed.hz" or "excitation.frequency_hz", from `start` to `end` in its
-/// unit. Returns a dict: `parameter`, `lambda_rad_s`, `arclength`,
+/// "speed.hz", "excitation.frequency_hz" or any number of the model by its
+/// dotted path ("contact[0].clearance", as `Model.set` takes it, in the
+/// file's unit), from `start` to `end` in its unit. Returns a dict: `parameter`, `lambda_rad_s`, `arclength`,
 /// `max_multiplier` (numpy arrays), `stable` (list of True/False/None),
 /// `probes` (name → dict of numpy `max_abs`, `rms`), `bifurcations` (list of
 /// dicts: kind, parameter, multiplier), `stop`, `diagnosis`, `notes`.

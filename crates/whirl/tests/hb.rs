@@ -628,3 +628,113 @@ fn duffing_branch_matches_the_first_harmonic_relation() {
     eprintln!("Duffing: H = 1 folds at {folds:?}; H = 7 weak forcing: worst first-harmonic relation misfit {worst:.2e}");
     assert!(worst < 1e-3, "{worst}");
 }
+
+/// Continuation in a model field by its dotted path (`whirl sweep`'s):
+/// the Jeffcott ring of `examples/hb/jeffcott_ring_lumped.toml` at
+/// η = Ω/ω_n = 1.5 continued in the unbalance `unbalance[0].magnitude`
+/// (m e, kg m) from ε = e/c = 0.1 to 1, the model set, validated and
+/// assembled again at every value. At a fixed η the closed forms of the
+/// ring test give ε explicitly: R(1 − η²)… = εη² below the ring and
+/// ε(R) = R√((1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²)/η² on it —
+/// every point on them to 1e-6 (the bound; exact for the
+/// circular orbit), and the branch's folds in ε where ε(R) turns — inside
+/// the ring, and at the touch R = 1 where the free orbit's rising ε meets
+/// the rub's falling one — (1e-4, as the speed branch's fold).
+#[test]
+fn field_branch_in_the_unbalance_matches_the_closed_form() {
+    let model =
+        whirl::model::Model::from_file(&common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
+    let (m, clr, zeta, kappa, mu, eta) = (2.0f64, 1e-4f64, 0.1f64, 5.0f64, 0.1f64, 1.5f64);
+    let mut set = ContinuationSettings::new((0.0, 0.0));
+    set.max_points = 400;
+    let mb = whirl::solve::hb::model_branch(
+        &model,
+        "unbalance[0].magnitude",
+        (0.1 * m * clr, 1.0 * m * clr),
+        HbSettings::default(),
+        set,
+    )
+    .unwrap();
+    let b = &mb.branch;
+    assert_eq!(
+        b.stop,
+        whirl::solve::hb::continuation::Stop::RangeEnd,
+        "{:?}",
+        b.diagnosis
+    );
+    assert_eq!(mb.unit.0, whirl::solve::hb::FIELD_UNIT);
+    let on_ring = |r: f64| {
+        let s = kappa * (1.0 - 1.0 / r);
+        r * ((1.0 - eta * eta + s).powi(2) + (2.0 * zeta * eta + mu * s).powi(2)).sqrt()
+            / (eta * eta)
+    };
+    let free =
+        |r: f64| r * ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt() / (eta * eta);
+    let (mut n_free, mut n_rub) = (0, 0);
+    for pt in &b.points {
+        let eps = pt.lambda / (m * clr);
+        let r = radius(&pt.z, 2, 0) / clr;
+        let exact = if r < 1.0 { free(r) } else { on_ring(r) };
+        assert!(
+            common::rel(eps, exact) < 1e-6,
+            "ε = {eps}: R = {r} needs ε = {exact}"
+        );
+        if r < 1.0 {
+            n_free += 1;
+        } else {
+            n_rub += 1;
+        }
+    }
+    // the closed form's turning points: where ε(R) has a local extremum,
+    // and the touch R = 1 when ε falls as the ring is entered (the free
+    // orbit's ε rises with R: a turning point at the kink)
+    let mut turns = Vec::new();
+    if on_ring(1.0 + 1e-6) < on_ring(1.0) {
+        turns.push(free(1.0));
+    }
+    let grid: Vec<f64> = (0..=40000)
+        .map(|i| 1.0 + 1e-9 + 3.0 * i as f64 / 40000.0)
+        .collect();
+    for w in grid.windows(3) {
+        let (a, b2, c) = (on_ring(w[0]), on_ring(w[1]), on_ring(w[2]));
+        if (b2 - a) * (c - b2) < 0.0 {
+            // refine by golden-section on the extremum
+            let (mut lo, mut hi) = (w[0], w[2]);
+            let sign = if b2 > a { -1.0 } else { 1.0 };
+            for _ in 0..200 {
+                let (x1, x2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
+                if sign * on_ring(x1) < sign * on_ring(x2) {
+                    hi = x2;
+                } else {
+                    lo = x1;
+                }
+            }
+            let eps = on_ring(0.5 * (lo + hi));
+            if (0.1..=1.0).contains(&eps) {
+                turns.push(eps);
+            }
+        }
+    }
+    let folds: Vec<f64> = b
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::Fold)
+        .map(|f| f.lambda / (m * clr))
+        .collect();
+    eprintln!(
+        "{} points ({n_free} free, {n_rub} rubbing); folds at ε = {folds:?}, closed form {turns:?}",
+        b.points.len()
+    );
+    assert!(
+        !turns.is_empty(),
+        "the closed form has no turning point in the range"
+    );
+    assert_eq!(folds.len(), turns.len(), "{folds:?} vs {turns:?}");
+    for t in &turns {
+        let near = folds
+            .iter()
+            .map(|f| common::rel(*f, *t))
+            .fold(f64::INFINITY, f64::min);
+        assert!(near < 1e-4, "closed-form fold at ε = {t}, branch {folds:?}");
+    }
+}

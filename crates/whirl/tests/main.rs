@@ -9,6 +9,7 @@ mod conventions;
 mod drive;
 mod elements;
 mod hb;
+mod hb_transient;
 mod input_errors;
 mod jeffcott;
 mod lumped;

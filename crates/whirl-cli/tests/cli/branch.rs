@@ -91,8 +91,8 @@ fn bad_branch_input_exits_2_naming_it() {
             vec!["--param", "zero length"],
         ),
         (
-            vec![&lankarani, "--param", "contact[0].clearance=1e-4:2e-4"],
-            vec!["--param", "contact[0].clearance", "not available"],
+            vec![&lankarani, "--param", "contact[0].name=1:2"],
+            vec!["contact[0].name", "not a numeric field"],
         ),
         (
             vec![&lankarani, "--param", "speed.rpm=-5:300"],
@@ -218,4 +218,50 @@ fn a_branch_that_stops_early_keeps_its_points() {
     assert!(s["points"].as_u64().unwrap() > 5);
     assert!(s["diagnosis"].as_str().unwrap().contains("no convergence"));
     assert!(out.join("branch.parquet").exists());
+}
+
+/// A branch in a model field by its dotted path: the lumped Jeffcott ring
+/// (`examples/hb/jeffcott_ring_lumped.toml`, η = 1.5, e = 0.05 mm)
+/// continued in `contact[0].clearance` from 0.2 mm down: the free orbit
+/// R = eη²/√((1 − η²)² + (2ζη)²) = 87.515 µm meets the ring when the
+/// clearance falls to it, where the branch turns onto the full rub (a
+/// fold at that clearance, 1e-4: the library test checks every point
+/// against the closed form). The parameter column is the path, in the
+/// file's unit, and there is no rad/s column.
+#[test]
+fn field_branch_in_the_clearance() {
+    let out = TempDir::new("branch_field");
+    let o = out.path().display().to_string();
+    let model = example("hb/jeffcott_ring_lumped.toml")
+        .display()
+        .to_string();
+    whirl([
+        "branch",
+        &model,
+        "--param",
+        "contact[0].clearance=2e-4:0.5e-4",
+        "--out",
+        &o,
+        "--csv",
+    ])
+    .expect_ok();
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["parameter"]["unit"], "(model-file unit)");
+    let (eta, zeta, e) = (1.5f64, 0.1f64, 0.5e-4f64);
+    let touch = e * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt();
+    let folds: Vec<f64> = s["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "fold")
+        .map(|b| b["parameter"].as_f64().unwrap())
+        .collect();
+    assert!(
+        folds.iter().any(|f| (f - touch).abs() < 1e-4 * touch),
+        "no fold at the touch {touch:e}: {folds:?}"
+    );
+    let csv = std::fs::read_to_string(out.join("branch.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("contact[0].clearance,"), "{header}");
+    assert!(!header.contains("lambda_rad_s"), "{header}");
 }

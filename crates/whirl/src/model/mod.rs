@@ -18,6 +18,7 @@ pub mod limits;
 mod locate;
 mod lumped;
 mod parse;
+pub mod path;
 mod run;
 mod validate;
 

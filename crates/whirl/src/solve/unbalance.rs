@@ -115,16 +115,17 @@ pub const UNBOUNDED_WIDTH: f64 = 2e-6;
 /// Z = K + K_s(Ω) − Ω²K_Ω² − ν²M + iν(C + C_s(Ω) + ΩG),
 /// as one banded complex LU (the speed-dependent connections' k, c at Ω):
 /// the unbalance response's and the harmonic balance's linear part.
-pub struct DynamicStiffness<'a> {
-    sys: &'a System,
+pub struct DynamicStiffness {
+    /// The speed-dependent connections (their k, c are refilled per spin).
+    speed_dependent: Vec<crate::system::LinearConnection>,
     pencil: Pencil,
     lu: BandedLu<C64>,
     sd_pos: Vec<usize>,
 }
 
-impl<'a> DynamicStiffness<'a> {
-    /// Pattern and factor storage for `sys`.
-    pub fn new(sys: &'a System) -> Self {
+impl DynamicStiffness {
+    /// Pattern and factor storage for `sys` (its matrices copied in).
+    pub fn new(sys: &System) -> Self {
         let extra = sys.speed_dependent_pattern();
         let pencil = Pencil::new(&[&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2], &extra);
         let sd_pos = extra
@@ -133,7 +134,12 @@ impl<'a> DynamicStiffness<'a> {
             .collect();
         let lu = BandedLu::new(&pencil.layout);
         DynamicStiffness {
-            sys,
+            speed_dependent: sys
+                .connections
+                .iter()
+                .filter(|c| c.coefficients.is_speed_dependent())
+                .cloned()
+                .collect(),
             pencil,
             lu,
             sd_pos,
@@ -145,7 +151,6 @@ impl<'a> DynamicStiffness<'a> {
     pub fn factor(&mut self, w: f64, we: f64) -> bool {
         let i = C64::new(0.0, 1.0);
         let one = C64::new(1.0, 0.0);
-        let sys = self.sys;
         self.pencil.fill(
             &mut self.lu,
             &[
@@ -156,18 +161,12 @@ impl<'a> DynamicStiffness<'a> {
                 C64::new(-w * w, 0.0),
             ],
         );
-        if sys.has_speed_dependence() {
-            let mut k = 0;
-            for con in sys
-                .connections
-                .iter()
-                .filter(|c| c.coefficients.is_speed_dependent())
-            {
-                con.for_each_entry(w, |_, _, kv, cv| {
-                    self.lu.add_at(self.sd_pos[k], C64::new(kv, we * cv));
-                    k += 1;
-                });
-            }
+        let mut k = 0;
+        for con in &self.speed_dependent {
+            con.for_each_entry(w, |_, _, kv, cv| {
+                self.lu.add_at(self.sd_pos[k], C64::new(kv, we * cv));
+                k += 1;
+            });
         }
         self.lu.factor().is_ok()
     }
@@ -184,7 +183,7 @@ impl<'a> DynamicStiffness<'a> {
 /// Solver reused across speeds: the dynamic stiffness and work vectors.
 pub struct UnbalanceSolver<'a> {
     sys: &'a System,
-    z: DynamicStiffness<'a>,
+    z: DynamicStiffness,
     rhs: Vec<C64>,
     sol: Vec<C64>,
 }

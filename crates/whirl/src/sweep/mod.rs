@@ -63,7 +63,6 @@
 //! ```
 
 pub mod extract;
-pub mod path;
 
 use crate::model::Model;
 use crate::solve::problem::TransientProblem;
@@ -304,7 +303,7 @@ impl Sweep {
     pub fn case_model(&self, base: &Model, case: &Case) -> Result<Model, InputError> {
         let mut m = base.clone();
         for (p, &v) in self.params.iter().zip(&case.values) {
-            m = path::set_number(&m, &p.path, v)?;
+            m = crate::model::path::set_number(&m, &p.path, v)?;
         }
         if let Some(w) = self.revolutions {
             let rpm = m

@@ -93,16 +93,28 @@ pub enum Stop {
     StepFloor,
     /// The point budget was used.
     PointBudget,
+    /// An evaluation failed past the first point (a singular dynamic
+    /// stiffness, a field value the model refuses): the diagnosis says
+    /// which; the points before it are kept.
+    Failed,
 }
 
 impl Stop {
-    /// The name used in outputs: range_end, step_floor, point_budget.
+    /// The name used in outputs: range_end, step_floor, point_budget,
+    /// failed.
     pub fn as_str(self) -> &'static str {
         match self {
             Stop::RangeEnd => "range_end",
             Stop::StepFloor => "step_floor",
             Stop::PointBudget => "point_budget",
+            Stop::Failed => "failed",
         }
+    }
+
+    /// Whether the branch stopped before its range's end for want of a
+    /// converged point (step floor or a failed evaluation).
+    pub fn is_failure(self) -> bool {
+        matches!(self, Stop::StepFloor | Stop::Failed)
     }
 }
 
@@ -168,7 +180,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 reason: format!("needs two different finite ends, got {l0}…{l1}"),
             });
         }
-        if l0.min(l1) <= 0.0 {
+        if l0.min(l1) <= 0.0 && !matches!(problem.parameter, super::Parameter::Field { .. }) {
             return Err(SolveError::Argument {
                 name: "range".into(),
                 reason: "the base frequency must stay above zero: a periodic orbit needs a period"
@@ -433,7 +445,10 @@ impl<'p, 'a> Continuer<'p, 'a> {
         let mut t = vec![0.0; nz + 1];
         t[nz] = dir;
         let first = self.correct(&t)?.ok_or_else(|| SolveError::NoConvergence {
-            what: format!("harmonic balance at the start λ = {l0:.6e} rad/s"),
+            what: format!(
+                "harmonic balance at the start λ = {l0:.6e} {}",
+                self.ev.problem.unit()
+            ),
             detail: "from the linear response; try more harmonics or a start away from a resonance"
                 .into(),
         })?;
@@ -474,7 +489,25 @@ impl<'p, 'a> Continuer<'p, 'a> {
             };
             let row = row.to_vec();
             let mut landed = beyond || before;
-            let mut result = self.correct(&row)?;
+            // an evaluation that fails past the first point stops the
+            // branch there, keeping what converged
+            macro_rules! or_stop {
+                ($e:expr) => {
+                    match $e {
+                        Ok(v) => v,
+                        Err(e) => {
+                            diagnosis = Some(format!(
+                                "beyond λ = {:.6e} {}: {e}",
+                                y_prev[nz],
+                                self.ev.problem.unit()
+                            ));
+                            stop = Stop::Failed;
+                            break;
+                        }
+                    }
+                };
+            }
+            let mut result = or_stop!(self.correct(&row));
             if let (Some(_), false) = (result, landed) {
                 // a corrected point past an end of the range: land on it
                 let lam = self.w.y[nz];
@@ -485,7 +518,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                     (self.w.pred[nz], self.w.y[nz]) = (bound, bound);
                     let mut e = vec![0.0; nz + 1];
                     e[nz] = 1.0;
-                    result = self.correct(&e)?;
+                    result = or_stop!(self.correct(&e));
                     landed = true;
                 }
             }
@@ -493,8 +526,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 Some(it) => {
                     if !self.tangent(&t, &mut tn) {
                         diagnosis = Some(format!(
-                            "singular bordered Jacobian at λ = {:.6e} rad/s",
-                            self.w.y[nz]
+                            "singular bordered Jacobian at λ = {:.6e} {}",
+                            self.w.y[nz],
+                            self.ev.problem.unit()
                         ));
                         stop = Stop::StepFloor;
                         break;
@@ -518,12 +552,13 @@ impl<'p, 'a> Continuer<'p, 'a> {
                         continue;
                     }
                     let arc = points.last().map_or(0.0, |p| p.arclength) + s;
-                    let p = self.point(arc, it, &tn)?;
+                    let p = or_stop!(self.point(arc, it, &tn));
                     let i = points.len() - 1;
                     let prev_t = t.clone();
                     t.copy_from_slice(&tn);
                     let yp = std::mem::replace(&mut y_prev, self.w.y.clone());
-                    if let Some(b) = self.detect(&points[i], &p, (&yp, &prev_t), s, i)? {
+                    let located = self.detect(&points[i], &p, (&yp, &prev_t), s, i);
+                    if let Some(b) = or_stop!(located) {
                         bifurcations.push(b);
                     }
                     // restore the state at the new point after the location
@@ -547,8 +582,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
                     if s < s_min {
                         stop = Stop::StepFloor;
                         diagnosis = Some(format!(
-                            "no convergence of the corrector beyond λ = {:.6e} rad/s with the step at its floor {s_min:e}",
-                            y_prev[nz]
+                            "no convergence of the corrector beyond λ = {:.6e} {} with the step at its floor {s_min:e}",
+                            y_prev[nz],
+                            self.ev.problem.unit()
                         ));
                         break;
                     }

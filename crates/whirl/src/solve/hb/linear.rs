@@ -25,8 +25,8 @@ pub struct LoadHarmonic {
 }
 
 /// The condensed linear part at one (Ω, ω), and its work buffers.
-pub struct Linear<'a> {
-    z: DynamicStiffness<'a>,
+pub struct Linear {
+    z: DynamicStiffness,
     n: usize,
     h: usize,
     nl: Vec<usize>,
@@ -42,9 +42,9 @@ pub struct Linear<'a> {
     pub g: Vec<f64>,
 }
 
-impl<'a> Linear<'a> {
+impl Linear {
     /// Buffers for `sys` with nonlinear DOFs `nl`, H harmonics.
-    pub fn new(sys: &'a System, nl: &[usize], h: usize) -> Self {
+    pub fn new(sys: &System, nl: &[usize], h: usize) -> Self {
         let (n, m) = (sys.n(), nl.len());
         let nz = m * (2 * h + 1);
         let zero = C64::new(0.0, 0.0);

@@ -3,7 +3,8 @@
 //! period-ν orbits) of the displacements, the force elements by
 //! alternating frequency–time ([`aft`]), the linear structure condensed
 //! onto the elements' DOFs ([`linear`]), pseudo-arclength continuation in
-//! the speed or the excitation frequency ([`continuation`]), and the
+//! the speed, the excitation frequency or any numeric model field
+//! ([`continuation`], [`Family`]), and the
 //! Floquet multipliers of every point by Hill's method ([`stability`]).
 //!
 //! The residual at the nonlinear DOFs, in real coefficients z (entry c·m +
@@ -44,6 +45,55 @@ pub enum Parameter {
         /// The spin speed, rad/s.
         spin: f64,
     },
+    /// A model field, λ in the field's own unit, at the fixed spin `spin`
+    /// (rad/s); base frequency ω = spin/ν. The structure, elements and
+    /// loads are rebuilt from the model at each λ by the problem's
+    /// [`Family`].
+    Field {
+        /// The spin speed, rad/s.
+        spin: f64,
+    },
+}
+
+/// What a [`Family`] builds at one value of its field.
+pub struct Rebuilt {
+    /// The assembled structure.
+    pub sys: System,
+    /// The force elements.
+    pub elements: Vec<Box<dyn ForceElement>>,
+    /// The loads.
+    pub loads: Loads,
+}
+
+/// The problem as a function of a model field (the continuation parameter
+/// of [`Parameter::Field`]): the model with the field set, validated and
+/// assembled again (the `whirl sweep` path, so a value the model cannot
+/// take is the same clear error as in a file). The structure's DOFs and the
+/// elements' DOFs must not change with the field.
+pub struct Family(pub Box<dyn Fn(f64) -> Result<Rebuilt, SolveError> + Send + Sync>);
+
+impl std::fmt::Debug for Family {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Family(..)")
+    }
+}
+
+impl Family {
+    /// The family of `model` in the numeric field `path`
+    /// ([`crate::model::path`]), the model's other fields as they are.
+    pub fn of_model(model: &crate::model::Model, path: &str) -> Family {
+        let (model, path) = (model.clone(), path.to_string());
+        Family(Box::new(move |value: f64| {
+            let m = crate::model::path::set_number(&model, &path, value)?;
+            let sys = crate::build_system(&m)?;
+            let parts = crate::solve::problem::SteadyParts::from_model(&m, &sys)?;
+            Ok(Rebuilt {
+                sys,
+                elements: parts.elements,
+                loads: parts.loads,
+            })
+        }))
+    }
 }
 
 /// The truncation and sampling of the balance.
@@ -87,6 +137,8 @@ pub struct HbProblem<'a> {
     pub parameter: Parameter,
     /// The nonlinear DOFs (every element DOF, sorted), global.
     pub nl: Vec<usize>,
+    /// The problem at each value of the field ([`Parameter::Field`]).
+    pub family: Option<Family>,
 }
 
 impl<'a> HbProblem<'a> {
@@ -161,7 +213,32 @@ impl<'a> HbProblem<'a> {
             settings,
             parameter,
             nl,
+            family: None,
         })
+    }
+
+    /// The problem continued in a model field: `sys`, `elements`, `loads`
+    /// at the field's value in the file, `family` at any other, at the
+    /// constant spin `spin` (rad/s).
+    pub fn field(
+        sys: &'a System,
+        elements: Vec<Box<dyn ForceElement>>,
+        loads: Loads,
+        settings: HbSettings,
+        spin: f64,
+        family: Family,
+    ) -> Result<Self, SolveError> {
+        let mut p = HbProblem::new(sys, elements, loads, settings, Parameter::Field { spin })?;
+        p.family = Some(family);
+        Ok(p)
+    }
+
+    /// λ's unit in messages: rad/s, or the field's own.
+    pub fn unit(&self) -> &'static str {
+        match self.parameter {
+            Parameter::Field { .. } => "(the field's unit)",
+            _ => "rad/s",
+        }
     }
 
     /// Unknowns of the condensed balance, m(2H + 1).
@@ -175,14 +252,17 @@ impl<'a> HbProblem<'a> {
         match self.parameter {
             Parameter::Speed => (lambda, lambda / nu),
             Parameter::Frequency { spin } => (spin, lambda / nu),
+            Parameter::Field { spin } => (spin, spin / nu),
         }
     }
 
-    /// The loads' harmonics at λ into `out` (cleared first; no allocation
-    /// once its capacity is reached). Errors when a load's frequency is not
-    /// a retained harmonic of the base frequency.
+    /// The harmonics of `loads` (the problem's, or a [`Family`]'s) at λ
+    /// into `out` (cleared first; no allocation once its capacity is
+    /// reached). Errors when a load's frequency is not a retained harmonic
+    /// of the base frequency.
     pub fn load_harmonics(
         &self,
+        loads: &Loads,
         lambda: f64,
         out: &mut Vec<LoadHarmonic>,
     ) -> Result<(), SolveError> {
@@ -201,8 +281,8 @@ impl<'a> HbProblem<'a> {
             }
             Ok(k.round() as usize)
         };
-        if !self.loads.constant.is_empty() {
-            for (d, &f) in self.loads.constant.iter().enumerate() {
+        if !loads.constant.is_empty() {
+            for (d, &f) in loads.constant.iter().enumerate() {
                 if f != 0.0 {
                     out.push(LoadHarmonic {
                         k: 0,
@@ -213,7 +293,7 @@ impl<'a> HbProblem<'a> {
             }
         }
         let i = C64::new(0.0, 1.0);
-        for (n, u) in self.loads.unbalances.iter().enumerate() {
+        for (n, u) in loads.unbalances.iter().enumerate() {
             let we = u.speed_ratio * spin;
             if we == 0.0 {
                 continue;
@@ -233,10 +313,10 @@ impl<'a> HbProblem<'a> {
                 amplitude: fz,
             });
         }
-        for (n, x) in self.loads.harmonics.iter().enumerate() {
+        for (n, x) in loads.harmonics.iter().enumerate() {
             let freq = match self.parameter {
                 Parameter::Frequency { .. } => lambda,
-                Parameter::Speed => std::f64::consts::TAU * x.frequency,
+                Parameter::Speed | Parameter::Field { .. } => std::f64::consts::TAU * x.frequency,
             };
             let k = harmonic(freq, &|| format!("excitation harmonic {n}"))?;
             out.push(LoadHarmonic {
@@ -255,7 +335,9 @@ pub struct Evaluator<'p, 'a> {
     /// The problem.
     pub problem: &'p HbProblem<'a>,
     aft: Aft,
-    lin: Linear<'a>,
+    lin: Linear,
+    /// The problem rebuilt at `condensed_at` ([`Parameter::Field`]).
+    own: Option<Rebuilt>,
     loads: Vec<LoadHarmonic>,
     /// λ the linear part is condensed at.
     condensed_at: Option<f64>,
@@ -287,6 +369,7 @@ impl<'p, 'a> Evaluator<'p, 'a> {
                     + problem.sys.n(),
             ),
             condensed_at: None,
+            own: None,
             f: vec![0.0; nz],
             jq: vec![0.0; nz * nz],
             jv: vec![0.0; nz * nz],
@@ -299,12 +382,63 @@ impl<'p, 'a> Evaluator<'p, 'a> {
         if self.condensed_at == Some(lambda) {
             return Ok(());
         }
-        self.problem.load_harmonics(lambda, &mut self.loads)?;
-        let (spin, omega) = self.problem.frequencies(lambda);
         self.condensed_at = None;
+        if let Parameter::Field { .. } = self.problem.parameter {
+            self.rebuild(lambda)?;
+        }
+        let loads = self.own.as_ref().map_or(&self.problem.loads, |r| &r.loads);
+        self.problem
+            .load_harmonics(loads, lambda, &mut self.loads)?;
+        let (spin, omega) = self.problem.frequencies(lambda);
         self.lin.condense(spin, omega, &self.loads)?;
         self.condensed_at = Some(lambda);
         Ok(())
+    }
+
+    /// The problem at field value λ from the family (the model assembled
+    /// again: allocates, once per λ), its linear part prepared.
+    fn rebuild(&mut self, lambda: f64) -> Result<(), SolveError> {
+        let p = self.problem;
+        let family = p.family.as_ref().ok_or_else(|| SolveError::Argument {
+            name: "parameter".into(),
+            reason: "a field parameter needs the problem's family (HbProblem::field)".into(),
+        })?;
+        let r = (family.0)(lambda)?;
+        let same = r.sys.n() == p.sys.n()
+            && r.elements.len() == p.elements.len()
+            && r.elements
+                .iter()
+                .zip(&p.elements)
+                .all(|(a, b)| a.dofs() == b.dofs());
+        if !same {
+            return Err(SolveError::Argument {
+                name: "parameter".into(),
+                reason: format!(
+                    "at {lambda:.6e} the model has other DOFs or its elements act on other DOFs than at the start: harmonic balance continues a field only while the model's layout stays the same"
+                ),
+            });
+        }
+        self.lin = Linear::new(&r.sys, &p.nl, p.settings.harmonics);
+        self.own = Some(r);
+        Ok(())
+    }
+
+    /// The structure at the λ evaluated last (the problem's, or the
+    /// family's at that λ).
+    pub fn sys(&self) -> &System {
+        self.own.as_ref().map_or(self.problem.sys, |r| &r.sys)
+    }
+
+    /// The force elements at the λ evaluated last.
+    pub fn elements(&self) -> &[Box<dyn ForceElement>] {
+        self.own
+            .as_ref()
+            .map_or(&self.problem.elements, |r| &r.elements)
+    }
+
+    /// Whether the structure changes with λ (a [`Family`]'s field).
+    pub fn rebuilds(&self) -> bool {
+        self.own.is_some()
     }
 
     /// The linear response's coefficients at the nonlinear DOFs at λ (the
@@ -335,8 +469,12 @@ impl<'p, 'a> Evaluator<'p, 'a> {
         let nz = z.len();
         let (spin, omega) = self.problem.frequencies(lambda);
         let want = jac.is_some();
+        let elements = self
+            .own
+            .as_ref()
+            .map_or(&self.problem.elements, |r| &r.elements);
         self.aft.eval(
-            &self.problem.elements,
+            elements,
             z,
             (spin, omega),
             &mut self.f,
@@ -393,6 +531,10 @@ pub fn parameter_path(path: &str) -> Option<(&'static str, f64, bool)> {
     })
 }
 
+/// The unit [`model_branch`] reports for a model field: its value as
+/// written in the model file (docs/model-file.md gives each field's unit).
+pub const FIELD_UNIT: &str = "(model-file unit)";
+
 /// What [`model_branch`] computes: the branch, each point's response at
 /// the model's probes, and the problem's sizes.
 #[derive(Debug)]
@@ -410,7 +552,8 @@ pub struct ModelBranch {
 }
 
 /// The branch of a validated model over `range` (in the parameter's unit)
-/// of `path` ([`parameter_path`]): the model → problem step, the
+/// of `path` ([`parameter_path`], or any numeric field of the model by
+/// its dotted path, continued through a [`Family`]): the model → problem step, the
 /// continuation, every point's response. `set` gives the settings other
 /// than the range (which this sets).
 pub fn model_branch(
@@ -424,24 +567,39 @@ pub fn model_branch(
         name: path.to_string(),
         reason,
     };
-    let (unit, scale, frequency) = parameter_path(path).ok_or_else(|| {
-        arg("continuation is in the speed (speed.rpm, speed.rad_s, speed.hz) or the excitation frequency (excitation.frequency_hz)".into())
-    })?;
     let sys = crate::build_system(model)?;
     let parts = crate::solve::problem::SteadyParts::from_model(model, &sys)?;
-    let parameter = if frequency {
-        match crate::solve::problem::speed_profile(model) {
-            crate::system::speed::SpeedProfile::Constant(w) => Parameter::Frequency { spin: w },
-            _ => {
-                return Err(arg(
-                    "the excitation-frequency branch needs a constant [speed]".into(),
-                ))
-            }
-        }
-    } else {
-        Parameter::Speed
+    let constant_spin = || match crate::solve::problem::speed_profile(model) {
+        crate::system::speed::SpeedProfile::Constant(w) => Some(w),
+        _ => None,
     };
-    let problem = HbProblem::new(&sys, parts.elements, parts.loads, settings, parameter)?;
+    let (unit, scale, problem) = match parameter_path(path) {
+        Some((unit, scale, frequency)) => {
+            let parameter = if frequency {
+                let spin = constant_spin().ok_or_else(|| {
+                    arg("the excitation-frequency branch needs a constant [speed]".into())
+                })?;
+                Parameter::Frequency { spin }
+            } else {
+                Parameter::Speed
+            };
+            let problem = HbProblem::new(&sys, parts.elements, parts.loads, settings, parameter)?;
+            (unit, scale, problem)
+        }
+        None => {
+            if crate::model::path::get_number(model, path).is_none() {
+                return Err(arg(
+                    "not a numeric field of the model (continuation is in the speed: speed.rpm, speed.rad_s, speed.hz; the excitation frequency: excitation.frequency_hz; or a number of the model file by its dotted path, e.g. contact[0].clearance, as in whirl sweep)".into(),
+                ));
+            }
+            let spin = constant_spin()
+                .ok_or_else(|| arg("a field branch needs a constant [speed]".into()))?;
+            let family = Family::of_model(model, path);
+            let problem =
+                HbProblem::field(&sys, parts.elements, parts.loads, settings, spin, family)?;
+            (FIELD_UNIT, 1.0, problem)
+        }
+    };
     set.range = (range.0 * scale, range.1 * scale);
     let branch = continuation::Continuer::new(&problem, set)?.run()?;
     let mut ev = Evaluator::new(&problem);

@@ -58,7 +58,7 @@ pub fn respond(
     probes: &[Probe],
 ) -> Result<PointResponse, SolveError> {
     let p = ev.problem;
-    let (n, h) = (p.sys.n(), p.settings.harmonics);
+    let (n, h) = (ev.sys().n(), p.settings.harmonics);
     let nc = 2 * h + 1;
     let mut full = vec![0.0; n * nc];
     ev.recover(z, lambda, &mut full)?;
@@ -112,7 +112,7 @@ pub fn respond(
     // contacts: their outputs at the samples of their DOFs' motion
     let mut contacts = Vec::new();
     let period = std::f64::consts::TAU / omega;
-    for el in &p.elements {
+    for el in ev.elements() {
         let names = el.output_names();
         let find = |s: &str| names.iter().position(|x| x.ends_with(&format!(".{s}")));
         let (Some(fi), Some(ci)) = (find("normal_force"), find("in_contact")) else {

@@ -92,6 +92,15 @@ impl Floquet {
         lambda: f64,
     ) -> Result<Vec<C64>, crate::SolveError> {
         let (n, h) = (self.n, self.h);
+        if ev.rebuilds() {
+            // a field's structure: its matrices at this λ
+            let sys = ev.sys();
+            self.m = sys.m.to_dense();
+            self.c = sys.c.to_dense();
+            self.g = sys.g.to_dense();
+            self.k = sys.k.to_dense();
+            self.k2 = sys.k2.to_dense();
+        }
         let (spin, omega) = ev.problem.frequencies(lambda);
         let nc = 2 * h + 1;
         // D and K at the spin (speed-dependent connections added)
@@ -104,8 +113,7 @@ impl Floquet {
             }
         }
         for con in ev
-            .problem
-            .sys
+            .sys()
             .connections
             .iter()
             .filter(|c| c.coefficients.is_speed_dependent())

@@ -5,7 +5,7 @@
 //! again, so a value the model cannot take is the same clear error as in a
 //! file.
 
-use crate::model::Model;
+use super::Model;
 use crate::InputError;
 use serde::Deserialize;
 
