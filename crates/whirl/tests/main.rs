@@ -9,6 +9,8 @@ mod conventions;
 mod drive;
 mod elements;
 mod hb;
+mod hb_ns;
+mod hb_paper001;
 mod hb_transient;
 mod input_errors;
 mod jeffcott;

@@ -326,28 +326,88 @@ fn partial(x: &Mat<f64>, n: usize, nc: usize, omega: f64, band: f64) -> Option<(
     None
 }
 
-/// The exponent 1/σ with its eigenvector's harmonic centroid and DOF
-/// shares (of its top half p, entry r = c·n + i for harmonic slot c and
-/// DOF i): family members — the same exponent shifted by ikω — have the
-/// same shares, shifted harmonics.
+/// The exponent 1/σ with its eigenvector's harmonic centroid and its
+/// complex harmonics (of its top half p, entry r = c·n + i for harmonic
+/// slot c and DOF i).
 fn candidate(sigma: C64, p: impl Fn(usize) -> C64, n: usize, nc: usize) -> Candidate {
+    let h = (nc - 1) / 2;
     let (mut w, mut wk) = (0.0, 0.0);
-    let mut dofs = vec![0.0; n];
+    // p(t) = a₀ + Σ a_k cos kωt + b_k sin kωt = Σ_j c_j e^{ijωt}:
+    // c₀ = a₀, c_{±k} = (a_k ∓ i b_k)/2; entry (j + H)·n + i
+    let mut harmonics = vec![C64::new(0.0, 0.0); nc * n];
+    let half = C64::new(0.5, 0.0);
+    let i_half = C64::new(0.0, 0.5);
+    for i in 0..n {
+        harmonics[h * n + i] = p(i);
+        for k in 1..=h {
+            let (a, b) = (p(cos_index(k) * n + i), p((cos_index(k) + 1) * n + i));
+            harmonics[(h + k) * n + i] = a * half - b * i_half;
+            harmonics[(h - k) * n + i] = a * half + b * i_half;
+        }
+    }
     for c in 0..nc {
         let k = c.div_ceil(2) as f64;
-        for (i, d) in dofs.iter_mut().enumerate() {
+        for i in 0..n {
             let e = p(c * n + i).norm_sqr();
-            *d += e;
             w += e;
             wk += k * e;
         }
     }
-    dofs.iter_mut().for_each(|d| *d /= w.max(f64::MIN_POSITIVE));
     Candidate {
         exponent: C64::new(1.0, 0.0) / sigma,
         centroid: if w > 0.0 { wk / w } else { f64::INFINITY },
-        dofs,
+        harmonics,
     }
+}
+
+/// The share of ‖b‖ in the span of the vectors `a` each shifted by its
+/// m harmonics (a(t)e^{−imωt}: entry j of the shifted vector is a's entry
+/// j + m, n DOFs each): 1 when b is a combination of them — a member of
+/// the same Hill families, whose exponents differ by imω. A span, not one
+/// vector: a double exponent (an isotropic part's y and z) has a plane of
+/// eigenvectors, and the decomposition returns any basis of each shifted
+/// copy of it.
+fn shifted_share(a: &[(&[C64], i64)], b: &[C64], n: usize) -> f64 {
+    let len = b.len();
+    let nc = (len / n) as i64;
+    let mut basis: Vec<Vec<C64>> = Vec::with_capacity(a.len());
+    for &(v, m) in a {
+        let mut s = vec![C64::new(0.0, 0.0); len];
+        for j in 0..nc {
+            let js = j + m;
+            if (0..nc).contains(&js) {
+                s[j as usize * n..(j as usize + 1) * n]
+                    .copy_from_slice(&v[js as usize * n..(js as usize + 1) * n]);
+            }
+        }
+        // Gram–Schmidt twice against the basis so far
+        for _ in 0..2 {
+            for q in &basis {
+                let d: C64 = q.iter().zip(&s).map(|(x, y)| x.conj() * y).sum();
+                s.iter_mut().zip(q).for_each(|(y, x)| *y -= d * x);
+            }
+        }
+        let norm = s.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        if norm > 1e-12 {
+            s.iter_mut().for_each(|x| *x /= norm);
+            basis.push(s);
+        }
+    }
+    let nb = b.iter().map(|x| x.norm_sqr()).sum::<f64>();
+    if nb == 0.0 {
+        return 0.0;
+    }
+    let inside: f64 = basis
+        .iter()
+        .map(|q| {
+            q.iter()
+                .zip(b)
+                .map(|(x, y)| x.conj() * y)
+                .sum::<C64>()
+                .norm_sqr()
+        })
+        .sum();
+    (inside / nb).sqrt()
 }
 
 /// The 2n physical exponents of Hill's 2n(2H + 1) as multipliers e^{λT},
@@ -364,9 +424,12 @@ pub fn select(exps: &mut [Candidate], n: usize, omega: f64, band: f64) -> (Vec<C
             .then(a.exponent.im.abs().total_cmp(&b.exponent.im.abs()))
     });
     let t = std::f64::consts::TAU / omega;
-    // one member per family: the exponent reduced to |Im| ≤ ω/2 and the
-    // DOF shares tell a shifted member (a real saddle's λ ± iω are both
-    // centred, conjugates of one another, and would hide its partner λ′)
+    // one member per family: a shifted member has the same exponent
+    // reduced to |Im| ≤ ω/2 and its eigenvector is the chosen one's shifted
+    // by as many harmonics (a real saddle's λ ± iω are both centred,
+    // conjugates of one another, and would hide its partner λ′ if the
+    // exponent alone decided; two families of one exponent — an isotropic
+    // rotor's forward and backward whirl — have different vectors)
     let reduced = |l: C64| {
         let im = l.im - omega * (l.im / omega).round();
         C64::new(l.re, im)
@@ -377,11 +440,15 @@ pub fn select(exps: &mut [Candidate], n: usize, omega: f64, band: f64) -> (Vec<C
             break;
         }
         let r = reduced(c.exponent);
-        let duplicate = chosen.iter().any(|o| {
-            let close = (reduced(o.exponent) - r).norm() <= 1e-3 * (omega + r.norm());
-            let shares: f64 = o.dofs.iter().zip(&c.dofs).map(|(a, b)| (a - b).abs()).sum();
-            close && shares < 0.2
-        });
+        let same: Vec<(&[C64], i64)> = chosen
+            .iter()
+            .filter(|o| (reduced(o.exponent) - r).norm() <= 1e-3 * (omega + r.norm()))
+            .map(|o| {
+                let m = ((c.exponent.im - o.exponent.im) / omega).round() as i64;
+                (&o.harmonics[..], m)
+            })
+            .collect();
+        let duplicate = !same.is_empty() && shifted_share(&same, &c.harmonics, n) > 0.9;
         if !duplicate {
             chosen.push(c);
         }
@@ -401,15 +468,16 @@ pub fn select(exps: &mut [Candidate], n: usize, omega: f64, band: f64) -> (Vec<C
 }
 
 /// A Hill exponent with what tells the physical one among its family: its
-/// eigenvector's harmonic centroid and the DOFs' shares of it.
+/// eigenvector's harmonic centroid and its complex harmonics.
 #[derive(Debug, Clone)]
 pub struct Candidate {
     /// The exponent λ, 1/s.
     pub exponent: C64,
     /// Σ k e_k / Σ e_k over the eigenvector's harmonic energies e_k.
     pub centroid: f64,
-    /// Each DOF's share of the eigenvector's energy.
-    pub dofs: Vec<f64>,
+    /// The eigenvector's complex harmonics c_j, j = −H…H (entry
+    /// (j + H)·n + i for DOF i): p(t) = Σ_j c_j e^{ijωt}.
+    pub harmonics: Vec<C64>,
 }
 
 /// Craig–Bampton reduction of (M, D, K) onto the boundary DOFs `nl` and
