@@ -33,6 +33,10 @@ pub struct Options {
     /// At most this many points.
     #[arg(long, default_value_t = 2000)]
     pub max_points: usize,
+    /// The largest continuation step, in scaled arclength (1 ≈ the
+    /// range's length): smaller draws the branch with more points.
+    #[arg(long, default_value_t = 0.2)]
+    pub max_step: f64,
     /// Skip the Floquet multipliers (stability) and the bifurcations they
     /// reveal.
     #[arg(long)]
@@ -127,6 +131,13 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
     };
     let mut set = ContinuationSettings::new((0.0, 0.0));
     set.max_points = o.max_points.max(2);
+    if !(o.max_step.is_finite() && o.max_step > set.step.1) {
+        return Err(Failure::Input(format!(
+            "--max-step {}: must be a number above the smallest step {:e}",
+            o.max_step, set.step.1
+        )));
+    }
+    set.step = (set.step.0.min(o.max_step), set.step.1, o.max_step);
     set.stability = !o.no_stability;
     let mb = whirl::solve::hb::model_branch(&model, &param.path, param.range, settings, set)
         .map_err(|e| match e {

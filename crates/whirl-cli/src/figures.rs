@@ -672,6 +672,7 @@ pub fn branch(
                     "period doubling"
                 }
                 whirl::solve::hb::continuation::BifurcationKind::NeimarkSacker => "Neimark–Sacker",
+                whirl::solve::hb::continuation::BifurcationKind::NonSmooth => "non-smooth",
             };
             panel = panel.with_marker(Marker::new(
                 f.lambda / scale,

@@ -19,17 +19,41 @@ pub enum BifurcationKind {
     PeriodDoubling,
     /// A complex pair leaves (or enters) the unit circle: quasi-periodic motion.
     NeimarkSacker,
+    /// The stability changes between two points but no multiplier passes
+    /// through the unit circle on the way: they jump across it where the
+    /// orbit's smoothness breaks (a contact starting to touch at one
+    /// instant of the period — grazing — or a support reaching its stop).
+    /// Located where the jump is, reported with the multiplier there.
+    NonSmooth,
+}
+
+/// How far from its crossing value (+1, −1, or the unit circle) the
+/// located critical multiplier of a smooth bifurcation may be: beyond it
+/// the change is [`BifurcationKind::NonSmooth`]. The regula falsi brings a
+/// smooth crossing within ~1e-8; a multiplier jumping across stays O(1)
+/// away (0.37 at the Jeffcott ring's grazing).
+pub const SMOOTH_TOL: f64 = 1e-2;
+
+/// The distance of `mu` from where `kind`'s critical multiplier crosses.
+pub fn miss(mu: C64, kind: BifurcationKind) -> f64 {
+    match kind {
+        BifurcationKind::Fold | BifurcationKind::BranchPoint => (mu - 1.0).norm(),
+        BifurcationKind::PeriodDoubling => (mu + 1.0).norm(),
+        BifurcationKind::NeimarkSacker => (mu.norm() - 1.0).abs(),
+        BifurcationKind::NonSmooth => 0.0,
+    }
 }
 
 impl BifurcationKind {
     /// The name used in outputs: fold, branch_point, period_doubling,
-    /// neimark_sacker.
+    /// neimark_sacker, non_smooth.
     pub fn as_str(self) -> &'static str {
         match self {
             BifurcationKind::Fold => "fold",
             BifurcationKind::BranchPoint => "branch_point",
             BifurcationKind::PeriodDoubling => "period_doubling",
             BifurcationKind::NeimarkSacker => "neimark_sacker",
+            BifurcationKind::NonSmooth => "non_smooth",
         }
     }
 }
@@ -91,7 +115,9 @@ pub fn critical(mults: &[C64], kind: BifurcationKind) -> C64 {
             .copied()
     };
     match kind {
-        BifurcationKind::Fold | BifurcationKind::BranchPoint => near(1.0),
+        BifurcationKind::Fold | BifurcationKind::BranchPoint | BifurcationKind::NonSmooth => {
+            near(1.0)
+        }
         BifurcationKind::PeriodDoubling => near(-1.0),
         BifurcationKind::NeimarkSacker => mults
             .iter()

@@ -714,6 +714,13 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 fhi *= 0.5;
             }
         }
+        // a multiplier-defined change whose critical multiplier never
+        // reached its crossing: it jumped across (grazing)
+        let kind = if kind != BifurcationKind::Fold && bif::miss(best.1, kind) > bif::SMOOTH_TOL {
+            BifurcationKind::NonSmooth
+        } else {
+            kind
+        };
         Ok(Some(Bifurcation {
             kind,
             lambda: best.0,
