@@ -738,3 +738,22 @@ fn field_branch_in_the_unbalance_matches_the_closed_form() {
         assert!(near < 1e-4, "closed-form fold at ε = {t}, branch {folds:?}");
     }
 }
+
+/// The shipped `whirl validate` cases of the harmonic balance, row by row
+/// (their independent values and tolerances are in validation/hb.rs).
+#[test]
+fn validate_hb_jeffcott_ring() {
+    common::assert_case("hb_jeffcott_ring");
+}
+
+/// See [`validate_hb_jeffcott_ring`].
+#[test]
+fn validate_hb_neimark_sacker() {
+    common::assert_case("hb_neimark_sacker");
+}
+
+/// See [`validate_hb_jeffcott_ring`].
+#[test]
+fn validate_hb_paper002_cubic() {
+    common::assert_case("hb_paper002_cubic");
+}

@@ -235,42 +235,49 @@ fn coefficients(t: &[f64], x: &[f64], sel: &[usize], omega: f64, h: usize) -> Ve
 /// Paper 001 §3's fixed-point rub (one stop at −z on the stator; the
 /// validation case `paper001_fixed_point_cascade`) at the two speeds where
 /// whirl's transient cascade shows the 1/2 and the 1/3 line
-/// (`examples/hb/paper001_fixed_point_g3.toml`, γ = Ω/ω_n1 = 3, and
-/// `paper001_fixed_point_g4p5.toml`, γ = 4.5): the period-ν orbit by
-/// harmonic balance (ν = 2 at H = 128, ν = 3 at H = 256: harmonics up to
-/// 64× and 85× the spin, what an impact lasting 1.7 % of a revolution
-/// needs — below H ≈ 100 the Newton iteration stalls as the samples at the
-/// impact's edges switch sides) against the independent value, the model
-/// file's transient from rest (Newmark at dt/2 = 6.25e-6 s, 200
-/// revolutions): over its last 96 revolutions the mean, the 1/ν line and
-/// the 1× line of z at node 10, each to relative 1e-3.
+/// (`examples/hb/paper001_fixed_point_g3.toml`, γ = Ω/ω_n1 = 3: P2, one
+/// impact per revolution; `paper001_fixed_point_g4p5.toml`, γ = 4.5: P3,
+/// two impacts in three revolutions): the period-ν orbit by harmonic
+/// balance (ν = 2 at H = 128 on N = 2048 samples, ν = 3 at H = 256 on N =
+/// 3072: harmonics up to 64× and 85× the spin, ~17 and ~18 samples in
+/// each impact, which lasts 1.7 % of a revolution) against the independent
+/// value, the model file's transient from rest (Newmark at dt/2 = 6.25e-6
+/// s, 200 revolutions): over its last 96 revolutions the mean, the 1/ν
+/// line and the 1× line of z at node 10, each to relative 1e-3.
 ///
-/// The harmonic balance starts from the transient's last ν revolutions
-/// (their Fourier coefficients at the contact's DOFs), not from the linear
-/// response: from the linear response the balance stays on the synchronous
-/// orbit whatever ν — the period-1 coefficients are an invariant subspace
-/// of the balance, so the odd (ν = 2) coefficients stay exactly 0
-/// (`whirl branch --subharmonic 2` at γ = 3: the 1/2 line is 0 at every
-/// point). Stability: Hill's matrix of these orbits is far above
-/// `HILL_MAX` (600), so the balance gives no multipliers (printed); the
-/// orbits' stability is the transient's — it reaches them from rest.
+/// The balance starts from the transient's last ν revolutions (their
+/// Fourier coefficients at the contact's DOFs), not from the linear
+/// response: the period-1 coefficients are an invariant subspace of the
+/// balance (checked here: the linear response has no 1/ν part and the
+/// residual there has none either — exactly only when N is a multiple of
+/// ν: on the default N = 4096 at ν = 3 the sampled contact leaks 2e-5 of
+/// the balance's scale into the 1/3 rows), so from the linear response
+/// Newton and the continuation stay on the synchronous orbit
+/// (`whirl branch --subharmonic 2` at γ = 3: the 1/2 line is exactly 0 at
+/// every point). Stability: the reduced Hill matrix of these orbits
+/// (11308 and 29754) is far above `HILL_MAX` = 600, so the balance gives no
+/// multipliers (printed, not asserted); the orbits' stability is the
+/// transient's, which reaches them from rest.
 ///
-/// Why 1e-3: halving the transient's step moves these numbers by ≤ 1.3e-3
-/// (Newmark, O(dt²): the run at dt/2 is ~4e-4 from the limit), raising H
-/// from 128 to 200 (ν = 2) moves them by ≤ 3.5e-4, and the window adds
-/// ≲ 1e-5; a wrong orbit (the synchronous one, another period, a lost
-/// phase of the subharmonic) differs at order 1.
+/// Why 1e-3: halving the transient's step moves these numbers by ≤ 1.4e-3
+/// (Newmark, O(dt²): the run at dt/2 is ≤ 4.5e-4 from the dt → 0 limit by
+/// Richardson), the balance at these resolutions is converged to ≤ 2.5e-4
+/// (ν = 2: H = 256 on N = 8192 gives the same to 2e-5; ν = 3: H = 256 on
+/// N = 4096, 6144, 8192 within 1.7e-4 of it), and the window adds ≲ 1e-5.
+/// Measured: ≤ 1.1e-4. Coarser balances miss it: ν = 3 at H = 160…224 on
+/// N = 2048 or H = 128 on N = 4096 are 1.2e-3 off, ν = 2 at H = 64 is
+/// 2.4e-2 off, and below H ≈ 100 Newton stalls as samples at an impact's
+/// edges switch sides. A wrong orbit (the synchronous one, another period)
+/// differs at order 1.
 #[test]
 fn paper001_period_nu_orbit_where_the_transient_shows_it() {
     use whirl::solve::hb::stability::Floquet;
     use whirl::solve::problem::Probe;
-    for (file, nu, h) in [
-        ("hb/paper001_fixed_point_g3.toml", 2usize, std::env::var("P001_H2").map_or(128, |s| s.parse().unwrap())),
-        (
-            "hb/paper001_fixed_point_g4p5.toml",
-            3,
-            std::env::var("P001_H3").map_or(256, |s| s.parse().unwrap()),
-        ),
+    // (model, ν, H, N: a multiple of ν, so the sample grid is invariant
+    // under a shift by one revolution)
+    for (file, nu, h, samples) in [
+        ("hb/paper001_fixed_point_g3.toml", 2usize, 128usize, None),
+        ("hb/paper001_fixed_point_g4p5.toml", 3, 256, Some(3072)),
     ] {
         let t_start = std::time::Instant::now();
         let mut model = Model::from_file(&common::example(file)).unwrap();
@@ -289,7 +296,7 @@ fn paper001_period_nu_orbit_where_the_transient_shows_it() {
         let settings = HbSettings {
             harmonics: h,
             subharmonic: nu,
-            samples: std::env::var("P001_N").ok().map(|s| s.parse().unwrap()),
+            samples,
         };
         let parts = SteadyParts::from_model(&model, &sys).unwrap();
         let p = HbProblem::new(
@@ -303,6 +310,32 @@ fn paper001_period_nu_orbit_where_the_transient_shows_it() {
         let (m, nc) = (p.nl.len(), 2 * h + 1);
         let nz = m * nc;
         let zi = p.nl.iter().position(|&d| d == zdof).unwrap();
+
+        // from the linear response the balance cannot leave the period-1
+        // orbits: the linear response has only the harmonics kν, and at
+        // any such z the residual's other rows vanish (so does every
+        // Newton update's part there)
+        let mut ev = Evaluator::new(&p);
+        let mut z1 = vec![0.0; nz];
+        ev.linear_start(spin, &mut z1).unwrap();
+        let mut r1 = vec![0.0; nz];
+        ev.residual(&z1, spin, &mut r1, None).unwrap();
+        let off = |x: &[f64]| -> f64 {
+            (1..=h)
+                .filter(|k| k % nu != 0)
+                .flat_map(|k| (0..2 * m).map(move |j| (2 * k - 1) * m + j))
+                .fold(0.0f64, |a, i| a.max(x[i].abs()))
+        };
+        assert_eq!(
+            off(&z1),
+            0.0,
+            "{file}: the linear response has a 1/{nu} part"
+        );
+        assert!(
+            off(&r1) <= 1e-12 * ev.scale(),
+            "{file}: the balance at a period-1 orbit has a 1/{nu} residual {:.2e}",
+            off(&r1) / ev.scale()
+        );
 
         // the transient from rest, the contact's DOFs recorded
         let mut tp = TransientProblem::from_model(&model, &sys).unwrap();
@@ -333,7 +366,6 @@ fn paper001_period_nu_orbit_where_the_transient_shows_it() {
 
         // Newton on the balance, the update halved while the residual grows
         let t1 = std::time::Instant::now();
-        let mut ev = Evaluator::new(&p);
         let (mut res, mut trial) = (vec![0.0; nz], vec![0.0; nz]);
         let mut jac = vec![0.0; nz * nz];
         let norm = |r: &[f64]| r.iter().fold(0.0f64, |a, x| a.max(x.abs()));

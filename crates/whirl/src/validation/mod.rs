@@ -7,6 +7,7 @@
 mod absorber;
 pub mod contact;
 mod drive;
+mod hb;
 pub mod paper000;
 mod paper001;
 mod paper002;
@@ -134,6 +135,7 @@ pub fn cases() -> Vec<Case> {
     c.extend(paper004::cases());
     c.extend(drive::cases());
     c.extend(absorber::cases());
+    c.extend(hb::cases());
     c
 }
 

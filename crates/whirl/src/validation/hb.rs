@@ -1,0 +1,282 @@
+//! Harmonic balance, continuation and Floquet stability (issue 24) on the
+//! shipped models: the Jeffcott rotor in its friction ring against the
+//! full rub's closed form, a Neimark–Sacker point against the linearised
+//! full rub's, and paper 002's cubic rotor against the transient sweep's
+//! steady states.
+
+use super::{Case, Criterion, Row};
+use crate::solve::hb::continuation::{BifurcationKind, ContinuationSettings};
+use crate::solve::hb::{model_branch, HbSettings, ModelBranch};
+
+pub(super) fn cases() -> Vec<Case> {
+    vec![
+        Case {
+            name: "hb_jeffcott_ring",
+            description: "HB branch (H = 7) of the lumped Jeffcott rotor in a friction ring (examples/hb/jeffcott_ring_lumped.toml: κ = 5, μ = 0.1, ζ = 0.1, ε = 0.5, ω_n = 200 rad/s) over 60–600 rad/s: every orbit on its closed form, the jump-down fold and the touch where the unstable full rub meets the ring, the unstable part",
+            source: "closed form of the circular orbit: R = εη²/√((1 − η²)² + (2ζη)²) off the ring, R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)² on it; the fold where its roots R > 1 vanish (bisection), the touch where the free orbit's R = 1 (a quadratic in η²)",
+            run: ring,
+        },
+        Case {
+            name: "hb_neimark_sacker",
+            description: "HB branch of the Jeffcott ring with ζ = 0.08, ε = 0.75 (examples/hb/ns_jeffcott_ring.toml) over 60–400 rad/s: the Neimark–Sacker point where the full rub's backward whirl loses stability, and its multiplier's angle",
+            source: "the full rub linearised in the frame turning with the spin (a quartic; the Hurwitz determinant's root), tests/hb_ns.rs: Ω = 291.44064 rad/s, θ/2π = 0.471803",
+            run: neimark_sacker,
+        },
+        Case {
+            name: "hb_paper002_cubic",
+            description: "HB branch of paper 002's rotor with the cubic shaft (examples/rotor_casing_nes/base.toml) over 100–300 rad/s against the shipped sweep's transient steady states from rest (DOPRI5, 250 + 50 revolutions) at every 1 rad/s: each is one of the branch's stable orbits",
+            source: "second method: the transient runs of `whirl sweep` (paper002_geometric_nonlinearity's sweep)",
+            run: paper002_cubic,
+        },
+    ]
+}
+
+fn branch(
+    folder: &str,
+    file: &str,
+    range: (f64, f64),
+    max_step: f64,
+) -> Result<ModelBranch, String> {
+    let model = super::example_model(folder, file)?;
+    let mut set = ContinuationSettings::new((0.0, 0.0));
+    set.step = (set.step.0.min(max_step), set.step.1, max_step);
+    model_branch(&model, "speed.rad_s", range, HbSettings::default(), set)
+        .map_err(|e| format!("{file}: {e}"))
+}
+
+fn folds(b: &ModelBranch, kind: BifurcationKind) -> Vec<f64> {
+    b.branch
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == kind)
+        .map(|f| f.lambda)
+        .collect()
+}
+
+fn ring() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hb_jeffcott_ring";
+    let (wn, zeta, kappa, mu, eps, clr) = (200.0f64, 0.1f64, 5.0f64, 0.1f64, 0.5f64, 1e-4f64);
+    let b = branch("hb", "jeffcott_ring_lumped.toml", (60.0, 600.0), 0.2)?;
+    let eps_on = |r: f64, eta: f64| {
+        let s = kappa * (1.0 - 1.0 / r);
+        r * ((1.0 - eta * eta + s).powi(2) + (2.0 * zeta * eta + mu * s).powi(2)).sqrt()
+            / (eta * eta)
+    };
+    let eps_free = |r: f64, eta: f64| {
+        r * ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt() / (eta * eta)
+    };
+    // every point: the ε its radius needs at its speed
+    let (mut worst, mut unstable_rub) = (0.0f64, 0);
+    for (p, r) in b.branch.points.iter().zip(&b.responses) {
+        let eta = p.lambda / wn;
+        let radius = r.probes[0].harmonics[1] / clr;
+        let need = if radius < 1.0 {
+            eps_free(radius, eta)
+        } else {
+            if p.stable == Some(false) {
+                unstable_rub += 1;
+            }
+            eps_on(radius, eta)
+        };
+        worst = worst.max((need - eps).abs() / eps);
+    }
+    // the closed form's fold: the largest η with a root R > 1
+    let min_eps = |eta: f64| {
+        let (mut lo, mut hi) = (1.0 + 1e-12, 50.0);
+        let n = 2000;
+        let mut best = (f64::INFINITY, lo);
+        for i in 0..=n {
+            let r = lo + (hi - lo) * (i as f64 / n as f64).powi(2);
+            let e = eps_on(r, eta);
+            if e < best.0 {
+                best = (e, r);
+            }
+        }
+        let step = (hi - lo) / (n as f64).powi(2) * 4.0 * n as f64;
+        (lo, hi) = ((best.1 - step).max(lo), best.1 + step);
+        for _ in 0..200 {
+            let (a, c) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
+            if eps_on(a, eta) < eps_on(c, eta) {
+                hi = c;
+            } else {
+                lo = a;
+            }
+        }
+        eps_on(0.5 * (lo + hi), eta)
+    };
+    let (mut lo, mut hi) = (1.6, 3.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if min_eps(mid) < eps {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let fold = 0.5 * (lo + hi) * wn;
+    // the touch: ε²η⁴ = (1 − η²)² + (2ζη)², u = η², the root above 1
+    let (qa, qb) = (1.0 - eps * eps, 4.0 * zeta * zeta - 2.0);
+    let u = (-qb + (qb * qb - 4.0 * qa).sqrt()) / (2.0 * qa);
+    let touch = u.sqrt() * wn;
+    let found = folds(&b, BifurcationKind::Fold);
+    let near = |x: f64| {
+        found
+            .iter()
+            .copied()
+            .min_by(|a, c| (a - x).abs().total_cmp(&(c - x).abs()))
+            .unwrap_or(f64::NAN)
+    };
+    Ok(vec![
+        Row::new(
+            CASE,
+            "largest relative misfit of a point's ε to the closed form",
+            1e-6,
+            worst,
+            0.0,
+            Criterion::Below,
+        ),
+        Row::new(
+            CASE,
+            "jump-down fold (full rub's roots vanish), rad/s",
+            fold,
+            near(fold),
+            1e-6,
+            Criterion::Relative,
+        ),
+        Row::new(
+            CASE,
+            "touch of the unstable full rub with the ring (fold), rad/s",
+            touch,
+            near(touch),
+            1e-6,
+            Criterion::Relative,
+        ),
+        Row::new(
+            CASE,
+            "unstable full-rub points (more than none)",
+            0.0,
+            unstable_rub as f64,
+            0.0,
+            Criterion::Above,
+        ),
+    ])
+}
+
+fn neimark_sacker() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hb_neimark_sacker";
+    let b = branch("hb", "ns_jeffcott_ring.toml", (60.0, 400.0), 0.2)?;
+    let ns: Vec<_> = b
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::NeimarkSacker)
+        .collect();
+    let first = ns
+        .iter()
+        .min_by(|a, c| a.lambda.total_cmp(&c.lambda))
+        .ok_or("no Neimark–Sacker point located")?;
+    let mu = crate::linalg::C64::new(first.multiplier.0, first.multiplier.1);
+    Ok(vec![
+        Row::new(
+            CASE,
+            "Neimark–Sacker speed, rad/s",
+            291.44064,
+            first.lambda,
+            1e-5,
+            Criterion::Relative,
+        ),
+        Row::new(
+            CASE,
+            "its multiplier's angle θ/2π",
+            0.471803,
+            mu.arg().abs() / std::f64::consts::TAU,
+            1e-5,
+            Criterion::Relative,
+        ),
+        Row::new(
+            CASE,
+            "its multiplier's modulus",
+            1.0,
+            mu.norm(),
+            1e-6,
+            Criterion::Relative,
+        ),
+    ])
+}
+
+fn paper002_cubic() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hb_paper002_cubic";
+    // the whole branch: up the hardened resonance to its fold at 276 rad/s,
+    // back (unstable) to the fold at 159 rad/s, and on along the lower one
+    let b = branch("rotor_casing_nes", "base.toml", (100.0, 300.0), 0.02)?;
+    let probe = b
+        .responses
+        .first()
+        .and_then(|r| r.probes.iter().position(|p| p.name == "disc.z"))
+        .ok_or("no disc.z probe")?;
+    // stretches of the branch monotone in the speed with one stability
+    let pts: Vec<(f64, f64, bool)> = b
+        .branch
+        .points
+        .iter()
+        .zip(&b.responses)
+        .map(|(p, r)| (p.lambda, r.probes[probe].max_abs, p.stable == Some(true)))
+        .collect();
+    let stable_at = |w: f64| -> Vec<f64> {
+        pts.windows(2)
+            .filter(|p| p[0].2 && p[1].2)
+            .filter_map(|p| {
+                let (lo, hi) = (p[0].0.min(p[1].0), p[0].0.max(p[1].0));
+                (lo <= w && w <= hi && hi > lo)
+                    .then(|| p[0].1 + (w - p[0].0) / (p[1].0 - p[0].0) * (p[1].1 - p[0].1))
+            })
+            .collect()
+    };
+    let sweep = super::paper002::response("base.toml", 140.0, 180.0)?;
+    let (mut worst, mut at) = (0.0f64, f64::NAN);
+    for &(w, z) in &sweep {
+        let miss = stable_at(w)
+            .into_iter()
+            .map(|c| (c - z).abs() / z)
+            .fold(f64::INFINITY, f64::min);
+        if miss > worst || !miss.is_finite() {
+            (worst, at) = (miss, w);
+        }
+    }
+    let &(wp, zp) = sweep
+        .iter()
+        .max_by(|a, c| a.1.total_cmp(&c.1))
+        .ok_or("empty sweep")?;
+    let on_branch = stable_at(wp)
+        .into_iter()
+        .min_by(|a, c| (a - zp).abs().total_cmp(&(c - zp).abs()))
+        .unwrap_or(f64::NAN);
+    Ok(vec![
+        Row::new(
+            CASE,
+            format!(
+                "worst miss of a sweep state to the nearest stable HB orbit (at {at:.0} rad/s)"
+            ),
+            1e-2,
+            worst,
+            0.0,
+            Criterion::Below,
+        ),
+        Row::new(
+            CASE,
+            format!("the sweep's peak disc amplitude ({wp:.0} rad/s) on the branch, mm"),
+            zp * 1e3,
+            on_branch * 1e3,
+            1e-2,
+            Criterion::Relative,
+        ),
+        Row::new(
+            CASE,
+            "folds located in 100–300 rad/s (reported)",
+            0.0,
+            folds(&b, BifurcationKind::Fold).len() as f64,
+            0.0,
+            Criterion::Report,
+        ),
+    ])
+}
