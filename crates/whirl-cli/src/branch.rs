@@ -33,6 +33,12 @@ pub struct Options {
     /// At most this many points.
     #[arg(long, default_value_t = 2000)]
     pub max_points: usize,
+    /// Start from the steady state a transient run of the model (its
+    /// `[solver]`) reaches at the range's start after this many
+    /// revolutions, rather than from the linear response: to follow another
+    /// of coexisting orbits, or a period-ν one.
+    #[arg(long, value_name = "REVOLUTIONS")]
+    pub start_transient: Option<f64>,
     /// The largest continuation step, in scaled arclength (1 ≈ the
     /// range's length): smaller draws the branch with more points.
     #[arg(long, default_value_t = 0.2)]
@@ -139,16 +145,21 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
     }
     set.step = (set.step.0.min(o.max_step), set.step.1, o.max_step);
     set.stability = !o.no_stability;
-    let mb = whirl::solve::hb::model_branch(&model, &param.path, param.range, settings, set)
-        .map_err(|e| match e {
-            whirl::SolveError::Input(i) => {
-                Failure::Input(whirl::model::Model::place_error(path, i).to_string())
-            }
-            whirl::SolveError::Argument { .. } => {
-                Failure::Input(format!("{}: {e}", path.display()))
-            }
-            e => Failure::Failed(format!("{}: {e}", path.display())),
-        })?;
+    let mb = whirl::solve::hb::model_branch(
+        &model,
+        &param.path,
+        param.range,
+        settings,
+        set,
+        o.start_transient,
+    )
+    .map_err(|e| match e {
+        whirl::SolveError::Input(i) => {
+            Failure::Input(whirl::model::Model::place_error(path, i).to_string())
+        }
+        whirl::SolveError::Argument { .. } => Failure::Input(format!("{}: {e}", path.display())),
+        e => Failure::Failed(format!("{}: {e}", path.display())),
+    })?;
     let (b, responses) = (&mb.branch, &mb.responses);
     let (samples, unknowns, dofs) = mb.sizes;
     let wall = started.elapsed().as_secs_f64();

@@ -500,7 +500,7 @@ fn branch<'py>(
             let mut set = whirl::solve::hb::continuation::ContinuationSettings::new((start, end));
             set.stability = stability;
             set.max_points = max_points.max(2);
-            whirl::solve::hb::model_branch(&m, &p2, (start, end), settings, set)
+            whirl::solve::hb::model_branch(&m, &p2, (start, end), settings, set, None)
         })
         .map_err(solve_err)?;
     let (b, scale) = (&mb.branch, mb.unit.1);

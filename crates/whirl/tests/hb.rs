@@ -653,6 +653,7 @@ fn field_branch_in_the_unbalance_matches_the_closed_form() {
         (0.1 * m * clr, 1.0 * m * clr),
         HbSettings::default(),
         set,
+        None,
     )
     .unwrap();
     let b = &mb.branch;
@@ -756,4 +757,72 @@ fn validate_hb_neimark_sacker() {
 #[test]
 fn validate_hb_paper002_cubic() {
     common::assert_case("hb_paper002_cubic");
+}
+
+/// A branch started from a transient run's steady state
+/// (`hb::transient_start`, `whirl branch --start-transient`): the Jeffcott
+/// ring of `examples/hb/ns_jeffcott_ring.toml` at 280 rad/s is deep in
+/// full rub (R ≈ 1.56 clearances), where Newton from the linear response
+/// (the free orbit, 1.4 clearances into the ring) does not converge; from
+/// the run's last period it does, and the first point is the run's orbit:
+/// the coefficients within 1e-6 of the run's (2000 revolutions, DOPRI5 rtol
+/// 1e-9: the slowest multiplier, ~0.985 so near the Neimark–Sacker point,
+/// leaves ~1e-13 of the start after them; the record's grid is aligned with
+/// the period, so the trapezoid rule adds nothing; measured 1.2e-8), the
+/// first harmonic's radius within 1e-6.
+#[test]
+fn branch_starts_from_a_transient_steady_state() {
+    use whirl::solve::hb::continuation::Stop;
+    let model =
+        whirl::model::Model::from_file(&common::example("hb/ns_jeffcott_ring.toml")).unwrap();
+    let mut set = ContinuationSettings::new((0.0, 0.0));
+    set.max_points = 5;
+    let linear = whirl::solve::hb::model_branch(
+        &model,
+        "speed.rad_s",
+        (280.0, 300.0),
+        HbSettings::default(),
+        set.clone(),
+        None,
+    );
+    assert!(linear.is_err(), "the linear start converged: {linear:?}");
+    let mb = whirl::solve::hb::model_branch(
+        &model,
+        "speed.rad_s",
+        (280.0, 300.0),
+        HbSettings::default(),
+        set,
+        Some(2000.0),
+    )
+    .unwrap();
+    assert!(matches!(mb.branch.stop, Stop::PointBudget | Stop::RangeEnd));
+    // the start itself, from the same run
+    let sys = whirl::build_system(&model).unwrap();
+    let parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
+    let p = HbProblem::new(
+        &sys,
+        parts.elements,
+        parts.loads,
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let z0 = whirl::solve::hb::transient_start(&model, &p, "speed.rad_s", 280.0, 2000.0).unwrap();
+    let first = &mb.branch.points[0];
+    assert_eq!(first.lambda, 280.0);
+    let norm = first.z.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let diff = first
+        .z
+        .iter()
+        .zip(&z0)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let (r_hb, r_tr) = (radius(&first.z, 2, 0), radius(&z0, 2, 0));
+    eprintln!(
+        "transient start: coefficients within {:.2e}, radius {r_hb:.6e} vs {r_tr:.6e}, {} Newton iterations",
+        diff / norm,
+        first.iterations
+    );
+    assert!(diff <= 1e-6 * norm, "{:.2e}", diff / norm);
+    assert!(common::rel(r_hb, r_tr) < 1e-6);
+    assert!(r_hb > 1.5e-4, "not the full rub: R = {r_hb}");
 }

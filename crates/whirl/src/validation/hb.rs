@@ -40,8 +40,15 @@ fn branch(
     let model = super::example_model(folder, file)?;
     let mut set = ContinuationSettings::new((0.0, 0.0));
     set.step = (set.step.0.min(max_step), set.step.1, max_step);
-    model_branch(&model, "speed.rad_s", range, HbSettings::default(), set)
-        .map_err(|e| format!("{file}: {e}"))
+    model_branch(
+        &model,
+        "speed.rad_s",
+        range,
+        HbSettings::default(),
+        set,
+        None,
+    )
+    .map_err(|e| format!("{file}: {e}"))
 }
 
 fn folds(b: &ModelBranch, kind: BifurcationKind) -> Vec<f64> {

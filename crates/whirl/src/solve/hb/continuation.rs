@@ -34,6 +34,11 @@ pub struct ContinuationSettings {
     pub max_iter: usize,
     /// Floquet multipliers of every point (Hill's method).
     pub stability: bool,
+    /// The coefficients at the nonlinear DOFs the first point's Newton
+    /// starts from (None: the linear response); e.g. a transient run's last
+    /// period ([`super::transient_start`]), to start on another of
+    /// coexisting orbits or on a period-ν one.
+    pub start: Option<Vec<f64>>,
 }
 
 impl ContinuationSettings {
@@ -47,6 +52,7 @@ impl ContinuationSettings {
             tol: 1e-10,
             max_iter: 25,
             stability: true,
+            start: None,
         }
     }
 }
@@ -436,7 +442,25 @@ impl<'p, 'a> Continuer<'p, 'a> {
         let (l0, l1) = self.set.range;
         let dir = (l1 - l0).signum();
         let mut z0 = vec![0.0; nz];
-        self.ev.linear_start(l0, &mut z0)?;
+        let from = match self.set.start.as_ref() {
+            Some(given) if given.len() == nz => {
+                z0.copy_from_slice(given);
+                "from the given start"
+            }
+            Some(given) => {
+                return Err(SolveError::Argument {
+                    name: "start".into(),
+                    reason: format!(
+                        "{} coefficients given, the balance has {nz} unknowns",
+                        given.len()
+                    ),
+                })
+            }
+            None => {
+                self.ev.linear_start(l0, &mut z0)?;
+                "from the linear response"
+            }
+        };
         self.zs = z0.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-12);
         self.w.y[..nz].copy_from_slice(&z0);
         self.w.y[nz] = l0;
@@ -449,8 +473,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 "harmonic balance at the start λ = {l0:.6e} {}",
                 self.ev.problem.unit()
             ),
-            detail: "from the linear response; try more harmonics or a start away from a resonance"
-                .into(),
+            detail: format!("{from}; try more harmonics or a start away from a resonance"),
         })?;
         let mut tn = vec![0.0; nz + 1];
         let e = t.clone();

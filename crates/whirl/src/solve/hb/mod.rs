@@ -531,6 +531,111 @@ pub fn parameter_path(path: &str) -> Option<(&'static str, f64, bool)> {
     })
 }
 
+/// The coefficients at `problem`'s nonlinear DOFs of the steady state a
+/// transient run of `model` reaches at λ: the model with λ set (the speed
+/// for `path` = `speed.*`, the field for a model field; the excitation
+/// frequency is not one field and is refused), run from its initial state
+/// (rest, or `[initial]`) for `revolutions` of the spin (rounded to whole
+/// base periods) by its `[solver]`, recorded on a grid of 8(2H + 1) samples
+/// a base period, the last base period's (ν revolutions') displacements
+/// analysed by the trapezoid rule (exact for the retained harmonics on that
+/// grid).
+pub fn transient_start(
+    model: &crate::model::Model,
+    problem: &HbProblem<'_>,
+    path: &str,
+    lambda: f64,
+    revolutions: f64,
+) -> Result<Vec<f64>, SolveError> {
+    let arg = |reason: String| SolveError::Argument {
+        name: "start".into(),
+        reason,
+    };
+    let (_, omega) = problem.frequencies(lambda);
+    let nu = problem.settings.subharmonic as f64;
+    if !(revolutions.is_finite() && revolutions >= nu) {
+        return Err(arg(format!(
+            "a transient start needs at least ν = {nu} revolutions, got {revolutions}"
+        )));
+    }
+    let mut m = match problem.parameter {
+        Parameter::Speed => crate::model::path::set_number(model, "speed.rad_s", lambda)?,
+        Parameter::Field { .. } => crate::model::path::set_number(model, path, lambda)?,
+        Parameter::Frequency { .. } => {
+            return Err(arg(
+                "a transient start is for a speed or a field branch (the excitation frequency is not one field of the model)".into(),
+            ))
+        }
+    };
+    if m.solver.is_none() {
+        return Err(arg(
+            "a transient start needs the model's [solver] (its method and tolerances)".into(),
+        ));
+    }
+    let period = std::f64::consts::TAU / omega;
+    // whole base periods, recorded on a grid of 8(2H + 1) samples a period
+    // aligned with them: the trapezoid rule is then exact for the retained
+    // harmonics (on a misaligned grid it errs by ~(kωh)²/12)
+    let periods = (revolutions / nu).round().max(1.0);
+    let t_end = periods * period;
+    let per = 8 * (2 * problem.settings.harmonics + 1);
+    m = crate::model::path::set_number(&m, "solver.output_dt", period / per as f64)?;
+    // recorded: the last two base periods (the file's own recording window
+    // is for its run; moved first, as it must stay before either end)
+    if crate::model::path::get_number(&m, "solver.record_from").is_some() {
+        m = crate::model::path::set_number(&m, "solver.record_from", 0.0)?;
+        m = crate::model::path::set_number(&m, "solver.t_end", t_end)?;
+        m = crate::model::path::set_number(
+            &m,
+            "solver.record_from",
+            (t_end - 2.0 * period).max(0.0),
+        )?;
+    } else {
+        m = crate::model::path::set_number(&m, "solver.t_end", t_end)?;
+    }
+    let sys = crate::build_system(&m)?;
+    let mut tp = crate::solve::problem::TransientProblem::from_model(&m, &sys)?;
+    tp.probes = problem
+        .nl
+        .iter()
+        .map(|&d| crate::solve::problem::Probe::displacement(&sys, d))
+        .collect();
+    let r = tp.run(&sys)?;
+    if r.status != crate::solve::transient::RunStatus::Completed {
+        return Err(SolveError::NoConvergence {
+            what: format!("the transient start at λ = {lambda:.6e}"),
+            detail: r
+                .diagnosis
+                .unwrap_or_else(|| "the run stopped early".into()),
+        });
+    }
+    let t1 = r.t.last().copied().unwrap_or(0.0);
+    let t0 = t1 - period;
+    let (h, nl) = (problem.settings.harmonics, problem.nl.len());
+    let mut z = vec![0.0; nl * (2 * h + 1)];
+    for (i, (_, x)) in r.channels.iter().enumerate() {
+        // (1/T)∫ x(t)(1, 2cos kωt, 2sin kωt) dt over [t₀, t₁], trapezoids
+        for j in 1..r.t.len() {
+            let (ta, tb) = (r.t[j - 1], r.t[j]);
+            if tb <= t0 {
+                continue;
+            }
+            let ta = ta.max(t0);
+            let xa = x[j - 1] + (x[j] - x[j - 1]) * (ta - r.t[j - 1]) / (tb - r.t[j - 1]);
+            let w = 0.5 * (tb - ta) / period;
+            for (t, v) in [(ta, xa), (tb, x[j])] {
+                z[i] += w * v;
+                for k in 1..=h {
+                    let (sn, cs) = (k as f64 * omega * t).sin_cos();
+                    z[fourier::cos_index(k) * nl + i] += 2.0 * w * v * cs;
+                    z[(fourier::cos_index(k) + 1) * nl + i] += 2.0 * w * v * sn;
+                }
+            }
+        }
+    }
+    Ok(z)
+}
+
 /// The unit [`model_branch`] reports for a model field: its value as
 /// written in the model file (docs/model-file.md gives each field's unit).
 pub const FIELD_UNIT: &str = "(model-file unit)";
@@ -555,13 +660,16 @@ pub struct ModelBranch {
 /// of `path` ([`parameter_path`], or any numeric field of the model by
 /// its dotted path, continued through a [`Family`]): the model → problem step, the
 /// continuation, every point's response. `set` gives the settings other
-/// than the range (which this sets).
+/// than the range (which this sets). With `transient` (revolutions) the
+/// branch starts from the steady state a transient run reaches at the
+/// range's start ([`transient_start`]) rather than the linear response.
 pub fn model_branch(
     model: &crate::model::Model,
     path: &str,
     range: (f64, f64),
     settings: HbSettings,
     mut set: continuation::ContinuationSettings,
+    transient: Option<f64>,
 ) -> Result<ModelBranch, SolveError> {
     let arg = |reason: String| SolveError::Argument {
         name: path.to_string(),
@@ -601,6 +709,15 @@ pub fn model_branch(
         }
     };
     set.range = (range.0 * scale, range.1 * scale);
+    if let Some(revolutions) = transient {
+        set.start = Some(transient_start(
+            model,
+            &problem,
+            path,
+            set.range.0,
+            revolutions,
+        )?);
+    }
     let branch = continuation::Continuer::new(&problem, set)?.run()?;
     let mut ev = Evaluator::new(&problem);
     let probes: Vec<_> = parts
