@@ -345,3 +345,23 @@ def test_branch_finds_the_ring_folds_and_matches_the_cli(tmp_path):
     assert cli == folds
     with pytest.raises(whirl.InputError, match="harmonic balance cannot treat"):
         whirl.branch(whirl.load(ROOT / "examples/drive/sommerfeld.toml"), "speed.rpm", 100.0, 200.0)
+
+
+def test_branch_in_a_field_and_from_a_transient():
+    """whirl.branch in a model field (the lumped ring's clearance: the fold
+    where the free orbit, R = e η²/√((1 − η²)² + (2ζη)²) = 87.515 µm at
+    η = 1.5, meets the ring; 1e-4) and from a transient's steady state (the
+    Neimark–Sacker ring at 280 rad/s, deep in full rub, where the linear
+    start fails; the NS at the rotating-frame linearisation's 291.44064
+    rad/s, 1e-5)."""
+    m = whirl.load(ROOT / "examples/hb/jeffcott_ring_lumped.toml")
+    b = whirl.branch(m, "contact[0].clearance", 2e-4, 0.5e-4)
+    touch = 0.5e-4 * 2.25 / ((1 - 2.25) ** 2 + 0.09) ** 0.5
+    folds = [f["parameter"] for f in b["bifurcations"] if f["kind"] == "fold"]
+    assert any(abs(f - touch) < 1e-4 * touch for f in folds), folds
+    ns = whirl.load(ROOT / "examples/hb/ns_jeffcott_ring.toml")
+    with pytest.raises(whirl.SolveError):
+        whirl.branch(ns, "speed.rad_s", 280.0, 400.0)
+    b = whirl.branch(ns, "speed.rad_s", 280.0, 400.0, start_transient=2000)
+    nsp = [f["parameter"] for f in b["bifurcations"] if f["kind"] == "neimark_sacker"]
+    assert len(nsp) == 1 and abs(nsp[0] - 291.44064) < 1e-5 * 291.44064, nsp

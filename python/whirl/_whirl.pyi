@@ -52,5 +52,6 @@ def branch(
     subharmonic: int = 1,
     stability: bool = True,
     max_points: int = 2000,
+    start_transient: Optional[float] = None,
 ) -> dict[str, Any]: ...
 def merge(dirs: Sequence[Union[str, PathLike[str]]], out: Union[str, PathLike[str]]) -> int: ...

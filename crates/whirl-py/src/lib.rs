@@ -470,12 +470,15 @@ fn merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
 /// docs/harmonic-balance.md): `param` is "speed.rpm", "speed.rad_s",
 /// "speed.hz", "excitation.frequency_hz" or any number of the model by its
 /// dotted path ("contact[0].clearance", as `Model.set` takes it, in the
-/// file's unit), from `start` to `end` in its unit. Returns a dict: `parameter`, `lambda_rad_s`, `arclength`,
+/// file's unit), from `start` to `end` in its unit. `start_transient`
+/// (revolutions): start from the steady state a transient run of the
+/// model's `[solver]` reaches at `start`, not from the linear response
+/// (`whirl branch --start-transient`). Returns a dict: `parameter`, `lambda_rad_s`, `arclength`,
 /// `max_multiplier` (numpy arrays), `stable` (list of True/False/None),
 /// `probes` (name → dict of numpy `max_abs`, `rms`), `bifurcations` (list of
 /// dicts: kind, parameter, multiplier), `stop`, `diagnosis`, `notes`.
 #[pyfunction]
-#[pyo3(signature = (model, param, start, end, harmonics = 7, subharmonic = 1, stability = true, max_points = 2000))]
+#[pyo3(signature = (model, param, start, end, harmonics = 7, subharmonic = 1, stability = true, max_points = 2000, start_transient = None))]
 #[allow(clippy::too_many_arguments)]
 fn branch<'py>(
     py: Python<'py>,
@@ -487,6 +490,7 @@ fn branch<'py>(
     subharmonic: usize,
     stability: bool,
     max_points: usize,
+    start_transient: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = model.inner.clone();
     let p2 = param.clone();
@@ -500,7 +504,7 @@ fn branch<'py>(
             let mut set = whirl::solve::hb::continuation::ContinuationSettings::new((start, end));
             set.stability = stability;
             set.max_points = max_points.max(2);
-            whirl::solve::hb::model_branch(&m, &p2, (start, end), settings, set, None)
+            whirl::solve::hb::model_branch(&m, &p2, (start, end), settings, set, start_transient)
         })
         .map_err(solve_err)?;
     let (b, scale) = (&mb.branch, mb.unit.1);
