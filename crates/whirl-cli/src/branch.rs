@@ -27,7 +27,7 @@ pub struct Options {
     #[arg(long, default_value_t = 1)]
     pub subharmonic: usize,
     /// Samples per period of the alternating frequency–time evaluation
-    /// [default: the power of two ≥ 4(2H + 1)].
+    /// [default: the power of two ≥ 4(2H + 1); for ν = 3, 5… the smallest ν·2^k ≥ it].
     #[arg(long)]
     pub samples: Option<usize>,
     /// At most this many points.

@@ -163,7 +163,7 @@ fn duffing_h15_orbit_matches_a_long_transient() {
         Parameter::Frequency { spin: 0.0 },
     )
     .unwrap();
-    let samples = whirl::solve::hb::fourier::default_samples(h);
+    let samples = whirl::solve::hb::fourier::default_samples(h, 1);
     // 60 damping time constants 1/(ζω_n) = 2m/c
     let t_run = 60.0 * 2.0 * m / c;
     // (what, ω, the continuation reaching it, perturbed start or at rest)

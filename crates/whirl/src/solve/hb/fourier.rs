@@ -16,13 +16,20 @@ pub fn cos_index(k: usize) -> usize {
     2 * k - 1
 }
 
-/// The default sample count for H harmonics: the power of two ≥ 4(2H + 1).
-/// The product of two retained harmonics reaches 2H; a non-smooth force
-/// (a contact switching on and off) has a slowly decaying spectrum, and
-/// its harmonics above N/2 alias onto the retained ones: N ≥ 4(2H + 1)
-/// puts the first alias (N − H) beyond three times the retained band.
-pub fn default_samples(h: usize) -> usize {
-    (4 * (2 * h + 1)).next_power_of_two()
+/// The default sample count for H harmonics of a period-ν orbit: the
+/// smallest ν·2^k ≥ 4(2H + 1) (for ν = 1, 2, 4… the power of two ≥
+/// 4(2H + 1)). The product of two retained harmonics reaches 2H; a
+/// non-smooth force (a contact switching on and off) has a slowly decaying
+/// spectrum, and its harmonics above N/2 alias onto the retained ones:
+/// N ≥ 4(2H + 1) puts the first alias (N − H) beyond three times the
+/// retained band. N a multiple of ν keeps the sampled balance invariant
+/// under the shift by one revolution (N/ν samples), as the exact one is:
+/// otherwise a sampled contact leaks into the 1/ν harmonics and a
+/// spurious period-ν part appears (measured at ν = 3 on paper 001's
+/// fixed-point rub, 5.8e-5 m with N = 64, none with N = 96).
+pub fn default_samples(h: usize, nu: usize) -> usize {
+    let nu = nu.max(1);
+    nu * (4 * (2 * h + 1)).div_ceil(nu).next_power_of_two()
 }
 
 /// Plans and buffers of the transforms for H harmonics on N samples.
@@ -142,7 +149,7 @@ mod tests {
     /// agree with the direct sums of the definition (round-off).
     #[test]
     fn transforms_match_the_definition() {
-        let (h, n) = (5, default_samples(5));
+        let (h, n) = (5, default_samples(5, 1));
         assert_eq!(n, 64);
         let mut f = Fourier::new(h, n);
         let c: Vec<f64> = (0..2 * h + 1)
@@ -166,12 +173,26 @@ mod tests {
         }
     }
 
-    /// The default rule: a power of two at least 4(2H + 1).
+    /// The default rule: the smallest ν·2^k at least 4(2H + 1) — for ν = 1
+    /// and 2 a power of two, for ν = 3 a multiple of 3.
     #[test]
     fn default_sample_rule() {
         for h in 1..40 {
-            let n = default_samples(h);
-            assert!(n.is_power_of_two() && n >= 4 * (2 * h + 1) && n / 2 < 4 * (2 * h + 1));
+            let band = 4 * (2 * h + 1);
+            for nu in 1..=5 {
+                let n = default_samples(h, nu);
+                assert!(
+                    n.is_multiple_of(nu) && n.is_multiple_of(2) && n >= band,
+                    "H {h} ν {nu}: {n}"
+                );
+                assert!(
+                    (n / nu).is_power_of_two() && (n / 2) < band.max(nu),
+                    "H {h} ν {nu}: {n}"
+                );
+            }
+            assert!(default_samples(h, 1).is_power_of_two());
+            assert_eq!(default_samples(h, 2), default_samples(h, 1));
         }
+        assert_eq!(default_samples(7, 3), 96);
     }
 }

@@ -185,9 +185,10 @@ impl<'a> HbProblem<'a> {
         let mut nl: Vec<usize> = elements.iter().flat_map(|e| e.dofs().to_vec()).collect();
         nl.sort_unstable();
         nl.dedup();
-        let n = settings
-            .samples
-            .unwrap_or(fourier::default_samples(settings.harmonics));
+        let n = settings.samples.unwrap_or(fourier::default_samples(
+            settings.harmonics,
+            settings.subharmonic,
+        ));
         if !n.is_multiple_of(2) || n <= 4 * settings.harmonics {
             return Err(arg(
                 "samples",
@@ -357,7 +358,7 @@ impl<'p, 'a> Evaluator<'p, 'a> {
         let n = problem
             .settings
             .samples
-            .unwrap_or(fourier::default_samples(h));
+            .unwrap_or(fourier::default_samples(h, problem.settings.subharmonic));
         let nz = problem.unknowns();
         Evaluator {
             problem,
@@ -739,9 +740,10 @@ pub fn model_branch(
         .iter()
         .map(|f| response::respond(&mut ev, &f.z, f.lambda, &probes))
         .collect::<Result<Vec<_>, _>>()?;
-    let samples = settings
-        .samples
-        .unwrap_or(fourier::default_samples(settings.harmonics));
+    let samples = settings.samples.unwrap_or(fourier::default_samples(
+        settings.harmonics,
+        settings.subharmonic,
+    ));
     Ok(ModelBranch {
         sizes: (samples, problem.unknowns(), sys.n()),
         branch,

@@ -66,7 +66,7 @@ pub fn respond(
     let ns = p
         .settings
         .samples
-        .unwrap_or(super::fourier::default_samples(h));
+        .unwrap_or(super::fourier::default_samples(h, p.settings.subharmonic));
     let mut fourier = Fourier::new(h, ns);
     let coef = |d: usize| -> Vec<f64> { (0..nc).map(|c| full[c * n + d]).collect() };
     let mut x = vec![0.0; ns];
