@@ -88,19 +88,15 @@ fn ring() -> Result<Vec<Row>, String> {
         worst = worst.max((need - eps).abs() / eps);
     }
     // the closed form's fold: the largest η with a root R > 1
+    // min over R > 1 of ε(R, η): the best of a grid fine near the ring,
+    // refined by golden section between its two neighbours
     let min_eps = |eta: f64| {
-        let (mut lo, mut hi) = (1.0 + 1e-12, 50.0);
         let n = 2000;
-        let mut best = (f64::INFINITY, lo);
-        for i in 0..=n {
-            let r = lo + (hi - lo) * (i as f64 / n as f64).powi(2);
-            let e = eps_on(r, eta);
-            if e < best.0 {
-                best = (e, r);
-            }
-        }
-        let step = (hi - lo) / (n as f64).powi(2) * 4.0 * n as f64;
-        (lo, hi) = ((best.1 - step).max(lo), best.1 + step);
+        let r_at = |i: usize| 1.0 + 1e-12 + 49.0 * (i as f64 / n as f64).powi(2);
+        let best = (0..=n)
+            .min_by(|&a, &c| eps_on(r_at(a), eta).total_cmp(&eps_on(r_at(c), eta)))
+            .unwrap_or(0);
+        let (mut lo, mut hi) = (r_at(best.saturating_sub(1)), r_at((best + 1).min(n)));
         for _ in 0..200 {
             let (a, c) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
             if eps_on(a, eta) < eps_on(c, eta) {
