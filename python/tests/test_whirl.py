@@ -365,3 +365,35 @@ def test_branch_in_a_field_and_from_a_transient():
     b = whirl.branch(ns, "speed.rad_s", 280.0, 400.0, start_transient=2000)
     nsp = [f["parameter"] for f in b["bifurcations"] if f["kind"] == "neimark_sacker"]
     assert len(nsp) == 1 and abs(nsp[0] - 291.44064) < 1e-5 * 291.44064, nsp
+
+
+def test_branch_orbits_at_a_speed():
+    """whirl.branch(orbits=[300]) on the lumped ring: at η = 1.5 the three
+    coexisting orbits as time series over one period, each circular with the
+    closed form's radius (1e-6): the stable free orbit εη²/√((1 − η²)² +
+    (2ζη)²) = 0.875 c, and the roots R > 1 of R²[(1 − η² + κ(1 − 1/R))² +
+    (2ζη + μκ(1 − 1/R))²] = (εη²)², the larger stable, the smaller not."""
+    m = whirl.load(ROOT / "examples/hb/jeffcott_ring_lumped.toml")
+    b = whirl.branch(m, "speed.rad_s", 60.0, 600.0, orbits=[300.0])
+    assert len(b["orbits"]) == 3
+    eta, kappa, mu, zeta, eps = 1.5, 5.0, 0.1, 0.1, 0.5
+
+    def f(r):
+        g = kappa * (1 - 1 / r)
+        return r * r * ((1 - eta**2 + g) ** 2 + (2 * zeta * eta + mu * g) ** 2) - (eps * eta**2) ** 2
+
+    grid = np.linspace(1.0, 5.0, 4001)
+    roots = []
+    for a, c in zip(grid[:-1], grid[1:]):
+        if f(a) * f(c) <= 0:
+            for _ in range(100):
+                mid = 0.5 * (a + c)
+                a, c = (a, mid) if f(a) * f(mid) <= 0 else (mid, c)
+            roots.append(0.5 * (a + c))
+    assert len(roots) == 2
+    free = eps * eta**2 / np.sqrt((1 - eta**2) ** 2 + (2 * zeta * eta) ** 2)
+    for o in b["orbits"]:
+        assert o["parameter"] == 300.0 and o["t"].shape == (512,)
+        r = np.hypot(o["channels"]["disc.y"], o["channels"]["disc.z"]) / 1e-4
+        want = free if r.max() < 1 else (roots[1] if o["stable"] else roots[0])
+        assert abs(r.max() - want) < 1e-6 * want and abs(r.min() - want) < 1e-6 * want

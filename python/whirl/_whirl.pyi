@@ -53,5 +53,6 @@ def branch(
     stability: bool = True,
     max_points: int = 2000,
     start_transient: Optional[float] = None,
+    orbits: Sequence[float] = (),
 ) -> dict[str, Any]: ...
 def merge(dirs: Sequence[Union[str, PathLike[str]]], out: Union[str, PathLike[str]]) -> int: ...

@@ -54,6 +54,28 @@ pub struct Options {
     /// dashed, bifurcations marked) as PNG and SVG.
     #[arg(long)]
     pub plots: bool,
+    /// Draw over the --plots figure the amplitudes a `whirl sweep` store
+    /// DIR of the same parameter computed (each probe's `PROBE.peak`, the
+    /// largest |x| of the recorded window, as points): the transient
+    /// sweep's stable states on the branch.
+    #[arg(long, value_name = "DIR")]
+    pub overlay: Option<std::path::PathBuf>,
+    /// The periodic orbits where the branch passes these parameter values
+    /// (comma-separated, in the parameter's unit): at each passage its
+    /// nearest point's orbit over one period, as time series
+    /// (orbits.parquet; with --csv orbits.csv; with --plots the orbits
+    /// figure). Coexisting orbits at one value are all written.
+    #[arg(
+        long,
+        value_name = "V1,V2,…",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub orbits: Vec<f64>,
+    /// Also write DIR/report.html (implies --plots): the branch, its
+    /// bifurcations and orbits, and the figures on one page.
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// The parameter of the command line: what λ is and its unit.
@@ -130,6 +152,17 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         ));
     }
     let model = whirl::model::Model::from_file(path)?;
+    let overlay = o
+        .overlay
+        .as_deref()
+        .map(|dir| read_overlay(dir, &param))
+        .transpose()?;
+    if o.orbits.iter().any(|v| !v.is_finite()) {
+        return Err(Failure::Input(
+            "--orbits: every value must be a finite number".into(),
+        ));
+    }
+    let plots = o.plots || o.report;
     let settings = HbSettings {
         harmonics: o.harmonics,
         subharmonic: o.subharmonic,
@@ -145,6 +178,7 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
     }
     set.step = (set.step.0.min(o.max_step), set.step.1, o.max_step);
     set.stability = !o.no_stability;
+    set.at = o.orbits.iter().map(|v| v * param.scale).collect();
     let mb = whirl::solve::hb::model_branch(
         &model,
         &param.path,
@@ -207,16 +241,82 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         }
         csv.write(&out.join("branch.csv"))?;
     }
-    if o.plots {
+    // the user's value of each orbit (λ = value × scale exactly)
+    let value_of = |l: f64| {
+        o.orbits
+            .iter()
+            .copied()
+            .find(|v| v * param.scale == l)
+            .unwrap_or(l / param.scale)
+    };
+    let mut figures = Vec::new();
+    if !b.at.is_empty() {
+        files.add("orbits.parquet");
+        let (pair, circles) = orbit_figure_context(&model);
+        let series: Vec<_> = (0..b.at.len())
+            .map(|k| mb.orbit_at(k, &pair, ORBIT_SAMPLES))
+            .collect();
+        let values: Vec<f64> = b.at.iter().map(|a| value_of(a.requested)).collect();
+        write_orbits(out, b, (&series, &values), &param, &meta_ref, o.csv)?;
+        if o.csv {
+            files.add("orbits.csv");
+        }
+        if plots && pair.len() == 2 {
+            files.add("orbits.png").add("orbits.svg");
+            let fig = crate::figures::hb_orbits(
+                &b.at
+                    .iter()
+                    .zip(&series)
+                    .map(|(a, s)| {
+                        (
+                            format!("{} {}", short(value_of(a.requested)), param.unit),
+                            a.point.stable,
+                            s,
+                        )
+                    })
+                    .collect::<Vec<_>>(),
+                (&pair[0].name, &pair[1].name),
+                &circles,
+                &crate::figures::model_name(&model, path),
+            );
+            let svg = whirl_plot::write_figure(&fig, out, "orbits")?;
+            figures.push(whirl_plot::ReportFigure::new(
+                "orbits",
+                whirl_plot::caption_of(&fig),
+                svg,
+            ));
+        }
+    }
+    let missed: Vec<f64> = o
+        .orbits
+        .iter()
+        .copied()
+        .filter(|v| !b.at.iter().any(|a| a.requested == v * param.scale))
+        .collect();
+    for v in &missed {
+        crate::say!(
+            "warning: --orbits {v} {}: the branch does not pass it (or Newton did not converge there: see the notes)",
+            param.unit
+        );
+    }
+    if plots {
         files.add("branch.png").add("branch.svg");
         let fig = crate::figures::branch(
             b,
             responses,
             &mb.bifurcation_responses,
             (param.scale, &param.path, param.unit),
+            overlay.as_deref().unwrap_or(&[]),
             &crate::figures::model_name(&model, path),
         );
-        whirl_plot::write_figure(&fig, out, "branch")?;
+        let svg = whirl_plot::write_figure(&fig, out, "branch")?;
+        figures.insert(
+            0,
+            whirl_plot::ReportFigure::new("branch", whirl_plot::caption_of(&fig), svg),
+        );
+    }
+    if o.report {
+        files.add("report.html");
     }
     let top = responses
         .iter()
@@ -249,10 +349,23 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         "newton_iterations": {"total": b.newton_iterations,
             "mean_per_point": b.newton_iterations as f64 / b.points.len().max(1) as f64},
         "truncation": {"max_top_harmonic_share": json_number(top), "warning": top > TRUNCATION_WARN},
+        "orbits": b.at.iter().enumerate().map(|(k, a)| json!({
+            "orbit": k,
+            "parameter": json_number(value_of(a.requested)),
+            "near_point": a.near,
+            "stability": stability_name(a.point.stable),
+            "max_multiplier_abs": json_number(a.point.max_multiplier()),
+            "newton_iterations": a.point.iterations,
+        })).collect::<Vec<_>>(),
+        "orbits_not_on_branch": missed,
+        "overlay": o.overlay.as_ref().map(|d| d.display().to_string()),
         "wall_time_s": wall,
         "files": files.json(),
     });
     write_json(&out.join("summary.json"), &summary)?;
+    if o.report {
+        crate::report::write(&crate::report::branch(&summary, figures), out)?;
+    }
     crate::say!(
         "{} points from {} to {} {} ({:?}); {} bifurcation(s){}",
         b.points.len(),
@@ -325,11 +438,7 @@ fn table(b: &Branch, r: &[PointResponse], p: &Param, h: usize) -> Vec<(String, C
             Col::S(
                 b.points
                     .iter()
-                    .map(|x| match x.stable {
-                        Some(true) => "stable".into(),
-                        Some(false) => "unstable".into(),
-                        None => "unknown".into(),
-                    })
+                    .map(|x| stability_name(x.stable).into())
                     .collect(),
             ),
         ),
@@ -379,4 +488,176 @@ fn table(b: &Branch, r: &[PointResponse], p: &Param, h: usize) -> Vec<(String, C
         }
     }
     t
+}
+
+/// A point's stability as a word.
+fn stability_name(stable: Option<bool>) -> &'static str {
+    match stable {
+        Some(true) => "stable",
+        Some(false) => "unstable",
+        None => "unknown",
+    }
+}
+
+/// Up to six significant digits, trailing zeros dropped (legends).
+fn short(v: f64) -> String {
+    let s = sig6(v);
+    if s.contains('e') || !s.contains('.') {
+        return s;
+    }
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Samples of a period in the orbit time series.
+const ORBIT_SAMPLES: usize = 512;
+
+/// The orbit figure's DOF pair (displacement probes of the first contact's
+/// rotor point, else of the first lateral pair the model has) and the
+/// stator's clearance circles.
+fn orbit_figure_context(
+    model: &whirl::model::Model,
+) -> (Vec<whirl::solve::problem::Probe>, Vec<f64>) {
+    use whirl::model::GeometryKind;
+    use whirl::solve::problem::Probe;
+    let Ok(sys) = whirl::build_system(model) else {
+        return (Vec::new(), Vec::new());
+    };
+    let pair = model
+        .contacts
+        .first()
+        .and_then(|c| whirl::solve::problem::contact_rotor_dofs(model, &sys, c))
+        .or_else(|| {
+            // the first DOF labelled …y with a …z beside it
+            (0..sys.n()).find_map(|d| {
+                let l = sys.dofs.label(d);
+                let stem = l.strip_suffix(".y")?;
+                Some([d, sys.dofs.find(&format!("{stem}.z"))?])
+            })
+        });
+    let circles = model
+        .contacts
+        .iter()
+        .filter(|c| matches!(c.geometry, GeometryKind::Annular | GeometryKind::Blades))
+        .flat_map(|c| c.clearance)
+        .collect();
+    let probes = pair
+        .map(|[y, z]| vec![Probe::displacement(&sys, y), Probe::displacement(&sys, z)])
+        .unwrap_or_default();
+    (probes, circles)
+}
+
+/// orbits.parquet (and with `csv` orbits.csv), long format: one row per
+/// orbit and sample — orbit, the parameter, stability, t, then each
+/// channel.
+fn write_orbits(
+    out: &Path,
+    b: &Branch,
+    (series, values): (&[whirl::solve::hb::response::Orbit], &[f64]),
+    p: &Param,
+    meta: &[(&str, &str)],
+    csv: bool,
+) -> Result<(), Failure> {
+    let (mut orbit, mut value, mut stab, mut t) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let names: Vec<String> = series[0].channels.iter().map(|(n, _)| n.clone()).collect();
+    let mut chans: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for (k, (a, s)) in b.at.iter().zip(series).enumerate() {
+        for (j, &tj) in s.t.iter().enumerate() {
+            orbit.push(k as i64);
+            value.push(values[k]);
+            stab.push(stability_name(a.point.stable).to_string());
+            t.push(tj);
+            for (c, (_, x)) in chans.iter_mut().zip(&s.channels) {
+                c.push(x[j]);
+            }
+        }
+    }
+    let mut cols: Vec<(&str, ColumnRef<'_>)> = vec![
+        ("orbit", ColumnRef::I64(&orbit)),
+        (&p.path, ColumnRef::F64(&value)),
+        ("stability", ColumnRef::Str(&stab)),
+        ("t", ColumnRef::F64(&t)),
+    ];
+    for (n, c) in names.iter().zip(&chans) {
+        cols.push((n, ColumnRef::F64(c)));
+    }
+    whirl_io::write_parquet(&out.join("orbits.parquet"), &cols, meta)?;
+    if csv {
+        let header: Vec<&str> = cols.iter().map(|(n, _)| *n).collect();
+        let mut table = Csv::new(&header);
+        for r in 0..t.len() {
+            let mut row = vec![
+                orbit[r].to_string(),
+                num(value[r]),
+                stab[r].clone(),
+                num(t[r]),
+            ];
+            row.extend(chans.iter().map(|c| num(c[r])));
+            table.row(row);
+        }
+        table.write(&out.join("orbits.csv"))?;
+    }
+    Ok(())
+}
+
+/// A `whirl sweep` store's amplitudes for the overlay: per probe with a
+/// `PROBE.peak` column, (probe, parameter values in the branch's unit,
+/// peaks) of its completed cases.
+fn read_overlay(dir: &Path, p: &Param) -> Result<Vec<crate::figures::Overlay>, Failure> {
+    let bad = |r: String| Failure::Input(format!("--overlay {}: {r}", dir.display()));
+    if !dir.join("sweep.json").is_file() {
+        return Err(bad(
+            "not a whirl sweep store (no sweep.json; the DIR of `whirl sweep --out DIR`)".into(),
+        ));
+    }
+    let table = whirl_io::sweep::read_table(&[dir.to_path_buf()], "results")
+        .map_err(|e| bad(format!("not a readable whirl sweep store ({e})")))?;
+    // the branch's parameter, or (for a speed) the same speed in another unit
+    let candidates: Vec<(String, f64)> = match whirl::solve::hb::parameter_path(&p.path) {
+        Some((_, _, false)) => ["speed.rpm", "speed.rad_s", "speed.hz"]
+            .iter()
+            .filter_map(|c| {
+                let (_, scale, _) = whirl::solve::hb::parameter_path(c)?;
+                Some((c.to_string(), scale / p.scale))
+            })
+            .collect(),
+        _ => vec![(p.path.clone(), 1.0)],
+    };
+    let (x, factor) = candidates
+        .iter()
+        .find_map(|(c, f)| Some((table.column(c)?.as_f64()?.to_vec(), *f)))
+        .ok_or_else(|| {
+            bad(format!(
+                "its cases do not vary {} (the branch's parameter)",
+                p.path
+            ))
+        })?;
+    if x.is_empty() {
+        return Err(bad("the store has no finished cases yet".into()));
+    }
+    let done: Vec<bool> = table
+        .column("status")
+        .and_then(|c| c.as_str())
+        .map(|s| s.iter().map(|v| v == "completed").collect())
+        .unwrap_or_else(|| vec![true; x.len()]);
+    let mut out = Vec::new();
+    for (name, col) in &table.columns {
+        let Some(probe) = name.strip_suffix(".peak") else {
+            continue;
+        };
+        let Some(y) = col.as_f64() else {
+            continue;
+        };
+        let (xs, ys): (Vec<f64>, Vec<f64>) = x
+            .iter()
+            .zip(y)
+            .zip(&done)
+            .filter(|((a, b), d)| **d && a.is_finite() && b.is_finite())
+            .map(|((a, b), _)| (a * factor, *b))
+            .unzip();
+        out.push((probe.to_string(), xs, ys));
+    }
+    if out.is_empty() {
+        return Err(bad("its results have no PROBE.peak column".into()));
+    }
+    Ok(out)
 }

@@ -612,6 +612,10 @@ fn spin_angle(
     Some(t.iter().map(|t| om * t).collect())
 }
 
+/// A transient sweep's amplitudes of one probe drawn over a branch: (probe
+/// name, parameter values in the branch's unit, the largest |x|).
+pub type Overlay = (String, Vec<f64>, Vec<f64>);
+
 /// A harmonic-balance branch: each displacement probe's largest |x| over
 /// the period against the parameter, stable parts solid and unstable ones
 /// dashed (the same colour per probe), the bifurcations marked.
@@ -620,6 +624,7 @@ pub fn branch(
     r: &[whirl::solve::hb::response::PointResponse],
     located: &[whirl::solve::hb::response::PointResponse],
     (scale, path, unit): (f64, &str, &str),
+    overlay: &[Overlay],
     model: &str,
 ) -> Figure {
     let mut panel = Panel::new(
@@ -662,6 +667,13 @@ pub fn branch(
             panel = panel.with_series(series.with_color(i));
             start = end;
         }
+        // a transient sweep's end states of the same probe, as points
+        if let Some((_, xs, ys)) = overlay.iter().find(|(p, _, _)| p == name) {
+            panel = panel.with_series(
+                Series::points(format!("{name} (transient sweep)"), xs.clone(), ys.clone())
+                    .with_color(i),
+            );
+        }
     }
     if probes > 0 {
         for (f, at) in b.bifurcations.iter().zip(located) {
@@ -682,6 +694,41 @@ pub fn branch(
         }
     }
     Figure::new(title(model, "periodic steady-state branch")).with_panel(panel)
+}
+
+/// Periodic orbits of a branch in the plane of a DOF pair (the first
+/// contact's rotor point), stable ones solid and unstable ones dashed, with
+/// the stator's clearance circles: the coexisting orbits at one parameter
+/// value side by side. Each orbit is (label, stability, its time series).
+pub fn hb_orbits(
+    orbits: &[(String, Option<bool>, &whirl::solve::hb::response::Orbit)],
+    (yn, zn): (&str, &str),
+    circles: &[f64],
+    model: &str,
+) -> Figure {
+    let mut p = Panel::new(
+        "Periodic orbits (harmonic balance, one period)",
+        format!("{yn} [m]"),
+        format!("{zn} [m]"),
+    );
+    for (k, (label, stable, o)) in orbits.iter().enumerate() {
+        let chan = |n: &str| o.channels.iter().find(|(c, _)| c == n).map(|(_, x)| x);
+        let (Some(y), Some(z)) = (chan(yn), chan(zn)) else {
+            continue;
+        };
+        // closed: the period's first sample again at its end
+        let close = |c: &[f64]| c.iter().chain(c.first()).copied().collect::<Vec<f64>>();
+        let series = if *stable == Some(false) {
+            Series::dashed(format!("{label}, unstable"), close(y), close(z))
+        } else {
+            Series::line(label.clone(), close(y), close(z))
+        };
+        p = p.with_series(series.with_color(k));
+    }
+    for &c in circles {
+        p = p.with_series(clearance_circle(c));
+    }
+    Figure::new(title(model, "periodic orbits")).with_panel(p.with_equal_aspect())
 }
 
 #[cfg(test)]

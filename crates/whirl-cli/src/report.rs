@@ -408,6 +408,80 @@ pub fn campbell(summary: &Value, figures: Vec<ReportFigure>) -> Report {
     }
 }
 
+/// The report of `whirl branch`: the branch, its bifurcations and orbits,
+/// and the figures.
+pub fn branch(summary: &Value, figures: Vec<ReportFigure>) -> Report {
+    let s = summary;
+    let par = &s["parameter"];
+    let unit = par["unit"].as_str().unwrap_or("");
+    let mut t = Table::new(
+        "Bifurcations",
+        &["kind", "parameter", "after point", "|multiplier|"],
+    );
+    for f in s["bifurcations"].as_array().into_iter().flatten() {
+        t = t.with_row([
+            text(&f["kind"]),
+            number(&f["parameter"], unit),
+            number(&f["after_point"], ""),
+            number(&f["multiplier_abs"], ""),
+        ]);
+    }
+    let mut blocks = vec![
+        Block::Text(format!(
+            "Periodic steady states by harmonic balance ({} harmonics, period of {} forcing period(s), {} samples, {} unknowns after condensation of {} DOFs) continued in {} from {} to {}: {} points, stopped: {}{}.",
+            number(&s["harmonics"], ""),
+            number(&s["subharmonic"], ""),
+            number(&s["samples"], ""),
+            number(&s["unknowns"], ""),
+            number(&s["dofs"], ""),
+            text(&par["path"]),
+            number(&par["from"], unit),
+            number(&par["to"], unit),
+            number(&s["points"], ""),
+            text(&s["stop"]),
+            s["diagnosis"]
+                .as_str()
+                .map_or(String::new(), |d| format!(" ({d})")),
+        )),
+        Block::Table(t),
+    ];
+    if let Some(orbits) = s["orbits"].as_array().filter(|o| !o.is_empty()) {
+        let mut o = Table::new(
+            "Orbits written",
+            &[
+                "orbit",
+                "parameter",
+                "near point",
+                "stability",
+                "|multiplier|",
+            ],
+        );
+        for r in orbits {
+            o = o.with_row([
+                number(&r["orbit"], ""),
+                number(&r["parameter"], unit),
+                number(&r["near_point"], ""),
+                text(&r["stability"]),
+                number(&r["max_multiplier_abs"], ""),
+            ]);
+        }
+        blocks.push(Block::Table(o));
+    }
+    for n in s["notes"].as_array().into_iter().flatten() {
+        blocks.push(Block::Text(text(n)));
+    }
+    let mut sections = vec![Section {
+        heading: "Branch".into(),
+        blocks,
+    }];
+    sections.extend(figures_section(figures));
+    Report {
+        title: title(s, "Periodic steady states"),
+        facts: facts(s, "whirl branch"),
+        sections,
+    }
+}
+
 /// Writes `report` to `DIR/report.html`; returns the path written.
 pub fn write(report: &Report, dir: &Path) -> Result<std::path::PathBuf, Failure> {
     let path = dir.join("report.html");

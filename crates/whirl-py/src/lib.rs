@@ -476,9 +476,13 @@ fn merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<usize> {
 /// (`whirl branch --start-transient`). Returns a dict: `parameter`, `lambda_rad_s`, `arclength`,
 /// `max_multiplier` (numpy arrays), `stable` (list of True/False/None),
 /// `probes` (name → dict of numpy `max_abs`, `rms`), `bifurcations` (list of
-/// dicts: kind, parameter, multiplier), `stop`, `diagnosis`, `notes`.
+/// dicts: kind, parameter, multiplier), `stop`, `diagnosis`, `notes`, and
+/// `orbits`: at each value of `orbits` (in the parameter's unit), every
+/// passage of the branch solved there (`whirl branch --orbits`), as dicts
+/// of `parameter`, `stable`, `max_multiplier`, `t` (s, one period, numpy)
+/// and `channels` (probe name → numpy samples).
 #[pyfunction]
-#[pyo3(signature = (model, param, start, end, harmonics = 7, subharmonic = 1, stability = true, max_points = 2000, start_transient = None))]
+#[pyo3(signature = (model, param, start, end, harmonics = 7, subharmonic = 1, stability = true, max_points = 2000, start_transient = None, orbits = Vec::new()))]
 #[allow(clippy::too_many_arguments)]
 fn branch<'py>(
     py: Python<'py>,
@@ -491,9 +495,12 @@ fn branch<'py>(
     stability: bool,
     max_points: usize,
     start_transient: Option<f64>,
+    orbits: Vec<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = model.inner.clone();
     let p2 = param.clone();
+    // λ per unit of the parameter (a model field: its own unit)
+    let per_unit = whirl::solve::hb::parameter_path(&param).map_or(1.0, |p| p.1);
     let mb = py
         .allow_threads(move || {
             let settings = whirl::solve::hb::HbSettings {
@@ -504,6 +511,7 @@ fn branch<'py>(
             let mut set = whirl::solve::hb::continuation::ContinuationSettings::new((start, end));
             set.stability = stability;
             set.max_points = max_points.max(2);
+            set.at = orbits.iter().map(|v| v * per_unit).collect();
             whirl::solve::hb::model_branch(&m, &p2, (start, end), settings, set, start_transient)
         })
         .map_err(solve_err)?;
@@ -546,6 +554,22 @@ fn branch<'py>(
         bif.append(e)?;
     }
     d.set_item("bifurcations", bif)?;
+    let orbit_list = PyList::empty(py);
+    for (k, a) in b.at.iter().enumerate() {
+        let o = mb.orbit_at(k, &[], 512);
+        let e = PyDict::new(py);
+        e.set_item("parameter", a.requested / scale)?;
+        e.set_item("stable", a.point.stable)?;
+        e.set_item("max_multiplier", a.point.max_multiplier())?;
+        e.set_item("t", o.t.into_pyarray(py))?;
+        let ch = PyDict::new(py);
+        for (name, x) in o.channels {
+            ch.set_item(name, x.into_pyarray(py))?;
+        }
+        e.set_item("channels", ch)?;
+        orbit_list.append(e)?;
+    }
+    d.set_item("orbits", orbit_list)?;
     d.set_item("stop", b.stop.as_str())?;
     d.set_item("diagnosis", b.diagnosis.clone())?;
     d.set_item("notes", b.notes.clone())?;

@@ -265,3 +265,157 @@ fn field_branch_in_the_clearance() {
     assert!(header.starts_with("contact[0].clearance,"), "{header}");
     assert!(!header.contains("lambda_rad_s"), "{header}");
 }
+
+/// `--orbits`: where the lumped Jeffcott rotor's branch passes Ω = 300 rad/s
+/// (η = 1.5) it is solved there, once per passage: the three coexisting
+/// orbits between the folds, each with the closed form's radius (1e-6
+/// relative, the bound of the library's branch test: the orbits are
+/// circular, so exact at any H) — the stable no-contact orbit
+/// εη²/√((1 − η²)² + (2ζη)²) = 0.875 c, and the stable (larger) and
+/// unstable (smaller) full rub, the two roots R > 1 of
+/// R²[(1 − η² + κ(1 − 1/R))² + (2ζη + μκ(1 − 1/R))²] = (εη²)² (κ = 5,
+/// μ = 0.1, ζ = 0.1, ε = 0.5). With `--overlay` a transient sweep store is
+/// drawn over the branch figure, and `--report` writes the page with the
+/// orbits' table; a directory that is not a sweep store is bad input.
+#[test]
+fn orbits_at_a_speed_are_the_closed_form_full_rub_orbits() {
+    let dir = TempDir::new("branch_orbits");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    // the lumped example with a [solver], for the sweep store
+    let src = std::fs::read_to_string(example("hb/jeffcott_ring_lumped.toml")).unwrap();
+    let model = dir.join("ring.toml");
+    std::fs::write(
+        &model,
+        format!("{src}\n[solver]\nmethod = \"rk4\"\ndt = 2.0e-5\nt_end = 1.0\n"),
+    )
+    .unwrap();
+    let model = model.display().to_string();
+    let store = dir.join("sweep").display().to_string();
+    whirl([
+        "sweep",
+        &model,
+        "--set",
+        "speed.rad_s=100:500:5",
+        "--discard-revs",
+        "40",
+        "--record-revs",
+        "10",
+        "--out",
+        &store,
+        "--quiet",
+    ])
+    .expect_ok();
+    let out = dir.join("branch").display().to_string();
+    whirl([
+        "branch",
+        &model,
+        "--param",
+        "speed.rad_s=60:600",
+        "--orbits",
+        "300",
+        "--overlay",
+        &store,
+        "--report",
+        "--csv",
+        "--out",
+        &out,
+    ])
+    .expect_ok();
+    let out = std::path::PathBuf::from(out);
+    for f in [
+        "orbits.parquet",
+        "orbits.csv",
+        "orbits.svg",
+        "branch.svg",
+        "report.html",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let s = read_json(&out.join("summary.json"));
+    let orbits = s["orbits"].as_array().unwrap();
+    assert_eq!(orbits.len(), 3, "{s}");
+    // the closed form's roots R > 1 (in clearances), by bisection
+    let (eta, kappa, mu, zeta, eps) = (1.5f64, 5.0, 0.1, 0.1, 0.5);
+    let f = |r: f64| {
+        let g = kappa * (1.0 - 1.0 / r);
+        r * r * ((1.0 - eta * eta + g).powi(2) + (2.0 * zeta * eta + mu * g).powi(2))
+            - (eps * eta * eta).powi(2)
+    };
+    let mut roots = Vec::new();
+    let grid: Vec<f64> = (0..=4000).map(|k| 1.0 + k as f64 * 1e-3).collect();
+    for w in grid.windows(2) {
+        let (mut a, mut b) = (w[0], w[1]);
+        if f(a) * f(b) > 0.0 {
+            continue;
+        }
+        for _ in 0..100 {
+            let m = 0.5 * (a + b);
+            if f(a) * f(m) <= 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        roots.push(0.5 * (a + b));
+    }
+    assert_eq!(roots.len(), 2, "{roots:?}");
+    // each orbit's largest radius from its time series
+    let csv = std::fs::read_to_string(out.join("orbits.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|c| *c == n).unwrap();
+    let (ko, ky, kz) = (col("orbit"), col("disc.y"), col("disc.z"));
+    let mut radius = [0.0f64; 3];
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        let (y, z): (f64, f64) = (v[ky].parse().unwrap(), v[kz].parse().unwrap());
+        let k: usize = v[ko].parse().unwrap();
+        radius[k] = radius[k].max(y.hypot(z) / 1e-4);
+    }
+    let free = eps * eta * eta / ((1.0 - eta * eta).powi(2) + (2.0 * zeta * eta).powi(2)).sqrt();
+    for (o, r) in orbits.iter().zip(radius) {
+        let root = match (r < 1.0, o["stability"] == "stable") {
+            (true, _) => free,
+            (false, true) => roots[1],
+            (false, false) => roots[0],
+        };
+        assert!(
+            (r - root).abs() <= 1e-6 * root,
+            "{} orbit R = {r} vs the closed form {root}",
+            o["stability"]
+        );
+        assert_eq!(o["parameter"].as_f64(), Some(300.0));
+    }
+    let kinds: Vec<&str> = orbits
+        .iter()
+        .map(|o| o["stability"].as_str().unwrap())
+        .collect();
+    assert!(
+        kinds.contains(&"stable") && kinds.contains(&"unstable"),
+        "{kinds:?}"
+    );
+    let svg = std::fs::read_to_string(out.join("branch.svg")).unwrap();
+    assert!(
+        svg.contains("(transient sweep)"),
+        "no overlay in the figure"
+    );
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("Orbits written"));
+    // not a store: exit 2 naming the option
+    let line = whirl([
+        "branch",
+        &model,
+        "--param",
+        "speed.rad_s=60:600",
+        "--overlay",
+        &model,
+        "--out",
+        &out.display().to_string(),
+    ])
+    .expect_bad_input()
+    .to_string();
+    assert!(
+        line.contains("--overlay") && line.contains("not a whirl sweep store"),
+        "{line}"
+    );
+}

@@ -39,6 +39,10 @@ pub struct ContinuationSettings {
     /// period ([`super::transient_start`]), to start on another of
     /// coexisting orbits or on a period-ν one.
     pub start: Option<Vec<f64>>,
+    /// λ values where each passage of the branch is also solved exactly
+    /// (from the coefficients interpolated between the two points around
+    /// it): the orbits asked for at chosen parameter values.
+    pub at: Vec<f64>,
 }
 
 impl ContinuationSettings {
@@ -53,6 +57,7 @@ impl ContinuationSettings {
             max_iter: 25,
             stability: true,
             start: None,
+            at: Vec::new(),
         }
     }
 }
@@ -141,6 +146,20 @@ pub struct Branch {
     pub scales: (f64, f64),
     /// What was not computed and why (stability of a large model).
     pub notes: Vec<String>,
+    /// The points solved at [`ContinuationSettings::at`], per requested
+    /// value in order, then along the branch.
+    pub at: Vec<AtPoint>,
+}
+
+/// A point solved exactly at a requested λ where the branch passes it.
+#[derive(Debug, Clone, Serialize)]
+pub struct AtPoint {
+    /// The requested λ.
+    pub requested: f64,
+    /// The branch point nearest to it on this passage.
+    pub near: usize,
+    /// The converged point (its tangent's dλ/ds the nearest point's).
+    pub point: BranchPoint,
 }
 
 /// The corrector's work buffers (allocated once).
@@ -614,7 +633,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 }
             }
         }
+        let at = self.passages(&points)?;
         Ok(Branch {
+            at,
             points,
             bifurcations,
             stop,
@@ -639,6 +660,57 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 notes
             },
         })
+    }
+
+    /// Every passage of the branch through each of the requested λ
+    /// ([`ContinuationSettings::at`]) solved there at fixed λ from the
+    /// coefficients interpolated between the points on either side; a
+    /// passage whose Newton does not converge gets a note instead.
+    fn passages(&mut self, points: &[BranchPoint]) -> Result<Vec<AtPoint>, SolveError> {
+        let nz = self.w.nz;
+        let mut out = Vec::new();
+        let mut t = vec![0.0; nz + 1];
+        for l in std::mem::take(&mut self.set.at) {
+            for i in 0..points.len().saturating_sub(1) {
+                let (a, b) = (&points[i], &points[i + 1]);
+                let (da, db) = (a.lambda - l, b.lambda - l);
+                // each crossing once: (a, b] or a point exactly on it at the start
+                if !(da * db < 0.0 || db == 0.0 || (i == 0 && da == 0.0)) {
+                    continue;
+                }
+                let f = if a.lambda == b.lambda {
+                    0.0
+                } else {
+                    (l - a.lambda) / (b.lambda - a.lambda)
+                };
+                let near = if f <= 0.5 { i } else { i + 1 };
+                for (y, (za, zb)) in self.w.y.iter_mut().zip(a.z.iter().zip(&b.z)) {
+                    *y = za + f * (zb - za);
+                }
+                self.w.y[nz] = l;
+                self.w.pred.copy_from_slice(&self.w.y);
+                t.fill(0.0);
+                t[nz] = 1.0;
+                match self.correct(&t)? {
+                    Some(it) => {
+                        t[nz] = points[near].tangent_lambda;
+                        let arc = a.arclength + f * (b.arclength - a.arclength);
+                        let point = self.point(arc, it, &t)?;
+                        out.push(AtPoint {
+                            requested: l,
+                            near,
+                            point,
+                        });
+                    }
+                    None => self.notes.push(format!(
+                        "no convergence at the requested λ = {l:.6e} {} between points {i} and {}",
+                        self.ev.problem.unit(),
+                        i + 1
+                    )),
+                }
+            }
+        }
+        Ok(out)
     }
 
     /// The displacement scale follows the branch: when the coefficients

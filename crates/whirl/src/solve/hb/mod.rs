@@ -655,6 +655,46 @@ pub struct ModelBranch {
     pub unit: (&'static str, f64),
     /// Samples N, unknowns m(2H + 1), DOFs n.
     pub sizes: (usize, usize, usize),
+    /// The response of each [`continuation::Branch::at`] point.
+    pub at_responses: Vec<response::PointResponse>,
+    /// Each `at` point's base frequency ω = 2π/T, rad/s (T the orbit's
+    /// period).
+    pub at_frequencies: Vec<f64>,
+    /// The probes the responses are of (displacement, velocity,
+    /// acceleration ones).
+    pub probes: Vec<crate::solve::problem::Probe>,
+}
+
+impl ModelBranch {
+    /// The orbit of [`continuation::Branch::at`] point `k` over one
+    /// period as time series at the branch's probes and the `extra` ones
+    /// not among them (e.g. the DOFs an orbit figure draws), `samples` a
+    /// period ([`response::orbit`]).
+    pub fn orbit_at(
+        &self,
+        k: usize,
+        extra: &[crate::solve::problem::Probe],
+        samples: usize,
+    ) -> response::Orbit {
+        let probes: Vec<_> = self
+            .probes
+            .iter()
+            .chain(extra.iter().filter(|e| {
+                !self
+                    .probes
+                    .iter()
+                    .any(|p| p.dof == e.dof && p.kind == e.kind)
+            }))
+            .cloned()
+            .collect();
+        response::orbit(
+            &self.at_responses[k].coefficients,
+            self.sizes.2,
+            self.at_frequencies[k],
+            &probes,
+            samples,
+        )
+    }
 }
 
 /// The branch of a validated model over `range` (in the parameter's unit)
@@ -744,8 +784,21 @@ pub fn model_branch(
         settings.harmonics,
         settings.subharmonic,
     ));
+    let at_responses = branch
+        .at
+        .iter()
+        .map(|a| response::respond(&mut ev, &a.point.z, a.point.lambda, &probes))
+        .collect::<Result<Vec<_>, _>>()?;
+    let at_frequencies = branch
+        .at
+        .iter()
+        .map(|a| problem.frequencies(a.point.lambda).1)
+        .collect();
     Ok(ModelBranch {
         sizes: (samples, problem.unknowns(), sys.n()),
+        at_responses,
+        at_frequencies,
+        probes,
         branch,
         responses,
         bifurcation_responses,

@@ -50,6 +50,69 @@ pub struct PointResponse {
     pub coefficients: Vec<f64>,
 }
 
+/// The coefficients (2H + 1) of what `probe` records, from the full
+/// response's coefficients (n DOFs, coefficient-major) at base frequency
+/// ω; None for a probe that is not a displacement, velocity or
+/// acceleration.
+fn probe_coefficients(full: &[f64], n: usize, probe: &Probe, omega: f64) -> Option<Vec<f64>> {
+    let nc = full.len() / n;
+    let mut c: Vec<f64> = (0..nc).map(|k| full[k * n + probe.dof]).collect();
+    let mut dc = vec![0.0; nc];
+    match probe.kind {
+        ProbeKind::Displacement => {}
+        ProbeKind::Velocity => {
+            derivative(&c, omega, &mut dc);
+            c = dc;
+        }
+        ProbeKind::Acceleration => {
+            derivative(&c, omega, &mut dc);
+            derivative(&dc, omega, &mut c);
+        }
+        _ => return None,
+    }
+    Some(c)
+}
+
+/// A periodic orbit as time series: one period of the base frequency.
+#[derive(Debug, Clone)]
+pub struct Orbit {
+    /// Time from the period's start, s (`samples` points, the period's end
+    /// left out).
+    pub t: Vec<f64>,
+    /// Each probe's channel (name, samples), in the probes' order.
+    pub channels: Vec<(String, Vec<f64>)>,
+}
+
+/// The orbit of a point as time series at `probes` over one period
+/// T = 2π/ω of the base frequency ω, `samples` points (rounded up to an
+/// even count above 4H, which the transform needs), from the full
+/// response's coefficients ([`PointResponse::coefficients`], n DOFs,
+/// coefficient-major). The samples are the Fourier series itself, so
+/// exact for the computed harmonics at any count.
+pub fn orbit(
+    coefficients: &[f64],
+    n: usize,
+    omega: f64,
+    probes: &[Probe],
+    samples: usize,
+) -> Orbit {
+    let h = (coefficients.len() / n - 1) / 2;
+    let ns = samples.max(4 * h + 2).next_multiple_of(2);
+    let mut fourier = Fourier::new(h, ns);
+    let period = std::f64::consts::TAU / omega;
+    let t = (0..ns).map(|j| period * j as f64 / ns as f64).collect();
+    let channels = probes
+        .iter()
+        .filter_map(|pr| {
+            let c = probe_coefficients(coefficients, n, pr, omega)?;
+            let mut x = vec![0.0; ns];
+            fourier.synthesize(&c, &mut x);
+            Some((pr.name.clone(), x))
+        })
+        .collect();
+    Orbit { t, channels }
+}
+
 /// The response at the converged (z, λ).
 pub fn respond(
     ev: &mut Evaluator<'_, '_>,
@@ -72,20 +135,9 @@ pub fn respond(
     let mut x = vec![0.0; ns];
     let mut out = Vec::new();
     for pr in probes {
-        let mut c = coef(pr.dof);
-        let mut dc = vec![0.0; nc];
-        match pr.kind {
-            ProbeKind::Displacement => {}
-            ProbeKind::Velocity => {
-                derivative(&c, omega, &mut dc);
-                c = dc;
-            }
-            ProbeKind::Acceleration => {
-                derivative(&c, omega, &mut dc);
-                derivative(&dc, omega, &mut c);
-            }
-            _ => continue,
-        }
+        let Some(c) = probe_coefficients(&full, n, pr, omega) else {
+            continue;
+        };
         fourier.synthesize(&c, &mut x);
         let max_abs = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let rms = (x.iter().map(|v| v * v).sum::<f64>() / ns as f64).sqrt();
