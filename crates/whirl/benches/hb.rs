@@ -11,7 +11,12 @@
 //! - `two_disk_newton_h10`: one fixed-speed solve of paper 001's two-disk
 //!   rotor with its stator ring (`examples/rub_forms/annular_c1.toml`, 102
 //!   DOFs, 4 nonlinear DOFs, 84 unknowns) at H = 10 from the linear response
-//!   at 1682.3 rpm: the condensation, the AFT and the Newton iterations.
+//!   at 1682.3 rpm: the condensation, the AFT and the Newton iterations
+//!   (no contact there: the linear response is the orbit);
+//! - `two_disk_newton_iteration_h10` / `…_uncondensed`: one Newton
+//!   iteration in paper 001's case 3 steady full rub at H = 10, condensed
+//!   (84 unknowns) and on the full system (2142 unknowns, sparse LU): see
+//!   [`newton_iteration`].
 //!
 //! Compare with the same-run `whirl sweep` of the models
 //! (`bench/hb_vs_sweep.py`) rather than with absolute times.
@@ -158,7 +163,156 @@ fn benches(c: &mut Criterion) {
     g.bench_function("two_disk_solve_h10", |bch| {
         bch.iter(|| tc.solve_at(black_box(rpm(1682.3))).unwrap())
     });
+
+    // one Newton iteration in paper 001's case 3 steady full rub (1682.3
+    // rpm, contact all period), condensed against uncondensed
+    newton_iteration(&mut g);
     g.finish();
+}
+
+/// One Newton iteration at H = 10 on paper 001's two-disk rotor in its
+/// steady full annular rub (`examples/hb/paper001_case3_steady.toml`, 102
+/// DOFs, 4 nonlinear, 1682.3 rpm, reached by continuation from 1600 rpm):
+///
+/// - `two_disk_newton_iteration_h10`: what an iteration of the
+///   continuation's corrector costs — the condensed residual at λ ± δ (the
+///   λ column) and with its Jacobian at λ, then the bordered (84 + 1)
+///   solve;
+/// - `two_disk_newton_iteration_h10_uncondensed`: the same Newton step on
+///   the full system, n(2H + 1) = 2142 unknowns — the residual with the
+///   AFT Jacobian at the nonlinear DOFs, the full harmonic-block Jacobian
+///   assembled as a sparse matrix (each harmonic's K − (kω)²M, ±kω(C + ΩG)
+///   blocks plus the elements' blocks) and solved by faer's sparse LU
+///   (numeric factorisation on a symbolic one computed once, as a Newton
+///   loop would): the cost condensation saves.
+fn newton_iteration(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    use faer::linalg::solvers::SolveCore;
+    use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+    use faer::sparse::{SparseColMat, Triplet};
+    let model = Model::from_file(&example("hb/paper001_case3_steady.toml")).unwrap();
+    let sys = whirl::build_system(&model).unwrap();
+    let parts = SteadyParts::from_model(&model, &sys).unwrap();
+    let settings = HbSettings {
+        harmonics: 10,
+        ..HbSettings::default()
+    };
+    let p = HbProblem::new(
+        &sys,
+        parts.elements,
+        parts.loads,
+        settings,
+        Parameter::Speed,
+    )
+    .unwrap();
+    let rpm = whirl::rpm_to_rad_s;
+    let mut set = ContinuationSettings::new((rpm(1600.0), rpm(1682.3)));
+    set.stability = false;
+    let b = Continuer::new(&p, set).unwrap().run().unwrap();
+    let last = b.points.last().unwrap();
+    let (z, lambda) = (last.z.clone(), last.lambda);
+    let nz = z.len();
+    let mut ev = whirl::solve::hb::Evaluator::new(&p);
+    let (mut r, mut rp, mut rm) = (vec![0.0; nz], vec![0.0; nz], vec![0.0; nz]);
+    let mut jac = vec![0.0; nz * nz];
+    let (mut a, mut rhs) = (vec![0.0; (nz + 1) * (nz + 1)], vec![0.0; nz + 1]);
+    let d = 1e-6 * lambda;
+    g.bench_function("two_disk_newton_iteration_h10", |bch| {
+        bch.iter(|| {
+            ev.residual(&z, lambda + d, &mut rp, None).unwrap();
+            ev.residual(&z, lambda - d, &mut rm, None).unwrap();
+            ev.residual(black_box(&z), lambda, &mut r, Some(&mut jac))
+                .unwrap();
+            let k = nz + 1;
+            for i in 0..nz {
+                a[i * k..i * k + nz].copy_from_slice(&jac[i * nz..(i + 1) * nz]);
+                a[i * k + nz] = (rp[i] - rm[i]) / (2.0 * d);
+                rhs[i] = -r[i];
+            }
+            a[nz * k..].fill(0.0);
+            a[nz * k + nz] = 1.0;
+            rhs[nz] = 0.0;
+            whirl::linalg::dense::dense_solve(&mut a, &mut rhs, k)
+        })
+    });
+    // the uncondensed Jacobian's pattern and values
+    let (n, h) = (sys.n(), 10usize);
+    let nc = 2 * h + 1;
+    let (spin, omega) = p.frequencies(lambda);
+    let (mm, cc, gg, kk, k2) = (
+        sys.m.to_dense(),
+        sys.c.to_dense(),
+        sys.g.to_dense(),
+        sys.k.to_dense(),
+        sys.k2.to_dense(),
+    );
+    let nl = p.nl.clone();
+    let m = nl.len();
+    let mut jt = vec![0.0; nz * nz];
+    let mut assemble =
+        |ev: &whirl::solve::hb::Evaluator<'_, '_>| -> Vec<Triplet<usize, usize, f64>> {
+            whirl::solve::hb::aft::total_jacobian(&ev.jq, &ev.jv, (m, h), omega, &mut jt);
+            let mut t = Vec::new();
+            let cos = whirl::solve::hb::fourier::cos_index;
+            for i in 0..n {
+                for j in 0..n {
+                    let (kij, dij) = (
+                        kk[(i, j)] - spin * spin * k2[(i, j)],
+                        cc[(i, j)] + spin * gg[(i, j)],
+                    );
+                    if kij != 0.0 {
+                        t.push(Triplet::new(i, j, kij));
+                    }
+                    for k in 1..=h {
+                        let kw = k as f64 * omega;
+                        let (ca, cb) = (cos(k) * n, (cos(k) + 1) * n);
+                        let stiff = kij - kw * kw * mm[(i, j)];
+                        if stiff != 0.0 {
+                            t.push(Triplet::new(ca + i, ca + j, stiff));
+                            t.push(Triplet::new(cb + i, cb + j, stiff));
+                        }
+                        if dij != 0.0 {
+                            t.push(Triplet::new(ca + i, cb + j, kw * dij));
+                            t.push(Triplet::new(cb + i, ca + j, -kw * dij));
+                        }
+                    }
+                }
+            }
+            for rc in 0..nc {
+                for ri in 0..m {
+                    for c2 in 0..nc {
+                        for ci in 0..m {
+                            let v = jt[(rc * m + ri) * nz + c2 * m + ci];
+                            if v != 0.0 {
+                                t.push(Triplet::new(rc * n + nl[ri], c2 * n + nl[ci], -v));
+                            }
+                        }
+                    }
+                }
+            }
+            t
+        };
+    ev.residual(&z, lambda, &mut r, Some(&mut jac)).unwrap();
+    let dim = n * nc;
+    let first =
+        SparseColMat::<usize, f64>::try_new_from_triplets(dim, dim, &assemble(&ev)).unwrap();
+    let symbolic: SymbolicLu<usize> = SymbolicLu::try_new(first.symbolic()).unwrap();
+    let mut x = faer::Mat::<f64>::zeros(dim, 1);
+    eprintln!(
+        "two_disk_newton_iteration_h10: {nz} condensed unknowns; uncondensed {dim} unknowns, {} nonzeros",
+        first.compute_nnz()
+    );
+    g.bench_function("two_disk_newton_iteration_h10_uncondensed", |bch| {
+        bch.iter(|| {
+            ev.residual(black_box(&z), lambda, &mut r, Some(&mut jac))
+                .unwrap();
+            let mat = SparseColMat::<usize, f64>::try_new_from_triplets(dim, dim, &assemble(&ev))
+                .unwrap();
+            let lu = Lu::try_new_with_symbolic(symbolic.clone(), mat.as_ref()).unwrap();
+            x.fill(1.0);
+            lu.solve_in_place_with_conj(faer::Conj::No, x.as_mut());
+            black_box(x[(0, 0)])
+        })
+    });
 }
 
 criterion_group!(hb, benches);
