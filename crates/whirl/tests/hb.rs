@@ -826,3 +826,73 @@ fn branch_starts_from_a_transient_steady_state() {
     assert!(common::rel(r_hb, r_tr) < 1e-6);
     assert!(r_hb > 1.5e-4, "not the full rub: R = {r_hb}");
 }
+
+/// Shooting — the model's own transient integration over one period from
+/// the HB orbit's state, the monodromy matrix by central differences
+/// (`hb::shooting_multipliers`) — gives the multipliers Hill's method gives
+/// on the lumped ring's three coexisting orbits at Ω = 300 rad/s (the
+/// stable free orbit, the unstable and the stable full rub; 1e-6 of
+/// max(1, |μ|), the bound of the Hill–monodromy test above: RK4 at 1 µs
+/// errs by ~(ωh)⁴ ≈ 1e-13 over a period, the differences by ~ε² = 1e-12,
+/// the orbit itself — solved to a residual of 1e-10 of the balance's
+/// scale — by ~1e-9, which is the agreement measured, 5e-9).
+#[test]
+fn shooting_multipliers_match_hill_on_the_ring() {
+    use whirl::model::Model;
+    use whirl::solve::problem::SteadyParts;
+    let src = std::fs::read_to_string(common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
+    let model = Model::from_toml_str(
+        &format!("{src}\n[solver]\nmethod = \"rk4\"\ndt = 1.0e-6\nt_end = 1.0\n"),
+        "ring.toml",
+    )
+    .unwrap();
+    let mut set = ContinuationSettings::new((0.0, 0.0));
+    set.at = vec![300.0];
+    let mb = whirl::solve::hb::model_branch(
+        &model,
+        "speed.rad_s",
+        (60.0, 600.0),
+        HbSettings::default(),
+        set,
+        None,
+    )
+    .unwrap();
+    assert_eq!(mb.branch.at.len(), 3);
+    let sys = whirl::build_system(&model).unwrap();
+    let parts = SteadyParts::from_model(&model, &sys).unwrap();
+    let p = HbProblem::new(
+        &sys,
+        parts.elements,
+        parts.loads,
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    for a in &mb.branch.at {
+        let hill = &a.point.multipliers;
+        let shot = whirl::solve::hb::shooting_multipliers(
+            &model,
+            &p,
+            "speed.rad_s",
+            &a.point.z,
+            a.point.lambda,
+        )
+        .unwrap();
+        eprintln!(
+            "stable {:?}: Hill {hill:?}, shooting {shot:?}",
+            a.point.stable
+        );
+        assert_eq!(hill.len(), 4);
+        assert_eq!(shot.len(), 4);
+        for mu in hill {
+            let d = shot
+                .iter()
+                .map(|s| (s - mu).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d <= 1e-6 * mu.norm().max(1.0),
+                "Hill μ {mu} not among the shooting {shot:?}"
+            );
+        }
+    }
+}

@@ -421,6 +421,27 @@ fn paper001_period_nu_orbit_where_the_transient_shows_it() {
                 common::rel(a, e)
             );
         }
+        // its stability by shooting (Hill's matrix is too large): the
+        // file's own Newmark over ν revolutions from the orbit, 4n runs.
+        // The transient settles on the orbit, so it is stable: every
+        // |μ| < 1 (the rotor's Rayleigh damping keeps even its stiff modes
+        // inside the circle)
+        let t2 = std::time::Instant::now();
+        let own = Model::from_file(&common::example(file)).unwrap();
+        let shot =
+            whirl::solve::hb::shooting_multipliers(&own, &p, "speed.rad_s", &z, spin).unwrap();
+        eprintln!(
+            "  shooting: {} multipliers, largest |μ| {:.6}, {:.1} s",
+            shot.len(),
+            shot[0].norm(),
+            t2.elapsed().as_secs_f64()
+        );
+        assert_eq!(shot.len(), 2 * sys.n());
+        assert!(
+            shot[0].norm() < 1.0,
+            "{file}: the orbit the transient reaches has |μ| = {}",
+            shot[0].norm()
+        );
         // a period-ν orbit: its 1/ν line is of the order of the 1× line
         assert!(amp(&zhb, 1) > 0.5 * amp(&zhb, nu), "{file}: no 1/{nu} line");
         for (what, a, e) in rows {

@@ -559,20 +559,10 @@ pub fn transient_start(
             "a transient start needs at least ν = {nu} revolutions, got {revolutions}"
         )));
     }
-    let mut m = match problem.parameter {
-        Parameter::Speed => crate::model::path::set_number(model, "speed.rad_s", lambda)?,
-        Parameter::Field { .. } => crate::model::path::set_number(model, path, lambda)?,
-        Parameter::Frequency { .. } => {
-            return Err(arg(
-                "a transient start is for a speed or a field branch (the excitation frequency is not one field of the model)".into(),
-            ))
-        }
-    };
-    if m.solver.is_none() {
-        return Err(arg(
-            "a transient start needs the model's [solver] (its method and tolerances)".into(),
-        ));
-    }
+    let mut m = model_at(model, problem, path, lambda).map_err(|e| match e {
+        SolveError::Argument { reason, .. } => arg(format!("a transient start {reason}")),
+        e => e,
+    })?;
     let period = std::f64::consts::TAU / omega;
     // whole base periods, recorded on a grid of 8(2H + 1) samples a period
     // aligned with them: the trapezoid rule is then exact for the retained
@@ -580,6 +570,10 @@ pub fn transient_start(
     let periods = (revolutions / nu).round().max(1.0);
     let t_end = periods * period;
     let per = 8 * (2 * problem.settings.harmonics + 1);
+    // the grid replaces the file's own recording (every k-th step)
+    if let Some(s) = m.solver.as_mut() {
+        s.record_every = None;
+    }
     m = crate::model::path::set_number(&m, "solver.output_dt", period / per as f64)?;
     // recorded: the last two base periods (the file's own recording window
     // is for its run; moved first, as it must stay before either end)
@@ -635,6 +629,159 @@ pub fn transient_start(
         }
     }
     Ok(z)
+}
+
+/// The model at the branch's λ (its speed or field set there) for a
+/// transient run; an argument error when that cannot be (the excitation
+/// frequency is not one field; no `[solver]`).
+fn model_at(
+    model: &crate::model::Model,
+    problem: &HbProblem<'_>,
+    path: &str,
+    lambda: f64,
+) -> Result<crate::model::Model, SolveError> {
+    let arg = |reason: &str| SolveError::Argument {
+        name: "transient".into(),
+        reason: reason.into(),
+    };
+    let m = match problem.parameter {
+        // in the unit the file gives its speed in (one of them only)
+        Parameter::Speed => {
+            let get = |p: &str| crate::model::path::get_number(model, p).is_some();
+            let (p, v) = if get("speed.rpm") {
+                ("speed.rpm", lambda * 60.0 / std::f64::consts::TAU)
+            } else if get("speed.hz") {
+                ("speed.hz", lambda / std::f64::consts::TAU)
+            } else {
+                ("speed.rad_s", lambda)
+            };
+            crate::model::path::set_number(model, p, v)?
+        }
+        Parameter::Field { .. } => crate::model::path::set_number(model, path, lambda)?,
+        Parameter::Frequency { .. } => {
+            return Err(arg(
+                "is for a speed or a field branch (the excitation frequency is not one field of the model)",
+            ))
+        }
+    };
+    if m.solver.is_none() {
+        return Err(arg(
+            "needs the model's [solver] (its method and tolerances)",
+        ));
+    }
+    Ok(m)
+}
+
+/// Floquet multipliers (by |μ| descending) of the orbit `z` at λ by
+/// shooting: the monodromy matrix of the model's own transient
+/// integration (its `[solver]`: method, step, tolerances, event location)
+/// over one period T = 2π/ω, column by column by central differences —
+/// each of the 2n state components (q, q̇) perturbed by ±ε from the HB
+/// orbit's state at t = 0 and integrated over T (4n runs, in parallel).
+/// ε is 1e-6 of each DOF's amplitude over the orbit (at least 1e-3 of the
+/// largest; velocities ω times it). For the orbits whose Hill matrix is
+/// too large to decompose (paper 001's impact orbits at H ≥ 128), and as
+/// an independent check: it linearises the integrated equations, not the
+/// truncated balance, so it agrees with Hill's method to the HB
+/// truncation and the integrator's error.
+pub fn shooting_multipliers(
+    model: &crate::model::Model,
+    problem: &HbProblem<'_>,
+    path: &str,
+    z: &[f64],
+    lambda: f64,
+) -> Result<Vec<C64>, SolveError> {
+    use rayon::prelude::*;
+    let m = model_at(model, problem, path, lambda)?;
+    let (_, omega) = problem.frequencies(lambda);
+    let period = std::f64::consts::TAU / omega;
+    let mut m = m;
+    if crate::model::path::get_number(&m, "solver.record_from").is_some() {
+        m = crate::model::path::set_number(&m, "solver.record_from", 0.0)?;
+    }
+    m = crate::model::path::set_number(&m, "solver.t_end", period)?;
+    // a fixed step divides the period (a fixed-step run ends on a whole
+    // step: a period's remainder would shift the end state by up to h/2)
+    if let Some(dt) = crate::model::path::get_number(&m, "solver.dt") {
+        m = crate::model::path::set_number(&m, "solver.dt", period / (period / dt).ceil())?;
+    }
+    let sys = crate::build_system(&m)?;
+    let n = sys.n();
+    let h = problem.settings.harmonics;
+    let mut full = vec![0.0; n * (2 * h + 1)];
+    Evaluator::new(problem).recover(z, lambda, &mut full)?;
+    // the state at t = 0 and each DOF's amplitude
+    let (mut u0, mut v0, mut amp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for d in 0..n {
+        u0[d] = full[d];
+        amp[d] = full[d].abs();
+        for k in 1..=h {
+            let (a, b) = (
+                full[fourier::cos_index(k) * n + d],
+                full[(fourier::cos_index(k) + 1) * n + d],
+            );
+            u0[d] += a;
+            v0[d] += k as f64 * omega * b;
+            amp[d] += a.hypot(b);
+        }
+    }
+    let top = amp.iter().fold(0.0f64, |a, x| a.max(*x));
+    if !(top > 0.0 && top.is_finite()) {
+        return Err(SolveError::Argument {
+            name: "z".into(),
+            reason: "the orbit has no motion to scale the perturbations by".into(),
+        });
+    }
+    let eps: Vec<f64> = (0..2 * n)
+        .map(|j| {
+            let e = 1e-6 * amp[j % n].max(1e-3 * top);
+            if j < n {
+                e
+            } else {
+                omega * e
+            }
+        })
+        .collect();
+    // the state after one period from (u0, v0) + s·ε_j e_j
+    let run = |j: usize, s: f64| -> Result<Vec<f64>, SolveError> {
+        let mut tp = crate::solve::problem::TransientProblem::from_model(&m, &sys)?;
+        tp.probes.clear();
+        let (mut u, mut v) = (u0.clone(), v0.clone());
+        if j < n {
+            u[j] += s * eps[j];
+        } else {
+            v[j - n] += s * eps[j];
+        }
+        tp.initial = Some((u, v));
+        let mut sim = crate::solve::transient::Simulation::start_at(&sys, &mut tp, 0.0)?;
+        let status = sim.advance_to(period)?;
+        if status != crate::solve::transient::RunStatus::Completed {
+            return Err(SolveError::NoConvergence {
+                what: format!("the shooting run of state component {j} over one period"),
+                detail: format!("{status:?}"),
+            });
+        }
+        let (_, u, v, _) = sim.state();
+        Ok(u.into_iter().chain(v).collect())
+    };
+    let cols: Vec<Vec<f64>> = (0..2 * n)
+        .into_par_iter()
+        .map(|j| {
+            let (p, q) = (run(j, 1.0)?, run(j, -1.0)?);
+            Ok(p.iter()
+                .zip(&q)
+                .map(|(a, b)| (a - b) / (2.0 * eps[j]))
+                .collect())
+        })
+        .collect::<Result<_, SolveError>>()?;
+    let phi = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| cols[j][i]);
+    let mut mu =
+        crate::linalg::dense::real_eigenvalues(&phi).map_err(|_| SolveError::NoConvergence {
+            what: "the monodromy matrix's eigenvalues".into(),
+            detail: "shooting".into(),
+        })?;
+    mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    Ok(mu)
 }
 
 /// The unit [`model_branch`] reports for a model field: its value as
@@ -759,7 +906,28 @@ pub fn model_branch(
             revolutions,
         )?);
     }
-    let branch = continuation::Continuer::new(&problem, set)?.run()?;
+    let stability = set.stability;
+    let mut branch = continuation::Continuer::new(&problem, set)?.run()?;
+    // the orbits asked for whose Hill matrix is too large: by shooting
+    // with the model's [solver] (4n transient runs of one period each)
+    if stability && model.solver.is_some() {
+        let mut shot = 0;
+        for a in branch
+            .at
+            .iter_mut()
+            .filter(|a| a.point.multipliers.is_empty())
+        {
+            let mu = shooting_multipliers(model, &problem, path, &a.point.z, a.point.lambda)?;
+            a.point.stable = Some(mu.iter().all(|m| m.norm() <= 1.0 + stability::UNIT_TOL));
+            a.point.multipliers = mu;
+            shot += 1;
+        }
+        if shot > 0 {
+            branch.notes.push(format!(
+                "the multipliers of {shot} orbit(s) asked for (Hill's matrix too large) are by shooting: the model's [solver] over one period from the orbit, 4n runs"
+            ));
+        }
+    }
     let mut ev = Evaluator::new(&problem);
     let probes: Vec<_> = parts
         .probes
