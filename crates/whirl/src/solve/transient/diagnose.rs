@@ -1,6 +1,7 @@
 //! What a stopped run says: the bad DOF, the step the stiffness calls for,
 //! and the displacement limit's wording.
 
+use super::stepper::StepOutcome;
 use crate::forces::ForceElement;
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
@@ -166,7 +167,7 @@ pub fn stopped_by_limit(diagnosis: &str) -> bool {
 /// `limit`), for a stopped run's diagnosis. A finite displacement names
 /// the limit and the model-file field that raises it (issue 22, item 16): a
 /// nondimensional model's unit displacements are not a divergence.
-pub(crate) fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64) -> String {
+fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64) -> String {
     if x.is_finite() {
         format!(
             "{LIMIT_STOP} ({limit:.3e} m or rad, solver.displacement_limit): displacement {x:.3e} \
@@ -177,6 +178,31 @@ pub(crate) fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64)
         )
     } else {
         format!("non-finite displacement at {}", sys.dofs.label(dof))
+    }
+}
+
+/// The outcome of a step that left DOF `dof` at displacement `x`, beyond
+/// `limit` or not finite, at time t (step h): the diagnosis as a stop at
+/// the limit or, for a non-finite state, a divergence.
+pub(crate) fn displacement_stop(
+    sys: &System,
+    elements: &[Box<dyn ForceElement>],
+    method: Method,
+    (h, t): (f64, f64),
+    (dof, x, limit): (usize, f64, f64),
+) -> StepOutcome {
+    let d = diagnose(
+        sys,
+        elements,
+        method,
+        h,
+        t,
+        &displacement_problem(sys, dof, x, limit),
+    );
+    if x.is_finite() {
+        StepOutcome::Limit(d)
+    } else {
+        StepOutcome::Diverged(d)
     }
 }
 

@@ -8,39 +8,109 @@ use crate::forces::{ElementState, ForceElement};
 use crate::solve::transient::spin;
 use crate::system::speed::SpeedProfile;
 
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn switch_values(
-    el: &[Box<dyn ForceElement>],
-    u: &[f64],
-    v: &[f64],
-    t: f64,
-    (speed, spin_dof): (&SpeedProfile, Option<usize>),
-    buf: &mut Vec<f64>,
-    q: &mut Vec<f64>,
-    qv: &mut Vec<f64>,
-) {
-    buf.clear();
-    for e in el {
-        q.clear();
-        qv.clear();
-        q.extend(e.dofs().iter().map(|&d| u[d]));
-        qv.extend(e.dofs().iter().map(|&d| v[d]));
-        let start = buf.len();
-        buf.resize(start + e.n_switches(), 0.0);
-        let (phi, w, _) = match spin_dof {
-            Some(k) => (u[k], v[k], 0.0),
-            None => spin(speed, t),
-        };
-        e.switches(
-            &ElementState {
-                t,
-                phi,
-                omega: w,
-                q,
-                v: qv,
+/// Which values of [`Switches`] an evaluation fills.
+#[derive(Clone, Copy)]
+pub(crate) enum Slot {
+    /// At the step's start, `g0`.
+    Start,
+    /// At its end, `g1`.
+    End,
+    /// At a trial point inside it, `gs`.
+    Trial,
+}
+
+/// The force elements' switching functions at a step's start, its end and
+/// a trial point, their gather buffers, and each function's name, index
+/// and element.
+pub(crate) struct Switches {
+    pub(crate) g0: Vec<f64>,
+    pub(crate) g1: Vec<f64>,
+    pub(crate) gs: Vec<f64>,
+    q: Vec<f64>,
+    qv: Vec<f64>,
+    names: Vec<(String, usize)>,
+    element: Vec<usize>,
+}
+
+impl Switches {
+    /// The switching functions of `elements` (none evaluated yet).
+    pub(crate) fn new(elements: &[Box<dyn ForceElement>]) -> Switches {
+        Switches {
+            g0: Vec::new(),
+            g1: Vec::new(),
+            gs: Vec::new(),
+            q: Vec::new(),
+            qv: Vec::new(),
+            names: elements
+                .iter()
+                .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
+                .collect(),
+            element: elements
+                .iter()
+                .enumerate()
+                .flat_map(|(i, e)| std::iter::repeat_n(i, e.n_switches()))
+                .collect(),
+        }
+    }
+
+    /// The switching functions at (t, u, v) into `slot`, the spin from
+    /// the drive's DOF or else the speed profile.
+    pub(crate) fn eval(
+        &mut self,
+        slot: Slot,
+        el: &[Box<dyn ForceElement>],
+        (t, u, v): (f64, &[f64], &[f64]),
+        (speed, spin_dof): (&SpeedProfile, Option<usize>),
+    ) {
+        let (buf, q, qv) = (
+            match slot {
+                Slot::Start => &mut self.g0,
+                Slot::End => &mut self.g1,
+                Slot::Trial => &mut self.gs,
             },
-            &mut buf[start..],
+            &mut self.q,
+            &mut self.qv,
         );
+        buf.clear();
+        for e in el {
+            q.clear();
+            qv.clear();
+            q.extend(e.dofs().iter().map(|&d| u[d]));
+            qv.extend(e.dofs().iter().map(|&d| v[d]));
+            let start = buf.len();
+            buf.resize(start + e.n_switches(), 0.0);
+            let (phi, w, _) = match spin_dof {
+                Some(k) => (u[k], v[k], 0.0),
+                None => spin(speed, t),
+            };
+            e.switches(
+                &ElementState {
+                    t,
+                    phi,
+                    omega: w,
+                    q,
+                    v: qv,
+                },
+                &mut buf[start..],
+            );
+        }
+    }
+
+    /// The first function whose sign differs between the start and the end.
+    pub(crate) fn crossing(&self) -> Option<usize> {
+        (self.g0.iter().zip(&self.g1)).position(|(a, b)| (*a <= 0.0) != (*b <= 0.0))
+    }
+
+    /// The event of function k's crossing at time t, in the direction of
+    /// its sign at the end, and its element.
+    pub(crate) fn event(&self, k: usize, t: f64) -> (Event, usize) {
+        let event = Event {
+            t,
+            element: self.names[k].0.clone(),
+            index: self.names[k].1,
+            direction: if self.g1[k] > 0.0 { 1 } else { -1 },
+        };
+        (event, self.element[k])
     }
 }
 
@@ -117,15 +187,9 @@ impl Illinois {
 /// by Illinois on the interpolated state (the step is not cut: the method
 /// steps on; the event and the contact statistics get the located time).
 pub(crate) struct Locator {
-    g0: Vec<f64>,
-    g1: Vec<f64>,
-    gs: Vec<f64>,
-    qb: Vec<f64>,
-    qvb: Vec<f64>,
+    sw: Switches,
     u: Vec<f64>,
     v: Vec<f64>,
-    names: Vec<(String, usize)>,
-    switch_element: Vec<usize>,
     drive: (SpeedProfile, Option<usize>),
     tol: f64,
 }
@@ -140,29 +204,16 @@ impl Locator {
         tol: f64,
     ) -> Locator {
         let n = u.len();
-        let mut loc = Locator {
-            g0: Vec::new(),
-            g1: Vec::new(),
-            gs: Vec::new(),
-            qb: Vec::new(),
-            qvb: Vec::new(),
-            u: vec![0.0; n],
-            v: vec![0.0; n],
-            names: elements
-                .iter()
-                .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
-                .collect(),
-            switch_element: elements
-                .iter()
-                .enumerate()
-                .flat_map(|(i, e)| std::iter::repeat_n(i, e.n_switches()))
-                .collect(),
+        let mut sw = Switches::new(elements);
+        sw.eval(Slot::Start, elements, (t, u, v), (&drive.0, drive.1));
+        let (u, v) = (vec![0.0; n], vec![0.0; n]);
+        Locator {
+            sw,
+            u,
+            v,
             drive,
             tol,
-        };
-        let (drive, g0) = ((&loc.drive.0, loc.drive.1), &mut loc.g0);
-        switch_values(elements, u, v, t, drive, g0, &mut loc.qb, &mut loc.qvb);
-        loc
+        }
     }
 
     /// The first switch that changed sign over the pending step (t, h),
@@ -174,36 +225,23 @@ impl Locator {
         (t, h): (f64, f64),
         mut dense: impl FnMut(f64, &mut [f64], &mut [f64]),
     ) -> Option<(Event, usize)> {
-        let drive = (&self.drive.0, self.drive.1);
+        let (drive, sw) = ((&self.drive.0, self.drive.1), &mut self.sw);
         dense(1.0, &mut self.u, &mut self.v);
-        let (g1, qb, qvb) = (&mut self.g1, &mut self.qb, &mut self.qvb);
-        switch_values(elements, &self.u, &self.v, t + h, drive, g1, qb, qvb);
-        let crossing = self
-            .g0
-            .iter()
-            .zip(&self.g1)
-            .position(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
-        let found = crossing.map(|k| {
-            let mut il = Illinois::new((0.0, self.g0[k]), (h, self.g1[k]), self.tol * h);
+        sw.eval(Slot::End, elements, (t + h, &self.u, &self.v), drive);
+        let found = sw.crossing().map(|k| {
+            let mut il = Illinois::new((0.0, sw.g0[k]), (h, sw.g1[k]), self.tol * h);
             for _ in 0..100 {
                 if il.done() {
                     break;
                 }
                 let tau = il.next();
                 dense(tau / h, &mut self.u, &mut self.v);
-                let (gs, qb, qvb) = (&mut self.gs, &mut self.qb, &mut self.qvb);
-                switch_values(elements, &self.u, &self.v, t + tau, drive, gs, qb, qvb);
-                il.update(tau, self.gs[k]);
+                sw.eval(Slot::Trial, elements, (t + tau, &self.u, &self.v), drive);
+                il.update(tau, sw.gs[k]);
             }
-            let event = Event {
-                t: t + 0.5 * (il.lo.0 + il.hi.0),
-                element: self.names[k].0.clone(),
-                index: self.names[k].1,
-                direction: if self.g1[k] > 0.0 { 1 } else { -1 },
-            };
-            (event, self.switch_element[k])
+            sw.event(k, t + 0.5 * (il.lo.0 + il.hi.0))
         });
-        std::mem::swap(&mut self.g0, &mut self.g1);
+        std::mem::swap(&mut sw.g0, &mut sw.g1);
         found
     }
 }

@@ -64,7 +64,7 @@ pub use crate::solve::problem::{
     contact_rotor_dofs, Control, DopriOptions, Loads, NewmarkOptions, Probe, ProbeKind, Rk4Options,
     RunSettings, Scheme, TransientProblem,
 };
-pub(crate) use diagnose::{bad_dof, bad_dof_spin, diagnose, displacement_problem, Method};
+pub(crate) use diagnose::{bad_dof, bad_dof_spin, diagnose, displacement_stop, Method};
 pub use diagnose::{stopped_by_limit, LIMIT_STOP};
 pub use driver::Simulation;
 pub use stepper::{Snapshot, StateView, StepOutcome, Stepper};
@@ -85,6 +85,33 @@ pub(crate) fn hermite(theta: f64, h: f64, (y0, d0): (f64, f64), (y1, d1): (f64, 
         + (t3 - 2.0 * t2 + theta) * h * d0
         + (-2.0 * t3 + 3.0 * t2) * y1
         + (t3 - t2) * h * d1
+}
+
+/// The sorted set of the elements' DOFs and `extra`, and the positions in
+/// it of each element's local DOFs.
+pub(crate) fn dof_set(
+    elements: &[Box<dyn ForceElement>],
+    extra: Option<usize>,
+) -> (Vec<usize>, Vec<Vec<usize>>) {
+    let all = elements.iter().flat_map(|e| e.dofs().iter().copied());
+    let mut set: Vec<usize> = all.chain(extra).collect();
+    set.sort_unstable();
+    set.dedup();
+    let position = |d| set.binary_search(d).expect("collected above");
+    let map = elements
+        .iter()
+        .map(|e| e.dofs().iter().map(position).collect())
+        .collect();
+    (set, map)
+}
+
+/// A sparse matrix as a dense row-major n×n one.
+pub(crate) fn dense_of(a: &Sparse, n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n * n];
+    for &(i, j, v) in &a.entries {
+        out[i * n + j] += v;
+    }
+    out
 }
 
 /// The fixed-step methods' check: no speed-tabulated connections.
@@ -143,12 +170,7 @@ fn implicit_stepper<'a, W: WithStepper<'a>>(
             reason: "must be ≥ 1".into(),
         });
     }
-    o.scheme
-        .parameters()
-        .map_err(|reason| SolveError::Argument {
-            name: "scheme".into(),
-            reason,
-        })?;
+    newmark::parameters(o)?;
     check_run(sys)?;
     newmark::check_elements(elements, n)?;
     loads.check(n)?;

@@ -60,11 +60,9 @@
 //! ½((f − M_e a)_n + (f − M_e a)_(n+1)) against v̄ (the motor's work, each
 //! contact's), and the balance takes their sum.
 
-use super::stepper::{
-    restore_elements, wrong_snapshot, Clock, Observed, Snapshot, StateView, StepOutcome, Stepper,
-    Totals,
-};
-use super::{bad_dof_spin, diagnose, EnergyBalance, Method};
+use super::newmark::{keff_coefficients, singular};
+use super::stepper::{Clock, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals};
+use super::{bad_dof_spin, diagnose, displacement_stop, EnergyBalance, Method};
 use crate::forces::{ElementScratch, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::dense::dense_solve;
@@ -115,23 +113,8 @@ struct Drive {
 
 impl Drive {
     fn new(elements: &[Box<dyn ForceElement>], n: usize, spin: usize) -> Drive {
-        let mut set: Vec<usize> = elements
-            .iter()
-            .flat_map(|e| e.dofs().iter().copied())
-            .chain([spin])
-            .collect();
-        set.sort_unstable();
-        set.dedup();
+        let (set, map) = super::dof_set(elements, Some(spin));
         let m = set.len();
-        let map = elements
-            .iter()
-            .map(|e| {
-                e.dofs()
-                    .iter()
-                    .map(|d| set.binary_search(d).expect("collected above"))
-                    .collect()
-            })
-            .collect();
         let js = set.binary_search(&spin).expect("collected above");
         let mass = elements
             .iter()
@@ -282,24 +265,9 @@ struct DenseJacobian {
 impl DenseJacobian {
     fn new(sys: &System) -> DenseJacobian {
         let n = sys.n();
-        let dense = |a: &crate::linalg::Sparse| {
-            let mut d = vec![0.0; n * n];
-            for &(i, j, x) in &a.entries {
-                d[i * n + j] += x;
-            }
-            d
-        };
-        DenseJacobian {
-            n,
-            mats: [
-                dense(&sys.m),
-                dense(&sys.c),
-                dense(&sys.g),
-                dense(&sys.k),
-                dense(&sys.k2),
-            ],
-            j: vec![0.0; n * n],
-        }
+        let mats = [&sys.m, &sys.c, &sys.g, &sys.k, &sys.k2].map(|a| super::dense_of(a, n));
+        let j = vec![0.0; n * n];
+        DenseJacobian { n, mats, j }
     }
 
     /// Solve (Σ c_k X_k + W E_Nᵀ) x = y in place (W in `dr.w`, untouched);
@@ -348,14 +316,7 @@ impl Scheme {
 
     /// Coefficients of [M, C, G, K, K_Ω²] in the banded part A(φ̇) of the Jacobian.
     fn pencil(&self, w: f64) -> [f64; 5] {
-        let (am, af, [a0, a1, ..]) = (self.am, self.af, self.a);
-        [
-            (1.0 - am) * a0,
-            (1.0 - af) * a1,
-            (1.0 - af) * a1 * w,
-            1.0 - af,
-            -(1.0 - af) * w * w,
-        ]
+        keff_coefficients((self.am, self.af, self.a[0], self.a[1]), w)
     }
 
     /// Weights of the element columns of the Jacobian.
@@ -468,14 +429,6 @@ fn balance(sys: &System, u: &[f64], v: &[f64], w: f64, f: &[f64], fnl: &[f64], o
     sys.k2.matvec_add(-w * w, u, out);
 }
 
-/// A zero pivot of the band's factorisation, named by its DOF.
-fn singular(sys: &System, lay: &BandedLayout, what: &str, row: usize) -> SolveError {
-    SolveError::Singular {
-        what: what.into(),
-        hint: format!("zero pivot near DOF {}", sys.dofs.label(lay.perm[row])),
-    }
-}
-
 /// The previous step's share of the residual, αm(M a + M_e a) + αf h.
 fn history(
     sys: &System,
@@ -502,7 +455,6 @@ pub(super) struct NewmarkDrive<'a> {
     beta: f64,
     pencil: Pencil,
     keff: BandedLu<f64>,
-    factorizations: usize,
     w_ref: f64,
     k_sym: crate::linalg::Sparse,
     k_skew: crate::linalg::Sparse,
@@ -532,11 +484,9 @@ pub(super) struct NewmarkDrive<'a> {
     dlt: Vec<f64>,
     u_pred: Vec<f64>,
     wt: Vec<f64>,
-    backtracks: usize,
-    globalised: usize,
     works: [f64; 4],
-    newton_total: usize,
-    newton_max: usize,
+    /// The counters: factorisations, Newton iterations, line searches.
+    totals: Totals,
     e0: (f64, f64),
     /// Steps taken, the start time and the step.
     clock: Clock,
@@ -551,7 +501,7 @@ struct Memory {
     load: Vec<Vec<f64>>,
     el_work: Vec<f64>,
     works: [f64; 4],
-    counts: [usize; 5],
+    totals: Totals,
     e0: (f64, f64),
 }
 
@@ -569,13 +519,7 @@ impl<'a> NewmarkDrive<'a> {
     ) -> Result<Self, SolveError> {
         let n = sys.n();
         let h = opts.dt;
-        let (am, af, beta, gamma) =
-            opts.scheme
-                .parameters()
-                .map_err(|reason| SolveError::Argument {
-                    name: "scheme".into(),
-                    reason,
-                })?;
+        let (am, af, beta, gamma) = super::newmark::parameters(opts)?;
         if spin >= n {
             return Err(SolveError::Argument {
                 name: "spin_dof".into(),
@@ -599,7 +543,7 @@ impl<'a> NewmarkDrive<'a> {
         let mut mlu = BandedLu::<f64>::new(lay);
         pencil.fill(&mut mlu, &[1.0, 0.0, 0.0, 0.0, 0.0]);
         mlu.factor()
-            .map_err(|p| singular(sys, lay, "mass matrix", p.row))?;
+            .map_err(|p| singular("mass matrix", sys, lay, p.row))?;
 
         // potential and circulatory split at the reference speed, as the
         // explicit integrators book it
@@ -655,7 +599,6 @@ impl<'a> NewmarkDrive<'a> {
             beta,
             pencil,
             keff,
-            factorizations: 1,
             w_ref,
             k_sym,
             k_skew,
@@ -681,11 +624,11 @@ impl<'a> NewmarkDrive<'a> {
             dlt: vec![0.0; n],
             u_pred: vec![0.0; n],
             wt,
-            backtracks: 0,
-            globalised: 0,
             works: [0.0; 4],
-            newton_total: 0,
-            newton_max: 0,
+            totals: Totals {
+                factorizations: 1,
+                ..Totals::default()
+            },
             e0,
             clock: Clock::new(h, t0),
         })
@@ -732,7 +675,7 @@ impl<'a> NewmarkDrive<'a> {
             clock,
             pencil,
             keff,
-            factorizations,
+            totals,
             dr,
             dense,
             u,
@@ -786,54 +729,45 @@ impl<'a> NewmarkDrive<'a> {
                 );
                 return Ok(Err(failed(sys, elements, (h, t), &what)));
             }
-            residual(
-                sys,
-                &sc,
-                dr,
-                elements,
-                (t, spin),
-                u1,
-                (u, v, acc),
-                (f1, hist),
-                true,
-                (v1, acc1, hv, r),
-            );
             // globalisation (crate::solve::newton): the full correction
             // when it lowers the weighted residual ‖W R‖, W = diag(A)⁻¹
             // (displacement units), else backtrack along it from the last
             // accepted iterate
             let mut damped = false;
-            if search {
-                loop {
-                    match ls.check(weighted_norm(r, wt)) {
-                        Trial::Accept => break,
-                        Trial::Retry(lambda) => {
-                            damped = true;
-                            for i in 0..n {
-                                u1[i] = u_acc[i] - lambda * dlt[i];
-                            }
-                            residual(
-                                sys,
-                                &sc,
-                                dr,
-                                elements,
-                                (t, spin),
-                                u1,
-                                (u, v, acc),
-                                (f1, hist),
-                                true,
-                                (v1, acc1, hv, r),
-                            );
+            loop {
+                let prev = (u, v, acc);
+                let out = (&mut **v1, &mut **acc1, &mut **hv, &mut **r);
+                residual(
+                    sys,
+                    &sc,
+                    dr,
+                    elements,
+                    (t, spin),
+                    u1,
+                    prev,
+                    (f1, hist),
+                    true,
+                    out,
+                );
+                if !search {
+                    break;
+                }
+                match ls.check(weighted_norm(r, wt)) {
+                    Trial::Accept => break,
+                    Trial::Retry(lambda) => {
+                        damped = true;
+                        for i in 0..n {
+                            u1[i] = u_acc[i] - lambda * dlt[i];
                         }
-                        Trial::Exhausted => {
-                            let what = format!(
-                                "Newton with the drive's spin stalled at iteration {it}: no step \
-                                 along its correction lowers the weighted residual {:.3e} m \
-                                 (a singular or inexact Jacobian)",
-                                ls.accepted_norm()
-                            );
-                            return Ok(Err(failed(sys, elements, (h, t), &what)));
-                        }
+                    }
+                    Trial::Exhausted => {
+                        let what = format!(
+                            "Newton with the drive's spin stalled at iteration {it}: no step \
+                             along its correction lowers the weighted residual {:.3e} m \
+                             (a singular or inexact Jacobian)",
+                            ls.accepted_norm()
+                        );
+                        return Ok(Err(failed(sys, elements, (h, t), &what)));
                     }
                 }
             }
@@ -847,11 +781,11 @@ impl<'a> NewmarkDrive<'a> {
             } else {
                 pencil.fill(keff, &sc.pencil(v1[spin]));
                 keff.factor().map_err(|p| {
-                    singular(sys, &pencil.layout, "Newmark effective matrix", p.row)
+                    singular("Newmark effective matrix", sys, &pencil.layout, p.row)
                 })?;
                 dr.woodbury(keff, &pencil.layout, r)
             };
-            *factorizations += 1;
+            totals.factorizations += 1;
             if !solved && !search {
                 restart = true;
                 continue;
@@ -860,8 +794,6 @@ impl<'a> NewmarkDrive<'a> {
                 let what = "singular Newton matrix with the drive's spin";
                 return Ok(Err(failed(sys, elements, (h, t), what)));
             }
-            u_acc.copy_from_slice(u1);
-            dlt.copy_from_slice(r);
             u_acc.copy_from_slice(u1);
             dlt.copy_from_slice(r);
             let done;
@@ -885,10 +817,11 @@ impl<'a> NewmarkDrive<'a> {
             Ok(x) => x,
             Err(outcome) => return Ok(outcome),
         };
-        self.newton_total += its;
-        self.newton_max = self.newton_max.max(its);
-        self.backtracks += backtracks;
-        self.globalised += usize::from(search);
+        let c = &mut self.totals;
+        c.newton_iterations_total += its;
+        c.newton_iterations_max = c.newton_iterations_max.max(its);
+        c.newton_backtracks += backtracks;
+        c.newton_globalised_steps += usize::from(search);
         let (sys, spin, h) = (self.sys, self.spin, self.clock.h);
         self.sc.kinematics(
             &self.u1,
@@ -898,20 +831,14 @@ impl<'a> NewmarkDrive<'a> {
         );
         let limit = self.opts.run.displacement_limit;
         if let Some(dof) = bad_dof_spin(&self.u1, limit, Some(spin)) {
-            let x = self.u1[dof];
-            let d = diagnose(
+            let at = (dof, self.u1[dof], limit);
+            return Ok(displacement_stop(
                 sys,
                 elements,
                 Method::Implicit,
-                h,
-                t,
-                &super::displacement_problem(sys, dof, x, limit),
-            );
-            return Ok(if x.is_finite() {
-                StepOutcome::Limit(d)
-            } else {
-                StepOutcome::Diverged(d)
-            });
+                (h, t),
+                at,
+            ));
         }
         // forces at the converged state, for the energy and the history
         self.dr
@@ -1060,13 +987,7 @@ fn converged(
 }
 
 impl Stepper for NewmarkDrive<'_> {
-    fn time(&self) -> f64 {
-        self.clock.t()
-    }
-
-    fn finished(&mut self, t_stop: f64) -> bool {
-        self.clock.finished(t_stop)
-    }
+    super::stepper::clock_methods!();
 
     fn step(
         &mut self,
@@ -1076,10 +997,6 @@ impl Stepper for NewmarkDrive<'_> {
         let k = self.clock.k + 1;
         let t = self.clock.at(k);
         self.solve_step(elements, (k, t))
-    }
-
-    fn pending(&self) -> (f64, f64) {
-        (self.time(), self.clock.h)
     }
 
     fn dense(
@@ -1121,18 +1038,6 @@ impl Stepper for NewmarkDrive<'_> {
         }
     }
 
-    fn last_step(&self) -> f64 {
-        self.clock.h
-    }
-
-    fn record_slack(&self) -> f64 {
-        self.clock.slack()
-    }
-
-    fn planned_steps(&self, t_stop: f64) -> Option<usize> {
-        Some(self.clock.steps_to(t_stop))
-    }
-
     fn observed(&mut self) -> Observed<'_> {
         Observed::Global(&self.u, &self.v, (self.u[self.spin], self.v[self.spin]))
     }
@@ -1157,23 +1062,11 @@ impl Stepper for NewmarkDrive<'_> {
             load: self.load.clone(),
             el_work: self.el_work.clone(),
             works: self.works,
-            counts: [
-                self.factorizations,
-                self.newton_total,
-                self.newton_max,
-                self.backtracks,
-                self.globalised,
-            ],
+            totals: self.totals.clone(),
             e0: self.e0,
         };
-        Snapshot {
-            t: self.time(),
-            u: self.u.clone(),
-            v: self.v.clone(),
-            a: self.acc.clone(),
-            elements: elements.iter().map(|e| e.clone_element()).collect(),
-            memory: Box::new(memory),
-        }
+        let uva = (self.u.clone(), self.v.clone(), self.acc.clone());
+        Snapshot::new(self.clock.t(), uva, elements, memory)
     }
 
     fn restore(
@@ -1181,41 +1074,26 @@ impl Stepper for NewmarkDrive<'_> {
         snapshot: &Snapshot,
         elements: &mut [Box<dyn ForceElement>],
     ) -> Result<(), SolveError> {
-        let m = snapshot
-            .memory::<Memory>()
-            .filter(|m| m.n == self.sys.n())
-            .ok_or_else(|| wrong_snapshot("Newmark with a drive"))?
-            .clone();
-        restore_elements(snapshot, elements)?;
+        let n = self.sys.n();
+        let m: Memory =
+            snapshot.restore_into(elements, "Newmark with a drive", |m: &Memory| m.n == n)?;
         self.u.copy_from_slice(&snapshot.u);
         self.v.copy_from_slice(&snapshot.v);
         self.acc.copy_from_slice(&snapshot.a);
         let [acc1, f, hist] = m.vectors;
         (self.acc1, self.f, self.hist, self.load) = (acc1, f, hist, m.load);
-        (self.clock, self.e0) = (m.clock, m.e0);
+        (self.clock, self.e0, self.totals) = (m.clock, m.e0, m.totals);
         (self.el_work, self.works) = (m.el_work, m.works);
-        [
-            self.factorizations,
-            self.newton_total,
-            self.newton_max,
-            self.backtracks,
-            self.globalised,
-        ] = m.counts;
         Ok(())
     }
 
     fn finish(&mut self, elements: &mut [Box<dyn ForceElement>]) -> Totals {
         let end = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.hv);
         Totals {
-            factorizations: self.factorizations,
-            newton_iterations_max: self.newton_max,
-            newton_iterations_total: self.newton_total,
-            newton_backtracks: self.backtracks,
-            newton_globalised_steps: self.globalised,
             energy: EnergyBalance::close(self.works, self.e0, end),
             element_works: super::named_works(elements, &self.el_work),
             final_state: (self.u.clone(), self.v.clone(), self.acc.clone()),
-            ..Totals::default()
+            ..std::mem::take(&mut self.totals)
         }
     }
 }

@@ -181,14 +181,62 @@ impl std::fmt::Debug for Snapshot {
 }
 
 impl Snapshot {
+    /// The state (t, u, v, a), copies of the elements and the method's memory.
+    pub(crate) fn new<T: Any + Send + Sync>(
+        t: f64,
+        (u, v, a): (Vec<f64>, Vec<f64>, Vec<f64>),
+        elements: &[Box<dyn ForceElement>],
+        memory: T,
+    ) -> Snapshot {
+        let elements = elements.iter().map(|e| e.clone_element()).collect();
+        let memory = Box::new(memory);
+        Snapshot {
+            t,
+            u,
+            v,
+            a,
+            elements,
+            memory,
+        }
+    }
+
     /// The elements' history as saved (copies of the elements).
     pub fn elements(&self) -> &[Box<dyn ForceElement>] {
         &self.elements
     }
 
-    /// The method's memory, if it is of type `T`.
-    pub(crate) fn memory<T: 'static>(&self) -> Option<&T> {
-        self.memory.downcast_ref::<T>()
+    /// The method's memory when it is a `T` that `fits` the run, with the
+    /// elements' history restored into `elements`; otherwise an error that
+    /// the snapshot is not of a `what` run of this size.
+    pub(crate) fn restore_into<T: Clone + 'static>(
+        &self,
+        elements: &mut [Box<dyn ForceElement>],
+        what: &str,
+        fits: impl FnOnce(&T) -> bool,
+    ) -> Result<T, crate::SolveError> {
+        let memory = self
+            .memory
+            .downcast_ref::<T>()
+            .filter(|m| fits(m))
+            .ok_or_else(|| crate::SolveError::Argument {
+                name: "snapshot".into(),
+                reason: format!("was not saved by a {what} run of this size"),
+            })?
+            .clone();
+        if self.elements.len() != elements.len() {
+            return Err(crate::SolveError::Argument {
+                name: "snapshot".into(),
+                reason: format!(
+                    "holds {} force elements, the run has {}",
+                    self.elements.len(),
+                    elements.len()
+                ),
+            });
+        }
+        for (e, s) in elements.iter_mut().zip(&self.elements) {
+            *e = s.clone_element();
+        }
+        Ok(memory)
     }
 }
 
@@ -278,31 +326,33 @@ pub trait Stepper {
     fn finish(&mut self, elements: &mut [Box<dyn ForceElement>]) -> Totals;
 }
 
-/// The elements' history in a snapshot, restored into `elements`.
-pub(crate) fn restore_elements(
-    snapshot: &Snapshot,
-    elements: &mut [Box<dyn ForceElement>],
-) -> Result<(), crate::SolveError> {
-    if snapshot.elements.len() != elements.len() {
-        return Err(crate::SolveError::Argument {
-            name: "snapshot".into(),
-            reason: format!(
-                "holds {} force elements, the run has {}",
-                snapshot.elements.len(),
-                elements.len()
-            ),
-        });
-    }
-    for (e, s) in elements.iter_mut().zip(&snapshot.elements) {
-        *e = s.clone_element();
-    }
-    Ok(())
-}
+/// The [`Stepper`] methods of a fixed-step method that only read its
+/// [`Clock`], `self.clock`.
+macro_rules! clock_methods {
+    () => {
+        fn time(&self) -> f64 {
+            self.clock.t()
+        }
 
-/// A wrong snapshot for this stepper.
-pub(crate) fn wrong_snapshot(what: &str) -> crate::SolveError {
-    crate::SolveError::Argument {
-        name: "snapshot".into(),
-        reason: format!("was not saved by a {what} run of this size"),
-    }
+        fn finished(&mut self, t_stop: f64) -> bool {
+            self.clock.finished(t_stop)
+        }
+
+        fn pending(&self) -> (f64, f64) {
+            (self.clock.t(), self.clock.h)
+        }
+
+        fn last_step(&self) -> f64 {
+            self.clock.h
+        }
+
+        fn record_slack(&self) -> f64 {
+            self.clock.slack()
+        }
+
+        fn planned_steps(&self, t_stop: f64) -> Option<usize> {
+            Some(self.clock.steps_to(t_stop))
+        }
+    };
 }
+pub(crate) use clock_methods;

@@ -33,18 +33,16 @@
 pub(crate) mod rhs;
 pub(crate) mod tableau;
 
-use super::events::{switch_values, Illinois};
+use super::events::{Illinois, Slot, Switches};
 use rhs::{Powers, Rhs};
 use tableau::{Butcher, Solution, Tableau};
 
-use super::stepper::{
-    restore_elements, wrong_snapshot, Clock, Observed, Snapshot, StateView, StepOutcome, Stepper,
-    Totals,
-};
-use super::{bad_dof_spin, diagnose, EnergyBalance, Event, Method};
+use super::stepper::{Clock, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals};
+use super::{bad_dof_spin, diagnose, displacement_stop, EnergyBalance, Event, Method};
 use crate::forces::ForceElement;
 use crate::linalg::Sparse;
 use crate::solve::problem::{DopriOptions, Loads, RunSettings};
+use crate::system::speed::SpeedProfile;
 use crate::system::System;
 use crate::SolveError;
 
@@ -131,17 +129,12 @@ pub(crate) struct Explicit<'a, M: Butcher> {
     el_work: Vec<f64>,
     etmp: Vec<f64>,
     ad: Adaptive,
-    /// Switching functions at the step start and end, and their scratch.
-    g0: Vec<f64>,
-    g1: Vec<f64>,
-    gs: Vec<f64>,
-    qb: Vec<f64>,
-    qvb: Vec<f64>,
+    /// Switching functions at the step start and end, and the state of
+    /// a trial point.
+    sw: Switches,
     ui: Vec<f64>,
     vi: Vec<f64>,
     breaks: Vec<f64>,
-    names: Vec<(String, usize)>,
-    switch_element: Vec<usize>,
     holds: bool,
     /// An event located on a step that then stopped the run.
     stop_event: Option<Event>,
@@ -238,24 +231,10 @@ impl<'a, M: Butcher> Explicit<'a, M> {
                 err: 0.0,
                 crossed: false,
             },
-            g0: Vec::new(),
-            g1: Vec::new(),
-            gs: Vec::new(),
-            qb: Vec::new(),
-            qvb: Vec::new(),
+            sw: Switches::new(elements),
             ui: vec![0.0; n],
             vi: vec![0.0; n],
             breaks: loads.breakpoints(),
-            names: elements
-                .iter()
-                .flat_map(|e| (0..e.n_switches()).map(move |k| (e.name().to_string(), k)))
-                .collect(),
-            // the element of each switching function
-            switch_element: elements
-                .iter()
-                .enumerate()
-                .flat_map(|(i, e)| std::iter::repeat_n(i, e.n_switches()))
-                .collect(),
             holds: false,
             stop_event: None,
             u,
@@ -284,21 +263,13 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     /// regime held from the first commit, the held spin.
     fn start_adaptive(&mut self, elements: &mut [Box<dyn ForceElement>]) {
         let t0 = self.clock.t0;
-        let drive = (&self.run.speed, self.run.spin_dof);
+        let drive = self.drive();
         self.p0 = self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
         self.acc_ok = true;
         self.ep0.copy_from_slice(&self.rhs.el_power);
         self.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
-        switch_values(
-            elements,
-            &self.u,
-            &self.v,
-            t0,
-            drive,
-            &mut self.g0,
-            &mut self.qb,
-            &mut self.qvb,
-        );
+        self.sw
+            .eval(Slot::Start, elements, (t0, &self.u, &self.v), drive);
         // elements hold their regime between commits (see
         // ForceElement::hold_regime): the first commit fixes it, and the first
         // stage is evaluated again in it
@@ -313,18 +284,9 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         }
         if self.rhs.update_hold(elements, &mut self.v) {
             self.first_stage(elements, t0);
-            switch_values(
-                elements,
-                &self.u,
-                &self.v,
-                t0,
-                drive,
-                &mut self.g0,
-                &mut self.qb,
-                &mut self.qvb,
-            );
+            self.sw
+                .eval(Slot::Start, elements, (t0, &self.u, &self.v), drive);
         }
-        self.gs = Vec::with_capacity(self.g0.len());
     }
 
     /// The first stage (acceleration and powers) at the current state.
@@ -424,15 +386,11 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     fn trial(&mut self, elements: &[Box<dyn ForceElement>], tau: f64) {
         let t = self.t;
         self.stages(elements, t, tau);
-        switch_values(
+        self.sw.eval(
+            Slot::End,
             elements,
-            &self.st.u1,
-            &self.st.v1,
-            t + tau,
-            (&self.run.speed, self.run.spin_dof),
-            &mut self.g1,
-            &mut self.qb,
-            &mut self.qvb,
+            (t + tau, &self.st.u1, &self.st.v1),
+            self.drive(),
         );
     }
 
@@ -453,25 +411,26 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             }
             let tau = il.next();
             interpolate(&self.st, h, tau / h, &mut self.ui, &mut self.vi);
-            switch_values(
+            self.sw.eval(
+                Slot::Trial,
                 elements,
-                &self.ui,
-                &self.vi,
-                t + tau,
-                (&self.run.speed, self.run.spin_dof),
-                &mut self.gs,
-                &mut self.qb,
-                &mut self.qvb,
+                (t + tau, &self.ui, &self.vi),
+                self.drive(),
             );
-            il.update(tau, self.gs[k]);
+            il.update(tau, self.sw.gs[k]);
         }
         il.hi.0
     }
 
     /// Locate the crossing of switch k in the accepted step of size hh and
     /// cut the step just past it (the stages end there); returns the step
-    /// taken and the event.
-    fn locate(&mut self, elements: &[Box<dyn ForceElement>], hh: f64, k: usize) -> (f64, Event) {
+    /// taken and the event with its element.
+    fn locate(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        hh: f64,
+        k: usize,
+    ) -> (f64, (Event, usize)) {
         let event_tol = match self.control {
             Control::Adaptive(o) => o.event_tol,
             Control::Fixed(_) => 1e-12,
@@ -484,7 +443,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         // re-integrated step, leaves Illinois a nearly linear g_k to close to
         // event_tol. Where the extension is off by more, the bracket keeps
         // what the trials confirmed and Illinois goes on as without the seed.
-        let mut il = Illinois::new((0.0, self.g0[k]), (hh, self.g1[k]), event_tol * hh);
+        let mut il = Illinois::new((0.0, self.sw.g0[k]), (hh, self.sw.g1[k]), event_tol * hh);
         dense_coefficients(Self::TAB, &mut self.st, hh, (&self.u, &self.v));
         let seed = self.interpolant_root(elements, (hh, k), il);
         let mut last = hh; // where the stages in `st` end
@@ -494,7 +453,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             }
             self.trial(elements, probe);
             last = probe;
-            il.place(probe, self.g1[k]);
+            il.place(probe, self.sw.g1[k]);
         }
         for _ in 0..100 {
             if il.done() {
@@ -503,7 +462,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             let tau = il.next();
             self.trial(elements, tau);
             last = tau;
-            il.update(tau, self.g1[k]);
+            il.update(tau, self.sw.g1[k]);
         }
         // end the step just past the crossing, in the new regime (the
         // stages already are there when the last trial was that side)
@@ -512,14 +471,12 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         if last != taken {
             self.trial(elements, taken);
         }
-        let t_event = self.t + 0.5 * (lo.0 + hi.0);
-        let event = Event {
-            t: t_event,
-            element: self.names[k].0.clone(),
-            index: self.names[k].1,
-            direction: if self.g1[k] > 0.0 { 1 } else { -1 },
-        };
-        (taken, event)
+        (taken, self.sw.event(k, self.t + 0.5 * (lo.0 + hi.0)))
+    }
+
+    /// The speed profile and the drive's spin DOF.
+    fn drive(&self) -> (&'a SpeedProfile, Option<usize>) {
+        (&self.run.speed, self.run.spin_dof)
     }
 
     /// One fixed step.
@@ -548,20 +505,8 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         (h, t): (f64, f64),
         dof: usize,
     ) -> StepOutcome {
-        let (limit, x) = (self.run.displacement_limit, self.st.u1[dof]);
-        let d = diagnose(
-            self.sys,
-            elements,
-            method,
-            h,
-            t,
-            &super::displacement_problem(self.sys, dof, x, limit),
-        );
-        if x.is_finite() {
-            StepOutcome::Limit(d)
-        } else {
-            StepOutcome::Diverged(d)
-        }
+        let at = (dof, self.st.u1[dof], self.run.displacement_limit);
+        displacement_stop(self.sys, elements, method, (h, t), at)
     }
 
     /// One adaptive step ending at `t_stop` at the latest: rejected trials,
@@ -624,26 +569,18 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     /// The event check on an accepted trial step of size hh.
     fn accept_trial(&mut self, elements: &[Box<dyn ForceElement>], hh: f64) -> StepOutcome {
         let t = self.t;
-        switch_values(
+        self.sw.eval(
+            Slot::End,
             elements,
-            &self.st.u1,
-            &self.st.v1,
-            t + hh,
-            (&self.run.speed, self.run.spin_dof),
-            &mut self.g1,
-            &mut self.qb,
-            &mut self.qvb,
+            (t + hh, &self.st.u1, &self.st.v1),
+            self.drive(),
         );
-        let crossing = self
-            .g0
-            .iter()
-            .zip(&self.g1)
-            .position(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
+        let crossing = self.sw.crossing();
         self.ad.crossed = crossing.is_some();
         let (taken, event) = match crossing {
             Some(k) => {
                 let (taken, event) = self.locate(elements, hh, k);
-                (taken, Some((event, self.switch_element[k])))
+                (taken, Some(event))
             }
             None => (hh, None),
         };
@@ -698,13 +635,8 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         // ... unless a switch crossed: the commit then moves a held regime
         // to its new side, whose law the last stage (the old side's) did
         // not see
-        let switched = self.holds
-            && self
-                .g0
-                .iter()
-                .zip(&self.g1)
-                .any(|(a, b)| (*a <= 0.0) != (*b <= 0.0));
-        std::mem::swap(&mut self.g0, &mut self.g1);
+        let switched = self.holds && self.sw.crossing().is_some();
+        std::mem::swap(&mut self.sw.g0, &mut self.sw.g1);
         self.spin = self.rhs.spin_pair(t, &self.u, &self.v);
         self.rhs
             .commit_all(elements, &self.u, &self.v, t, self.spin);
@@ -712,16 +644,8 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         // the accelerations and the switching functions of the new regime
         if self.rhs.update_hold(elements, &mut self.v) {
             self.first_stage(elements, t);
-            switch_values(
-                elements,
-                &self.u,
-                &self.v,
-                t,
-                (&self.run.speed, self.run.spin_dof),
-                &mut self.g0,
-                &mut self.qb,
-                &mut self.qvb,
-            );
+            self.sw
+                .eval(Slot::Start, elements, (t, &self.u, &self.v), self.drive());
         } else if switched {
             self.first_stage(elements, t);
         }
@@ -1063,17 +987,11 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
             work: self.work,
             el_work: self.el_work.clone(),
             ad: self.ad.clone(),
-            g0: self.g0.clone(),
+            g0: self.sw.g0.clone(),
             held: self.rhs.held(),
         };
-        Snapshot {
-            t: self.t,
-            u: self.u.clone(),
-            v: self.v.clone(),
-            a: self.a.clone(),
-            elements: elements.iter().map(|e| e.clone_element()).collect(),
-            memory: Box::new(memory),
-        }
+        let uva = (self.u.clone(), self.v.clone(), self.a.clone());
+        Snapshot::new(self.t, uva, elements, memory)
     }
 
     fn restore(
@@ -1081,19 +999,16 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
         snapshot: &Snapshot,
         elements: &mut [Box<dyn ForceElement>],
     ) -> Result<(), SolveError> {
-        let m = snapshot
-            .memory::<Memory>()
-            .filter(|m| m.name == Self::TAB.name && m.n == self.u.len())
-            .ok_or_else(|| wrong_snapshot(Self::TAB.name))?
-            .clone();
-        restore_elements(snapshot, elements)?;
+        let (name, n) = (Self::TAB.name, self.u.len());
+        let m: Memory =
+            snapshot.restore_into(elements, name, |m: &Memory| m.name == name && m.n == n)?;
         self.u.copy_from_slice(&snapshot.u);
         self.v.copy_from_slice(&snapshot.v);
         self.a.copy_from_slice(&snapshot.a);
         (self.clock, self.t, self.acc_ok, self.spin) = (m.clock, m.t, m.acc_ok, m.spin);
         (self.p0, self.ep0, self.last_h) = (m.p0, m.ep0, m.last_h);
         (self.e0, self.work, self.el_work) = (m.e0, m.work, m.el_work);
-        (self.ad, self.g0) = (m.ad, m.g0);
+        (self.ad, self.sw.g0) = (m.ad, m.g0);
         self.rhs.set_held(m.held);
         Ok(())
     }

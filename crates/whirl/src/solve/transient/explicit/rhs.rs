@@ -4,7 +4,7 @@
 //! held spin of paper 004 eq. 20, and each stage's powers for the energy
 //! balance.
 
-use super::super::spin;
+use super::super::{dense_of, spin};
 use crate::forces::{ElementOutput, ElementState, ForceElement};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
@@ -98,14 +98,6 @@ impl DkRows {
         }
         rows
     }
-}
-
-fn dense_of(a: &Sparse, n: usize) -> Vec<f64> {
-    let mut out = vec![0.0; n * n];
-    for &(i, j, v) in &a.entries {
-        out[i * n + j] += v;
-    }
-    out
 }
 
 /// The elements' local DOFs, states and forces in flat buffers, element e

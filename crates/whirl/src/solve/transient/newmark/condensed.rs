@@ -54,22 +54,8 @@ pub(super) fn condense(
     work: &mut [f64],
 ) -> Condensed {
     let n = sys.n();
-    let mut dofs: Vec<usize> = elements
-        .iter()
-        .flat_map(|e| e.dofs().iter().copied())
-        .collect();
-    dofs.sort_unstable();
-    dofs.dedup();
+    let (dofs, map) = super::super::dof_set(elements, None);
     let m = dofs.len();
-    let map: Vec<Vec<usize>> = elements
-        .iter()
-        .map(|e| {
-            e.dofs()
-                .iter()
-                .map(|d| dofs.binary_search(d).expect("collected above"))
-                .collect()
-        })
-        .collect();
     let pos = dofs.iter().map(|&d| layout.iperm[d]).collect();
     let direct = map.len() == 1 && map[0].iter().copied().eq(0..m);
     let mut cond = Condensed {
@@ -211,46 +197,11 @@ pub(super) fn newton(
         // search existed is unchanged to the bit); when it fails, the solve
         // restarts from the same start with the line search
         cond.x_start[..m].copy_from_slice(&cond.x[..m]);
+        let vecs = (u_lin, u, v, acc);
         let attempt = |search: bool, cond: &mut Condensed| match m {
-            2 => newton_m(
-                elements,
-                cond,
-                u_lin,
-                u,
-                v,
-                acc,
-                coeffs,
-                spin,
-                opts,
-                2,
-                (warm, search),
-            ),
-            4 => newton_m(
-                elements,
-                cond,
-                u_lin,
-                u,
-                v,
-                acc,
-                coeffs,
-                spin,
-                opts,
-                4,
-                (warm, search),
-            ),
-            m => newton_m(
-                elements,
-                cond,
-                u_lin,
-                u,
-                v,
-                acc,
-                coeffs,
-                spin,
-                opts,
-                m,
-                (warm, search),
-            ),
+            2 => newton_m(elements, cond, vecs, coeffs, spin, opts, 2, (warm, search)),
+            4 => newton_m(elements, cond, vecs, coeffs, spin, opts, 4, (warm, search)),
+            m => newton_m(elements, cond, vecs, coeffs, spin, opts, m, (warm, search)),
         };
         iters += match attempt(false, cond) {
             Ok(k) => k,
@@ -309,10 +260,7 @@ fn augment(
 fn newton_m(
     elements: &[Box<dyn ForceElement>],
     cond: &mut Condensed,
-    u_lin: &[f64],
-    u: &[f64],
-    v: &[f64],
-    acc: &[f64],
+    (u_lin, u, v, acc): (&[f64], &[f64], &[f64], &[f64]),
     (a1, a4, a5): (f64, f64, f64),
     (t, phi, w): (f64, f64, f64),
     opts: &NewmarkOptions,

@@ -55,11 +55,8 @@ mod update;
 use condensed::{commit, condense, eval_elements, newton, update_influence, Condensed};
 use update::StepCoeffs;
 
-use super::stepper::{
-    restore_elements, wrong_snapshot, Clock, Observed, Snapshot, StateView, StepOutcome, Stepper,
-    Totals,
-};
-use super::{bad_dof, diagnose, spin, EnergyBalance, Method};
+use super::stepper::{Clock, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals};
+use super::{bad_dof, diagnose, displacement_stop, spin, EnergyBalance, Method};
 use crate::forces::ForceElement;
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandMatrix, BandedLu, Sparse};
@@ -67,7 +64,8 @@ use crate::solve::problem::{coefficients, Loads, NewmarkOptions};
 use crate::system::System;
 use crate::SolveError;
 
-fn singular(
+/// A zero pivot of the band's factorisation of `what`, named by its DOF.
+pub(super) fn singular(
     what: &str,
     sys: &System,
     layout: &crate::linalg::BandedLayout,
@@ -77,6 +75,14 @@ fn singular(
         what: what.into(),
         hint: format!("zero pivot near DOF {}", sys.dofs.label(layout.perm[row])),
     }
+}
+
+/// The scheme's (αm, αf, β, γ); an invalid scheme is an argument error.
+pub(super) fn parameters(opts: &NewmarkOptions) -> Result<(f64, f64, f64, f64), SolveError> {
+    (opts.scheme.parameters()).map_err(|reason| SolveError::Argument {
+        name: "scheme".into(),
+        reason,
+    })
 }
 
 /// The implicit generalized-α family without a drive, as a [`Stepper`]:
@@ -168,13 +174,7 @@ impl<'a> Newmark<'a> {
     ) -> Result<Self, SolveError> {
         let n = sys.n();
         let h = opts.dt;
-        let (am, af, beta, gamma) =
-            opts.scheme
-                .parameters()
-                .map_err(|reason| SolveError::Argument {
-                    name: "scheme".into(),
-                    reason,
-                })?;
+        let (am, af, beta, gamma) = parameters(opts)?;
         let speed = &opts.run.speed;
         let [a0, a1, a2, a3, a4, a5] = coefficients(beta, gamma, h);
         // D at the reference speed (for the initial acceleration and the HHT
@@ -655,7 +655,7 @@ fn initial_acceleration(
 }
 
 /// Coefficients of [M, C, G, K, K_Ω²] in K_eff at speed w.
-fn keff_coefficients((am, af, a0, a1): (f64, f64, f64, f64), w: f64) -> [f64; 5] {
+pub(super) fn keff_coefficients((am, af, a0, a1): (f64, f64, f64, f64), w: f64) -> [f64; 5] {
     [
         (1.0 - am) * a0,
         (1.0 - af) * a1,
@@ -666,13 +666,7 @@ fn keff_coefficients((am, af, a0, a1): (f64, f64, f64, f64), w: f64) -> [f64; 5]
 }
 
 impl Stepper for Newmark<'_> {
-    fn time(&self) -> f64 {
-        self.clock.t()
-    }
-
-    fn finished(&mut self, t_stop: f64) -> bool {
-        self.clock.finished(t_stop)
-    }
+    super::stepper::clock_methods!();
 
     fn step(
         &mut self,
@@ -718,29 +712,19 @@ impl Stepper for Newmark<'_> {
             None
         };
         if let Some(dof) = bad_at {
-            let x = self.fg[dof];
-            let d = diagnose(
+            let at = (dof, self.fg[dof], limit);
+            return Ok(displacement_stop(
                 self.sys,
                 elements,
                 Method::Implicit,
-                h,
-                t,
-                &super::displacement_problem(self.sys, dof, x, limit),
-            );
-            return Ok(if x.is_finite() {
-                StepOutcome::Limit(d)
-            } else {
-                StepOutcome::Diverged(d)
-            });
+                (h, t),
+                at,
+            ));
         }
         self.impacts(elements, (t, phi1, w1));
         self.energy_increments(fw, w1);
         self.spin_new = (phi1, w1);
         Ok(StepOutcome::Step)
-    }
-
-    fn pending(&self) -> (f64, f64) {
-        (self.time(), self.clock.h)
     }
 
     fn dense(
@@ -789,18 +773,6 @@ impl Stepper for Newmark<'_> {
             let (phi, w) = self.spin;
             commit(elements, &mut self.cond, &self.u, &self.v, t, phi, w);
         }
-    }
-
-    fn last_step(&self) -> f64 {
-        self.clock.h
-    }
-
-    fn record_slack(&self) -> f64 {
-        self.clock.slack()
-    }
-
-    fn planned_steps(&self, t_stop: f64) -> Option<usize> {
-        Some(self.clock.steps_to(t_stop))
     }
 
     fn observed(&mut self) -> Observed<'_> {
@@ -852,14 +824,12 @@ impl Stepper for Newmark<'_> {
             works: self.works,
             totals: self.totals.clone(),
         };
-        Snapshot {
-            t: self.time(),
-            u: self.global(&self.u),
-            v: self.global(&self.v),
-            a: self.global(&self.acc),
-            elements: elements.iter().map(|e| e.clone_element()).collect(),
-            memory: Box::new(memory),
-        }
+        let uva = (
+            self.global(&self.u),
+            self.global(&self.v),
+            self.global(&self.acc),
+        );
+        Snapshot::new(self.clock.t(), uva, elements, memory)
     }
 
     fn restore(
@@ -867,12 +837,9 @@ impl Stepper for Newmark<'_> {
         snapshot: &Snapshot,
         elements: &mut [Box<dyn ForceElement>],
     ) -> Result<(), SolveError> {
-        let mem = snapshot
-            .memory::<Memory>()
-            .filter(|m| m.n == self.sys.n() && m.fnl.len() == self.m)
-            .ok_or_else(|| wrong_snapshot("Newmark"))?
-            .clone();
-        restore_elements(snapshot, elements)?;
+        let (n, m) = (self.sys.n(), self.m);
+        let fits = |mem: &Memory| mem.n == n && mem.fnl.len() == m;
+        let mem = snapshot.restore_into(elements, "Newmark", fits)?;
         let [u, v, acc, f, xp, yp, x] = mem.state;
         (self.u, self.v, self.acc, self.f, self.xp, self.yp) = (u, v, acc, f, xp, yp);
         self.cond.x = x;
@@ -897,46 +864,13 @@ impl Stepper for Newmark<'_> {
             self.global(&self.acc),
         );
         let e1 = super::energies(&self.sys.m, &self.k_sym, &u, &v, &mut self.tmp);
-        let [w_in, w_nl, w_diss, w_circ] = self.works;
         let mut totals = std::mem::take(&mut self.totals);
         totals.factorizations = self.factorizations;
         totals.newton_backtracks = self.cond.backtracks;
         totals.newton_globalised_steps = self.cond.globalised;
-        totals.energy = newmark_balance([w_in, w_nl, w_diss, w_circ], self.e0, e1);
+        totals.energy = EnergyBalance::close(self.works, self.e0, e1);
         totals.final_state = (u, v, acc);
         totals
-    }
-}
-
-/// The implicit methods' energy balance (the scale includes the start and
-/// end energies in this order, as the implicit runs always reported it).
-pub(super) fn newmark_balance(
-    [w_in, w_nl, w_diss, w_circ]: [f64; 4],
-    (t0_kin, t0_pot): (f64, f64),
-    (t1_kin, t1_pot): (f64, f64),
-) -> EnergyBalance {
-    let (dk, dp) = (t1_kin - t0_kin, t1_pot - t0_pot);
-    let scale = [
-        w_in,
-        w_nl,
-        dk,
-        dp,
-        w_diss,
-        w_circ,
-        t1_kin + t1_pot,
-        t0_kin + t0_pot,
-    ]
-    .iter()
-    .fold(0.0f64, |m, x| m.max(x.abs()));
-    let resid = (w_in + w_nl - (dk + dp + w_diss + w_circ)).abs();
-    EnergyBalance {
-        input_work: w_in,
-        element_work: w_nl,
-        delta_kinetic: dk,
-        delta_potential: dp,
-        dissipated: w_diss,
-        circulatory: w_circ,
-        relative_residual: if scale > 0.0 { resid / scale } else { 0.0 },
     }
 }
 
