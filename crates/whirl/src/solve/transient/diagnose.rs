@@ -2,7 +2,7 @@
 //! and the displacement limit's wording.
 
 use super::stepper::StepOutcome;
-use crate::forces::ForceElement;
+use super::Elements;
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
 use crate::system::System;
@@ -42,7 +42,7 @@ pub(crate) enum Method {
 /// bound valid at any damping ratio (issue 22, item 11).
 pub(crate) fn diagnose(
     sys: &System,
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     method: Method,
     h: f64,
     t: f64,
@@ -186,7 +186,7 @@ fn displacement_problem(sys: &System, dof: usize, x: f64, limit: f64) -> String 
 /// the limit or, for a non-finite state, a divergence.
 pub(crate) fn displacement_stop(
     sys: &System,
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     method: Method,
     (h, t): (f64, f64),
     (dof, x, limit): (usize, f64, f64),
@@ -218,7 +218,6 @@ fn step_advice(method: Method, h: f64, (w, lf, c_max): (f64, f64, f64)) -> Strin
             // its narrowest, 120–125° from the positive real axis (a
             // mode of damping ratio ≈ 0.5; 2.828 on the imaginary axis):
             // an oscillatory mode (|λ| = ω whatever its damping) gets
-            // the bound valid at any damping ratio below 1
             // the bound valid at any damping ratio below 1; an
             // overdamped fastest mode (real λ) gets the real-axis one,
             // unless an oscillatory mode at ω_max sets a smaller step

@@ -8,8 +8,8 @@
 use super::events::Locator;
 use super::record::{Recorder, Ticker};
 use super::stepper::{Observed, Snapshot, StepOutcome, Stepper};
+use super::Elements;
 use super::{Event, RunStatus, TransientResult};
-use crate::forces::ForceElement;
 use crate::solve::problem::{Probe, ProbeKind, RunSettings, TransientProblem};
 use crate::system::System;
 use crate::SolveError;
@@ -22,7 +22,7 @@ use crate::SolveError;
 /// the stepper inline.
 pub struct Simulation<'a, S: Stepper + ?Sized + 'a = dyn Stepper + 'a> {
     stepper: Box<S>,
-    elements: &'a mut [Box<dyn ForceElement>],
+    elements: &'a mut Elements,
     run: &'a RunSettings,
     rec: Recorder<'a>,
     ticker: Ticker<'a>,
@@ -142,7 +142,7 @@ impl<'a, S: Stepper + ?Sized + 'a> Simulation<'a, S> {
         sys: &System,
         mut stepper: Box<S>,
         run: &'a RunSettings,
-        elements: &'a mut [Box<dyn ForceElement>],
+        elements: &'a mut Elements,
         probes: &'a [Probe],
         clock: std::time::Instant,
     ) -> Result<Self, SolveError> {
@@ -359,7 +359,7 @@ impl<'a, S: Stepper + ?Sized + 'a> Simulation<'a, S> {
 fn observe<S: Stepper + ?Sized>(
     rec: &mut Recorder<'_>,
     stepper: &mut S,
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     h: f64,
 ) {
     let t = stepper.time();

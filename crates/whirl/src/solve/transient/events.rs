@@ -3,8 +3,9 @@
 //! events on the dense output of a method that does not cut its steps at
 //! them (the fixed-step methods, with `locate_events`).
 
+use super::Elements;
 use super::Event;
-use crate::forces::{ElementState, ForceElement};
+use crate::forces::ElementState;
 use crate::solve::transient::spin;
 use crate::system::speed::SpeedProfile;
 
@@ -34,7 +35,7 @@ pub(crate) struct Switches {
 
 impl Switches {
     /// The switching functions of `elements` (none evaluated yet).
-    pub(crate) fn new(elements: &[Box<dyn ForceElement>]) -> Switches {
+    pub(crate) fn new(elements: &Elements) -> Switches {
         Switches {
             g0: Vec::new(),
             g1: Vec::new(),
@@ -58,7 +59,7 @@ impl Switches {
     pub(crate) fn eval(
         &mut self,
         slot: Slot,
-        el: &[Box<dyn ForceElement>],
+        el: &Elements,
         (t, u, v): (f64, &[f64], &[f64]),
         (speed, spin_dof): (&SpeedProfile, Option<usize>),
     ) {
@@ -198,7 +199,7 @@ impl Locator {
     /// A locator for `elements` on an n-DOF system from the state (t, u, v),
     /// with the event time tolerance `tol` relative to the step.
     pub(crate) fn new(
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         (t, u, v): (f64, &[f64], &[f64]),
         drive: (SpeedProfile, Option<usize>),
         tol: f64,
@@ -221,7 +222,7 @@ impl Locator {
     /// event and its element. The step's end becomes the next start.
     pub(crate) fn locate(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         (t, h): (f64, f64),
         mut dense: impl FnMut(f64, &mut [f64], &mut [f64]),
     ) -> Option<(Event, usize)> {

@@ -19,7 +19,33 @@
 //! before the step loop; a step with active points costs a k×k solve
 //! (k closed points) and one axpy of length n per nonlinear DOF.
 
-use crate::forces::{ElementState, ForceElement};
+use super::Elements;
+use crate::forces::ElementState;
+
+/// The columns scale·A⁻¹e_p at the positions p of `pos` into `full` (n
+/// entries each, one after the other) by `solve` (A⁻¹ in place on an
+/// n-vector), and their entries at `pos` into `nn` (m×m, row-major).
+pub(super) fn influence(
+    pos: &[usize],
+    scale: f64,
+    solve: &mut impl FnMut(&mut [f64]),
+    full: &mut [f64],
+    nn: &mut [f64],
+) {
+    let m = pos.len();
+    let n = full.len().checked_div(m).unwrap_or(0);
+    for (j, &p) in pos.iter().enumerate() {
+        let col = &mut full[j * n..(j + 1) * n];
+        col.fill(0.0);
+        col[p] = scale;
+        solve(col);
+    }
+    for r in 0..m {
+        for c in 0..m {
+            nn[r * m + c] = full[c * n + pos[r]];
+        }
+    }
+}
 
 /// Precomputed M⁻¹ columns of the nonlinear DOFs and work buffers.
 #[derive(Debug)]
@@ -57,18 +83,8 @@ impl Impact {
         mut solve: impl FnMut(&mut [f64]),
     ) -> Impact {
         let m = pos.len();
-        let mut minv_full = vec![0.0; n * m];
-        for (j, &p) in pos.iter().enumerate() {
-            let col = &mut minv_full[j * n..(j + 1) * n];
-            col[p] = 1.0;
-            solve(col);
-        }
-        let mut minv_nn = vec![0.0; m * m];
-        for r in 0..m {
-            for c in 0..m {
-                minv_nn[r * m + c] = minv_full[c * n + pos[r]];
-            }
-        }
+        let (mut minv_full, mut minv_nn) = (vec![0.0; n * m], vec![0.0; m * m]);
+        influence(pos, 1.0, &mut solve, &mut minv_full, &mut minv_nn);
         let k_max = points.max(1);
         Impact {
             minv_full,
@@ -97,7 +113,7 @@ impl Impact {
     #[allow(clippy::too_many_arguments)]
     pub(super) fn project(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         map: &[Vec<usize>],
         q_local: &[Vec<f64>],
         v_local: &[Vec<f64>],

@@ -89,10 +89,7 @@ pub(crate) fn hermite(theta: f64, h: f64, (y0, d0): (f64, f64), (y1, d1): (f64, 
 
 /// The sorted set of the elements' DOFs and `extra`, and the positions in
 /// it of each element's local DOFs.
-pub(crate) fn dof_set(
-    elements: &[Box<dyn ForceElement>],
-    extra: Option<usize>,
-) -> (Vec<usize>, Vec<Vec<usize>>) {
+pub(crate) fn dof_set(elements: &Elements, extra: Option<usize>) -> (Vec<usize>, Vec<Vec<usize>>) {
     let all = elements.iter().flat_map(|e| e.dofs().iter().copied());
     let mut set: Vec<usize> = all.chain(extra).collect();
     set.sort_unstable();
@@ -125,12 +122,11 @@ fn check_run(sys: &System) -> Result<(), SolveError> {
     Ok(())
 }
 
+/// A run's force elements, in the order the model lists them.
+pub(crate) type Elements = [Box<dyn ForceElement>];
+
 /// What a run's elements, probes and settings are handed on as.
-pub(crate) type Parts<'a> = (
-    &'a mut [Box<dyn ForceElement>],
-    &'a [Probe],
-    &'a RunSettings,
-);
+pub(crate) type Parts<'a> = (&'a mut Elements, &'a [Probe], &'a RunSettings);
 
 /// What is done with the stepper of a problem's method, given as its
 /// concrete type: the driver loop then compiles per method and its calls
@@ -243,7 +239,7 @@ fn run_parts(
     sys: &System,
     integrator: &Integrator,
     loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
@@ -260,7 +256,7 @@ pub fn newmark(
     sys: &System,
     opts: &NewmarkOptions,
     loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
@@ -273,7 +269,7 @@ pub fn rk4(
     sys: &System,
     opts: &Rk4Options,
     loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
@@ -287,7 +283,7 @@ pub fn dopri5(
     sys: &System,
     opts: &DopriOptions,
     loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     probes: &[Probe],
     initial: Option<(&[f64], &[f64])>,
 ) -> Result<TransientResult, SolveError> {
@@ -553,7 +549,7 @@ pub struct TransientResult {
 
 /// Per-element works by element name (the names of one element's work
 /// are unique: elements are named per model).
-pub(crate) fn named_works(elements: &[Box<dyn ForceElement>], works: &[f64]) -> Vec<(String, f64)> {
+pub(crate) fn named_works(elements: &Elements, works: &[f64]) -> Vec<(String, f64)> {
     elements
         .iter()
         .zip(works)

@@ -62,6 +62,7 @@
 
 use super::newmark::{keff_coefficients, singular};
 use super::stepper::{Clock, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals};
+use super::Elements;
 use super::{bad_dof_spin, diagnose, displacement_stop, EnergyBalance, Method};
 use crate::forces::{ElementScratch, ForceElement};
 use crate::linalg::banded::Pencil;
@@ -112,7 +113,7 @@ struct Drive {
 }
 
 impl Drive {
-    fn new(elements: &[Box<dyn ForceElement>], n: usize, spin: usize) -> Drive {
+    fn new(elements: &Elements, n: usize, spin: usize) -> Drive {
         let (set, map) = super::dof_set(elements, Some(spin));
         let m = set.len();
         let js = set.binary_search(&spin).expect("collected above");
@@ -147,7 +148,7 @@ impl Drive {
     #[allow(clippy::too_many_arguments)]
     fn forces(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         t: f64,
         spin: usize,
         u: &[f64],
@@ -340,7 +341,7 @@ fn residual(
     sys: &System,
     sc: &Scheme,
     dr: &mut Drive,
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     (t, spin): (f64, usize),
     u1: &[f64],
     prev: (&[f64], &[f64], &[f64]),
@@ -461,46 +462,45 @@ pub(super) struct NewmarkDrive<'a> {
     soft: bool,
     dr: Drive,
     dense: Option<DenseJacobian>,
-    /// State (u, v, a), its load, and the pending step's (u1, v1, acc1, f1).
+    /// State (u, v, a) and the pending step's (u1, v1, acc1 in `m`, f1).
     u: Vec<f64>,
     v: Vec<f64>,
     acc: Vec<f64>,
-    f: Vec<f64>,
     u1: Vec<f64>,
     v1: Vec<f64>,
-    acc1: Vec<f64>,
     f1: Vec<f64>,
     hv: Vec<f64>,
     r: Vec<f64>,
     work: Vec<f64>,
     ubar: Vec<f64>,
-    hist: Vec<f64>,
-    /// Per element, the previous step's f − M_e a (its work is booked on it).
-    load: Vec<Vec<f64>>,
-    el_work: Vec<f64>,
     /// The line search's last accepted iterate and correction, the
     /// predictor, and its residual weights W = diag(A)⁻¹.
     u_acc: Vec<f64>,
     dlt: Vec<f64>,
     u_pred: Vec<f64>,
     wt: Vec<f64>,
-    works: [f64; 4],
-    /// The counters: factorisations, Newton iterations, line searches.
-    totals: Totals,
-    e0: (f64, f64),
-    /// Steps taken, the start time and the step.
-    clock: Clock,
+    /// What a snapshot saves besides u, v, a.
+    m: Memory,
 }
 
-/// What a saved drive state holds besides u, v, a.
+/// The drive path's evolving state besides u, v, a (what a snapshot
+/// saves).
 #[derive(Clone)]
 struct Memory {
     n: usize,
+    /// Steps taken, the start time and the step.
     clock: Clock,
-    vectors: [Vec<f64>; 3],
+    /// The previous step's acceleration (the predictor's extrapolation;
+    /// the pending step's while it is computed), the load, and the
+    /// residual's history.
+    acc1: Vec<f64>,
+    f: Vec<f64>,
+    hist: Vec<f64>,
+    /// Per element, the previous step's f − M_e a (its work is booked on it).
     load: Vec<Vec<f64>>,
     el_work: Vec<f64>,
     works: [f64; 4],
+    /// The counters: factorisations, Newton iterations, line searches.
     totals: Totals,
     e0: (f64, f64),
 }
@@ -513,7 +513,7 @@ impl<'a> NewmarkDrive<'a> {
         sys: &'a System,
         opts: &'a NewmarkOptions,
         loads: &'a Loads,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         (t0, initial): super::stepper::Start<'_>,
         (spin, dense_max): (usize, usize),
     ) -> Result<Self, SolveError> {
@@ -603,34 +603,37 @@ impl<'a> NewmarkDrive<'a> {
             k_sym,
             k_skew,
             soft,
-            el_work: vec![0.0; elements.len()],
             dr,
             dense,
             u,
             v,
             acc,
-            f,
             u1: vec![0.0; n],
             v1: vec![0.0; n],
-            acc1: vec![0.0; n],
             f1: vec![0.0; n],
             hv,
             r: vec![0.0; n],
             work: vec![0.0; n],
             ubar: vec![0.0; n],
-            hist,
-            load,
             u_acc: vec![0.0; n],
             dlt: vec![0.0; n],
             u_pred: vec![0.0; n],
             wt,
-            works: [0.0; 4],
-            totals: Totals {
-                factorizations: 1,
-                ..Totals::default()
+            m: Memory {
+                n,
+                clock: Clock::new(h, t0),
+                acc1: vec![0.0; n],
+                f,
+                hist,
+                load,
+                el_work: vec![0.0; elements.len()],
+                works: [0.0; 4],
+                totals: Totals {
+                    factorizations: 1,
+                    ..Totals::default()
+                },
+                e0,
             },
-            e0,
-            clock: Clock::new(h, t0),
         })
     }
 
@@ -638,8 +641,8 @@ impl<'a> NewmarkDrive<'a> {
     /// with the acceleration extrapolated from the last two steps, and the
     /// loads at t.
     fn predict(&mut self, k: usize, t: f64) {
-        let (n, h, beta, spin) = (self.sys.n(), self.clock.h, self.beta, self.spin);
-        let (u, v, acc, acc1, u1) = (&self.u, &self.v, &self.acc, &self.acc1, &mut self.u1);
+        let (n, h, beta, spin) = (self.sys.n(), self.m.clock.h, self.beta, self.spin);
+        let (u, v, acc, acc1, u1) = (&self.u, &self.v, &self.acc, &self.m.acc1, &mut self.u1);
         // predictor: the Newmark displacement update with the acceleration
         // extrapolated linearly from the last two steps (acc1 still holds
         // the previous step's; constant on the first step): one Newton
@@ -664,7 +667,7 @@ impl<'a> NewmarkDrive<'a> {
     #[allow(clippy::type_complexity)]
     fn newton(
         &mut self,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         t: f64,
     ) -> Result<Result<(usize, bool, usize), StepOutcome>, SolveError> {
         let NewmarkDrive {
@@ -672,10 +675,8 @@ impl<'a> NewmarkDrive<'a> {
             opts,
             spin,
             sc,
-            clock,
             pencil,
             keff,
-            totals,
             dr,
             dense,
             u,
@@ -683,15 +684,21 @@ impl<'a> NewmarkDrive<'a> {
             acc,
             u1,
             v1,
-            acc1,
             f1,
             hv,
             r,
-            hist,
             u_acc,
             dlt,
             u_pred,
             wt,
+            m:
+                Memory {
+                    clock,
+                    totals,
+                    acc1,
+                    hist,
+                    ..
+                },
             ..
         } = self;
         let h = &clock.h;
@@ -809,7 +816,7 @@ impl<'a> NewmarkDrive<'a> {
     /// the step's energy increments.
     fn solve_step(
         &mut self,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         (k, t): (usize, f64),
     ) -> Result<StepOutcome, SolveError> {
         self.predict(k, t);
@@ -817,17 +824,17 @@ impl<'a> NewmarkDrive<'a> {
             Ok(x) => x,
             Err(outcome) => return Ok(outcome),
         };
-        let c = &mut self.totals;
+        let c = &mut self.m.totals;
         c.newton_iterations_total += its;
         c.newton_iterations_max = c.newton_iterations_max.max(its);
         c.newton_backtracks += backtracks;
         c.newton_globalised_steps += usize::from(search);
-        let (sys, spin, h) = (self.sys, self.spin, self.clock.h);
+        let (sys, spin, h) = (self.sys, self.spin, self.m.clock.h);
         self.sc.kinematics(
             &self.u1,
             (&self.u, &self.v, &self.acc),
             &mut self.v1,
-            &mut self.acc1,
+            &mut self.m.acc1,
         );
         let limit = self.opts.run.displacement_limit;
         if let Some(dof) = bad_dof_spin(&self.u1, limit, Some(spin)) {
@@ -842,37 +849,41 @@ impl<'a> NewmarkDrive<'a> {
         }
         // forces at the converged state, for the energy and the history
         self.dr
-            .forces(elements, t, spin, &self.u1, &self.v1, &self.acc1, None);
+            .forces(elements, t, spin, &self.u1, &self.v1, &self.m.acc1, None);
         self.energy_increments(elements);
         Ok(StepOutcome::Step)
     }
 
     /// Discrete energy increments of the step (exact for Newmark, see the
     /// module docs), and the residual's history for the next step.
-    fn energy_increments(&mut self, elements: &[Box<dyn ForceElement>]) {
+    fn energy_increments(&mut self, elements: &Elements) {
         let NewmarkDrive {
             sys,
             spin,
             sc,
-            clock,
             w_ref,
             k_skew,
             soft,
             dr,
             u,
             v,
-            f,
             u1,
             v1,
-            acc1,
             f1,
             hv,
             work,
             ubar,
-            hist,
-            load,
-            el_work,
-            works,
+            m:
+                Memory {
+                    clock,
+                    f,
+                    acc1,
+                    hist,
+                    load,
+                    el_work,
+                    works,
+                    ..
+                },
             ..
         } = self;
         let h = &clock.h;
@@ -925,12 +936,7 @@ impl<'a> NewmarkDrive<'a> {
 }
 
 /// A Newton failure at time t (step h): the diagnosis as a step outcome.
-fn failed(
-    sys: &System,
-    elements: &[Box<dyn ForceElement>],
-    (h, t): (f64, f64),
-    what: &str,
-) -> StepOutcome {
+fn failed(sys: &System, elements: &Elements, (h, t): (f64, f64), what: &str) -> StepOutcome {
     StepOutcome::Diverged(diagnose(sys, elements, Method::Newton, h, t, what))
 }
 
@@ -987,50 +993,46 @@ fn converged(
 }
 
 impl Stepper for NewmarkDrive<'_> {
-    super::stepper::clock_methods!();
+    super::stepper::clock_methods!(m.clock);
 
-    fn step(
-        &mut self,
-        elements: &mut [Box<dyn ForceElement>],
-        _t_stop: f64,
-    ) -> Result<StepOutcome, SolveError> {
-        let k = self.clock.k + 1;
-        let t = self.clock.at(k);
+    fn step(&mut self, elements: &mut Elements, _t_stop: f64) -> Result<StepOutcome, SolveError> {
+        let k = self.m.clock.k + 1;
+        let t = self.m.clock.at(k);
         self.solve_step(elements, (k, t))
     }
 
     fn dense(
         &mut self,
-        _elements: &[Box<dyn ForceElement>],
+        _elements: &Elements,
         (_, theta): (f64, f64),
         u: &mut [f64],
         v: &mut [f64],
         a: Option<&mut [f64]>,
     ) -> (f64, f64) {
-        let h = self.clock.h;
+        let h = self.m.clock.h;
         for i in 0..u.len() {
             u[i] = super::hermite(theta, h, (self.u[i], self.v[i]), (self.u1[i], self.v1[i]));
             v[i] = super::hermite(
                 theta,
                 h,
                 (self.v[i], self.acc[i]),
-                (self.v1[i], self.acc1[i]),
+                (self.v1[i], self.m.acc1[i]),
             );
         }
         if let Some(a) = a {
             for (i, a) in a.iter_mut().enumerate() {
-                *a = (1.0 - theta) * self.acc[i] + theta * self.acc1[i];
+                *a = (1.0 - theta) * self.acc[i] + theta * self.m.acc1[i];
             }
         }
         (u[self.spin], v[self.spin])
     }
 
-    fn accept(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+    fn accept(&mut self, elements: &mut Elements) {
         std::mem::swap(&mut self.u, &mut self.u1);
         std::mem::swap(&mut self.v, &mut self.v1);
-        std::mem::swap(&mut self.acc, &mut self.acc1);
-        std::mem::swap(&mut self.f, &mut self.f1);
-        self.clock.k += 1;
+        std::mem::swap(&mut self.acc, &mut self.m.acc1);
+        std::mem::swap(&mut self.m.f, &mut self.f1);
+        self.m.clock.k += 1;
         let t = self.time();
         let sp = (self.u[self.spin], self.v[self.spin]);
         for (e, el) in elements.iter_mut().enumerate() {
@@ -1042,7 +1044,7 @@ impl Stepper for NewmarkDrive<'_> {
         Observed::Global(&self.u, &self.v, (self.u[self.spin], self.v[self.spin]))
     }
 
-    fn state(&mut self, _elements: &[Box<dyn ForceElement>], _acc: bool) -> StateView<'_> {
+    fn state(&mut self, _elements: &Elements, _acc: bool) -> StateView<'_> {
         StateView {
             t: self.time(),
             u: &self.u,
@@ -1052,48 +1054,27 @@ impl Stepper for NewmarkDrive<'_> {
         }
     }
 
-    fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
-        let memory = Memory {
-            n: self.sys.n(),
-            clock: self.clock.clone(),
-            // the previous step's acceleration (the predictor's
-            // extrapolation), the load and the residual's history
-            vectors: [self.acc1.clone(), self.f.clone(), self.hist.clone()],
-            load: self.load.clone(),
-            el_work: self.el_work.clone(),
-            works: self.works,
-            totals: self.totals.clone(),
-            e0: self.e0,
-        };
+    fn save(&mut self, elements: &Elements) -> Snapshot {
         let uva = (self.u.clone(), self.v.clone(), self.acc.clone());
-        Snapshot::new(self.clock.t(), uva, elements, memory)
+        Snapshot::new(self.m.clock.t(), uva, elements, self.m.clone())
     }
 
-    fn restore(
-        &mut self,
-        snapshot: &Snapshot,
-        elements: &mut [Box<dyn ForceElement>],
-    ) -> Result<(), SolveError> {
+    fn restore(&mut self, snapshot: &Snapshot, elements: &mut Elements) -> Result<(), SolveError> {
         let n = self.sys.n();
-        let m: Memory =
-            snapshot.restore_into(elements, "Newmark with a drive", |m: &Memory| m.n == n)?;
+        self.m = snapshot.restore_into(elements, "Newmark with a drive", |m: &Memory| m.n == n)?;
         self.u.copy_from_slice(&snapshot.u);
         self.v.copy_from_slice(&snapshot.v);
         self.acc.copy_from_slice(&snapshot.a);
-        let [acc1, f, hist] = m.vectors;
-        (self.acc1, self.f, self.hist, self.load) = (acc1, f, hist, m.load);
-        (self.clock, self.e0, self.totals) = (m.clock, m.e0, m.totals);
-        (self.el_work, self.works) = (m.el_work, m.works);
         Ok(())
     }
 
-    fn finish(&mut self, elements: &mut [Box<dyn ForceElement>]) -> Totals {
+    fn finish(&mut self, elements: &mut Elements) -> Totals {
         let end = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.hv);
         Totals {
-            energy: EnergyBalance::close(self.works, self.e0, end),
-            element_works: super::named_works(elements, &self.el_work),
+            energy: EnergyBalance::close(self.m.works, self.m.e0, end),
+            element_works: super::named_works(elements, &self.m.el_work),
             final_state: (self.u.clone(), self.v.clone(), self.acc.clone()),
-            ..std::mem::take(&mut self.totals)
+            ..std::mem::take(&mut self.m.totals)
         }
     }
 }
@@ -1106,7 +1087,7 @@ fn newmark_drive(
     sys: &System,
     opts: &NewmarkOptions,
     loads: &Loads,
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     probes: &[crate::solve::problem::Probe],
     initial: Option<(&[f64], &[f64])>,
     spin: usize,

@@ -1,10 +1,11 @@
 //! The recorder of a run: probe samples, contact statistics, progress
 //! reporting and cancellation.
 
+use super::Elements;
 use std::sync::atomic::Ordering;
 
 use super::ContactStats;
-use crate::forces::{ElementState, ForceElement};
+use crate::forces::ElementState;
 use crate::solve::problem::{Control, Probe, ProbeKind};
 use crate::SolveError;
 
@@ -48,7 +49,7 @@ impl<'a> Recorder<'a> {
         from: f64,
         capacity: usize,
         n: usize,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
     ) -> Result<Self, SolveError> {
         for p in probes {
             let bad = match p.kind {
@@ -122,7 +123,7 @@ impl<'a> Recorder<'a> {
         v: &[f64],
         a: &[f64],
         spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
     ) {
         if t + slack < self.from {
             return;
@@ -179,7 +180,7 @@ impl<'a> Recorder<'a> {
         u: &[f64],
         v: &[f64],
         spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
     ) {
         for s in 0..self.stats.len() {
             let e = self.stats[s].0;
@@ -200,7 +201,7 @@ impl<'a> Recorder<'a> {
         q: &[Vec<f64>],
         v: &[Vec<f64>],
         spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
     ) {
         for s in 0..self.stats.len() {
             let e = self.stats[s].0;
@@ -210,13 +211,7 @@ impl<'a> Recorder<'a> {
         self.observe_gathered(t, h, spin, elements);
     }
 
-    fn observe_gathered(
-        &mut self,
-        t: f64,
-        h: f64,
-        spin: (f64, f64),
-        elements: &[Box<dyn ForceElement>],
-    ) {
+    fn observe_gathered(&mut self, t: f64, h: f64, spin: (f64, f64), elements: &Elements) {
         let located = self.located.take();
         // from record_from on (a step ending within round-off of it starts)
         if t + 1e-12 * h.max(1e-300) < self.from {

@@ -327,31 +327,32 @@ pub trait Stepper {
 }
 
 /// The [`Stepper`] methods of a fixed-step method that only read its
-/// [`Clock`], `self.clock`.
+/// [`Clock`] (the field path given: `clock_methods!(clock)` for
+/// `self.clock`).
 macro_rules! clock_methods {
-    () => {
+    ($($c:ident).+) => {
         fn time(&self) -> f64 {
-            self.clock.t()
+            self.$($c).+.t()
         }
 
         fn finished(&mut self, t_stop: f64) -> bool {
-            self.clock.finished(t_stop)
+            self.$($c).+.finished(t_stop)
         }
 
         fn pending(&self) -> (f64, f64) {
-            (self.clock.t(), self.clock.h)
+            (self.$($c).+.t(), self.$($c).+.h)
         }
 
         fn last_step(&self) -> f64 {
-            self.clock.h
+            self.$($c).+.h
         }
 
         fn record_slack(&self) -> f64 {
-            self.clock.slack()
+            self.$($c).+.slack()
         }
 
         fn planned_steps(&self, t_stop: f64) -> Option<usize> {
-            Some(self.clock.steps_to(t_stop))
+            Some(self.$($c).+.steps_to(t_stop))
         }
     };
 }

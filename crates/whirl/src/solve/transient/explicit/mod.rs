@@ -34,12 +34,12 @@ pub(crate) mod rhs;
 pub(crate) mod tableau;
 
 use super::events::{Illinois, Slot, Switches};
+use super::Elements;
 use rhs::{Powers, Rhs};
 use tableau::{Butcher, Solution, Tableau};
 
 use super::stepper::{Clock, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals};
 use super::{bad_dof_spin, diagnose, displacement_stop, EnergyBalance, Event, Method};
-use crate::forces::ForceElement;
 use crate::linalg::Sparse;
 use crate::solve::problem::{DopriOptions, Loads, RunSettings};
 use crate::system::speed::SpeedProfile;
@@ -108,27 +108,16 @@ pub(crate) struct Explicit<'a, M: Butcher> {
     rhs: Rhs<'a>,
     k_sym: Sparse,
     st: Stages,
-    /// Current state, its acceleration (valid when `acc_ok`), the spin
-    /// recorded with it, and the first stage's powers (FSAL).
+    /// Current state and its acceleration (valid when `m.acc_ok`).
     u: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
-    acc_ok: bool,
-    spin: (f64, f64),
-    p0: Powers,
-    ep0: Vec<f64>,
-    /// The fixed step's clock (the start time t0 for both controls); the
-    /// time of the current state.
-    clock: Clock,
-    t: f64,
+    /// What a snapshot saves besides u, v, a (and the switching functions
+    /// at the start and the held spin).
+    m: Memory,
     /// The pending step: start and length.
     pending: (f64, f64),
-    last_h: f64,
-    e0: (f64, f64),
-    work: Powers,
-    el_work: Vec<f64>,
     etmp: Vec<f64>,
-    ad: Adaptive,
     /// Switching functions at the step start and end, and the state of
     /// a trial point.
     sw: Switches,
@@ -140,13 +129,18 @@ pub(crate) struct Explicit<'a, M: Butcher> {
     stop_event: Option<Event>,
 }
 
-/// What a saved explicit state holds besides u, v, a.
+/// The explicit method's evolving state besides u, v, a.
 #[derive(Clone)]
 struct Memory {
+    /// The method and the size (what a snapshot must match).
     name: &'static str,
     n: usize,
+    /// The fixed step's clock (the start time t0 for both controls); the
+    /// time of the current state.
     clock: Clock,
     t: f64,
+    /// Whether the acceleration is up to date, the spin recorded with the
+    /// state, and the first stage's powers (FSAL).
     acc_ok: bool,
     spin: (f64, f64),
     p0: Powers,
@@ -156,8 +150,6 @@ struct Memory {
     work: Powers,
     el_work: Vec<f64>,
     ad: Adaptive,
-    g0: Vec<f64>,
-    held: bool,
 }
 
 impl<'a, M: Butcher> Explicit<'a, M> {
@@ -170,7 +162,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         sys: &'a System,
         (control, run): (Control<'a>, &'a RunSettings),
         loads: &'a Loads,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         (t0, initial): super::stepper::Start<'_>,
     ) -> Result<Self, SolveError> {
         let n = sys.n();
@@ -207,30 +199,34 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             k_sym,
             st,
             a: vec![0.0; n],
-            acc_ok: false,
-            spin: (0.0, 0.0),
-            p0: [0.0; 4],
-            ep0: vec![0.0; ne],
-            clock: Clock::new(h0, t0),
-            t: t0,
-            pending: (t0, h0),
-            last_h: h0,
-            e0: (0.0, 0.0),
-            work: [0.0; 4],
-            el_work: vec![0.0; ne],
-            etmp: vec![0.0; n],
-            ad: Adaptive {
-                h: h0,
-                // PI control (Hairer, Nørsett & Wanner, §IV.2; DOPRI5's β = 0.04)
-                err_prev: 1e-4,
-                rejected_last: false,
-                steps: 0,
-                rejected: 0,
-                next_break: 0,
-                hh: h0,
-                err: 0.0,
-                crossed: false,
+            m: Memory {
+                name: tab.name,
+                n,
+                clock: Clock::new(h0, t0),
+                t: t0,
+                acc_ok: false,
+                spin: (0.0, 0.0),
+                p0: [0.0; 4],
+                ep0: vec![0.0; ne],
+                last_h: h0,
+                e0: (0.0, 0.0),
+                work: [0.0; 4],
+                el_work: vec![0.0; ne],
+                ad: Adaptive {
+                    h: h0,
+                    // PI control (Hairer, Nørsett & Wanner, §IV.2; DOPRI5's β = 0.04)
+                    err_prev: 1e-4,
+                    rejected_last: false,
+                    steps: 0,
+                    rejected: 0,
+                    next_break: 0,
+                    hh: h0,
+                    err: 0.0,
+                    crossed: false,
+                },
             },
+            pending: (t0, h0),
+            etmp: vec![0.0; n],
             sw: Switches::new(elements),
             ui: vec![0.0; n],
             vi: vec![0.0; n],
@@ -248,26 +244,26 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     }
 
     /// RK4's start: the acceleration, the commits, the held spin.
-    fn start_fixed(&mut self, elements: &mut [Box<dyn ForceElement>]) {
-        let t0 = self.clock.t0;
-        self.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
+    fn start_fixed(&mut self, elements: &mut Elements) {
+        let t0 = self.m.clock.t0;
+        self.m.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
         self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
-        self.acc_ok = true;
-        self.spin = self.rhs.spin_pair(t0, &self.u, &self.v);
+        self.m.acc_ok = true;
+        self.m.spin = self.rhs.spin_pair(t0, &self.u, &self.v);
         self.rhs
-            .commit_all(elements, &self.u, &self.v, t0, self.spin);
+            .commit_all(elements, &self.u, &self.v, t0, self.m.spin);
         self.rhs.update_hold(elements, &mut self.v);
     }
 
     /// DOPRI5's start: the first stage, the switching functions, the
     /// regime held from the first commit, the held spin.
-    fn start_adaptive(&mut self, elements: &mut [Box<dyn ForceElement>]) {
-        let t0 = self.clock.t0;
+    fn start_adaptive(&mut self, elements: &mut Elements) {
+        let t0 = self.m.clock.t0;
         let drive = self.drive();
-        self.p0 = self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
-        self.acc_ok = true;
-        self.ep0.copy_from_slice(&self.rhs.el_power);
-        self.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
+        self.m.p0 = self.rhs.eval(elements, t0, &self.u, &self.v, &mut self.a);
+        self.m.acc_ok = true;
+        self.m.ep0.copy_from_slice(&self.rhs.el_power);
+        self.m.e0 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
         self.sw
             .eval(Slot::Start, elements, (t0, &self.u, &self.v), drive);
         // elements hold their regime between commits (see
@@ -276,9 +272,9 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         self.holds = elements
             .iter_mut()
             .fold(false, |any, e| e.hold_regime(true) | any);
-        self.spin = self.rhs.spin_pair(t0, &self.u, &self.v);
+        self.m.spin = self.rhs.spin_pair(t0, &self.u, &self.v);
         self.rhs
-            .commit_all(elements, &self.u, &self.v, t0, self.spin);
+            .commit_all(elements, &self.u, &self.v, t0, self.m.spin);
         if self.holds {
             self.first_stage(elements, t0);
         }
@@ -290,24 +286,24 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     }
 
     /// The first stage (acceleration and powers) at the current state.
-    fn first_stage(&mut self, elements: &[Box<dyn ForceElement>], t: f64) {
-        self.p0 = self.rhs.eval(elements, t, &self.u, &self.v, &mut self.a);
-        self.ep0.copy_from_slice(&self.rhs.el_power);
+    fn first_stage(&mut self, elements: &Elements, t: f64) {
+        self.m.p0 = self.rhs.eval(elements, t, &self.u, &self.v, &mut self.a);
+        self.m.ep0.copy_from_slice(&self.rhs.el_power);
     }
 
     /// The stages of a step of size h from (t, u, v) and its solution into
     /// (st.u1, st.v1); returns the error norm for an embedded pair (0
     /// otherwise). The first stage is (v, a) with powers p0 for a FSAL
     /// method, evaluated here otherwise.
-    fn stages(&mut self, elements: &[Box<dyn ForceElement>], t: f64, h: f64) -> f64 {
+    fn stages(&mut self, elements: &Elements, t: f64, h: f64) -> f64 {
         let tab = Self::TAB;
         let st = &mut self.st;
         let ne = elements.len();
         st.ku[0].copy_from_slice(&self.v);
         if matches!(tab.solution, Solution::Fsal) {
             st.kv[0].copy_from_slice(&self.a);
-            st.p[0] = self.p0;
-            st.ep[..ne].copy_from_slice(&self.ep0);
+            st.p[0] = self.m.p0;
+            st.ep[..ne].copy_from_slice(&self.m.ep0);
         } else {
             let powers = (&mut st.p[0], &mut st.ep[..ne]);
             self.rhs
@@ -338,7 +334,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
 
     /// Stage s ≥ 1 of a step of size h from (t, u, v).
     #[inline(always)]
-    fn stage(&mut self, elements: &[Box<dyn ForceElement>], (t, h): (f64, f64), s: usize) {
+    fn stage(&mut self, elements: &Elements, (t, h): (f64, f64), s: usize) {
         let tab = Self::TAB;
         let st = &mut self.st;
         stage_state(tab, st, s, h, (&self.u, &self.v));
@@ -346,7 +342,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         // the powers straight into their slots (a returned array came back
         // through a temporary whose wide reload stalled; a copy of the
         // element powers was a memcpy call a stage)
-        let ne = self.ep0.len();
+        let ne = self.m.ep0.len();
         let powers = (&mut st.p[s], &mut st.ep[s * ne..(s + 1) * ne]);
         self.rhs
             .eval_into(elements, t + tab.c[s] * h, &st.us, ku, kv, powers);
@@ -361,10 +357,10 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             Solution::Weighted { divisor, weights } => (h / divisor, weights),
             Solution::Fsal => (h, tab.a[tab.stages() - 1]),
         };
-        let (st, ne) = (&self.st, self.el_work.len());
+        let (st, ne) = (&self.st, self.m.el_work.len());
         // indexed over the weights (a constant count): the loops unroll
         #[allow(clippy::needless_range_loop)]
-        for (q, w) in self.work.iter_mut().enumerate() {
+        for (q, w) in self.m.work.iter_mut().enumerate() {
             let mut s = wt[0] * st.p[0][q];
             for l in 1..wt.len() {
                 s += wt[l] * st.p[l][q];
@@ -372,7 +368,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             *w += c * s;
         }
         #[allow(clippy::needless_range_loop)]
-        for (e, w) in self.el_work.iter_mut().enumerate() {
+        for (e, w) in self.m.el_work.iter_mut().enumerate() {
             let mut s = wt[0] * st.ep[e];
             for l in 1..wt.len() {
                 s += wt[l] * st.ep[l * ne + e];
@@ -383,8 +379,8 @@ impl<'a, M: Butcher> Explicit<'a, M> {
 
     /// Switching functions at the end of a trial step of size `tau` from the
     /// current state, into g1.
-    fn trial(&mut self, elements: &[Box<dyn ForceElement>], tau: f64) {
-        let t = self.t;
+    fn trial(&mut self, elements: &Elements, tau: f64) {
+        let t = self.m.t;
         self.stages(elements, t, tau);
         self.sw.eval(
             Slot::End,
@@ -400,11 +396,11 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     /// switching functions only.
     fn interpolant_root(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         (h, k): (f64, usize),
         mut il: Illinois,
     ) -> f64 {
-        let t = self.t;
+        let t = self.m.t;
         for _ in 0..100 {
             if il.done() {
                 break;
@@ -425,12 +421,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     /// Locate the crossing of switch k in the accepted step of size hh and
     /// cut the step just past it (the stages end there); returns the step
     /// taken and the event with its element.
-    fn locate(
-        &mut self,
-        elements: &[Box<dyn ForceElement>],
-        hh: f64,
-        k: usize,
-    ) -> (f64, (Event, usize)) {
+    fn locate(&mut self, elements: &Elements, hh: f64, k: usize) -> (f64, (Event, usize)) {
         let event_tol = match self.control {
             Control::Adaptive(o) => o.event_tol,
             Control::Fixed(_) => 1e-12,
@@ -471,7 +462,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         if last != taken {
             self.trial(elements, taken);
         }
-        (taken, self.sw.event(k, self.t + 0.5 * (lo.0 + hi.0)))
+        (taken, self.sw.event(k, self.m.t + 0.5 * (lo.0 + hi.0)))
     }
 
     /// The speed profile and the drive's spin DOF.
@@ -480,10 +471,10 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     }
 
     /// One fixed step.
-    fn step_fixed(&mut self, elements: &[Box<dyn ForceElement>], h: f64) -> StepOutcome {
+    fn step_fixed(&mut self, elements: &Elements, h: f64) -> StepOutcome {
         // t + h, not (k + 1)·h: the latter moves RK4 results by round-off,
         // which flips paper002_rk4_crosscheck's sensitive absorber case
-        let t = self.clock.t();
+        let t = self.m.clock.t();
         let t1 = t + h;
         self.stages(elements, t, h);
         let limit = self.run.displacement_limit;
@@ -492,7 +483,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         }
         self.step_work(h);
         self.pending = (t, h);
-        self.ad.hh = h;
+        self.m.ad.hh = h;
         StepOutcome::Step
     }
 
@@ -500,7 +491,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     /// (h, t): the diagnosis.
     fn stop(
         &self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         method: Method,
         (h, t): (f64, f64),
         dof: usize,
@@ -511,31 +502,26 @@ impl<'a, M: Butcher> Explicit<'a, M> {
 
     /// One adaptive step ending at `t_stop` at the latest: rejected trials,
     /// then the event check on the accepted one.
-    fn step_adaptive(
-        &mut self,
-        elements: &[Box<dyn ForceElement>],
-        o: &DopriOptions,
-        t_stop: f64,
-    ) -> StepOutcome {
-        let t = self.t;
+    fn step_adaptive(&mut self, elements: &Elements, o: &DopriOptions, t_stop: f64) -> StepOutcome {
+        let t = self.m.t;
         loop {
-            if self.ad.steps + self.ad.rejected >= o.max_steps {
+            if self.m.ad.steps + self.m.ad.rejected >= o.max_steps {
                 return StepOutcome::Limit(diagnose(
                     self.sys,
                     elements,
                     Method::Dopri,
-                    self.last_h,
+                    self.m.last_h,
                     t,
                     &format!("step limit {} reached", o.max_steps),
                 ));
             }
             let breaks = &self.breaks;
-            let mut nb = self.ad.next_break;
+            let mut nb = self.m.ad.next_break;
             while nb < breaks.len() && breaks[nb] <= t * (1.0 + 1e-15) {
                 nb += 1;
             }
-            self.ad.next_break = nb;
-            let mut hh = self.ad.h.min(t_stop - t);
+            self.m.ad.next_break = nb;
+            let mut hh = self.m.ad.h.min(t_stop - t);
             if let Some(&b) = breaks.get(nb) {
                 // land exactly on the next load discontinuity
                 if b - t < hh {
@@ -544,10 +530,10 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             }
             let err = self.stages(elements, t, hh);
             if !err.is_finite() || err > 1.0 {
-                self.ad.rejected += 1;
+                self.m.ad.rejected += 1;
                 let h = hh * (0.9 * err.powf(-0.17)).clamp(0.2, 1.0);
-                self.ad.h = h;
-                self.ad.rejected_last = true;
+                self.m.ad.h = h;
+                self.m.ad.rejected_last = true;
                 if h.is_nan() || h <= 1e-14 * t.max(1e-9) {
                     return StepOutcome::Diverged(diagnose(
                         self.sys,
@@ -560,15 +546,15 @@ impl<'a, M: Butcher> Explicit<'a, M> {
                 }
                 continue;
             }
-            self.ad.hh = hh;
-            self.ad.err = err;
+            self.m.ad.hh = hh;
+            self.m.ad.err = err;
             return self.accept_trial(elements, hh);
         }
     }
 
     /// The event check on an accepted trial step of size hh.
-    fn accept_trial(&mut self, elements: &[Box<dyn ForceElement>], hh: f64) -> StepOutcome {
-        let t = self.t;
+    fn accept_trial(&mut self, elements: &Elements, hh: f64) -> StepOutcome {
+        let t = self.m.t;
         self.sw.eval(
             Slot::End,
             elements,
@@ -576,7 +562,7 @@ impl<'a, M: Butcher> Explicit<'a, M> {
             self.drive(),
         );
         let crossing = self.sw.crossing();
-        self.ad.crossed = crossing.is_some();
+        self.m.ad.crossed = crossing.is_some();
         let (taken, event) = match crossing {
             Some(k) => {
                 let (taken, event) = self.locate(elements, hh, k);
@@ -598,48 +584,49 @@ impl<'a, M: Butcher> Explicit<'a, M> {
     }
 
     /// Move a fixed step's state to its end.
-    fn accept_fixed(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+    fn accept_fixed(&mut self, elements: &mut Elements) {
         let (t, h) = self.pending;
         let t1 = t + h;
         std::mem::swap(&mut self.u, &mut self.st.u1);
         std::mem::swap(&mut self.v, &mut self.st.v1);
-        self.clock.k += 1;
-        self.t = t1;
-        self.last_h = h;
-        self.acc_ok = false;
-        self.spin = self.rhs.spin_pair(t1, &self.u, &self.v);
+        self.m.clock.k += 1;
+        self.m.t = t1;
+        self.m.last_h = h;
+        self.m.acc_ok = false;
+        self.m.spin = self.rhs.spin_pair(t1, &self.u, &self.v);
         self.rhs
-            .commit_all(elements, &self.u, &self.v, t1, self.spin);
+            .commit_all(elements, &self.u, &self.v, t1, self.m.spin);
         // a spin that stuck at this step end (paper 004 eq. 20) stops here
         self.rhs.update_hold(elements, &mut self.v);
     }
 
     /// Move an adaptive step's state to its end (FSAL), commit, and choose
     /// the next step.
-    fn accept_adaptive(&mut self, elements: &mut [Box<dyn ForceElement>], o: &DopriOptions) {
+    fn accept_adaptive(&mut self, elements: &mut Elements, o: &DopriOptions) {
         let (_, taken) = self.pending;
-        self.t += taken;
-        self.last_h = taken;
-        let t = self.t;
+        self.m.t += taken;
+        self.m.last_h = taken;
+        let t = self.m.t;
         self.u.copy_from_slice(&self.st.u1);
         self.v.copy_from_slice(&self.st.v1);
         // FSAL: the last stage was evaluated at this very (t, u, v) and
         // before the commit, as a fresh evaluation here would be (the
         // same numbers bit for bit, one evaluation per step fewer)
         let last = Self::TAB.stages() - 1;
-        let ne = self.ep0.len();
+        let ne = self.m.ep0.len();
         self.a.copy_from_slice(&self.st.kv[last]);
-        self.p0 = self.st.p[last];
-        self.ep0
+        self.m.p0 = self.st.p[last];
+        self.m
+            .ep0
             .copy_from_slice(&self.st.ep[last * ne..(last + 1) * ne]);
         // ... unless a switch crossed: the commit then moves a held regime
         // to its new side, whose law the last stage (the old side's) did
         // not see
         let switched = self.holds && self.sw.crossing().is_some();
         std::mem::swap(&mut self.sw.g0, &mut self.sw.g1);
-        self.spin = self.rhs.spin_pair(t, &self.u, &self.v);
+        self.m.spin = self.rhs.spin_pair(t, &self.u, &self.v);
         self.rhs
-            .commit_all(elements, &self.u, &self.v, t, self.spin);
+            .commit_all(elements, &self.u, &self.v, t, self.m.spin);
         // the spin stuck or slips again (paper 004 eq. 20): the state,
         // the accelerations and the switching functions of the new regime
         if self.rhs.update_hold(elements, &mut self.v) {
@@ -649,8 +636,8 @@ impl<'a, M: Butcher> Explicit<'a, M> {
         } else if switched {
             self.first_stage(elements, t);
         }
-        self.ad.steps += 1;
-        let ad = &mut self.ad;
+        self.m.ad.steps += 1;
+        let ad = &mut self.m.ad;
         if !ad.crossed {
             let e = ad.err.max(1e-10);
             let grow = (0.9 * e.powf(-0.17) * ad.err_prev.powf(0.04)).clamp(0.2, 10.0);
@@ -857,21 +844,17 @@ fn interpolate(st: &Stages, h: f64, theta: f64, ui: &mut [f64], vi: &mut [f64]) 
 
 impl<M: Butcher> Stepper for Explicit<'_, M> {
     fn time(&self) -> f64 {
-        self.t
+        self.m.t
     }
 
     fn finished(&mut self, t_stop: f64) -> bool {
         match self.control {
-            Control::Fixed(_) => self.clock.finished(t_stop),
-            Control::Adaptive(_) => self.t >= t_stop * (1.0 - 1e-15),
+            Control::Fixed(_) => self.m.clock.finished(t_stop),
+            Control::Adaptive(_) => self.m.t >= t_stop * (1.0 - 1e-15),
         }
     }
 
-    fn step(
-        &mut self,
-        elements: &mut [Box<dyn ForceElement>],
-        t_stop: f64,
-    ) -> Result<StepOutcome, SolveError> {
+    fn step(&mut self, elements: &mut Elements, t_stop: f64) -> Result<StepOutcome, SolveError> {
         self.st.cont_ready = false;
         Ok(match self.control {
             Control::Fixed(h) => self.step_fixed(elements, h),
@@ -893,7 +876,7 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
 
     fn dense(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         (t, theta): (f64, f64),
         u: &mut [f64],
         v: &mut [f64],
@@ -928,7 +911,7 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
         self.rhs.spin_pair(t, u, v)
     }
 
-    fn accept(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+    fn accept(&mut self, elements: &mut Elements) {
         match self.control {
             Control::Fixed(_) => self.accept_fixed(elements),
             Control::Adaptive(o) => self.accept_adaptive(elements, o),
@@ -936,7 +919,7 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
     }
 
     fn last_step(&self) -> f64 {
-        self.last_h
+        self.m.last_h
     }
 
     fn record_slack(&self) -> f64 {
@@ -948,72 +931,49 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
 
     fn planned_steps(&self, t_stop: f64) -> Option<usize> {
         match self.control {
-            Control::Fixed(_) => Some(self.clock.steps_to(t_stop)),
+            Control::Fixed(_) => Some(self.m.clock.steps_to(t_stop)),
             Control::Adaptive(_) => None,
         }
     }
 
     fn observed(&mut self) -> Observed<'_> {
-        Observed::Global(&self.u, &self.v, self.spin)
+        Observed::Global(&self.u, &self.v, self.m.spin)
     }
 
-    fn state(&mut self, elements: &[Box<dyn ForceElement>], acceleration: bool) -> StateView<'_> {
-        if acceleration && !self.acc_ok {
+    fn state(&mut self, elements: &Elements, acceleration: bool) -> StateView<'_> {
+        if acceleration && !self.m.acc_ok {
             self.rhs
-                .eval(elements, self.t, &self.u, &self.v, &mut self.a);
-            self.acc_ok = true;
+                .eval(elements, self.m.t, &self.u, &self.v, &mut self.a);
+            self.m.acc_ok = true;
         }
         StateView {
-            t: self.t,
+            t: self.m.t,
             u: &self.u,
             v: &self.v,
             a: &self.a,
-            spin: self.spin,
+            spin: self.m.spin,
         }
     }
 
-    fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
-        let memory = Memory {
-            name: Self::TAB.name,
-            n: self.u.len(),
-            clock: self.clock.clone(),
-            t: self.t,
-            acc_ok: self.acc_ok,
-            spin: self.spin,
-            p0: self.p0,
-            ep0: self.ep0.clone(),
-            last_h: self.last_h,
-            e0: self.e0,
-            work: self.work,
-            el_work: self.el_work.clone(),
-            ad: self.ad.clone(),
-            g0: self.sw.g0.clone(),
-            held: self.rhs.held(),
-        };
+    fn save(&mut self, elements: &Elements) -> Snapshot {
         let uva = (self.u.clone(), self.v.clone(), self.a.clone());
-        Snapshot::new(self.t, uva, elements, memory)
+        let memory = (self.m.clone(), self.sw.g0.clone(), self.rhs.held());
+        Snapshot::new(self.m.t, uva, elements, memory)
     }
 
-    fn restore(
-        &mut self,
-        snapshot: &Snapshot,
-        elements: &mut [Box<dyn ForceElement>],
-    ) -> Result<(), SolveError> {
+    fn restore(&mut self, snapshot: &Snapshot, elements: &mut Elements) -> Result<(), SolveError> {
         let (name, n) = (Self::TAB.name, self.u.len());
-        let m: Memory =
-            snapshot.restore_into(elements, name, |m: &Memory| m.name == name && m.n == n)?;
+        let fits = |(m, _, _): &(Memory, Vec<f64>, bool)| m.name == name && m.n == n;
+        let (m, g0, held) = snapshot.restore_into(elements, name, fits)?;
         self.u.copy_from_slice(&snapshot.u);
         self.v.copy_from_slice(&snapshot.v);
         self.a.copy_from_slice(&snapshot.a);
-        (self.clock, self.t, self.acc_ok, self.spin) = (m.clock, m.t, m.acc_ok, m.spin);
-        (self.p0, self.ep0, self.last_h) = (m.p0, m.ep0, m.last_h);
-        (self.e0, self.work, self.el_work) = (m.e0, m.work, m.el_work);
-        (self.ad, self.sw.g0) = (m.ad, m.g0);
-        self.rhs.set_held(m.held);
+        (self.m, self.sw.g0) = (m, g0);
+        self.rhs.set_held(held);
         Ok(())
     }
 
-    fn finish(&mut self, elements: &mut [Box<dyn ForceElement>]) -> Totals {
+    fn finish(&mut self, elements: &mut Elements) -> Totals {
         if self.holds {
             for e in elements.iter_mut() {
                 e.hold_regime(false);
@@ -1021,14 +981,14 @@ impl<M: Butcher> Stepper for Explicit<'_, M> {
         }
         let e1 = super::energies(&self.sys.m, &self.k_sym, &self.u, &self.v, &mut self.etmp);
         if let Control::Fixed(_) = self.control {
-            let t = self.clock.t();
+            let t = self.m.clock.t();
             self.rhs.eval(elements, t, &self.u, &self.v, &mut self.a);
         }
         Totals {
-            rejected_steps: self.ad.rejected,
+            rejected_steps: self.m.ad.rejected,
             factorizations: 1,
-            energy: EnergyBalance::close(self.work, self.e0, e1),
-            element_works: super::named_works(elements, &self.el_work),
+            energy: EnergyBalance::close(self.m.work, self.m.e0, e1),
+            element_works: super::named_works(elements, &self.m.el_work),
             final_state: (self.u.clone(), self.v.clone(), self.a.clone()),
             ..Totals::default()
         }

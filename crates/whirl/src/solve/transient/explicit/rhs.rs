@@ -4,8 +4,9 @@
 //! held spin of paper 004 eq. 20, and each stage's powers for the energy
 //! balance.
 
+use super::super::Elements;
 use super::super::{dense_of, spin};
-use crate::forces::{ElementOutput, ElementState, ForceElement};
+use crate::forces::{ElementOutput, ElementState};
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandedLu, Sparse};
 use crate::solve::problem::Loads;
@@ -112,7 +113,7 @@ pub(crate) struct LocalStates {
 }
 
 impl LocalStates {
-    fn new(elements: &[Box<dyn ForceElement>]) -> LocalStates {
+    fn new(elements: &Elements) -> LocalStates {
         let mut ranges = Vec::with_capacity(elements.len());
         let mut dofs = Vec::new();
         for el in elements {
@@ -167,11 +168,7 @@ struct MassUpdate {
 }
 
 impl MassUpdate {
-    fn new(
-        elements: &[Box<dyn ForceElement>],
-        n: usize,
-        solve: &mut dyn FnMut(&mut [f64]),
-    ) -> Option<MassUpdate> {
+    fn new(elements: &Elements, n: usize, solve: &mut dyn FnMut(&mut [f64])) -> Option<MassUpdate> {
         let mut dofs: Vec<usize> = Vec::new();
         let mut list = Vec::new();
         for (e, el) in elements.iter().enumerate().filter(|(_, el)| el.has_mass()) {
@@ -224,7 +221,7 @@ impl MassUpdate {
     /// The elements' mass M_l at this state.
     fn assemble(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         states: &LocalStates,
         (t, phi, w): (f64, f64, f64),
     ) {
@@ -322,7 +319,7 @@ impl Rhs<'_> {
     /// a = M⁻¹(f + f_nl − D v − K u); returns the stage powers.
     pub(crate) fn eval(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         t: f64,
         u: &[f64],
         v: &[f64],
@@ -340,7 +337,7 @@ impl Rhs<'_> {
     /// [`eval`](Self::eval), the stage powers written into `powers`.
     pub(crate) fn eval_into(
         &mut self,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         t: f64,
         u: &[f64],
         v: &[f64],
@@ -524,11 +521,7 @@ impl Rhs<'_> {
     /// holds the spin (paper 004 eq. 20), setting φ̇ = 0 exactly if so;
     /// returns whether that changed (the integrator then re-evaluates the
     /// accelerations and the switching functions).
-    pub(crate) fn update_hold(
-        &mut self,
-        elements: &[Box<dyn ForceElement>],
-        v: &mut [f64],
-    ) -> bool {
+    pub(crate) fn update_hold(&mut self, elements: &Elements, v: &mut [f64]) -> bool {
         let Some(k) = self.spin_dof else {
             return false;
         };
@@ -548,7 +541,7 @@ impl<'a> Rhs<'a> {
     pub(crate) fn new(
         sys: &'a System,
         loads: &'a Loads,
-        elements: &[Box<dyn ForceElement>],
+        elements: &Elements,
         speed: &'a SpeedProfile,
         spin_dof: Option<usize>,
     ) -> Result<(Self, Sparse), SolveError> {
@@ -643,7 +636,7 @@ impl Rhs<'_> {
     /// next evaluation reads).
     pub(crate) fn commit_all(
         &mut self,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         u: &[f64],
         v: &[f64],
         t: f64,

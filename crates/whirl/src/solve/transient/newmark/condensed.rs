@@ -3,7 +3,8 @@
 //! line search and the multiplier updates) on the m-dimensional equation
 //! g(x) = x − u_L,N − S_NN f_N(x, v(x)) = 0, and the elements' commits.
 
-use crate::forces::{ElementOutput, ElementScratch, ElementState, ForceElement};
+use super::super::Elements;
+use crate::forces::{ElementOutput, ElementScratch, ElementState};
 use crate::linalg::{BandedLayout, BandedLu};
 use crate::solve::newton::{LineSearch, Trial, SEARCH_ITERATIONS};
 use crate::solve::problem::NewmarkOptions;
@@ -47,11 +48,10 @@ pub(super) struct Condensed {
 /// S = scale·K_eff⁻¹ E_N.
 pub(super) fn condense(
     sys: &System,
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     layout: &BandedLayout,
     keff: &BandedLu<f64>,
     scale: f64,
-    work: &mut [f64],
 ) -> Condensed {
     let n = sys.n();
     let (dofs, map) = super::super::dof_set(elements, None);
@@ -78,31 +78,16 @@ pub(super) fn condense(
         globalised: 0,
         el: ElementScratch::new(elements),
     };
-    update_influence(&mut cond, keff, scale, work);
+    update_influence(&mut cond, keff, scale);
     cond
 }
 
 /// Recompute S = scale·K_eff⁻¹ E_N and S_NN after a factorisation, in
-/// place (`work`: scratch of length n).
-pub(super) fn update_influence(
-    cond: &mut Condensed,
-    keff: &BandedLu<f64>,
-    scale: f64,
-    work: &mut [f64],
-) {
-    let n = work.len();
-    let m = cond.dofs.len();
-    for (j, &p) in cond.pos.iter().enumerate() {
-        work.iter_mut().for_each(|x| *x = 0.0);
-        work[p] = scale;
-        keff.solve_in_place(work);
-        cond.s_full[j * n..(j + 1) * n].copy_from_slice(work);
-    }
-    for r in 0..m {
-        for c in 0..m {
-            cond.s_nn[r * m + c] = cond.s_full[c * n + cond.pos[r]];
-        }
-    }
+/// place.
+pub(super) fn update_influence(cond: &mut Condensed, keff: &BandedLu<f64>, scale: f64) {
+    let solve = &mut |x: &mut [f64]| keff.solve_in_place(x);
+    let (full, nn) = (&mut cond.s_full, &mut cond.s_nn);
+    super::super::impact::influence(&cond.pos, scale, solve, full, nn);
 }
 
 /// Evaluate all elements at (cond.x, cond.vx): total force in cond.fx,
@@ -110,7 +95,7 @@ pub(super) fn update_influence(
 /// number of nonlinear DOFs).
 #[inline(always)]
 pub(super) fn eval_elements(
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     cond: &mut Condensed,
     t: f64,
     phi: f64,
@@ -175,7 +160,7 @@ pub(super) fn eval_elements(
 /// all rounds and the number of rounds that changed a multiplier.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn newton(
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     cond: &mut Condensed,
     u_lin: &[f64],
     u: &[f64],
@@ -226,7 +211,7 @@ pub(super) fn newton(
 /// cond.vx (`round` counts this step's updates from 0); the number of
 /// points changed.
 fn augment(
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     cond: &mut Condensed,
     (t, phi, w): (f64, f64, f64),
     round: usize,
@@ -240,16 +225,7 @@ fn augment(
             cond.el.q[e][l] = cond.x[j];
             cond.el.v[e][l] = cond.vx[j];
         }
-        changed += el.augment(
-            &ElementState {
-                t,
-                phi,
-                omega: w,
-                q: &cond.el.q[e],
-                v: &cond.el.v[e],
-            },
-            round,
-        );
+        changed += el.augment(&cond.el.state(e, t, phi, w), round);
     }
     changed
 }
@@ -258,7 +234,7 @@ fn augment(
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn newton_m(
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     cond: &mut Condensed,
     (u_lin, u, v, acc): (&[f64], &[f64], &[f64], &[f64]),
     (a1, a4, a5): (f64, f64, f64),
@@ -409,7 +385,7 @@ fn condensed_residual(cond: &mut Condensed, u_lin: &[f64], m: usize) {
 }
 
 pub(super) fn commit(
-    elements: &mut [Box<dyn ForceElement>],
+    elements: &mut Elements,
     cond: &mut Condensed,
     u: &[f64],
     v: &[f64],
@@ -425,12 +401,6 @@ pub(super) fn commit(
             cond.el.q[e][l] = u[p];
             cond.el.v[e][l] = v[p];
         }
-        el.commit(&ElementState {
-            t,
-            phi,
-            omega: w,
-            q: &cond.el.q[e],
-            v: &cond.el.v[e],
-        });
+        el.commit(&cond.el.state(e, t, phi, w));
     }
 }

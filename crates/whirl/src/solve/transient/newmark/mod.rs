@@ -52,12 +52,12 @@
 mod condensed;
 mod update;
 
+use super::Elements;
 use condensed::{commit, condense, eval_elements, newton, update_influence, Condensed};
 use update::StepCoeffs;
 
 use super::stepper::{Clock, Observed, Snapshot, StateView, StepOutcome, Stepper, Totals};
 use super::{bad_dof, diagnose, displacement_stop, spin, EnergyBalance, Method};
-use crate::forces::ForceElement;
 use crate::linalg::banded::Pencil;
 use crate::linalg::{BandMatrix, BandedLu, Sparse};
 use crate::solve::problem::{coefficients, Loads, NewmarkOptions};
@@ -169,7 +169,7 @@ impl<'a> Newmark<'a> {
         sys: &'a System,
         opts: &'a NewmarkOptions,
         loads: &'a Loads,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         (t0, initial): super::stepper::Start<'_>,
     ) -> Result<Self, SolveError> {
         let n = sys.n();
@@ -194,7 +194,7 @@ impl<'a> Newmark<'a> {
         let bands = Bands::new(sys, lay, w_ref, (&d, &k_ref, &k_skew), (af, soft));
         let (np, plen, ident) = (bands.np, bands.mb.padded_len(), bands.ident);
         let mut sol = vec![0.0; np];
-        let mut cond = condense(sys, elements, lay, &keff, 1.0 - af, &mut sol[..n]);
+        let mut cond = condense(sys, elements, lay, &keff, 1.0 - af);
         let m = cond.dofs.len();
 
         // initial acceleration, in global order: M a = f + f_nl − D v − K u
@@ -288,7 +288,7 @@ impl<'a> Newmark<'a> {
 
     /// The first step's effective-load inputs, and the elements' history
     /// committed at the start (a contact already closed, a stick anchor).
-    fn start(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+    fn start(&mut self, elements: &mut Elements) {
         let (pad, np) = (self.b.pad, self.b.np);
         self.sc.effective_inputs(
             &self.u,
@@ -306,7 +306,6 @@ impl<'a> Newmark<'a> {
     /// Run-up: D = C + ΩG changed, so K_eff and S change.
     fn refactor(&mut self, w1: f64) -> Result<(), SolveError> {
         let (am, af, a0, a1) = (self.sc.am, self.sc.af, self.sc.a0, self.sc.a1);
-        let n = self.sys.n();
         self.pencil
             .fill(&mut self.keff, &keff_coefficients((am, af, a0, a1), w1));
         if let Err(p) = self.keff.factor() {
@@ -320,7 +319,7 @@ impl<'a> Newmark<'a> {
         self.factorizations += 1;
         self.w_fact = w1;
         self.b.db.assign_sum(1.0, &self.b.cb, w1, &self.b.gb);
-        update_influence(&mut self.cond, &self.keff, 1.0 - af, &mut self.work[..n]);
+        update_influence(&mut self.cond, &self.keff, 1.0 - af);
         Ok(())
     }
 
@@ -366,7 +365,7 @@ impl<'a> Newmark<'a> {
     /// then u = u_L + S f_N. Err: the diagnosis.
     fn solve_nonlinear(
         &mut self,
-        elements: &mut [Box<dyn ForceElement>],
+        elements: &mut Elements,
         (t, phi1, w1): (f64, f64, f64),
     ) -> Result<(), String> {
         let n = self.sys.n();
@@ -419,7 +418,7 @@ impl<'a> Newmark<'a> {
     /// acceleration follows the velocity, M Δa = −D Δv, so the step's
     /// balance and its energy identity still hold.
     #[allow(clippy::needless_range_loop)] // the formula's index form
-    fn impacts(&mut self, elements: &[Box<dyn ForceElement>], spin1: (f64, f64, f64)) {
+    fn impacts(&mut self, elements: &Elements, spin1: (f64, f64, f64)) {
         let Some(imp) = self.impact.as_mut() else {
             return;
         };
@@ -619,7 +618,7 @@ fn factors(
 /// of length n (`sol`: solver-order scratch).
 #[allow(clippy::type_complexity)]
 fn initial_acceleration(
-    elements: &[Box<dyn ForceElement>],
+    elements: &Elements,
     cond: &mut Condensed,
     loads: &Loads,
     (d, k_ref): (&Sparse, &Sparse),
@@ -666,13 +665,9 @@ pub(super) fn keff_coefficients((am, af, a0, a1): (f64, f64, f64, f64), w: f64) 
 }
 
 impl Stepper for Newmark<'_> {
-    super::stepper::clock_methods!();
+    super::stepper::clock_methods!(clock);
 
-    fn step(
-        &mut self,
-        elements: &mut [Box<dyn ForceElement>],
-        _t_stop: f64,
-    ) -> Result<StepOutcome, SolveError> {
+    fn step(&mut self, elements: &mut Elements, _t_stop: f64) -> Result<StepOutcome, SolveError> {
         let n = self.sys.n();
         let (np, pad, h) = (self.b.np, self.b.pad, self.clock.h);
         let t = self.clock.at(self.clock.k + 1);
@@ -729,7 +724,7 @@ impl Stepper for Newmark<'_> {
 
     fn dense(
         &mut self,
-        _elements: &[Box<dyn ForceElement>],
+        _elements: &Elements,
         (t, theta): (f64, f64),
         u: &mut [f64],
         v: &mut [f64],
@@ -760,7 +755,7 @@ impl Stepper for Newmark<'_> {
         (phi, w)
     }
 
-    fn accept(&mut self, elements: &mut [Box<dyn ForceElement>]) {
+    fn accept(&mut self, elements: &mut Elements) {
         std::mem::swap(&mut self.u, &mut self.sol);
         std::mem::swap(&mut self.v, &mut self.v_new);
         std::mem::swap(&mut self.acc, &mut self.a_new);
@@ -779,7 +774,7 @@ impl Stepper for Newmark<'_> {
         Observed::Local(&self.cond.el.q, &self.cond.el.v, self.spin)
     }
 
-    fn state(&mut self, _elements: &[Box<dyn ForceElement>], _acc: bool) -> StateView<'_> {
+    fn state(&mut self, _elements: &Elements, _acc: bool) -> StateView<'_> {
         let n = self.sys.n();
         let t = self.time();
         if self.b.ident {
@@ -804,7 +799,7 @@ impl Stepper for Newmark<'_> {
         }
     }
 
-    fn save(&mut self, elements: &[Box<dyn ForceElement>]) -> Snapshot {
+    fn save(&mut self, elements: &Elements) -> Snapshot {
         let memory = Memory {
             clock: self.clock.clone(),
             n: self.sys.n(),
@@ -832,11 +827,7 @@ impl Stepper for Newmark<'_> {
         Snapshot::new(self.clock.t(), uva, elements, memory)
     }
 
-    fn restore(
-        &mut self,
-        snapshot: &Snapshot,
-        elements: &mut [Box<dyn ForceElement>],
-    ) -> Result<(), SolveError> {
+    fn restore(&mut self, snapshot: &Snapshot, elements: &mut Elements) -> Result<(), SolveError> {
         let (n, m) = (self.sys.n(), self.m);
         let fits = |mem: &Memory| mem.n == n && mem.fnl.len() == m;
         let mem = snapshot.restore_into(elements, "Newmark", fits)?;
@@ -857,7 +848,7 @@ impl Stepper for Newmark<'_> {
         Ok(())
     }
 
-    fn finish(&mut self, _elements: &mut [Box<dyn ForceElement>]) -> Totals {
+    fn finish(&mut self, _elements: &mut Elements) -> Totals {
         let (u, v, acc) = (
             self.global(&self.u),
             self.global(&self.v),
@@ -875,10 +866,7 @@ impl Stepper for Newmark<'_> {
 }
 
 /// Every element's DOFs exist.
-pub(crate) fn check_elements(
-    elements: &[Box<dyn ForceElement>],
-    n: usize,
-) -> Result<(), SolveError> {
+pub(crate) fn check_elements(elements: &Elements, n: usize) -> Result<(), SolveError> {
     for e in elements.iter() {
         if let Some(&d) = e.dofs().iter().find(|&&d| d >= n) {
             return Err(SolveError::Argument {
