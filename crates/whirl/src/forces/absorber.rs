@@ -87,6 +87,9 @@ impl ForceElement for Absorber {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
+    fn needs_commit(&self) -> bool {
+        false
+    }
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let (e, t) = self.frame(s.phi);
         let w = self.speed_ratio * s.omega;

@@ -163,6 +163,9 @@ impl ForceElement for BallBearing {
     fn dofs(&self) -> &[usize] {
         &self.ends.dofs
     }
+    fn needs_commit(&self) -> bool {
+        false
+    }
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let (fa, k) = self.force(self.ends.relative(s.q), s.phi);
         self.ends.scatter(fa, k.map(|x| -x), out);

@@ -104,6 +104,9 @@ impl ForceElement for DriveElement {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
+    fn needs_commit(&self) -> bool {
+        false
+    }
 
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let k = self.dofs.len();

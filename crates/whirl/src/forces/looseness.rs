@@ -159,6 +159,10 @@ impl ForceElement for Looseness {
         out[0] = x;
         out[1] = self.gap - x;
     }
+    /// Only a held regime is recorded at commits.
+    fn needs_commit(&self) -> bool {
+        self.hold
+    }
     fn hold_regime(&mut self, on: bool) -> bool {
         self.hold = on;
         self.regime = None;

@@ -158,6 +158,14 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync + CloneElement {
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>);
     /// Update history variables after an accepted step (default: none).
     fn commit(&mut self, _s: &ElementState<'_>) {}
+    /// Whether [`commit`](Self::commit) can change anything now; false lets
+    /// an integrator skip the call and the state it gathers for it. May
+    /// change only with [`hold_regime`](Self::hold_regime). Default: true
+    /// (conservative; an element whose commit is the default no-op may say
+    /// false).
+    fn needs_commit(&self) -> bool {
+        true
+    }
     /// Update Lagrange multipliers at a Newton-converged state of an
     /// implicit step (augmented Lagrangian; `round` counts the updates of
     /// this step from 0); returns how many changed, so that the integrator

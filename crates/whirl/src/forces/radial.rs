@@ -46,6 +46,9 @@ impl ForceElement for RadialCubic {
     fn dofs(&self) -> &[usize] {
         &self.ends.dofs
     }
+    fn needs_commit(&self) -> bool {
+        false
+    }
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let d = self.ends.relative(s.q);
         let r2 = d[0] * d[0] + d[1] * d[1];

@@ -631,9 +631,10 @@ impl<'a> Rhs<'a> {
 }
 
 impl Rhs<'_> {
-    /// Commit every element's history at an accepted state, through the
-    /// local buffers (no allocation; they are overwritten, which only the
-    /// next evaluation reads).
+    /// Commit the history of every element that needs it
+    /// ([`needs_commit`](crate::forces::ForceElement::needs_commit)) at an
+    /// accepted state, through the local buffers (no allocation; only the
+    /// next evaluation reads them).
     pub(crate) fn commit_all(
         &mut self,
         elements: &mut Elements,
@@ -644,6 +645,9 @@ impl Rhs<'_> {
     ) {
         let lo = &mut self.local;
         for (el, &(start, end)) in elements.iter_mut().zip(&lo.ranges) {
+            if !el.needs_commit() {
+                continue;
+            }
             let (q, qv) = (&mut lo.q[start..end], &mut lo.v[start..end]);
             for ((q, qv), &d) in q.iter_mut().zip(qv.iter_mut()).zip(&lo.dofs[start..end]) {
                 *q = u[d];
