@@ -798,15 +798,7 @@ fn branch_starts_from_a_transient_steady_state() {
     assert!(matches!(mb.branch.stop, Stop::PointBudget | Stop::RangeEnd));
     // the start itself, from the same run
     let sys = whirl::build_system(&model).unwrap();
-    let parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
-    let p = HbProblem::new(
-        &sys,
-        parts.elements,
-        parts.loads,
-        HbSettings::default(),
-        Parameter::Speed,
-    )
-    .unwrap();
+    let p = speed_problem(&model, &sys);
     let z0 = whirl::solve::hb::transient_start(&model, &p, "speed.rad_s", 280.0, 2000.0).unwrap();
     let first = &mb.branch.points[0];
     assert_eq!(first.lambda, 280.0);
@@ -839,7 +831,6 @@ fn branch_starts_from_a_transient_steady_state() {
 #[test]
 fn shooting_multipliers_match_hill_on_the_ring() {
     use whirl::model::Model;
-    use whirl::solve::problem::SteadyParts;
     let src = std::fs::read_to_string(common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
     let model = Model::from_toml_str(
         &format!("{src}\n[solver]\nmethod = \"rk4\"\ndt = 1.0e-6\nt_end = 1.0\n"),
@@ -859,15 +850,7 @@ fn shooting_multipliers_match_hill_on_the_ring() {
     .unwrap();
     assert_eq!(mb.branch.at.len(), 3);
     let sys = whirl::build_system(&model).unwrap();
-    let parts = SteadyParts::from_model(&model, &sys).unwrap();
-    let p = HbProblem::new(
-        &sys,
-        parts.elements,
-        parts.loads,
-        HbSettings::default(),
-        Parameter::Speed,
-    )
-    .unwrap();
+    let p = speed_problem(&model, &sys);
     for a in &mb.branch.at {
         let hill = &a.point.multipliers;
         let shot = whirl::solve::hb::shooting_multipliers(
@@ -895,4 +878,18 @@ fn shooting_multipliers_match_hill_on_the_ring() {
             );
         }
     }
+}
+
+/// The speed branch's problem of a model file's structure and elements, at
+/// the default settings.
+fn speed_problem<'a>(model: &whirl::model::Model, sys: &'a whirl::system::System) -> HbProblem<'a> {
+    let parts = whirl::solve::problem::SteadyParts::from_model(model, sys).unwrap();
+    HbProblem::new(
+        sys,
+        parts.elements,
+        parts.loads,
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap()
 }

@@ -672,6 +672,11 @@ fn model_at(
     Ok(m)
 }
 
+/// The most DOFs [`model_branch`] computes an orbit's multipliers for by
+/// shooting (4n transient runs of one period and a dense 2n × 2n
+/// eigenproblem: paper 001's 102 DOFs take ~2 s an orbit).
+pub const SHOOT_MAX: usize = 400;
+
 /// Floquet multipliers (by |μ| descending) of the orbit `z` at λ by
 /// shooting: the monodromy matrix of the model's own transient
 /// integration (its `[solver]`: method, step, tolerances, event location)
@@ -743,9 +748,17 @@ pub fn shooting_multipliers(
         })
         .collect();
     // the state after one period from (u0, v0) + s·ε_j e_j
-    let run = |j: usize, s: f64| -> Result<Vec<f64>, SolveError> {
+    // one problem per worker, reused run after run: a run starts afresh
+    // from `initial` and commits the elements' history there
+    let fresh = || -> Result<crate::solve::problem::TransientProblem, SolveError> {
         let mut tp = crate::solve::problem::TransientProblem::from_model(&m, &sys)?;
         tp.probes.clear();
+        Ok(tp)
+    };
+    let run = |tp: &mut crate::solve::problem::TransientProblem,
+               j: usize,
+               s: f64|
+     -> Result<Vec<f64>, SolveError> {
         let (mut u, mut v) = (u0.clone(), v0.clone());
         if j < n {
             u[j] += s * eps[j];
@@ -753,7 +766,7 @@ pub fn shooting_multipliers(
             v[j - n] += s * eps[j];
         }
         tp.initial = Some((u, v));
-        let mut sim = crate::solve::transient::Simulation::start_at(&sys, &mut tp, 0.0)?;
+        let mut sim = crate::solve::transient::Simulation::start_at(&sys, tp, 0.0)?;
         let status = sim.advance_to(period)?;
         if status != crate::solve::transient::RunStatus::Completed {
             return Err(SolveError::NoConvergence {
@@ -766,8 +779,9 @@ pub fn shooting_multipliers(
     };
     let cols: Vec<Vec<f64>> = (0..2 * n)
         .into_par_iter()
-        .map(|j| {
-            let (p, q) = (run(j, 1.0)?, run(j, -1.0)?);
+        .map_init(fresh, |tp, j| {
+            let tp = tp.as_mut().map_err(|e| e.clone())?;
+            let (p, q) = (run(tp, j, 1.0)?, run(tp, j, -1.0)?);
             Ok(p.iter()
                 .zip(&q)
                 .map(|(a, b)| (a - b) / (2.0 * eps[j]))
@@ -910,17 +924,26 @@ pub fn model_branch(
     let mut branch = continuation::Continuer::new(&problem, set)?.run()?;
     // the orbits asked for whose Hill matrix is too large: by shooting
     // with the model's [solver] (4n transient runs of one period each)
-    if stability && model.solver.is_some() {
+    // (4n runs and a dense 2n × 2n matrix: up to SHOOT_MAX DOFs)
+    if stability && model.solver.is_some() && sys.n() <= SHOOT_MAX {
         let mut shot = 0;
         for a in branch
             .at
             .iter_mut()
             .filter(|a| a.point.multipliers.is_empty())
         {
-            let mu = shooting_multipliers(model, &problem, path, &a.point.z, a.point.lambda)?;
-            a.point.stable = Some(mu.iter().all(|m| m.norm() <= 1.0 + stability::UNIT_TOL));
-            a.point.multipliers = mu;
-            shot += 1;
+            match shooting_multipliers(model, &problem, path, &a.point.z, a.point.lambda) {
+                Ok(mu) => {
+                    a.point.stable = Some(mu.iter().all(|m| m.norm() <= 1.0 + stability::UNIT_TOL));
+                    a.point.multipliers = mu;
+                    shot += 1;
+                }
+                // the orbit stays without multipliers; the branch stands
+                Err(e) => branch.notes.push(format!(
+                    "no multipliers by shooting for the orbit at λ = {:.6e}: {e}",
+                    a.point.lambda
+                )),
+            }
         }
         if shot > 0 {
             branch.notes.push(format!(
