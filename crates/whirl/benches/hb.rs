@@ -97,6 +97,27 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    // the 200-point branch through both folds (the largest step
+    // limited to 0.085 of the range: 200 points with the default control)
+    let mut s200 = set.clone();
+    s200.step.2 = 0.085;
+    let b200 = Continuer::new(&p, s200.clone()).unwrap().run().unwrap();
+    eprintln!(
+        "jeffcott_ring_branch_200: {} points, {} bifurcations ({:?}), {} Newton iterations",
+        b200.points.len(),
+        b200.bifurcations.len(),
+        b200.bifurcations.iter().map(|b| b.kind).collect::<Vec<_>>(),
+        b200.newton_iterations
+    );
+    g.bench_function("jeffcott_ring_branch_200", |bch| {
+        bch.iter(|| {
+            Continuer::new(black_box(&p), s200.clone())
+                .unwrap()
+                .run()
+                .unwrap()
+        })
+    });
+
     // the same branch without the multipliers (the split of the cost)
     let mut bare = set.clone();
     bare.stability = false;

@@ -8,6 +8,7 @@ use whirl::forces::{ElementScratch, ForceElement};
 use whirl::linalg::C64;
 use whirl::solve::hb::continuation::{BifurcationKind, ContinuationSettings, Continuer};
 use whirl::solve::hb::fourier::cos_index;
+use whirl::solve::hb::stability::Method;
 use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
 use whirl::solve::problem::Loads;
 use whirl::solve::unbalance::UnbalanceSolver;
@@ -249,10 +250,14 @@ fn hill_multipliers_match_the_monodromy_matrix() {
         Parameter::Speed,
     )
     .unwrap();
-    let b = Continuer::new(&p, ContinuationSettings::new((60.0, 200.0)))
-        .unwrap()
-        .run()
-        .unwrap();
+    let mut set = ContinuationSettings::new((60.0, 200.0));
+    set.stability_method = Method::Hill;
+    let b = Continuer::new(&p, set.clone()).unwrap().run().unwrap();
+    // the production path, the monodromy of the same linearisation by the
+    // Magnus integrator: the same multipliers at every point
+    set.stability_method = Method::Monodromy;
+    let bm = Continuer::new(&p, set).unwrap().run().unwrap();
+    assert_same_multipliers(&b, &bm);
     let stable = b
         .points
         .iter()
@@ -277,6 +282,44 @@ fn hill_multipliers_match_the_monodromy_matrix() {
             );
         }
     }
+}
+
+/// Every point of `hill` (Hill's multipliers) has its multipliers in
+/// `mono` (the same branch, by the Magnus-integrated monodromy matrix) to
+/// 1e-6 relative to max(1, |μ|) — the bound between the methods;
+/// both compute the multipliers of one linear periodic system (Hill's
+/// truncated at H, the integration converged to 1e-8), so the difference
+/// left is Hill's truncation — and the same stability.
+fn assert_same_multipliers(
+    hill: &whirl::solve::hb::continuation::Branch,
+    mono: &whirl::solve::hb::continuation::Branch,
+) {
+    assert_eq!(hill.points.len(), mono.points.len());
+    let mut worst: f64 = 0.0;
+    for (a, b) in hill.points.iter().zip(&mono.points) {
+        assert_eq!(a.lambda, b.lambda);
+        assert_eq!(a.multipliers.len(), b.multipliers.len(), "at {}", a.lambda);
+        for mu in &a.multipliers {
+            let d = b
+                .multipliers
+                .iter()
+                .map(|x| (x - mu).norm())
+                .fold(f64::INFINITY, f64::min)
+                / mu.norm().max(1.0);
+            worst = worst.max(d);
+            assert!(
+                d < 1e-6,
+                "Hill μ {mu} not among {:?} at {}",
+                b.multipliers,
+                a.lambda
+            );
+        }
+        assert_eq!(a.stable, b.stable, "at {}", a.lambda);
+    }
+    eprintln!(
+        "{} points: Hill and monodromy multipliers within {worst:.2e}",
+        hill.points.len()
+    );
 }
 
 /// Eigenvalues of the monodromy matrix of M ẍ + D ẋ + K x = J_q x + J_v ẋ
@@ -412,16 +455,20 @@ fn jeffcott_ring_branch_carries_both_full_rub_orbits() {
         Parameter::Speed,
     )
     .unwrap();
-    let b = Continuer::new(&p, ContinuationSettings::new((0.3 * wn, 3.0 * wn)))
-        .unwrap()
-        .run()
-        .unwrap();
+    let set = ContinuationSettings::new((0.3 * wn, 3.0 * wn));
+    let b = Continuer::new(&p, set.clone()).unwrap().run().unwrap();
     assert_eq!(
         b.stop,
         whirl::solve::hb::continuation::Stop::RangeEnd,
         "{:?}",
         b.diagnosis
     );
+    // the default multipliers (the monodromy matrix here: 2 DOFs) against
+    // Hill's method on every point
+    let mut hill = set;
+    hill.stability_method = Method::Hill;
+    let bh = Continuer::new(&p, hill).unwrap().run().unwrap();
+    assert_same_multipliers(&bh, &b);
     let rub = |r: f64, eta: f64| {
         let s = kappa * (1.0 - 1.0 / r);
         (r * r * ((1.0 - eta * eta + s).powi(2) + (2.0 * zeta * eta + mu * s).powi(2))).sqrt()

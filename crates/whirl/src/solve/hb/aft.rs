@@ -34,6 +34,10 @@ pub struct Aft {
     /// Samples of ∂f/∂q and ∂f/∂q̇ per pair.
     jq: Vec<f64>,
     jv: Vec<f64>,
+    /// Per pair, the harmonics 0…2H of the sampled ∂f/∂q and ∂f/∂q̇ at
+    /// the last evaluation with the Jacobian: [C_q, S_q, C_v, S_v], each
+    /// 2H + 1 long (the moments of [`Fourier::moments`]).
+    jh: Vec<f64>,
     scratch: ElementScratch,
     c: Vec<f64>,
     cv: Vec<f64>,
@@ -83,6 +87,7 @@ impl Aft {
             f: vec![0.0; m * n],
             jq: vec![0.0; np * n],
             jv: vec![0.0; np * n],
+            jh: vec![0.0; np * 4 * (2 * h + 1)],
             pairs,
             pair_of,
             scratch: ElementScratch::new(elements),
@@ -96,6 +101,16 @@ impl Aft {
     /// Samples N.
     pub fn samples(&self) -> usize {
         self.n
+    }
+
+    /// The (force row, DOF column) pairs of nonlinear-DOF indices some
+    /// element couples, and per pair the harmonics 0…2H of its ∂f/∂q and
+    /// ∂f/∂q̇ at the last [`eval`](Self::eval) with the Jacobian:
+    /// [C_q, S_q, C_v, S_v] (2H + 1 each) with the derivative
+    /// g(τ) = C₀ + 2 Σₖ (Cₖ cos kτ + Sₖ sin kτ) — the time-varying
+    /// Jacobian the balance's harmonic blocks hold.
+    pub fn jacobian_harmonics(&self) -> (&[(usize, usize)], &[f64]) {
+        (&self.pairs, &self.jh)
     }
 
     /// Sampled displacement of nonlinear DOF i after [`eval`](Self::eval).
@@ -174,12 +189,17 @@ impl Aft {
         jq[..nz * nz].fill(0.0);
         jv[..nz * nz].fill(0.0);
         for (p, &(r, d)) in self.pairs.iter().enumerate() {
+            let jh = &mut self.jh[p * 4 * nc..(p + 1) * 4 * nc];
             self.fourier
                 .moments(&self.jq[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
             fill_block(jq, (m, self.h), (r, d), (&self.gc, &self.gs));
+            jh[..nc].copy_from_slice(&self.gc);
+            jh[nc..2 * nc].copy_from_slice(&self.gs);
             self.fourier
                 .moments(&self.jv[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
             fill_block(jv, (m, self.h), (r, d), (&self.gc, &self.gs));
+            jh[2 * nc..3 * nc].copy_from_slice(&self.gc);
+            jh[3 * nc..].copy_from_slice(&self.gs);
         }
     }
 }

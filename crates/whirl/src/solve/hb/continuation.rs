@@ -32,8 +32,11 @@ pub struct ContinuationSettings {
     pub tol: f64,
     /// Newton iterations per point at the most.
     pub max_iter: usize,
-    /// Floquet multipliers of every point (Hill's method).
+    /// Floquet multipliers of every point.
     pub stability: bool,
+    /// How they are computed (the monodromy matrix where it is the
+    /// cheaper, Hill's method otherwise; [`stability::Method`]).
+    pub stability_method: stability::Method,
     /// The coefficients at the nonlinear DOFs the first point's Newton
     /// starts from (None: the linear response); e.g. a transient run's last
     /// period ([`super::transient_start`]), to start on another of
@@ -56,6 +59,7 @@ impl ContinuationSettings {
             tol: 1e-10,
             max_iter: 25,
             stability: true,
+            stability_method: stability::Method::Auto,
             start: None,
             at: Vec::new(),
         }
@@ -214,7 +218,10 @@ impl<'p, 'a> Continuer<'p, 'a> {
         }
         let nz = problem.unknowns();
         let (floquet, notes) = match set.stability.then(|| Floquet::new(problem)) {
-            Some(Ok(f)) => (Some(f), Vec::new()),
+            Some(Ok(mut f)) => {
+                f.method = set.stability_method;
+                (Some(f), Vec::new())
+            }
             Some(Err(why)) => (None, vec![why]),
             None => (None, Vec::new()),
         };
@@ -249,13 +256,19 @@ impl<'p, 'a> Continuer<'p, 'a> {
         let w = &mut self.w;
         let nz = w.nz;
         let (z, lambda) = (&w.y[..nz], w.y[nz]);
+        // ∂R/∂λ by a forward difference (one residual more, not two: the
+        // condensation at a new λ is most of an evaluation) at the step
+        // 1e-6·|range|: truncation ~1e-6 relative, enough for the bordered
+        // Newton and the tangent; a step at √ε·|range| drowned the FE
+        // rotor's column in the condensation's round-off (paper 001's full
+        // rub stalled). λ itself is evaluated last, so the evaluator is
+        // left at the point
         let d = 1e-6 * self.ls;
-        self.ev.residual(z, lambda + d, &mut w.rp, None)?;
-        self.ev.residual(z, lambda - d, &mut w.rl, None)?;
-        for (p, m) in w.rl.iter_mut().zip(&w.rp) {
-            *p = (m - *p) / (2.0 * d);
-        }
+        self.ev.residual(z, lambda + d, &mut w.rl, None)?;
         self.ev.residual(z, lambda, &mut w.r, Some(&mut w.jac))?;
+        for (p, m) in w.rl.iter_mut().zip(&w.r) {
+            *p = (*p - m) / d;
+        }
         let scale = self.ev.scale().max(f64::MIN_POSITIVE);
         let rn = w.r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         Ok(if rn.is_finite() {

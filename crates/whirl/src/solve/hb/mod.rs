@@ -22,6 +22,7 @@ pub mod bifurcation;
 pub mod continuation;
 pub mod fourier;
 pub mod linear;
+pub mod monodromy;
 pub mod response;
 pub mod stability;
 
@@ -435,6 +436,12 @@ impl<'p, 'a> Evaluator<'p, 'a> {
         self.own
             .as_ref()
             .map_or(&self.problem.elements, |r| &r.elements)
+    }
+
+    /// The AFT buffers (the elements' Jacobian harmonics of the last
+    /// evaluation with the Jacobian).
+    pub fn aft(&self) -> &Aft {
+        &self.aft
     }
 
     /// Whether the structure changes with λ (a [`Family`]'s field).

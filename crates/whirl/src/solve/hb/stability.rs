@@ -41,8 +41,27 @@ pub const HILL_MAX: usize = 600;
 /// successful Arnoldi saves it.
 pub const KRYLOV_FROM: usize = 400;
 
+/// How the multipliers of a point are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// The monodromy matrix ([`super::monodromy`]) where it converges
+    /// for less work than Hill's eigenproblem would take and the mass is
+    /// regular; Hill's method otherwise.
+    #[default]
+    Auto,
+    /// Hill's method always.
+    Hill,
+    /// The monodromy matrix only (no multipliers where it fails).
+    Monodromy,
+}
+
 /// The full system's dense matrices at a spin, for Hill's matrix.
 pub struct Floquet {
+    /// The method ([`Method::Auto`] unless set).
+    pub method: Method,
+    /// Points whose multipliers came from the monodromy matrix and from
+    /// Hill's method.
+    pub by: (usize, usize),
     /// The most exponents of one point left out as unresolved (see
     /// [`select`]).
     pub above_band: usize,
@@ -71,6 +90,8 @@ impl Floquet {
         }
         let m = sys.m.to_dense();
         Ok(Floquet {
+            method: Method::Auto,
+            by: (0, 0),
             above_band: 0,
             too_large: 0,
             n,
@@ -129,6 +150,31 @@ impl Floquet {
         let (mm, d, k, nl) = reduce(&self.m, &d, &k, &self.nl, 4.0 * h as f64 * omega);
         let n = mm.nrows();
         let nh = n * nc;
+        // the dense Hill decomposition's work, ~25 (2nh)³ (capped at the
+        // largest one computed): the monodromy's budget
+        let hill = 25.0 * (2.0 * nh.min(HILL_MAX) as f64).powi(3);
+        if self.method != Method::Hill {
+            let budget = if self.method == Method::Monodromy {
+                f64::INFINITY
+            } else {
+                hill
+            };
+            let found = super::monodromy::multipliers(
+                (&mm, &d, &k),
+                &nl,
+                ev.aft().jacobian_harmonics(),
+                (h, omega),
+                budget,
+            );
+            match found {
+                Some(mu) => {
+                    self.by.0 += 1;
+                    return Ok(mu);
+                }
+                None if self.method == Method::Monodromy => return Ok(Vec::new()),
+                None => {}
+            }
+        }
         if nh > HILL_MAX {
             self.too_large = self.too_large.max(nh);
             return Ok(Vec::new());
@@ -161,6 +207,7 @@ impl Floquet {
             }
         };
         self.above_band = self.above_band.max(above);
+        self.by.1 += 1;
         Ok(mu)
     }
 }
