@@ -150,6 +150,9 @@ pub struct Branch {
     pub scales: (f64, f64),
     /// What was not computed and why (stability of a large model).
     pub notes: Vec<String>,
+    /// Multiplier computations (the points', and those locating the
+    /// bifurcations) by the monodromy matrix and by Hill's method.
+    pub stability_by: (usize, usize),
     /// The points solved at [`ContinuationSettings::at`], per requested
     /// value in order, then along the branch.
     pub at: Vec<AtPoint>,
@@ -655,6 +658,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
             diagnosis,
             newton_iterations: self.iterations,
             scales: (self.zs, self.ls),
+            stability_by: self.floquet.as_ref().map_or((0, 0), |f| f.by),
             notes: {
                 let mut notes = self.notes;
                 if let Some(f) = self.floquet.as_ref().filter(|f| f.too_large > 0) {
@@ -779,12 +783,14 @@ impl<'p, 'a> Continuer<'p, 'a> {
                     return Ok(None);
                 }
                 let lambda = me.w.y[nz];
+                // a fold's test is the tangent: its multipliers are wanted
+                // only at the located point (below)
                 let mults = match me.floquet.as_mut() {
-                    Some(f) => f.multipliers(&me.ev, lambda)?,
-                    None => Vec::new(),
+                    Some(f) if kind != BifurcationKind::Fold => f.multipliers(&me.ev, lambda)?,
+                    _ => Vec::new(),
                 };
                 let (g, mu) = match kind {
-                    BifurcationKind::Fold => (tn[nz], bif::critical(&mults, kind)),
+                    BifurcationKind::Fold => (tn[nz], C64::new(f64::NAN, 0.0)),
                     _ => {
                         let mu = bif::critical(&mults, kind);
                         (mu.norm() - 1.0, mu)
@@ -802,6 +808,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
         };
         let (mut lo, mut hi, mut flo, mut fhi) = (0.0, s, ga, gb);
         let mut best = (b.lambda, bif::critical(&b.multipliers, kind), b.z.clone());
+        let mut tested = false;
         for _ in 0..12 {
             if flo * fhi >= 0.0 || !(flo * fhi).is_finite() {
                 break;
@@ -811,6 +818,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 break;
             };
             best = (self.w.y[nz], mu, z);
+            tested = true;
             if g.abs() < 1e-10 || (hi - lo) < 1e-12 {
                 break;
             }
@@ -820,6 +828,12 @@ impl<'p, 'a> Continuer<'p, 'a> {
             } else {
                 (lo, flo) = (sigma, g);
                 fhi *= 0.5;
+            }
+        }
+        if kind == BifurcationKind::Fold && tested {
+            // the evaluator's last linearisation is the located point's
+            if let Some(f) = self.floquet.as_mut() {
+                best.1 = bif::critical(&f.multipliers(&self.ev, best.0)?, kind);
             }
         }
         // a multiplier-defined change whose critical multiplier never

@@ -32,12 +32,14 @@ use faer::{Mat, Side};
 const FIRST_STEPS: usize = 16;
 
 /// The longest first step, in units of 1/ρ (ρ: the estimate of the
-/// state matrix's largest |λ|): a third of a period of the fastest
-/// motion. Measured: paper 001's FE rotor (its stiff reduced DOFs) with
-/// 16 steps a period — hρ in the thousands — gave levels agreeing on
-/// multipliers of 1e269; paper 002's rub from hρ ≤ 2 agrees after one
-/// doubling, and starting at hρ ≤ 8 costs as much (more levels).
-const RHO_STEP: f64 = 2.0;
+/// state matrix's largest |λ|): about two thirds of a period of the
+/// fastest motion. Measured: paper 001's FE rotor (its stiff reduced
+/// DOFs) with 16 steps a period — hρ in the thousands — gave levels
+/// agreeing on multipliers of 1e269. Steps integrated over paper 002's
+/// rub branch (138 multiplier computations) from hρ ≤ 1, 2, 4, 8:
+/// 104 768, 53 920, 31 952, 49 584; over the FE ring's (102): 25 920,
+/// 12 960, 8 576, 8 096.
+const RHO_STEP: f64 = 4.0;
 
 /// Richardson extrapolations of the Romberg table (the method is
 /// symmetric: its error has the even powers h⁴, h⁶, h⁸ …).
