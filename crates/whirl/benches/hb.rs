@@ -130,6 +130,19 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    // the same branch with Hill's method for every point (the default
+    // takes the monodromy matrix here: the same-run ratio of the two)
+    let mut hill = set.clone();
+    hill.stability_method = whirl::solve::hb::stability::Method::Hill;
+    g.bench_function("jeffcott_ring_branch_hill", |bch| {
+        bch.iter(|| {
+            Continuer::new(black_box(&p), hill.clone())
+                .unwrap()
+                .run()
+                .unwrap()
+        })
+    });
+
     // the FE model of the same rotor
     let fe = Model::from_file(&example("sweeps/jeffcott_ring.toml")).unwrap();
     let fsys = whirl::build_system(&fe).unwrap();
@@ -149,6 +162,16 @@ fn benches(c: &mut Criterion) {
     g.bench_function("fe_ring_branch", |bch| {
         bch.iter(|| {
             Continuer::new(black_box(&fp), fset.clone())
+                .unwrap()
+                .run()
+                .unwrap()
+        })
+    });
+    let mut fhill = fset.clone();
+    fhill.stability_method = whirl::solve::hb::stability::Method::Hill;
+    g.bench_function("fe_ring_branch_hill", |bch| {
+        bch.iter(|| {
+            Continuer::new(black_box(&fp), fhill.clone())
                 .unwrap()
                 .run()
                 .unwrap()
