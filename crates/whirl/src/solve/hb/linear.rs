@@ -5,7 +5,10 @@
 //! S_k = H_k⁻¹ and the balance at the nonlinear DOFs reads
 //! S_k Q_k − S_k x_k − F_nl,k = 0. The Newton system is then m(2H + 1) in
 //! size whatever the model's; the full response is recovered from
-//! Z_k Q_k = F_k + P F_nl,k after convergence.
+//! Z_k Q_k = F_k + P F_nl,k after convergence. When every DOF is
+//! nonlinear (a lumped model: the Jeffcott rotor in its ring, a Duffing
+//! oscillator) S_k = Z_k and S_k x_k = F_k: the dynamic stiffness is
+//! assembled directly, without factorising and inverting it.
 
 use super::fourier::cos_index;
 use crate::linalg::C64;
@@ -40,7 +43,24 @@ pub struct Linear {
     pub s: Vec<f64>,
     /// The condensed load G (nz).
     pub g: Vec<f64>,
+    /// When every DOF is nonlinear: M, C, G, K, K₂ dense (n × n,
+    /// row-major, in the nonlinear DOFs' order) and the speed-dependent
+    /// connections, to assemble S_k = Z_k directly.
+    direct: Option<Direct>,
 }
+
+/// See [`Linear::direct`](Linear).
+struct Direct {
+    mats: [Vec<f64>; 5],
+    /// Global DOF → position among the nonlinear DOFs.
+    pos: Vec<usize>,
+    speed_dependent: Vec<crate::system::LinearConnection>,
+    /// The inverse of Z₀ for the regularity check (m × m).
+    check: Vec<C64>,
+}
+
+/// Every DOF nonlinear and at most this many: S_k assembled directly.
+const DIRECT_MAX: usize = 64;
 
 impl Linear {
     /// Buffers for `sys` with nonlinear DOFs `nl`, H harmonics.
@@ -60,7 +80,80 @@ impl Linear {
             xk: vec![zero; m],
             s: vec![0.0; nz * nz],
             g: vec![0.0; nz],
+            direct: (m == n && n <= DIRECT_MAX).then(|| {
+                let mut pos = vec![0; n];
+                for (r, &d) in nl.iter().enumerate() {
+                    pos[d] = r;
+                }
+                let dense = |a: &crate::linalg::sparse::Sparse| {
+                    let full = a.to_dense();
+                    let mut out = vec![0.0; n * n];
+                    for (r, &i) in nl.iter().enumerate() {
+                        for (c, &j) in nl.iter().enumerate() {
+                            out[r * n + c] = full[(i, j)];
+                        }
+                    }
+                    out
+                };
+                Direct {
+                    mats: [
+                        dense(&sys.m),
+                        dense(&sys.c),
+                        dense(&sys.g),
+                        dense(&sys.k),
+                        dense(&sys.k2),
+                    ],
+                    pos,
+                    check: vec![zero; n * n],
+                    speed_dependent: sys
+                        .connections
+                        .iter()
+                        .filter(|c| c.coefficients.is_speed_dependent())
+                        .cloned()
+                        .collect(),
+                }
+            }),
         }
+    }
+
+    /// S_k = Z(Ω, kω) at the nonlinear DOFs into `inv` and the load
+    /// harmonic there into `xk` (S_k x_k is then F_k: `xk` holds F_k),
+    /// for [`Direct`]; Err when Z₀ is singular, as the factorisation's.
+    fn assemble_direct(
+        &mut self,
+        spin: f64,
+        we: f64,
+        k: usize,
+        loads: &[LoadHarmonic],
+    ) -> Result<(), SolveError> {
+        let m = self.nl.len();
+        let d = self.direct.as_ref().expect("the direct path");
+        let [mm, cc, gg, kk, k2] = &d.mats;
+        for i in 0..m * m {
+            self.inv[i] = C64::new(
+                kk[i] - spin * spin * k2[i] - we * we * mm[i],
+                we * (cc[i] + spin * gg[i]),
+            );
+        }
+        for con in &d.speed_dependent {
+            con.for_each_entry(spin, |i, j, kv, cv| {
+                self.inv[d.pos[i] * m + d.pos[j]] += C64::new(kv, we * cv);
+            });
+        }
+        self.xk.fill(C64::new(0.0, 0.0));
+        for l in loads.iter().filter(|l| l.k == k) {
+            self.xk[d.pos[l.dof]] += l.amplitude;
+        }
+        if k == 0 {
+            // the factorisation's check, and its error: a DOF without
+            // support
+            self.hk.copy_from_slice(&self.inv);
+            let d = self.direct.as_mut().expect("the direct path");
+            if !invert(&mut self.hk, &mut d.check, m) {
+                return self.factor(spin, 0.0, 0);
+            }
+        }
+        Ok(())
     }
 
     fn factor(&mut self, spin: f64, freq: f64, k: usize) -> Result<(), SolveError> {
@@ -89,7 +182,6 @@ impl Linear {
         loads: &[LoadHarmonic],
     ) -> Result<(), SolveError> {
         let (m, h) = (self.nl.len(), self.h);
-        let nz = m * (2 * h + 1);
         self.s.fill(0.0);
         self.g.fill(0.0);
         if m == 0 {
@@ -97,6 +189,19 @@ impl Linear {
         }
         let zero = C64::new(0.0, 0.0);
         for k in 0..=h {
+            if self.direct.is_some() {
+                self.assemble_direct(spin, k as f64 * omega, k, loads)?;
+                for r in 0..m {
+                    fill(
+                        (&mut self.s, &mut self.g),
+                        (k, m),
+                        r,
+                        self.xk[r],
+                        &self.inv[r * m..(r + 1) * m],
+                    );
+                }
+                continue;
+            }
             self.factor(spin, k as f64 * omega, k)?;
             for i in 0..m {
                 self.col.fill(zero);
@@ -120,28 +225,15 @@ impl Linear {
                     hint: "a nonlinear DOF the linear structure does not move".into(),
                 });
             }
-            let s = &self.inv;
-            let mut gk = [zero; 1];
             for r in 0..m {
-                gk[0] = (0..m).map(|c| s[r * m + c] * self.xk[c]).sum();
-                if k == 0 {
-                    self.g[r] = gk[0].re;
-                    for c in 0..m {
-                        self.s[r * nz + c] = s[r * m + c].re;
-                    }
-                    continue;
-                }
-                let (a, b) = (cos_index(k) * m, (cos_index(k) + 1) * m);
-                // R_a = S_r a + S_i b − Re G, R_b = −S_i a + S_r b + Im G
-                self.g[a + r] = gk[0].re;
-                self.g[b + r] = -gk[0].im;
-                for c in 0..m {
-                    let v = s[r * m + c];
-                    self.s[(a + r) * nz + a + c] = v.re;
-                    self.s[(a + r) * nz + b + c] = v.im;
-                    self.s[(b + r) * nz + a + c] = -v.im;
-                    self.s[(b + r) * nz + b + c] = v.re;
-                }
+                let gk = (0..m).map(|c| self.inv[r * m + c] * self.xk[c]).sum();
+                fill(
+                    (&mut self.s, &mut self.g),
+                    (k, m),
+                    r,
+                    gk,
+                    &self.inv[r * m..(r + 1) * m],
+                );
             }
         }
         Ok(())
@@ -189,6 +281,36 @@ impl Linear {
             }
         }
         Ok(())
+    }
+}
+
+/// Row r of harmonic k's block of the real residual's S (nz × nz) and G
+/// from the complex S_k row `srow` and G_k = (S_k x_k)_r:
+/// R_a = S_r a + S_i b − Re G, R_b = −S_i a + S_r b + Im G (k = 0: the
+/// real parts).
+fn fill(
+    (sm, g): (&mut [f64], &mut [f64]),
+    (k, m): (usize, usize),
+    r: usize,
+    gk: C64,
+    srow: &[C64],
+) {
+    let nz = g.len();
+    if k == 0 {
+        g[r] = gk.re;
+        for (c, v) in srow.iter().enumerate() {
+            sm[r * nz + c] = v.re;
+        }
+        return;
+    }
+    let (a, b) = (cos_index(k) * m, (cos_index(k) + 1) * m);
+    g[a + r] = gk.re;
+    g[b + r] = -gk.im;
+    for (c, v) in srow.iter().enumerate() {
+        sm[(a + r) * nz + a + c] = v.re;
+        sm[(a + r) * nz + b + c] = v.im;
+        sm[(b + r) * nz + a + c] = -v.im;
+        sm[(b + r) * nz + b + c] = v.re;
     }
 }
 
