@@ -5,7 +5,9 @@
 //! onto the elements' DOFs ([`linear`]), pseudo-arclength continuation in
 //! the speed, the excitation frequency or any numeric model field
 //! ([`continuation`], [`Family`]), and the
-//! Floquet multipliers of every point by Hill's method ([`stability`]).
+//! Floquet multipliers of every point by Hill's method ([`stability`]) or,
+//! where it is the cheaper, by the monodromy matrix of the same
+//! linearisation ([`monodromy`]).
 //!
 //! The residual at the nonlinear DOFs, in real coefficients z (entry c·m +
 //! i: coefficient c of nonlinear DOF i), is R(z, λ) = S z − G − F(z): S

@@ -1,4 +1,6 @@
-//! Floquet multipliers of a harmonic-balance orbit by Hill's method.
+//! Floquet multipliers of a harmonic-balance orbit by Hill's method (or,
+//! where that is cheaper, by the monodromy matrix of the same linear
+//! periodic system: [`Method`], [`super::monodromy`]).
 //!
 //! A perturbation x = e^{λt} p(t), p periodic, of the linearised motion
 //! M ẍ + D ẋ + K x = J_q(t) x + J_v(t) ẋ has, in the coefficients of p
