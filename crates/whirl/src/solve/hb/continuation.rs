@@ -259,19 +259,18 @@ impl<'p, 'a> Continuer<'p, 'a> {
         let w = &mut self.w;
         let nz = w.nz;
         let (z, lambda) = (&w.y[..nz], w.y[nz]);
-        // ∂R/∂λ by a forward difference (one residual more, not two: the
-        // condensation at a new λ is most of an evaluation) at the step
-        // 1e-6·|range|: truncation ~1e-6 relative, enough for the bordered
-        // Newton and the tangent; a step at √ε·|range| drowned the FE
-        // rotor's column in the condensation's round-off (paper 001's full
-        // rub stalled). λ itself is evaluated last, so the evaluator is
-        // left at the point
+        // ∂R/∂λ by central differences: a forward difference (one
+        // condensation less) broke the corrector at a fold of the ring's
+        // clearance branch, where the bordered matrix is regular only
+        // through this column (tests/cli/branch.rs
+        // field_branch_in_the_clearance)
         let d = 1e-6 * self.ls;
-        self.ev.residual(z, lambda + d, &mut w.rl, None)?;
-        self.ev.residual(z, lambda, &mut w.r, Some(&mut w.jac))?;
-        for (p, m) in w.rl.iter_mut().zip(&w.r) {
-            *p = (*p - m) / d;
+        self.ev.residual(z, lambda + d, &mut w.rp, None)?;
+        self.ev.residual(z, lambda - d, &mut w.rl, None)?;
+        for (p, m) in w.rl.iter_mut().zip(&w.rp) {
+            *p = (m - *p) / (2.0 * d);
         }
+        self.ev.residual(z, lambda, &mut w.r, Some(&mut w.jac))?;
         let scale = self.ev.scale().max(f64::MIN_POSITIVE);
         let rn = w.r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         Ok(if rn.is_finite() {
