@@ -134,12 +134,7 @@ impl DynamicStiffness {
             .collect();
         let lu = BandedLu::new(&pencil.layout);
         DynamicStiffness {
-            speed_dependent: sys
-                .connections
-                .iter()
-                .filter(|c| c.coefficients.is_speed_dependent())
-                .cloned()
-                .collect(),
+            speed_dependent: sys.speed_dependent_connections().cloned().collect(),
             pencil,
             lu,
             sd_pos,

@@ -258,6 +258,14 @@ impl System {
         Sparse::combine(1.0, &c, w, &self.g)
     }
 
+    /// The connections whose coefficients change with the spin (refilled
+    /// per speed by the dynamic stiffness and the harmonic balance).
+    pub fn speed_dependent_connections(&self) -> impl Iterator<Item = &LinearConnection> {
+        self.connections
+            .iter()
+            .filter(|c| c.coefficients.is_speed_dependent())
+    }
+
     /// Pattern entries touched by speed-dependent connections.
     pub fn speed_dependent_pattern(&self) -> Vec<(usize, usize)> {
         let mut p = Vec::new();

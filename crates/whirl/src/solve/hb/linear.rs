@@ -105,12 +105,7 @@ impl Linear {
                     ],
                     pos,
                     check: vec![zero; n * n],
-                    speed_dependent: sys
-                        .connections
-                        .iter()
-                        .filter(|c| c.coefficients.is_speed_dependent())
-                        .cloned()
-                        .collect(),
+                    speed_dependent: sys.speed_dependent_connections().cloned().collect(),
                 }
             }),
         }

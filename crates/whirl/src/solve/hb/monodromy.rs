@@ -269,10 +269,11 @@ impl<'a> Work<'a> {
     }
 
     /// A(t) at τ = ωt into `out`.
-    fn state_matrix(trig: &mut [(f64, f64)], w: &WorkRef<'_>, tau: f64, out: &mut [f64]) {
+    fn state_matrix(&self, trig: &mut [(f64, f64)], tau: f64, out: &mut [f64]) {
+        let w = self;
         let (n, p, nc) = (w.n, 2 * w.n, 2 * w.h + 1);
         let m = w.nl.len();
-        out.copy_from_slice(w.a0);
+        out.copy_from_slice(&w.a0);
         let (s1, c1) = tau.sin_cos();
         for kk in 1..nc {
             let (c, s) = trig[kk - 1];
@@ -308,27 +309,22 @@ impl<'a> Work<'a> {
         for i in 0..p {
             self.phi[i * p + i] = 1.0;
         }
+        // the buffers state_matrix fills, out of self while it reads the
+        // rest (moved, not reallocated)
+        let (mut trig, mut a1, mut a2) = (
+            std::mem::take(&mut self.trig),
+            std::mem::take(&mut self.a1),
+            std::mem::take(&mut self.a2),
+        );
         for s in 0..steps {
             let t0 = s as f64 * hs;
-            {
-                let wr = WorkRef {
-                    sx: self.sx,
-                    n: self.n,
-                    h: self.h,
-                    nl: self.nl,
-                    pairs: self.pairs,
-                    jh: self.jh,
-                    a0: &self.a0,
-                    minv_nl: &self.minv_nl,
-                };
-                Self::state_matrix(&mut self.trig, &wr, omega * (t0 + g1 * hs), &mut self.a1);
-                Self::state_matrix(&mut self.trig, &wr, omega * (t0 + g2 * hs), &mut self.a2);
-            }
+            self.state_matrix(&mut trig, omega * (t0 + g1 * hs), &mut a1);
+            self.state_matrix(&mut trig, omega * (t0 + g2 * hs), &mut a2);
             // Ω = h/2 (A1 + A2) + √3/12 h² (A2 A1 − A1 A2)
-            matmul(&self.a2, &self.a1, &mut self.t1, p);
-            matmul(&self.a1, &self.a2, &mut self.t2, p);
+            matmul(&a2, &a1, &mut self.t1, p);
+            matmul(&a1, &a2, &mut self.t2, p);
             for i in 0..p * p {
-                self.om[i] = 0.5 * hs * (self.a1[i] + self.a2[i]) + cc * (self.t1[i] - self.t2[i]);
+                self.om[i] = 0.5 * hs * (a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
             }
             expm(
                 &mut self.om,
@@ -339,20 +335,9 @@ impl<'a> Work<'a> {
             matmul(&self.e, &self.phi, &mut self.t1, p);
             std::mem::swap(&mut self.phi, &mut self.t1);
         }
+        (self.trig, self.a1, self.a2) = (trig, a1, a2);
         self.phi.clone()
     }
-}
-
-/// The read-only parts of [`Work`] for [`Work::state_matrix`].
-struct WorkRef<'w> {
-    sx: f64,
-    n: usize,
-    h: usize,
-    nl: &'w [usize],
-    pairs: &'w [(usize, usize)],
-    jh: &'w [f64],
-    a0: &'w [f64],
-    minv_nl: &'w [f64],
 }
 
 /// c = a b (p × p, row-major). The state sizes of a few nonlinear DOFs

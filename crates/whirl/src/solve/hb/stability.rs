@@ -135,12 +135,7 @@ impl Floquet {
                 k[(i, j)] = self.k[(i, j)] - spin * spin * self.k2[(i, j)];
             }
         }
-        for con in ev
-            .sys()
-            .connections
-            .iter()
-            .filter(|c| c.coefficients.is_speed_dependent())
-        {
+        for con in ev.sys().speed_dependent_connections() {
             con.for_each_entry(spin, |i, j, kv, cv| {
                 k[(i, j)] += kv;
                 d[(i, j)] += cv;
