@@ -185,9 +185,7 @@ impl Aft {
         let Some((jq, jv)) = jac else {
             return;
         };
-        let nz = m * nc;
-        jq[..nz * nz].fill(0.0);
-        jv[..nz * nz].fill(0.0);
+        // every pair's block is written whole, the others stay zero
         for (p, &(r, d)) in self.pairs.iter().enumerate() {
             let jh = &mut self.jh[p * 4 * nc..(p + 1) * 4 * nc];
             self.fourier
@@ -209,7 +207,8 @@ impl Aft {
 /// with w_k = 1 for k = 0, 2 otherwise,
 /// (cos k, cos l): w_k/2 (C_{k−l} + C_{k+l}), (cos k, sin l): w_k/2 (S_{l+k} + S_{l−k}),
 /// (sin k, cos l): S_{k+l} + S_{k−l}, (sin k, sin l): C_{k−l} − C_{k+l},
-/// with C₋ₙ = Cₙ and S₋ₙ = −Sₙ.
+/// with C₋ₙ = Cₙ and S₋ₙ = −Sₙ. Every entry of the block is written (and
+/// no other): the blocks of distinct pairs need no zeroing in between.
 fn fill_block(
     mat: &mut [f64],
     (m, h): (usize, usize),
@@ -217,33 +216,29 @@ fn fill_block(
     (gc, gs): (&[f64], &[f64]),
 ) {
     let nz = m * (2 * h + 1);
-    let cc = |n: isize| gc[n.unsigned_abs()];
-    let ss = |n: isize| {
-        if n < 0 {
-            -gs[(-n) as usize]
-        } else {
-            gs[n as usize]
-        }
-    };
-    let at = |c: usize, i: usize| c * m + i;
-    for k in 0..=h {
-        let (ki, wk) = (k as isize, if k == 0 { 0.5 } else { 1.0 });
-        for l in 0..=h {
-            let li = l as isize;
-            let (rc, cc_col) = (
-                if k == 0 { 0 } else { cos_index(k) },
-                if l == 0 { 0 } else { cos_index(l) },
-            );
-            mat[at(rc, r) * nz + at(cc_col, d)] += wk * (cc(ki - li) + cc(ki + li));
-            if l > 0 {
-                mat[at(rc, r) * nz + at(cc_col + 1, d)] += wk * (ss(li + ki) + ss(li - ki));
-            }
-            if k > 0 {
-                mat[at(rc + 1, r) * nz + at(cc_col, d)] += ss(ki + li) + ss(ki - li);
-                if l > 0 {
-                    mat[at(rc + 1, r) * nz + at(cc_col + 1, d)] += cc(ki - li) - cc(ki + li);
-                }
-            }
+    let col = |l: usize| cos_index(l) * m + d;
+    // k = 0 (w_k/2 = 1/2: the sums of two equal terms halved)
+    let row = &mut mat[r * nz..(r + 1) * nz];
+    row[d] = 0.5 * (gc[0] + gc[0]);
+    for l in 1..=h {
+        row[col(l)] = 0.5 * (gc[l] + gc[l]);
+        row[col(l) + m] = 0.5 * (gs[l] + gs[l]);
+    }
+    for k in 1..=h {
+        let ra = cos_index(k) * m + r;
+        let (top, bottom) = mat.split_at_mut((ra + m) * nz);
+        let (a, b) = (&mut top[ra * nz..(ra + 1) * nz], &mut bottom[..nz]);
+        a[d] = gc[k] + gc[k];
+        b[d] = gs[k] + gs[k];
+        for l in 1..=h {
+            let (cm, cp, sp) = (gc[k.abs_diff(l)], gc[k + l], gs[k + l]);
+            // S_{k−l}
+            let sm = if k >= l { gs[k - l] } else { -gs[l - k] };
+            let c = col(l);
+            a[c] = cm + cp;
+            a[c + m] = sp - sm;
+            b[c] = sp + sm;
+            b[c + m] = cm - cp;
         }
     }
 }

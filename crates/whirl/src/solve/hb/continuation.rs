@@ -1,7 +1,16 @@
 //! Pseudo-arclength continuation of the balance R(z, λ) = 0: tangent
-//! predictor, Newton corrector on the bordered system with the arclength
+//! predictor, corrector on the bordered system with the arclength
 //! condition, step control by the corrector's iterations, through turning
 //! points, from the start of a λ range to its end (either direction).
+//!
+//! Each corrector iterate is evaluated once — the residual, its Jacobian
+//! and ∂R/∂λ — the line search's trial being the next iteration's
+//! linearisation. (Tried on the ring's 200-point branch and not kept: a
+//! chord corrector on the last point's bordered matrix, ~5 iterations a
+//! point at the 1e-10 tolerance and Newton's for a quarter of the points,
+//! 9 % fewer instructions than Newton; Newton with ∂R/∂λ frozen from the
+//! last point or from the predictor, 3.1 iterations a point against 2.4,
+//! no gain.)
 //!
 //! The unknowns are scaled, ẑ = z/z_s and λ̂ = λ/λ_s (z_s the largest
 //! coefficient of the start, λ_s the range's length), so that a step of
@@ -253,24 +262,17 @@ impl<'p, 'a> Continuer<'p, 'a> {
         })
     }
 
-    /// R, ∂R/∂z and ∂R/∂λ at (z, λ) = w.y (unscaled) into the buffers;
-    /// returns ‖R‖∞ relative to the balance's scale.
+    /// R, ∂R/∂z and ∂R/∂λ at (z, λ) = w.y (unscaled) into w.r, w.jac,
+    /// w.rl; returns ‖R‖∞ relative to the balance's scale (∞ when not
+    /// finite). The evaluation at λ comes last: the evaluator's state (the
+    /// structure, the elements' Jacobian harmonics) is the point's, for its
+    /// multipliers.
     fn linearise(&mut self) -> Result<f64, SolveError> {
+        self.lambda_column()?;
         let w = &mut self.w;
         let nz = w.nz;
-        let (z, lambda) = (&w.y[..nz], w.y[nz]);
-        // ∂R/∂λ by central differences: a forward difference (one
-        // condensation less) broke the corrector at a fold of the ring's
-        // clearance branch, where the bordered matrix is regular only
-        // through this column (tests/cli/branch.rs
-        // field_branch_in_the_clearance)
-        let d = 1e-6 * self.ls;
-        self.ev.residual(z, lambda + d, &mut w.rp, None)?;
-        self.ev.residual(z, lambda - d, &mut w.rl, None)?;
-        for (p, m) in w.rl.iter_mut().zip(&w.rp) {
-            *p = (m - *p) / (2.0 * d);
-        }
-        self.ev.residual(z, lambda, &mut w.r, Some(&mut w.jac))?;
+        self.ev
+            .residual(&w.y[..nz], w.y[nz], &mut w.r, Some(&mut w.jac))?;
         let scale = self.ev.scale().max(f64::MIN_POSITIVE);
         let rn = w.r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         Ok(if rn.is_finite() {
@@ -280,22 +282,22 @@ impl<'p, 'a> Continuer<'p, 'a> {
         })
     }
 
-    /// ‖R‖∞ relative at w.y, the residual only (w.r is left as it was).
-    fn trial_residual(&mut self) -> Result<f64, SolveError> {
+    /// ∂R/∂λ at w.y into w.rl, by central differences: a forward
+    /// difference (one condensation less) broke the corrector at a fold of
+    /// the ring's clearance branch, where the bordered matrix is regular
+    /// only through this column (tests/cli/branch.rs
+    /// field_branch_in_the_clearance).
+    fn lambda_column(&mut self) -> Result<(), SolveError> {
         let w = &mut self.w;
         let nz = w.nz;
-        match self.ev.residual(&w.y[..nz], w.y[nz], &mut w.rp, None) {
-            Ok(()) => {}
-            Err(SolveError::Singular { .. }) => return Ok(f64::INFINITY),
-            Err(e) => return Err(e),
+        let (z, lambda) = (&w.y[..nz], w.y[nz]);
+        let d = 1e-6 * self.ls;
+        self.ev.residual(z, lambda + d, &mut w.rp, None)?;
+        self.ev.residual(z, lambda - d, &mut w.rl, None)?;
+        for (p, m) in w.rl.iter_mut().zip(&w.rp) {
+            *p = (m - *p) / (2.0 * d);
         }
-        let scale = self.ev.scale().max(f64::MIN_POSITIVE);
-        let rn = w.rp.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        Ok(if rn.is_finite() {
-            rn / scale
-        } else {
-            f64::INFINITY
-        })
+        Ok(())
     }
 
     /// The bordered matrix [J z_s, R_λ λ_s; rowᵀ] into w.a.
@@ -313,18 +315,25 @@ impl<'p, 'a> Continuer<'p, 'a> {
     }
 
     /// Newton from w.y on R = 0 and t̂ᵀ(ŷ − ŷ_pred) = 0 (`t` scaled; with
-    /// t = e_λ the λ of the predictor is kept). Returns the iterations, or
-    /// None when it does not converge.
+    /// t = e_λ the λ of the predictor is kept). Each iterate is evaluated
+    /// once, with its Jacobian and ∂R/∂λ: the line search's trial is the
+    /// next iteration's linearisation. Returns the iterations, or None
+    /// when it does not converge.
     fn correct(&mut self, t: &[f64]) -> Result<Option<usize>, SolveError> {
         let nz = self.w.nz;
         let mut step = f64::INFINITY;
-        for it in 0..=self.set.max_iter {
-            let rel = match self.linearise() {
-                Ok(r) => r,
-                // a singular linear part at a trial λ: no point here
-                Err(SolveError::Singular { .. }) => return Ok(None),
-                Err(e) => return Err(e),
+        // a singular linear part at a trial λ: no point here
+        macro_rules! eval {
+            () => {
+                match self.linearise() {
+                    Ok(r) => r,
+                    Err(SolveError::Singular { .. }) => f64::INFINITY,
+                    Err(e) => return Err(e),
+                }
             };
+        }
+        let mut rel = eval!();
+        for it in 0..=self.set.max_iter {
             if !rel.is_finite() {
                 return Ok(None);
             }
@@ -365,11 +374,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
                     let s = if i < nz { self.zs } else { self.ls };
                     w.y[i] += alpha * w.b[i] * s;
                 }
-                if it == 0 || alpha < 1.0 / 256.0 {
-                    break;
-                }
-                let trial = self.trial_residual()?;
-                if trial < rel {
+                let trial = eval!();
+                if it == 0 || trial < rel {
+                    rel = trial;
                     break;
                 }
                 let w = &mut self.w;
@@ -380,11 +387,11 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 alpha *= 0.5;
                 if alpha < 1.0 / 256.0 {
                     // no descent along the update: stalled where the
-                    // sampled force jumps; accepted at STALL_TOL
+                    // sampled force jumps; accepted at STALL_TOL, with
+                    // the linearisation at this (unchanged) point
                     if rel <= STALL_TOL {
                         self.iterations += it;
                         self.last_residual = rel;
-                        // the linearisation at this (unchanged) point stands
                         self.linearise()?;
                         return Ok(Some(it));
                     }

@@ -53,11 +53,16 @@ impl Fourier {
     /// Transforms for `h` harmonics on `n` samples (n even, n > 4h: the
     /// Jacobian needs the samples' harmonics up to 2H unaliased).
     pub fn new(h: usize, n: usize) -> Fourier {
+        Fourier::with_planner(h, n, &mut RealFftPlanner::<f64>::new())
+    }
+
+    /// [`new`](Self::new) with the plans from `planner` (which keeps them
+    /// for the next transforms of the same length).
+    pub fn with_planner(h: usize, n: usize, planner: &mut RealFftPlanner<f64>) -> Fourier {
         assert!(
             n.is_multiple_of(2) && n > 4 * h,
             "N = {n} samples for H = {h}"
         );
-        let mut planner = RealFftPlanner::<f64>::new();
         let fwd = planner.plan_fft_forward(n);
         let inv = planner.plan_fft_inverse(n);
         let scratch = vec![C64::new(0.0, 0.0); fwd.get_scratch_len().max(inv.get_scratch_len())];
@@ -120,6 +125,22 @@ impl Fourier {
         }
     }
 
+    /// The samples (N) of the series c₀ + 2 Σ_{k=1}^{K} (c_k cos kτ +
+    /// s_k sin kτ) into `out`, from `c` and `s` (each K + 1, K ≤ 2H: a
+    /// time-varying Jacobian from its [`moments`](Self::moments)).
+    pub fn series(&mut self, c: &[f64], s: &[f64], out: &mut [f64]) {
+        assert!(c.len() == s.len() && c.len() <= 2 * self.h + 1);
+        self.spec.fill(C64::new(0.0, 0.0));
+        self.spec[0] = C64::new(c[0], 0.0);
+        for k in 1..c.len() {
+            self.spec[k] = C64::new(c[k], -s[k]);
+        }
+        // (N > 4H: the Nyquist bin stays zero)
+        self.inv
+            .process_with_scratch(&mut self.spec, out, &mut self.scratch)
+            .expect("a Hermitian spectrum of the planned length");
+    }
+
     fn forward(&mut self, x: &[f64]) {
         self.buf.copy_from_slice(x);
         self.fwd
@@ -170,6 +191,28 @@ mod tests {
         f.analyse(&x, &mut back);
         for (a, b) in c.iter().zip(&back) {
             assert!((a - b).abs() < 1e-14, "{a} vs {b}");
+        }
+    }
+
+    /// The series' samples by the inverse FFT against the sum evaluated
+    /// term by term (the same numbers to round-off).
+    #[test]
+    fn series_samples_match_the_direct_sum() {
+        // degree 2H = 6 on N = 16 > 4H samples
+        let (h, n) = (3, 16);
+        let mut f = Fourier::new(h, n);
+        let c: Vec<f64> = (0..=2 * h).map(|k| 0.3 * k as f64 - 0.5).collect();
+        let s: Vec<f64> = (0..=2 * h).map(|k| 1.0 / (1.0 + k as f64)).collect();
+        let mut out = vec![0.0; n];
+        f.series(&c, &s, &mut out);
+        for (j, o) in out.iter().enumerate() {
+            let tau = std::f64::consts::TAU * j as f64 / n as f64;
+            let want = c[0]
+                + 2.0
+                    * (1..=2 * h)
+                        .map(|k| c[k] * (k as f64 * tau).cos() + s[k] * (k as f64 * tau).sin())
+                        .sum::<f64>();
+            assert!((o - want).abs() <= 1e-13, "{j}: {o} vs {want}");
         }
     }
 

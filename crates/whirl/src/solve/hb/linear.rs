@@ -177,8 +177,8 @@ impl Linear {
         loads: &[LoadHarmonic],
     ) -> Result<(), SolveError> {
         let (m, h) = (self.nl.len(), self.h);
-        self.s.fill(0.0);
-        self.g.fill(0.0);
+        // (every harmonic's block of S and G is written whole below, the
+        // rest of S stays zero: no zeroing)
         if m == 0 {
             return Ok(());
         }

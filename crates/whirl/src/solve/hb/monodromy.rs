@@ -12,11 +12,16 @@
 //! ((2n(2H + 1))³ work), this by the monodromy Φ(T), Φ' = AΦ, Φ(0) = I,
 //! of size 2n: for a few nonlinear DOFs orders of magnitude cheaper.
 //!
-//! Φ(T) is integrated by the fourth-order Magnus method (two Gauss points
-//! a step, Ω = h/2 (A₁ + A₂) + √3/12 h² [A₂, A₁], Φ ← e^Ω Φ; Blanes,
-//! Casas & Ros 2000): the exponential takes the fast linear structure
-//! exactly, so the step follows the variation of J(t), not the stiffest
-//! mode. S is doubled from 16, the results at S, 2S, 4S … combined by
+//! Φ(T) is integrated by the fourth-order Magnus method with Simpson's
+//! quadrature (A at a step's start, middle and end: Ω = h/6 (A₀ + 4A½ +
+//! A₁) + h²/12 [A₁, A₀], Φ ← e^Ω Φ; Blanes, Casas & Ros 2000): the
+//! exponential takes the fast linear structure exactly, so the step
+//! follows the variation of J(t), not the stiffest mode. Simpson's points
+//! make a uniform grid of 2S points a period, nested from one level to the
+//! next, and J(t) on it is one inverse real FFT per Jacobian entry (the
+//! Gauss points of the two-point rule, 2S new ones at each level, cost a
+//! series of 4H terms each: most of the integration's time on the ring's
+//! branch). S is doubled from 16, the results at S, 2S, 4S … combined by
 //! Richardson extrapolation (a Romberg table: the method is symmetric,
 //! its error a series in h⁴, h⁶, h⁸), until the multipliers of two
 //! successive levels agree to [`AGREE`] — or, once the levels converge
@@ -27,6 +32,7 @@
 
 use crate::linalg::C64;
 use faer::{Mat, Side};
+use realfft::RealFftPlanner;
 
 /// Steps over the period of the first integration.
 const FIRST_STEPS: usize = 16;
@@ -58,16 +64,18 @@ pub const AGREE: f64 = 1e-8;
 /// gives them), for the structure M, D, K (n × n, the nonlinear DOFs at
 /// `nl`), H harmonics of base frequency ω. None when M is not positive
 /// definite or the integration has not converged within `budget` flops
-/// (Hill's cost: the caller's alternative).
+/// (Hill's cost: the caller's alternative). The FFT plans of J(t)'s
+/// samples come from `planner`.
 pub fn multipliers(
     (mm, d, k): (&Mat<f64>, &Mat<f64>, &Mat<f64>),
     nl: &[usize],
     (pairs, jh): (&[(usize, usize)], &[f64]),
     (h, omega): (usize, f64),
     budget: f64,
+    planner: &mut RealFftPlanner<f64>,
 ) -> Option<Vec<C64>> {
     let n = mm.nrows();
-    let mut w = Work::new((mm, d, k), nl, (pairs, jh), h)?;
+    let mut w = Work::new((mm, d, k), nl, (pairs, jh), h, planner)?;
     let period = std::f64::consts::TAU / omega;
     let p = 2 * n;
     // h ρ ≤ RHO_STEP at the start (ρ: an estimate of the state matrix's
@@ -82,7 +90,7 @@ pub fn multipliers(
     }
     let mut spent = w.flops(steps);
     // the Romberg table's last row: Φ at S steps and its extrapolations
-    let mut row = vec![w.integrate(steps, period, omega)];
+    let mut row = vec![w.integrate(steps, period)];
     let mut best = eigenvalues(&row[0], p)?;
     let mut prev_gap = f64::INFINITY;
     loop {
@@ -91,7 +99,7 @@ pub fn multipliers(
         }
         steps *= 2;
         spent += w.flops(steps);
-        let mut next = vec![w.integrate(steps, period, omega)];
+        let mut next = vec![w.integrate(steps, period)];
         for (j, prev) in row.iter().enumerate().take(EXTRAPOLATIONS) {
             // the error's next term ∝ h^(4 + 2j): factor 2^(4 + 2j) − 1
             let f = ((1u64 << (4 + 2 * j)) - 1) as f64;
@@ -140,6 +148,7 @@ fn eigenvalues(a: &[f64], p: usize) -> Option<Vec<C64>> {
 /// The state matrix's parts and the integration's buffers (p = 2n,
 /// row-major p × p each), in the scaled state (sx·x, ẋ).
 struct Work<'a> {
+    planner: &'a mut RealFftPlanner<f64>,
     /// An estimate of the state matrix's largest |λ|, 1/s.
     rho: f64,
     /// The displacement's scale in the state (sx·x, ẋ), 1/s.
@@ -153,8 +162,11 @@ struct Work<'a> {
     a0: Vec<f64>,
     /// M⁻¹ at the columns of the nonlinear DOFs (n × m, row-major).
     minv_nl: Vec<f64>,
-    /// cos kτ, sin kτ for k = 0 … 2H.
-    trig: Vec<(f64, f64)>,
+    /// J_q(τ_g), J_v(τ_g) on the level's grid τ_g = 2πg/G (G ≥ 2S a
+    /// power of two above 4H), per pair: 2 × G each.
+    grid: Vec<f64>,
+    /// A at a step's start, middle and end.
+    a0s: Vec<f64>,
     a1: Vec<f64>,
     a2: Vec<f64>,
     om: Vec<f64>,
@@ -172,6 +184,7 @@ impl<'a> Work<'a> {
         nl: &'a [usize],
         (pairs, jh): (&'a [(usize, usize)], &'a [f64]),
         h: usize,
+        planner: &'a mut RealFftPlanner<f64>,
     ) -> Option<Work<'a>> {
         let n = mm.nrows();
         let p = 2 * n;
@@ -239,6 +252,7 @@ impl<'a> Work<'a> {
         }
         let z = || vec![0.0; p * p];
         Some(Work {
+            planner,
             rho,
             sx,
             n,
@@ -248,7 +262,8 @@ impl<'a> Work<'a> {
             jh,
             a0,
             minv_nl,
-            trig: vec![(1.0, 0.0); 2 * h + 1],
+            grid: Vec::new(),
+            a0s: z(),
             a1: z(),
             a2: z(),
             om: z(),
@@ -268,63 +283,89 @@ impl<'a> Work<'a> {
         steps as f64 * 24.0 * p * p * p
     }
 
-    /// A(t) at τ = ωt into `out`.
-    fn state_matrix(&self, trig: &mut [(f64, f64)], tau: f64, out: &mut [f64]) {
-        let w = self;
-        let (n, p, nc) = (w.n, 2 * w.n, 2 * w.h + 1);
-        let m = w.nl.len();
-        out.copy_from_slice(&w.a0);
-        let (s1, c1) = tau.sin_cos();
-        for kk in 1..nc {
-            let (c, s) = trig[kk - 1];
-            trig[kk] = (c * c1 - s * s1, s * c1 + c * s1);
+    /// The elements' J_q, J_v of every pair on the grid of `g` points a
+    /// period (a power of two above 4H) into `self.grid`: the series
+    /// J(τ) = c₀ + 2 Σ (c_k cos kτ + s_k sin kτ), k ≤ 2H, of each entry's
+    /// harmonics by one inverse FFT.
+    fn sample(&mut self, g: usize) {
+        let nc = 2 * self.h + 1;
+        let mut fourier = super::fourier::Fourier::with_planner(self.h, g, self.planner);
+        self.grid.resize(self.pairs.len() * 2 * g, 0.0);
+        for pi in 0..self.pairs.len() {
+            let jh = &self.jh[pi * 4 * nc..(pi + 1) * 4 * nc];
+            let out = &mut self.grid[pi * 2 * g..(pi + 1) * 2 * g];
+            let (q, v) = out.split_at_mut(g);
+            fourier.series(&jh[..nc], &jh[nc..2 * nc], q);
+            fourier.series(&jh[2 * nc..3 * nc], &jh[3 * nc..], v);
         }
+    }
+
+    /// A(τ_i) into `out`, τ_i the i-th of the grid's `g` points taken with
+    /// `stride` (the level's points).
+    #[inline(always)]
+    fn state_matrix(&self, (i, stride, g): (usize, usize, usize), out: &mut [f64]) {
+        let w = self;
+        let (n, p) = (w.n, 2 * w.n);
+        let m = w.nl.len();
+        let at = (i * stride) % g;
+        out.copy_from_slice(&w.a0);
         for (pi, &(r, dc)) in w.pairs.iter().enumerate() {
-            let jh = &w.jh[pi * 4 * nc..(pi + 1) * 4 * nc];
-            let series = |cs: &[f64], ss: &[f64]| {
-                let mut g = 0.0;
-                for kk in 1..nc {
-                    g += cs[kk] * trig[kk].0 + ss[kk] * trig[kk].1;
-                }
-                cs[0] + 2.0 * g
-            };
-            let jq = series(&jh[..nc], &jh[nc..2 * nc]);
-            let jv = series(&jh[2 * nc..3 * nc], &jh[3 * nc..]);
+            let jq = w.grid[pi * 2 * g + at] / w.sx;
+            let jv = w.grid[pi * 2 * g + g + at];
             let col = w.nl[dc];
             for i in 0..n {
-                let g = w.minv_nl[i * m + r];
-                out[(n + i) * p + col] += g * jq / w.sx;
-                out[(n + i) * p + n + col] += g * jv;
+                let gi = w.minv_nl[i * m + r];
+                out[(n + i) * p + col] += gi * jq;
+                out[(n + i) * p + n + col] += gi * jv;
             }
         }
     }
 
     /// Φ(T) by `steps` Magnus steps (row-major p × p).
-    fn integrate(&mut self, steps: usize, period: f64, omega: f64) -> Vec<f64> {
-        let p = 2 * self.n;
+    fn integrate(&mut self, steps: usize, period: f64) -> Vec<f64> {
+        // the body inlined with p a constant for the few-DOF sizes (the
+        // products, the exponential's elimination and the element-wise
+        // loops unrolled, without bounds checks)
+        macro_rules! fixed {
+            ($($n:literal)*) => {
+                match 2 * self.n {
+                    $($n => self.integrate_p(steps, period, $n),)*
+                    p => self.integrate_p(steps, period, p),
+                }
+            };
+        }
+        fixed!(2 4 6 8)
+    }
+
+    #[inline(always)]
+    fn integrate_p(&mut self, steps: usize, period: f64, p: usize) -> Vec<f64> {
         let hs = period / steps as f64;
-        let (g1, g2) = (0.5 - 3f64.sqrt() / 6.0, 0.5 + 3f64.sqrt() / 6.0);
-        let cc = 3f64.sqrt() / 12.0 * hs * hs;
+        let cc = hs * hs / 12.0;
+        // the grid: 2S points, or a finer one the series needs (G > 4H)
+        let g = (2 * steps).max((4 * self.h + 1).next_power_of_two());
+        let stride = g / (2 * steps);
+        self.sample(g);
         self.phi.fill(0.0);
         for i in 0..p {
             self.phi[i * p + i] = 1.0;
         }
         // the buffers state_matrix fills, out of self while it reads the
         // rest (moved, not reallocated)
-        let (mut trig, mut a1, mut a2) = (
-            std::mem::take(&mut self.trig),
+        let (mut a0, mut a1, mut a2) = (
+            std::mem::take(&mut self.a0s),
             std::mem::take(&mut self.a1),
             std::mem::take(&mut self.a2),
         );
+        self.state_matrix((0, stride, g), &mut a0);
         for s in 0..steps {
-            let t0 = s as f64 * hs;
-            self.state_matrix(&mut trig, omega * (t0 + g1 * hs), &mut a1);
-            self.state_matrix(&mut trig, omega * (t0 + g2 * hs), &mut a2);
-            // Ω = h/2 (A1 + A2) + √3/12 h² (A2 A1 − A1 A2)
-            matmul(&a2, &a1, &mut self.t1, p);
-            matmul(&a1, &a2, &mut self.t2, p);
+            self.state_matrix((2 * s + 1, stride, g), &mut a1);
+            self.state_matrix((2 * s + 2, stride, g), &mut a2);
+            // Ω = h/6 (A₀ + 4A½ + A₁) + h²/12 (A₁A₀ − A₀A₁)
+            matmul(&a2, &a0, &mut self.t1, p);
+            matmul(&a0, &a2, &mut self.t2, p);
             for i in 0..p * p {
-                self.om[i] = 0.5 * hs * (a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
+                self.om[i] =
+                    hs / 6.0 * (a0[i] + 4.0 * a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
             }
             expm(
                 &mut self.om,
@@ -334,8 +375,10 @@ impl<'a> Work<'a> {
             );
             matmul(&self.e, &self.phi, &mut self.t1, p);
             std::mem::swap(&mut self.phi, &mut self.t1);
+            // the step's end is the next one's start
+            std::mem::swap(&mut a0, &mut a2);
         }
-        (self.trig, self.a1, self.a2) = (trig, a1, a2);
+        (self.a0s, self.a1, self.a2) = (a0, a1, a2);
         self.phi.clone()
     }
 }
@@ -343,6 +386,7 @@ impl<'a> Work<'a> {
 /// c = a b (p × p, row-major). The state sizes of a few nonlinear DOFs
 /// get a copy with p a constant (unrolled and vectorised: this product is
 /// most of the integration's work).
+#[inline(always)]
 fn matmul(a: &[f64], b: &[f64], c: &mut [f64], p: usize) {
     macro_rules! fixed {
         ($($n:literal)*) => {
@@ -385,6 +429,7 @@ fn matmul_fixed<const P: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
 /// 1e-16 relative there: Higham 2005, table 2.1). Written here because
 /// faer has no matrix exponential, and the matrices are a handful of rows:
 /// plain loops beat a general library's dispatch.
+#[inline(always)]
 fn expm(x: &mut [f64], e: &mut [f64], [x2, x4, u, v]: [&mut Vec<f64>; 4], p: usize) {
     let norm = (0..p)
         .map(|j| (0..p).map(|i| x[i * p + j].abs()).sum::<f64>())
@@ -439,6 +484,7 @@ fn expm(x: &mut [f64], e: &mut [f64], [x2, x4, u, v]: [&mut Vec<f64>; 4], p: usi
 /// b ← a⁻¹ b (p × p each, row-major; a destroyed) by Gaussian elimination
 /// with partial pivoting (the Padé denominator is well conditioned at
 /// ‖x‖ ≤ 1/2).
+#[inline(always)]
 fn solve_many(a: &mut [f64], b: &mut [f64], p: usize) {
     for col in 0..p {
         let piv = (col..p)
@@ -507,6 +553,90 @@ mod tests {
         assert!(e[1] == 0.0 && e[2] == 0.0);
     }
 
+    /// A parametrically excited pair (a Mathieu-like stiffness and a
+    /// damping, both varying over the period, coupling two DOFs): the
+    /// multipliers agree to 1e-8 with those of Φ(T) by classical RK4 at
+    /// 20 000 steps (a second method; its error ~(hρ)⁴/120 per step is
+    /// below 1e-12 here).
+    #[test]
+    fn time_varying_jacobian_matches_a_fine_rk4_integration() {
+        let n = 2;
+        let mm = Mat::<f64>::from_fn(n, n, |i, j| if i == j { 1.0 + i as f64 } else { 0.1 });
+        let d = Mat::<f64>::from_fn(n, n, |i, j| if i == j { 0.2 } else { 0.0 });
+        let k = Mat::<f64>::from_fn(n, n, |i, j| if i == j { 30.0 } else { -4.0 });
+        let h = 3;
+        let nc = 2 * h + 1;
+        let pairs = [(0, 0), (0, 1), (1, 1)];
+        // harmonics c_k, s_k of J_q and J_v for each pair
+        let mut jh = vec![0.0; pairs.len() * 4 * nc];
+        for (pi, blk) in jh.chunks_mut(4 * nc).enumerate() {
+            let f = 1.0 + pi as f64;
+            blk[0] = -2.0 * f; // J_q mean
+            blk[1] = 3.0 / f; // cos τ
+            blk[nc + 2] = -1.5; // sin 2τ
+            blk[2 * h] = 0.7; // cos 2Hτ
+            blk[2 * nc + 1] = 0.05 * f; // J_v cos τ
+            blk[3 * nc + 3] = -0.04; // J_v sin 3τ
+        }
+        let omega = 4.0;
+        let mu = multipliers(
+            (&mm, &d, &k),
+            &[0, 1],
+            (&pairs, &jh),
+            (h, omega),
+            1e12,
+            &mut RealFftPlanner::new(),
+        )
+        .unwrap();
+        // the reference: ẏ = A(t) y with A built from the series directly
+        let series = |cs: &[f64], ss: &[f64], tau: f64| {
+            cs[0]
+                + 2.0
+                    * (1..nc)
+                        .map(|q| cs[q] * (q as f64 * tau).cos() + ss[q] * (q as f64 * tau).sin())
+                        .sum::<f64>()
+        };
+        let minv = mm.llt(Side::Lower).unwrap();
+        use faer::linalg::solvers::Solve;
+        let a_of = |t: f64| -> Mat<f64> {
+            let tau = omega * t;
+            let (mut kq, mut dv) = (k.clone(), d.clone());
+            for (pi, &(r, c)) in pairs.iter().enumerate() {
+                let b = &jh[pi * 4 * nc..(pi + 1) * 4 * nc];
+                kq[(r, c)] -= series(&b[..nc], &b[nc..2 * nc], tau);
+                dv[(r, c)] -= series(&b[2 * nc..3 * nc], &b[3 * nc..], tau);
+            }
+            let (mk, md) = (minv.solve(&kq), minv.solve(&dv));
+            Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+                (true, true) => 0.0,
+                (true, false) => f64::from(u8::from(j - n == i)),
+                (false, true) => -mk[(i - n, j)],
+                (false, false) => -md[(i - n, j - n)],
+            })
+        };
+        let period = std::f64::consts::TAU / omega;
+        let steps = 20_000;
+        let hs = period / steps as f64;
+        let mut phi = Mat::<f64>::identity(2 * n, 2 * n);
+        for st in 0..steps {
+            let t = st as f64 * hs;
+            let k1 = a_of(t) * &phi;
+            let k2 = a_of(t + hs / 2.0) * (&phi + &k1 * (hs / 2.0));
+            let k3 = a_of(t + hs / 2.0) * (&phi + &k2 * (hs / 2.0));
+            let k4 = a_of(t + hs) * (&phi + &k3 * hs);
+            phi = &phi + (&k1 + &k2 * 2.0 + &k3 * 2.0 + &k4) * (hs / 6.0);
+        }
+        let want = crate::linalg::dense::real_eigenvalues(&phi).unwrap();
+        let scale = want.iter().map(|x| x.norm()).fold(1.0, f64::max);
+        for w in &want {
+            let best = mu
+                .iter()
+                .map(|x| (x - w).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best <= 1e-8 * scale, "{w} not in {mu:?}");
+        }
+    }
+
     /// A time-invariant oscillator (J constant): the monodromy is
     /// e^{A T}, whose eigenvalues are e^{λT} of the state matrix's (the
     /// independent value), to 1e-10.
@@ -521,7 +651,15 @@ mod tests {
         let mut jh = vec![0.0; 4 * nc];
         jh[0] = jq;
         let omega = 3.0;
-        let mu = multipliers((&mm, &d, &k), &[0], (&[(0, 0)], &jh), (h, omega), 1e12).unwrap();
+        let mu = multipliers(
+            (&mm, &d, &k),
+            &[0],
+            (&[(0, 0)], &jh),
+            (h, omega),
+            1e12,
+            &mut RealFftPlanner::new(),
+        )
+        .unwrap();
         // λ² m + λ c + (k − jq) = 0
         let disc = C64::new(c * c - 4.0 * m * (kk - jq), 0.0).sqrt();
         let t = std::f64::consts::TAU / omega;

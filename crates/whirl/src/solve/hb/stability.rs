@@ -78,6 +78,8 @@ pub struct Floquet {
     g: Mat<f64>,
     k: Mat<f64>,
     k2: Mat<f64>,
+    /// The FFT plans of the monodromy's grids (kept from point to point).
+    planner: realfft::RealFftPlanner<f64>,
 }
 
 impl Floquet {
@@ -104,6 +106,7 @@ impl Floquet {
             g: sys.g.to_dense(),
             k: sys.k.to_dense(),
             k2: sys.k2.to_dense(),
+            planner: realfft::RealFftPlanner::new(),
         })
     }
 
@@ -162,6 +165,7 @@ impl Floquet {
                 ev.aft().jacobian_harmonics(),
                 (h, omega),
                 budget,
+                &mut self.planner,
             );
             match found {
                 Some(mu) => {
