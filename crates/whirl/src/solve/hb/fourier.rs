@@ -125,15 +125,16 @@ impl Fourier {
         }
     }
 
-    /// The samples (N) of the series c₀ + 2 Σ_{k=1}^{K} (c_k cos kτ +
-    /// s_k sin kτ) into `out`, from `c` and `s` (each K + 1, K ≤ 2H: a
-    /// time-varying Jacobian from its [`moments`](Self::moments)).
-    pub fn series(&mut self, c: &[f64], s: &[f64], out: &mut [f64]) {
+    /// The samples at τ_j + `shift` (N) of the series c₀ + 2 Σ_{k=1}^{K}
+    /// (c_k cos kτ + s_k sin kτ) into `out`, from `c` and `s` (each K + 1,
+    /// K ≤ 2H: a time-varying Jacobian from its
+    /// [`moments`](Self::moments)).
+    pub fn series(&mut self, c: &[f64], s: &[f64], shift: f64, out: &mut [f64]) {
         assert!(c.len() == s.len() && c.len() <= 2 * self.h + 1);
         self.spec.fill(C64::new(0.0, 0.0));
         self.spec[0] = C64::new(c[0], 0.0);
         for k in 1..c.len() {
-            self.spec[k] = C64::new(c[k], -s[k]);
+            self.spec[k] = C64::new(c[k], -s[k]) * C64::from_polar(1.0, k as f64 * shift);
         }
         // (N > 4H: the Nyquist bin stays zero)
         self.inv
@@ -204,9 +205,10 @@ mod tests {
         let c: Vec<f64> = (0..=2 * h).map(|k| 0.3 * k as f64 - 0.5).collect();
         let s: Vec<f64> = (0..=2 * h).map(|k| 1.0 / (1.0 + k as f64)).collect();
         let mut out = vec![0.0; n];
-        f.series(&c, &s, &mut out);
+        let shift = 0.37;
+        f.series(&c, &s, shift, &mut out);
         for (j, o) in out.iter().enumerate() {
-            let tau = std::f64::consts::TAU * j as f64 / n as f64;
+            let tau = std::f64::consts::TAU * j as f64 / n as f64 + shift;
             let want = c[0]
                 + 2.0
                     * (1..=2 * h)

@@ -12,16 +12,16 @@
 //! ((2n(2H + 1))³ work), this by the monodromy Φ(T), Φ' = AΦ, Φ(0) = I,
 //! of size 2n: for a few nonlinear DOFs orders of magnitude cheaper.
 //!
-//! Φ(T) is integrated by the fourth-order Magnus method with Simpson's
-//! quadrature (A at a step's start, middle and end: Ω = h/6 (A₀ + 4A½ +
-//! A₁) + h²/12 [A₁, A₀], Φ ← e^Ω Φ; Blanes, Casas & Ros 2000): the
-//! exponential takes the fast linear structure exactly, so the step
-//! follows the variation of J(t), not the stiffest mode. Simpson's points
-//! make a uniform grid of 2S points a period, nested from one level to the
-//! next, and J(t) on it is one inverse real FFT per Jacobian entry (the
-//! Gauss points of the two-point rule, 2S new ones at each level, cost a
-//! series of 4H terms each: most of the integration's time on the ring's
-//! branch). S is doubled from 16, the results at S, 2S, 4S … combined by
+//! Φ(T) is integrated by the fourth-order Magnus method (two Gauss points
+//! a step, Ω = h/2 (A₁ + A₂) + √3/12 h² [A₂, A₁], Φ ← e^Ω Φ; Blanes,
+//! Casas & Ros 2000): the exponential takes the fast linear structure
+//! exactly, so the step follows the variation of J(t), not the stiffest
+//! mode. Each Gauss point of the S steps is on one of two uniform grids
+//! (shifted by g₁h and g₂h), and J(t) on each is one inverse real FFT of
+//! its harmonics turned by the shift: the 4H-term series at 2S points,
+//! two thirds of the integration's time on the ring's branch before, is
+//! gone. (Simpson's rule, whose points are one uniform grid, was tried:
+//! 1.5× the steps of Gauss's on paper 002's branch.) S is doubled from 16, the results at S, 2S, 4S … combined by
 //! Richardson extrapolation (a Romberg table: the method is symmetric,
 //! its error a series in h⁴, h⁶, h⁸), until the multipliers of two
 //! successive levels agree to [`AGREE`] — or, once the levels converge
@@ -33,6 +33,9 @@
 use crate::linalg::C64;
 use faer::{Mat, Side};
 use realfft::RealFftPlanner;
+
+/// The two Gauss–Legendre points of a step, as fractions of it.
+const GAUSS: [f64; 2] = [0.5 - 0.288_675_134_594_812_9, 0.5 + 0.288_675_134_594_812_9];
 
 /// Steps over the period of the first integration.
 const FIRST_STEPS: usize = 16;
@@ -162,11 +165,8 @@ struct Work<'a> {
     a0: Vec<f64>,
     /// M⁻¹ at the columns of the nonlinear DOFs (n × m, row-major).
     minv_nl: Vec<f64>,
-    /// J_q(τ_g), J_v(τ_g) on the level's grid τ_g = 2πg/G (G ≥ 2S a
-    /// power of two above 4H), per pair: 2 × G each.
+    /// J_q, J_v at the level's Gauss points ([`Work::sample`]).
     grid: Vec<f64>,
-    /// A at a step's start, middle and end.
-    a0s: Vec<f64>,
     a1: Vec<f64>,
     a2: Vec<f64>,
     om: Vec<f64>,
@@ -263,7 +263,6 @@ impl<'a> Work<'a> {
             a0,
             minv_nl,
             grid: Vec::new(),
-            a0s: z(),
             a1: z(),
             a2: z(),
             om: z(),
@@ -283,40 +282,51 @@ impl<'a> Work<'a> {
         steps as f64 * 24.0 * p * p * p
     }
 
-    /// The elements' J_q, J_v of every pair on the grid of `g` points a
-    /// period (a power of two above 4H) into `self.grid`: the series
-    /// J(τ) = c₀ + 2 Σ (c_k cos kτ + s_k sin kτ), k ≤ 2H, of each entry's
-    /// harmonics by one inverse FFT.
-    fn sample(&mut self, g: usize) {
+    /// The elements' J_q, J_v of every pair at the two Gauss points of
+    /// each of `steps` steps over the period into `self.grid`, from the
+    /// series J(τ) = c₀ + 2 Σ (c_k cos kτ + s_k sin kτ), k ≤ 2H, of each
+    /// entry's harmonics: the points (s + g_i)h are two uniform grids
+    /// shifted by g_i h, each one inverse FFT of the spectrum turned by
+    /// e^{ikωg_i h} — on a grid of `g` points (a multiple of the steps
+    /// above 4H) of which every (g/steps)-th is a step's. Per pair:
+    /// [J_q at g₁, J_q at g₂, J_v at g₁, J_v at g₂], g each.
+    fn sample(&mut self, steps: usize, g: usize) {
         let nc = 2 * self.h + 1;
         let mut fourier = super::fourier::Fourier::with_planner(self.h, g, self.planner);
-        self.grid.resize(self.pairs.len() * 2 * g, 0.0);
+        self.grid.resize(self.pairs.len() * 4 * g, 0.0);
+        let shifts = GAUSS.map(|x| std::f64::consts::TAU * x / steps as f64);
         for pi in 0..self.pairs.len() {
             let jh = &self.jh[pi * 4 * nc..(pi + 1) * 4 * nc];
-            let out = &mut self.grid[pi * 2 * g..(pi + 1) * 2 * g];
-            let (q, v) = out.split_at_mut(g);
-            fourier.series(&jh[..nc], &jh[nc..2 * nc], q);
-            fourier.series(&jh[2 * nc..3 * nc], &jh[3 * nc..], v);
+            let out = &mut self.grid[pi * 4 * g..(pi + 1) * 4 * g];
+            for (b, chunk) in out.chunks_mut(g).enumerate() {
+                let (c, s) = if b < 2 {
+                    (&jh[..nc], &jh[nc..2 * nc])
+                } else {
+                    (&jh[2 * nc..3 * nc], &jh[3 * nc..])
+                };
+                fourier.series(c, s, shifts[b % 2], chunk);
+            }
         }
     }
 
-    /// A(τ_i) into `out`, τ_i the i-th of the grid's `g` points taken with
-    /// `stride` (the level's points).
+    /// A at Gauss point `gi` (0, 1) of step `s` into `out` (the grid of `g`
+    /// points, `stride` a step).
     #[inline(always)]
-    fn state_matrix(&self, (i, stride, g): (usize, usize, usize), out: &mut [f64]) {
+    fn state_matrix(&self, (s, gi, stride, g): (usize, usize, usize, usize), out: &mut [f64]) {
         let w = self;
         let (n, p) = (w.n, 2 * w.n);
         let m = w.nl.len();
-        let at = (i * stride) % g;
+        let at = s * stride;
         out.copy_from_slice(&w.a0);
         for (pi, &(r, dc)) in w.pairs.iter().enumerate() {
-            let jq = w.grid[pi * 2 * g + at] / w.sx;
-            let jv = w.grid[pi * 2 * g + g + at];
+            let base = pi * 4 * g + gi * g + at;
+            let jq = w.grid[base] / w.sx;
+            let jv = w.grid[base + 2 * g];
             let col = w.nl[dc];
             for i in 0..n {
-                let gi = w.minv_nl[i * m + r];
-                out[(n + i) * p + col] += gi * jq;
-                out[(n + i) * p + n + col] += gi * jv;
+                let gm = w.minv_nl[i * m + r];
+                out[(n + i) * p + col] += gm * jq;
+                out[(n + i) * p + n + col] += gm * jv;
             }
         }
     }
@@ -334,38 +344,32 @@ impl<'a> Work<'a> {
                 }
             };
         }
-        fixed!(2 4 6 8)
+        fixed!(2 4 6 8 10 12 14 16)
     }
 
     #[inline(always)]
     fn integrate_p(&mut self, steps: usize, period: f64, p: usize) -> Vec<f64> {
         let hs = period / steps as f64;
-        let cc = hs * hs / 12.0;
-        // the grid: 2S points, or a finer one the series needs (G > 4H)
-        let g = (2 * steps).max((4 * self.h + 1).next_power_of_two());
-        let stride = g / (2 * steps);
-        self.sample(g);
+        let cc = 3f64.sqrt() / 12.0 * hs * hs;
+        // a grid of the steps, or a finer one the series needs (g > 4H)
+        let g = steps.max((4 * self.h + 1).next_power_of_two());
+        let stride = g / steps;
+        self.sample(steps, g);
         self.phi.fill(0.0);
         for i in 0..p {
             self.phi[i * p + i] = 1.0;
         }
         // the buffers state_matrix fills, out of self while it reads the
         // rest (moved, not reallocated)
-        let (mut a0, mut a1, mut a2) = (
-            std::mem::take(&mut self.a0s),
-            std::mem::take(&mut self.a1),
-            std::mem::take(&mut self.a2),
-        );
-        self.state_matrix((0, stride, g), &mut a0);
+        let (mut a1, mut a2) = (std::mem::take(&mut self.a1), std::mem::take(&mut self.a2));
         for s in 0..steps {
-            self.state_matrix((2 * s + 1, stride, g), &mut a1);
-            self.state_matrix((2 * s + 2, stride, g), &mut a2);
-            // Ω = h/6 (A₀ + 4A½ + A₁) + h²/12 (A₁A₀ − A₀A₁)
-            matmul(&a2, &a0, &mut self.t1, p);
-            matmul(&a0, &a2, &mut self.t2, p);
+            self.state_matrix((s, 0, stride, g), &mut a1);
+            self.state_matrix((s, 1, stride, g), &mut a2);
+            // Ω = h/2 (A1 + A2) + √3/12 h² (A2 A1 − A1 A2)
+            matmul(&a2, &a1, &mut self.t1, p);
+            matmul(&a1, &a2, &mut self.t2, p);
             for i in 0..p * p {
-                self.om[i] =
-                    hs / 6.0 * (a0[i] + 4.0 * a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
+                self.om[i] = 0.5 * hs * (a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
             }
             expm(
                 &mut self.om,
@@ -375,10 +379,8 @@ impl<'a> Work<'a> {
             );
             matmul(&self.e, &self.phi, &mut self.t1, p);
             std::mem::swap(&mut self.phi, &mut self.t1);
-            // the step's end is the next one's start
-            std::mem::swap(&mut a0, &mut a2);
         }
-        (self.a0s, self.a1, self.a2) = (a0, a1, a2);
+        (self.a1, self.a2) = (a1, a2);
         self.phi.clone()
     }
 }
@@ -411,16 +413,14 @@ fn matmul(a: &[f64], b: &[f64], c: &mut [f64], p: usize) {
 /// [`matmul`] for p = P.
 fn matmul_fixed<const P: usize>(a: &[f64], b: &[f64], c: &mut [f64]) {
     let (a, b, c) = (&a[..P * P], &b[..P * P], &mut c[..P * P]);
-    for i in 0..P {
+    for (ci, ai) in c.chunks_exact_mut(P).zip(a.chunks_exact(P)) {
         let mut row = [0.0f64; P];
-        for kk in 0..P {
-            let aik = a[i * P + kk];
-            let bk: &[f64; P] = b[kk * P..(kk + 1) * P].try_into().expect("P entries");
-            for j in 0..P {
-                row[j] += aik * bk[j];
+        for (&aik, bk) in ai.iter().zip(b.chunks_exact(P)) {
+            for (r, &bkj) in row.iter_mut().zip(bk) {
+                *r += aik * bkj;
             }
         }
-        c[i * P..(i + 1) * P].copy_from_slice(&row);
+        ci.copy_from_slice(&row);
     }
 }
 
