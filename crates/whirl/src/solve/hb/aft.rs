@@ -122,7 +122,9 @@ impl Aft {
     /// c·m + i) of the elements at the coefficients `z` (same layout), at
     /// spin speed `spin` (φ = spin·t) and base frequency ω; with `jac`,
     /// ∂F/∂z from ∂f/∂q and from ∂f/∂q̇ (row-major nz × nz each; the total
-    /// Jacobian is J_q + J_v ∇).
+    /// Jacobian is J_q + J_v ∇): the blocks of the coupled (force, DOF)
+    /// pairs are written whole, the others — zero — are not touched, so
+    /// the buffers must start zeroed (and be used for this AFT only).
     pub fn eval(
         &mut self,
         elements: &[Box<dyn ForceElement>],
