@@ -141,20 +141,26 @@ pub fn dense_solve(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
             b.swap(c, p);
         }
         let inv = 1.0 / a[c * m + c];
-        for r in c + 1..m {
-            let l = a[r * m + c] * inv;
+        // the pivot row and the rows below as separate slices: the update
+        // loop without bounds checks or aliasing (vectorised), the same
+        // operations in the same order
+        let (top, below) = a[..m * m].split_at_mut((c + 1) * m);
+        let pivot = &top[c * m + c..];
+        let bc = b[c];
+        for (row, br) in below.chunks_exact_mut(m).zip(&mut b[c + 1..m]) {
+            let l = row[c] * inv;
             if l != 0.0 {
-                for k in c..m {
-                    a[r * m + k] -= l * a[c * m + k];
+                for (x, &pk) in row[c..].iter_mut().zip(pivot) {
+                    *x -= l * pk;
                 }
-                b[r] -= l * b[c];
+                *br -= l * bc;
             }
         }
     }
     for c in (0..m).rev() {
         let mut s = b[c];
-        for k in c + 1..m {
-            s -= a[c * m + k] * b[k];
+        for (&ack, &bk) in a[c * m + c + 1..(c + 1) * m].iter().zip(&b[c + 1..m]) {
+            s -= ack * bk;
         }
         b[c] = s / a[c * m + c];
     }
