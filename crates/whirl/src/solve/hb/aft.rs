@@ -219,19 +219,19 @@ fn fill_block(
 ) {
     let nz = m * (2 * h + 1);
     let col = |l: usize| cos_index(l) * m + d;
-    // k = 0 (w_k/2 = 1/2: the sums of two equal terms halved)
+    // k = 0 (w_k/2 = 1/2 of two equal terms), then l = 0 (two equal terms)
     let row = &mut mat[r * nz..(r + 1) * nz];
-    row[d] = 0.5 * (gc[0] + gc[0]);
+    row[d] = gc[0];
     for l in 1..=h {
-        row[col(l)] = 0.5 * (gc[l] + gc[l]);
-        row[col(l) + m] = 0.5 * (gs[l] + gs[l]);
+        row[col(l)] = gc[l];
+        row[col(l) + m] = gs[l];
     }
     for k in 1..=h {
         let ra = cos_index(k) * m + r;
         let (top, bottom) = mat.split_at_mut((ra + m) * nz);
         let (a, b) = (&mut top[ra * nz..(ra + 1) * nz], &mut bottom[..nz]);
-        a[d] = gc[k] + gc[k];
-        b[d] = gs[k] + gs[k];
+        a[d] = 2.0 * gc[k];
+        b[d] = 2.0 * gs[k];
         for l in 1..=h {
             let (cm, cp, sp) = (gc[k.abs_diff(l)], gc[k + l], gs[k + l]);
             // S_{k−l}

@@ -18,17 +18,18 @@
 //! exactly, so the step follows the variation of J(t), not the stiffest
 //! mode. Each Gauss point of the S steps is on one of two uniform grids
 //! (shifted by g₁h and g₂h), and J(t) on each is one inverse real FFT of
-//! its harmonics turned by the shift: the 4H-term series at 2S points,
-//! two thirds of the integration's time on the ring's branch before, is
-//! gone. (Simpson's rule, whose points are one uniform grid, was tried:
-//! 1.5× the steps of Gauss's on paper 002's branch.) S is doubled from 16, the results at S, 2S, 4S … combined by
-//! Richardson extrapolation (a Romberg table: the method is symmetric,
-//! its error a series in h⁴, h⁶, h⁸), until the multipliers of two
-//! successive levels agree to [`AGREE`] — or, once the levels converge
-//! tenfold or faster each, until the estimated error of the last level
-//! (the last gap times its ratio to the one before) is below it. When the integration would cost more than Hill's eigenproblem
-//! before agreeing, or M is singular (a massless DOF), there is no result
-//! and Hill's method is used.
+//! its harmonics turned by the shift (the 4H-term series evaluated at
+//! each of the 2S points was two thirds of the integration's time on the
+//! ring's branch; Simpson's rule, whose points are one uniform grid,
+//! needed 1.5× the steps on paper 002's branch). S is doubled from 16,
+//! the results at S, 2S, 4S … combined by Richardson extrapolation (a
+//! Romberg table: the method is symmetric, its error a series in h⁴, h⁶,
+//! h⁸), until the multipliers of two successive levels agree to
+//! [`AGREE`] — or, once the levels converge tenfold or faster each, until
+//! the estimated error of the last level (the last gap times its ratio to
+//! the one before) is below it. When the integration would cost more than
+//! Hill's eigenproblem before agreeing, or M is singular (a massless
+//! DOF), there is no result and Hill's method is used.
 
 use crate::linalg::C64;
 use faer::{Mat, Side};
