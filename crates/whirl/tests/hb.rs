@@ -940,3 +940,199 @@ fn speed_problem<'a>(model: &whirl::model::Model, sys: &'a whirl::system::System
     )
     .unwrap()
 }
+
+/// ∂R/∂λ in closed form (the linear part through the held factorisations,
+/// J_v D z, the elements' ∂f/∂Ω) against differences of R in λ, on the
+/// direct path (the lumped ring), the banded path with a stator (paper
+/// 001's case 3, an FE rotor), blades with a non-uniform gap (paper 002's
+/// rub), friction short of saturation with a damped penalty law (the
+/// explicit ∂f/∂Ω terms: left out, the soft ring misses by 3e-2), a
+/// speed-dependent bearing table, a subharmonic order, the frequency
+/// parameter with and without a contact (whose time and angle then move
+/// with λ), and an element that does not declare its explicit dependence
+/// (both differenced element by element). The difference is Richardson's (4 D(d) − D(2d))/3 of central
+/// differences at d = 3e-4 λ, O(d⁴) ≈ 1e-14 relative: a plain central
+/// difference left 2e-7 on the FE models at any d (truncation at large d,
+/// the condensation's round-off at small d), the extrapolated one agrees to
+/// ≤ 2.2e-9 on every case, hence the bar 1e-7 of ‖∂R/∂λ‖.
+#[test]
+fn lambda_column_matches_central_differences() {
+    use whirl::solve::hb::Evaluator;
+    let table_bearing = read("two_disk_rotor.toml")
+        .replacen(
+            "name = \"left\"\nnode = 1\nkyy = 2.0e7               # vertical, N/m\nkzz = 1.0e7               # horizontal, N/m\ncyy = 2.0e3               # N·s/m\nczz = 2.0e3\n",
+            "name = \"left\"\nnode = 1\n[bearing.table]\nspeed_rpm = [0.0, 3000.0, 6000.0]\nkyy = [1.0e7, 1.4e7, 1.8e7]\nkyz = [0.0, 2.0e6, 4.0e6]\nkzy = [0.0, -2.0e6, -4.0e6]\nkzz = [1.0e7, 1.4e7, 1.8e7]\ncyy = [2.0e3, 1.8e3, 1.6e3]\nczz = [2.0e3, 1.8e3, 1.6e3]\n",
+            1,
+        )
+        + "\n[[contact]]\nname = \"rub\"\nnode = 10\ngeometry = \"annular\"\nclearance = 1.0e-5\nstiffness = 1.0e7\nfriction = 0.2\nfriction_model = \"tanh\"\nslip_velocity = 1.0e-3\nradius = 0.04\n";
+    assert!(table_bearing.contains("[bearing.table]"));
+    let file = |f: &str| whirl::model::Model::from_file(&common::example(f)).unwrap();
+    let table = whirl::model::Model::from_toml_str(&table_bearing, "table.toml").unwrap();
+    // friction short of saturation (v_s of the sliding speed's order) and
+    // a damped penalty law: the terms T_v rR and N_r ∂δ̇/∂Ω of ∂f/∂Ω
+    let set = |m: whirl::model::Model, fields: &[(&str, f64)]| {
+        fields.iter().fold(m, |m, &(path, v)| {
+            whirl::model::path::set_number(&m, path, v).unwrap()
+        })
+    };
+    let soft = [
+        ("contact[0].slip_velocity", 20.0),
+        ("contact[0].damping", 300.0),
+    ];
+    // a contact under the frequency parameter: its (t, φ) move with λ,
+    // ∂R/∂λ's explicit part by the elements' differences
+    let duffing_ring = whirl::model::Model::from_toml_str(
+        &(read("hb/duffing.toml")
+            + "\n[[contact]]\nname = \"ring\"\nbody = \"mass\"\ngeometry = \"annular\"\nclearance = 5.0e-4\nstiffness = 1.0e5\nfriction = 0.2\nslip_velocity = 1.0\nradius = 0.05\ndamping = 20.0\n"),
+        "duffing_ring.toml",
+    )
+    .unwrap();
+    let cases = vec![
+        (
+            "ring",
+            file("hb/jeffcott_ring_lumped.toml"),
+            330.0,
+            1,
+            false,
+        ),
+        (
+            "ring, soft friction",
+            set(file("hb/jeffcott_ring_lumped.toml"), &soft),
+            330.0,
+            1,
+            false,
+        ),
+        (
+            "paper002 rub, soft friction",
+            set(file("rotor_casing_nes/rub.toml"), &soft),
+            120.0,
+            1,
+            false,
+        ),
+        (
+            "paper001 case 3",
+            file("hb/paper001_case3_steady.toml"),
+            600.0,
+            1,
+            false,
+        ),
+        (
+            "paper002 rub",
+            file("rotor_casing_nes/rub.toml"),
+            120.0,
+            1,
+            false,
+        ),
+        ("table bearing", table, 380.0, 1, false),
+        (
+            "ring, nu = 2",
+            file("hb/jeffcott_ring_lumped.toml"),
+            620.0,
+            2,
+            false,
+        ),
+        ("duffing, frequency", file("hb/duffing.toml"), 1.2, 1, true),
+        ("duffing in a ring, frequency", duffing_ring, 1.2, 1, true),
+        (
+            "ring, undeclared element",
+            set(file("hb/jeffcott_ring_lumped.toml"), &soft),
+            330.0,
+            1,
+            false,
+        ),
+    ];
+    for (name, model, lambda, nu, frequency) in cases {
+        let sys = whirl::build_system(&model).unwrap();
+        let mut parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
+        // the two-disk file's hammer blow is no periodic load
+        parts.loads.impulses.clear();
+        if name.contains("undeclared") {
+            // an element that does not declare its explicit dependence:
+            // differenced in λ
+            parts.elements = parts
+                .elements
+                .into_iter()
+                .map(|e| Box::new(Undeclared(e)) as Box<dyn ForceElement>)
+                .collect();
+        }
+        let settings = HbSettings {
+            subharmonic: nu,
+            ..HbSettings::default()
+        };
+        let (parameter, lambda) = if frequency {
+            let wn = (sys.k.get(0, 0) / sys.m.get(0, 0)).sqrt();
+            (Parameter::Frequency { spin: wn }, lambda * wn)
+        } else {
+            (Parameter::Speed, lambda)
+        };
+        let p = HbProblem::new(&sys, parts.elements, parts.loads, settings, parameter).unwrap();
+        let nz = p.unknowns();
+        let mut ev = Evaluator::new(&p);
+        let mut z0 = vec![0.0; nz];
+        ev.linear_start(lambda, &mut z0).unwrap();
+        let mut engaged = false;
+        for scale in [0.3, 1.0, 3.0, 10.0, 30.0, 100.0] {
+            let z: Vec<f64> = z0.iter().map(|x| x * scale).collect();
+            let (mut r, mut jac, mut rl) = (vec![0.0; nz], vec![0.0; nz * nz], vec![0.0; nz]);
+            ev.residual(&z, lambda, &mut r, Some(&mut jac)).unwrap();
+            engaged |= ev.f.iter().any(|f| *f != 0.0);
+            let d = 3e-4 * lambda;
+            assert!(ev.lambda_column(&z, lambda, d, &mut rl), "{name}");
+            let (mut rp, mut rm) = (vec![0.0; nz], vec![0.0; nz]);
+            ev.residual(&z, lambda + d, &mut rp, None).unwrap();
+            ev.residual(&z, lambda - d, &mut rm, None).unwrap();
+            let (mut rp2, mut rm2) = (vec![0.0; nz], vec![0.0; nz]);
+            ev.residual(&z, lambda + 2.0 * d, &mut rp2, None).unwrap();
+            ev.residual(&z, lambda - 2.0 * d, &mut rm2, None).unwrap();
+            // Richardson: (4 D(d) − D(2d))/3, the d² term cancelled
+            let fd: Vec<f64> = (0..nz)
+                .map(|i| {
+                    let (d1, d2) = ((rp[i] - rm[i]) / (2.0 * d), (rp2[i] - rm2[i]) / (4.0 * d));
+                    (4.0 * d1 - d2) / 3.0
+                })
+                .collect();
+            let norm = fd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let err = rl
+                .iter()
+                .zip(&fd)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(norm > 0.0, "{name}: no λ-dependence");
+            assert!(
+                err <= 1e-7 * norm,
+                "{name} at scale {scale}: ‖∂R/∂λ − central difference‖ = {err:.3e}, ‖∂R/∂λ‖ = {norm:.3e}"
+            );
+        }
+        assert!(engaged, "{name}: the elements never engaged");
+    }
+}
+
+/// An element that forwards its force and leaves
+/// [`ForceElement::explicit_dependence`] at its default (`Unknown`).
+#[derive(Debug)]
+struct Undeclared(Box<dyn ForceElement>);
+
+impl Clone for Undeclared {
+    fn clone(&self) -> Self {
+        Undeclared(self.0.clone_element())
+    }
+}
+
+impl ForceElement for Undeclared {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn dofs(&self) -> &[usize] {
+        self.0.dofs()
+    }
+    fn eval(
+        &self,
+        s: &whirl::forces::ElementState<'_>,
+        out: &mut whirl::forces::ElementOutput<'_>,
+    ) {
+        self.0.eval(s, out)
+    }
+}
+
+fn read(example: &str) -> String {
+    std::fs::read_to_string(common::example(example)).unwrap()
+}

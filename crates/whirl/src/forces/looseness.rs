@@ -108,6 +108,9 @@ impl ForceElement for Looseness {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
+    fn explicit_dependence(&self) -> super::Explicit {
+        super::Explicit::StateOnly
+    }
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let x = self.relative(s.q);
         let v = self.relative(s.v);

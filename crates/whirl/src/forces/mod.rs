@@ -261,6 +261,41 @@ pub trait ForceElement: std::fmt::Debug + Send + Sync + CloneElement {
     fn periodic_limit(&self, _turns: f64) -> Option<String> {
         None
     }
+    /// How the force depends on the time, the spin angle and the spin
+    /// speed at a fixed state (q, q̇): what harmonic balance needs for the
+    /// derivative of its residual in the speed or frequency it is
+    /// continued in. Default [`Explicit::Unknown`] (the caller then
+    /// differentiates the force numerically).
+    fn explicit_dependence(&self) -> Explicit {
+        Explicit::Unknown
+    }
+    /// [`eval`](Self::eval) with the Jacobians, and ∂f/∂Ω at the fixed
+    /// state (φ, q, q̇) into `dfdw` (length m, arrives zeroed), for an
+    /// element whose [`explicit_dependence`](Self::explicit_dependence) is
+    /// [`Explicit::SpinSpeed`]: harmonic balance's derivative in the speed,
+    /// from the same pass as the Jacobians. Default: `eval` alone.
+    fn eval_spin_speed(
+        &self,
+        s: &ElementState<'_>,
+        out: &mut ElementOutput<'_>,
+        _dfdw: &mut [f64],
+    ) {
+        self.eval(s, out);
+    }
+}
+
+/// What an element's force depends on besides its state (q, q̇)
+/// ([`ForceElement::explicit_dependence`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Explicit {
+    /// Nothing: the force is f(q, q̇) alone (no time, angle or speed).
+    StateOnly,
+    /// The spin angle and speed, f(φ, Ω, q, q̇), not the time otherwise,
+    /// with ∂f/∂Ω given by
+    /// [`eval_spin_speed`](ForceElement::eval_spin_speed).
+    SpinSpeed,
+    /// Not declared: anything of (t, φ, Ω).
+    Unknown,
 }
 
 /// Whether x is an integer to round-off (a frequency ratio that makes a
@@ -283,6 +318,8 @@ pub struct ElementScratch {
     pub dfdq: Vec<Vec<f64>>,
     /// ∂f/∂q̇ per element (row-major).
     pub dfdv: Vec<Vec<f64>>,
+    /// ∂f/∂Ω per element after [`ElementScratch::eval_spin_speed`].
+    pub dfdw: Vec<Vec<f64>>,
 }
 
 impl ElementScratch {
@@ -296,6 +333,7 @@ impl ElementScratch {
             f: vecs(&|m| m),
             dfdq: vecs(&|m| m * m),
             dfdv: vecs(&|m| m * m),
+            dfdw: vecs(&|m| m),
         }
     }
 
@@ -322,6 +360,45 @@ impl ElementScratch {
         self.run(e, el, (t, phi, omega), false);
     }
 
+    /// As [`eval`](Self::eval), and ∂f/∂Ω into `dfdw[e]`
+    /// ([`ForceElement::eval_spin_speed`]).
+    pub fn eval_spin_speed(
+        &mut self,
+        e: usize,
+        el: &dyn ForceElement,
+        t: f64,
+        phi: f64,
+        omega: f64,
+    ) {
+        let ElementScratch {
+            q,
+            v,
+            f,
+            dfdq,
+            dfdv,
+            dfdw,
+        } = self;
+        f[e].fill(0.0);
+        dfdq[e].fill(0.0);
+        dfdv[e].fill(0.0);
+        dfdw[e].fill(0.0);
+        el.eval_spin_speed(
+            &ElementState {
+                t,
+                phi,
+                omega,
+                q: &q[e],
+                v: &v[e],
+            },
+            &mut ElementOutput {
+                f: &mut f[e],
+                dfdq: &mut dfdq[e],
+                dfdv: &mut dfdv[e],
+            },
+            &mut dfdw[e],
+        );
+    }
+
     /// One evaluation, with the Jacobians or the force only.
     fn run(
         &mut self,
@@ -336,6 +413,7 @@ impl ElementScratch {
             f,
             dfdq,
             dfdv,
+            ..
         } = self;
         f[e].fill(0.0);
         let (jq, jv): (&mut [f64], &mut [f64]) = if jac {

@@ -49,6 +49,9 @@ impl ForceElement for RadialCubic {
     fn needs_commit(&self) -> bool {
         false
     }
+    fn explicit_dependence(&self) -> super::Explicit {
+        super::Explicit::StateOnly
+    }
     fn eval(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>) {
         let d = self.ends.relative(s.q);
         let r2 = d[0] * d[0] + d[1] * d[1];

@@ -16,7 +16,7 @@ impl ForceElement for Contact {
         let d = self.relative(s.q);
         let dd = self.relative_rate(s.v);
         let jac = out.jacobians();
-        let sums = self.point_sums(s, d, dd, jac);
+        let sums = self.point_sums(s, (d, dd), jac, false);
         self.scatter(s, out, sums, jac);
     }
 
@@ -236,6 +236,34 @@ impl ForceElement for Contact {
         Some(why.into())
     }
 
+    /// The spin angle turns the blades and pins; the speed enters the
+    /// sliding velocity rRΩ and, for blades, the penetration rate. A
+    /// stick anchor or a drive's spin is history: left to numerical
+    /// differentiation.
+    fn explicit_dependence(&self) -> crate::forces::Explicit {
+        if self.spin || self.hold.is_some() || matches!(self.friction, Friction::StickSlip { .. }) {
+            crate::forces::Explicit::Unknown
+        } else {
+            crate::forces::Explicit::SpinSpeed
+        }
+    }
+
+    /// ∂f/∂Ω = −Σ [n N_r ∂δ̇/∂Ω + t (T_N N_r ∂δ̇/∂Ω + T_v rR)] over the closed
+    /// points (∂δ̇/∂Ω = r·w for blades, the rate's turning term, else 0),
+    /// summed in the Jacobians' pass; the stator gets −Sᵀ of it.
+    fn eval_spin_speed(&self, s: &ElementState<'_>, out: &mut ElementOutput<'_>, dfdw: &mut [f64]) {
+        let d = self.relative(s.q);
+        let dd = self.relative_rate(s.v);
+        let sums = self.point_sums(s, (d, dd), true, true);
+        let fw = sums.fw;
+        self.scatter(s, out, sums, true);
+        dfdw[0] = fw[0];
+        dfdw[1] = fw[1];
+        for k in 0..self.structural() - 2 {
+            dfdw[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * fw[a]).sum::<f64>();
+        }
+    }
+
     fn max_stiffness(&self) -> f64 {
         let normal = self.normal_stiffness();
         match self.friction {
@@ -249,12 +277,20 @@ impl Contact {
     /// The sums over the contact points at relative displacement `d` and
     /// rate `dd` (with their Jacobians when `jac`).
     #[allow(clippy::needless_range_loop)] // 2-vectors in index form
-    fn point_sums(&self, s: &ElementState<'_>, d: [f64; 2], dd: [f64; 2], jac: bool) -> PointSums {
+    /// With `spin_speed` (and `jac`), ∂f/∂Ω too.
+    fn point_sums(
+        &self,
+        s: &ElementState<'_>,
+        (d, dd): ([f64; 2], [f64; 2]),
+        jac: bool,
+        spin_speed: bool,
+    ) -> PointSums {
         let mut sums = PointSums::default();
         let rot = self.rotation(s.phi);
         let lock = self.lock_coefficient(s.phi, d, dd, s.omega);
         // paper 004's law: no dependence of T on the lateral sliding tᵀḋ
         let lat = if self.friction.spin_only() { 0.0 } else { 1.0 };
+        let blades = matches!(self.geometry, super::Geometry::Blades { .. });
         for i in 0..self.geometry.points() {
             let geom = self.geometry.point(i, d, rot);
             let Some((p, sl)) = self.point_force_at(i, s.phi, d, dd, s.omega, geom, lock) else {
@@ -267,6 +303,19 @@ impl Contact {
                     sums.f[a] -= nf * n[a] + tf * t[a];
                 }
                 continue;
+            }
+            if spin_speed {
+                // ∂f/∂Ω: the sliding speed rRΩ, and a blade's turning rate
+                let rate_w = if blades {
+                    self.speed_ratio * geom.3
+                } else {
+                    0.0
+                };
+                let dn = sl.n_r * rate_w;
+                let dt = sl.t_n * dn + sl.t_v * self.speed_ratio * self.radius;
+                for a in 0..2 {
+                    sums.fw[a] -= n[a] * dn + t[a] * dt;
+                }
             }
             self.add_point_jacobians(&mut sums, &p, sl, dd, lat);
         }
@@ -292,6 +341,7 @@ impl Contact {
             tq_v,
             tq_s,
             col,
+            fw: _,
         } = sums;
         let m = self.dofs.len();
         out.f[0] = f[0];

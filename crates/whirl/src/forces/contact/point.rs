@@ -28,7 +28,7 @@ pub(super) struct PointSlopes {
 /// Sums over the points of one evaluation: the lateral force f on the
 /// rotor, ΣT, ∂f/∂d and ∂f/∂ḋ, and for a drive's spin DOF ∂ΣT/∂(d, ḋ)
 /// (the torque row), ∂ΣT/∂(φ, φ̇) and ∂f/∂(φ, φ̇) of the lateral force
-/// (the spin column).
+/// (the spin column), and ∂f/∂Ω at the fixed state.
 #[derive(Default)]
 pub(super) struct PointSums {
     pub(super) f: [f64; 2],
@@ -39,6 +39,8 @@ pub(super) struct PointSums {
     pub(super) tq_v: [f64; 2],
     pub(super) tq_s: [f64; 2],
     pub(super) col: [[f64; 2]; 2],
+    /// ∂f/∂Ω of the lateral force at the fixed state (with the Jacobians).
+    pub(super) fw: [f64; 2],
 }
 
 impl Contact {

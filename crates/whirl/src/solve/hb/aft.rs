@@ -12,7 +12,7 @@
 //! the sampled derivative of every column, to round-off.
 
 use super::fourier::{cos_index, derivative, Fourier};
-use crate::forces::{ElementScratch, ForceElement};
+use crate::forces::{ElementScratch, Explicit, ForceElement};
 
 /// Buffers of the AFT on m nonlinear DOFs, H harmonics, N samples.
 #[derive(Debug)]
@@ -39,6 +39,18 @@ pub struct Aft {
     /// 2H + 1 long (the moments of [`Fourier::moments`]).
     jh: Vec<f64>,
     scratch: ElementScratch,
+    /// Samples of the elements' explicit λ-derivative per nonlinear DOF
+    /// ([`explicit_derivative`](Aft::explicit_derivative)), and one
+    /// element's force at λ + d there.
+    fw: Vec<f64>,
+    fplus: Vec<f64>,
+    /// Each element's [`Explicit`].
+    kinds: Vec<Explicit>,
+    /// Whether [`eval`](Aft::eval) with the Jacobian records ∂f/∂Ω of the
+    /// [`Explicit::SpinSpeed`] elements into `fw` (the speed parameter),
+    /// and whether `fw` holds them now.
+    pub record_spin_speed: bool,
+    recorded: bool,
     c: Vec<f64>,
     cv: Vec<f64>,
     gc: Vec<f64>,
@@ -91,6 +103,11 @@ impl Aft {
             pairs,
             pair_of,
             scratch: ElementScratch::new(elements),
+            fw: vec![0.0; m * n],
+            fplus: vec![0.0; elements.iter().map(|e| e.dofs().len()).max().unwrap_or(0)],
+            kinds: elements.iter().map(|e| e.explicit_dependence()).collect(),
+            record_spin_speed: false,
+            recorded: false,
             c: vec![0.0; 2 * h + 1],
             cv: vec![0.0; 2 * h + 1],
             gc: vec![0.0; 2 * h + 1],
@@ -150,6 +167,11 @@ impl Aft {
             self.jq.fill(0.0);
             self.jv.fill(0.0);
         }
+        let record = want && self.record_spin_speed;
+        self.recorded = record;
+        if record {
+            self.fw.fill(0.0);
+        }
         let period = std::f64::consts::TAU / omega;
         for j in 0..n {
             let t = period * j as f64 / n as f64;
@@ -159,7 +181,13 @@ impl Aft {
                     self.scratch.q[e][l] = self.q[i * n + j];
                     self.scratch.v[e][l] = self.v[i * n + j];
                 }
-                if want {
+                if record && self.kinds[e] == Explicit::SpinSpeed {
+                    self.scratch
+                        .eval_spin_speed(e, el.as_ref(), t, spin * t, spin);
+                    for (l, &r) in loc.iter().enumerate() {
+                        self.fw[r * n + j] += self.scratch.dfdw[e][l];
+                    }
+                } else if want {
                     self.scratch.eval(e, el.as_ref(), t, spin * t, spin);
                 } else {
                     self.scratch.eval_force(e, el.as_ref(), t, spin * t, spin);
@@ -201,6 +229,80 @@ impl Aft {
             jh[2 * nc..3 * nc].copy_from_slice(&self.gc);
             jh[3 * nc..].copy_from_slice(&self.gs);
         }
+    }
+
+    /// The coefficients of ∂F/∂λ at fixed samples (q, q̇) into `fz` — the
+    /// explicit part of the force's derivative in a parameter λ that moves
+    /// the spin Ω and the base frequency ω at rates (Ω′, ω′) = `rates`
+    /// (the velocities' part, J_v ∂q̇/∂λ, is the caller's) — at the samples
+    /// of the last [`eval`](Self::eval), with the same (Ω, ω). At sample
+    /// τ_j the time is t_j = τ_j/ω and the angle φ_j = Ω t_j, so
+    /// ∂t_j/∂λ = −t_j ω′/ω and ∂φ_j/∂λ = t_j (Ω′ − Ω ω′/ω), zero when λ is
+    /// the speed: the period's angles stay put. Per element by its
+    /// [`Explicit`]: nothing for a force of the state alone; Ω′ ∂f/∂Ω as
+    /// the last `eval` with the Jacobian recorded it
+    /// ([`record_spin_speed`](Self::record_spin_speed), for the speed);
+    /// otherwise a central difference of the element's force in λ with
+    /// step `d` (t, φ and Ω moved together). Returns false, `fz`
+    /// untouched, when no element has an explicit dependence.
+    pub fn explicit_derivative(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        (spin, omega): (f64, f64),
+        (dspin, domega): (f64, f64),
+        d: f64,
+        fz: &mut [f64],
+    ) -> bool {
+        if self.kinds.iter().all(|k| *k == Explicit::StateOnly) {
+            return false;
+        }
+        let (m, n) = (self.m, self.n);
+        let recorded = self.recorded;
+        if recorded {
+            self.fw.iter_mut().for_each(|x| *x *= dspin);
+        } else {
+            self.fw.fill(0.0);
+        }
+        let differenced = |k: Explicit| match k {
+            Explicit::StateOnly => false,
+            Explicit::SpinSpeed => !recorded,
+            Explicit::Unknown => true,
+        };
+        if self.kinds.iter().any(|&k| differenced(k)) {
+            let period = std::f64::consts::TAU / omega;
+            let (wp, wm) = (omega + domega * d, omega - domega * d);
+            let (sp, sm) = (spin + dspin * d, spin - dspin * d);
+            for j in 0..n {
+                let tau = period * omega * j as f64 / n as f64;
+                let (tp, tm) = (tau / wp, tau / wm);
+                for (e, el) in elements.iter().enumerate() {
+                    if !differenced(self.kinds[e]) {
+                        continue;
+                    }
+                    let loc = &self.map[e];
+                    for (l, &i) in loc.iter().enumerate() {
+                        self.scratch.q[e][l] = self.q[i * n + j];
+                        self.scratch.v[e][l] = self.v[i * n + j];
+                    }
+                    let me = loc.len();
+                    self.scratch.eval_force(e, el.as_ref(), tp, sp * tp, sp);
+                    self.fplus[..me].copy_from_slice(&self.scratch.f[e]);
+                    self.scratch.eval_force(e, el.as_ref(), tm, sm * tm, sm);
+                    for (l, &r) in loc.iter().enumerate() {
+                        self.fw[r * n + j] += (self.fplus[l] - self.scratch.f[e][l]) / (2.0 * d);
+                    }
+                }
+            }
+        }
+        self.recorded = false;
+        for i in 0..m {
+            self.fourier
+                .analyse(&self.fw[i * n..(i + 1) * n], &mut self.c);
+            for (c, &v) in self.c.iter().enumerate() {
+                fz[c * m + i] = v;
+            }
+        }
+        true
     }
 }
 

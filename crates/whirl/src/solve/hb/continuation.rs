@@ -268,11 +268,18 @@ impl<'p, 'a> Continuer<'p, 'a> {
     /// structure, the elements' Jacobian harmonics) is the point's, for its
     /// multipliers.
     fn linearise(&mut self) -> Result<f64, SolveError> {
-        self.lambda_column()?;
+        let analytic = self.ev.problem.rates().is_some();
+        if !analytic {
+            self.lambda_column()?;
+        }
         let w = &mut self.w;
         let nz = w.nz;
         self.ev
             .residual(&w.y[..nz], w.y[nz], &mut w.r, Some(&mut w.jac))?;
+        if analytic {
+            self.ev
+                .lambda_column(&w.y[..nz], w.y[nz], 1e-6 * self.ls, &mut w.rl);
+        }
         let scale = self.ev.scale().max(f64::MIN_POSITIVE);
         let rn = w.r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         Ok(if rn.is_finite() {
@@ -282,7 +289,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
         })
     }
 
-    /// ∂R/∂λ at w.y into w.rl, by central differences: a forward
+    /// ∂R/∂λ at w.y into w.rl for a model field (the speed and a
+    /// frequency have it in closed form, [`Evaluator::lambda_column`]), by
+    /// central differences: a forward
     /// difference (one condensation less) broke the corrector at a fold of
     /// the ring's clearance branch, where the bordered matrix is regular
     /// only through this column (tests/cli/branch.rs

@@ -25,11 +25,22 @@ pub struct LoadHarmonic {
     pub dof: usize,
     /// Complex amplitude, N.
     pub amplitude: C64,
+    /// Its derivative in the continuation parameter λ, N per λ-unit (the
+    /// unbalance's m e (rΩ)² grows with the speed; zero when unknown).
+    pub rate: C64,
 }
 
 /// The condensed linear part at one (Ω, ω), and its work buffers.
 pub struct Linear {
-    z: DynamicStiffness,
+    /// Per harmonic k, Z_k factorised at the last condensation (one, for
+    /// the static check, on the direct path).
+    z: Vec<DynamicStiffness>,
+    /// (Ω, ω) the factorisations hold.
+    held: Option<(f64, f64)>,
+    /// The structure's M, C, G, K_Ω² and its speed-dependent connections,
+    /// for ∂Z/∂λ.
+    dz: [crate::linalg::sparse::Sparse; 4],
+    connections: Vec<crate::system::LinearConnection>,
     n: usize,
     h: usize,
     nl: Vec<usize>,
@@ -39,6 +50,11 @@ pub struct Linear {
     hk: Vec<C64>,
     inv: Vec<C64>,
     xk: Vec<C64>,
+    /// S_k and x_k of every harmonic (banded path), for ∂R/∂λ.
+    sk: Vec<C64>,
+    xks: Vec<C64>,
+    /// A second global vector for ∂R/∂λ.
+    col2: Vec<C64>,
     /// The real residual's linear part: S (block diagonal, nz × nz) and G.
     pub s: Vec<f64>,
     /// The condensed load G (nz).
@@ -68,8 +84,14 @@ impl Linear {
         let (n, m) = (sys.n(), nl.len());
         let nz = m * (2 * h + 1);
         let zero = C64::new(0.0, 0.0);
+        let direct = m == n && n <= DIRECT_MAX;
         Linear {
-            z: DynamicStiffness::new(sys),
+            z: (0..if direct { 1 } else { h + 1 })
+                .map(|_| DynamicStiffness::new(sys))
+                .collect(),
+            held: None,
+            dz: [sys.m.clone(), sys.c.clone(), sys.g.clone(), sys.k2.clone()],
+            connections: sys.speed_dependent_connections().cloned().collect(),
             n,
             h,
             nl: nl.to_vec(),
@@ -78,9 +100,12 @@ impl Linear {
             hk: vec![zero; m * m],
             inv: vec![zero; m * m],
             xk: vec![zero; m],
+            sk: vec![zero; if direct { 0 } else { (h + 1) * m * m }],
+            xks: vec![zero; if direct { 0 } else { (h + 1) * m }],
+            col2: vec![zero; n],
             s: vec![0.0; nz * nz],
             g: vec![0.0; nz],
-            direct: (m == n && n <= DIRECT_MAX).then(|| {
+            direct: direct.then(|| {
                 let mut pos = vec![0; n];
                 for (r, &d) in nl.iter().enumerate() {
                     pos[d] = r;
@@ -151,8 +176,10 @@ impl Linear {
         Ok(())
     }
 
+    /// Factor Z_k (into its slot; the one slot of the direct path).
     fn factor(&mut self, spin: f64, freq: f64, k: usize) -> Result<(), SolveError> {
-        if self.z.factor(spin, freq) {
+        let slot = k.min(self.z.len() - 1);
+        if self.z[slot].factor(spin, freq) {
             return Ok(());
         }
         Err(SolveError::Singular {
@@ -182,6 +209,7 @@ impl Linear {
         if m == 0 {
             return Ok(());
         }
+        self.held = None;
         let zero = C64::new(0.0, 0.0);
         for k in 0..=h {
             if self.direct.is_some() {
@@ -201,7 +229,7 @@ impl Linear {
             for i in 0..m {
                 self.col.fill(zero);
                 self.col[self.nl[i]] = C64::new(1.0, 0.0);
-                self.z.solve(&mut self.col, &mut self.work);
+                self.z[k].solve(&mut self.col, &mut self.work);
                 for (r, &d) in self.nl.iter().enumerate() {
                     self.hk[r * m + i] = self.col[d];
                 }
@@ -210,16 +238,18 @@ impl Linear {
             for l in loads.iter().filter(|l| l.k == k) {
                 self.col[l.dof] += l.amplitude;
             }
-            self.z.solve(&mut self.col, &mut self.work);
+            self.z[k].solve(&mut self.col, &mut self.work);
             for (r, &d) in self.nl.iter().enumerate() {
                 self.xk[r] = self.col[d];
             }
+            self.xks[k * m..(k + 1) * m].copy_from_slice(&self.xk);
             if !invert(&mut self.hk, &mut self.inv, m) {
                 return Err(SolveError::Singular {
                     what: format!("receptance at the nonlinear DOFs, harmonic {k}"),
                     hint: "a nonlinear DOF the linear structure does not move".into(),
                 });
             }
+            self.sk[k * m * m..(k + 1) * m * m].copy_from_slice(&self.inv);
             for r in 0..m {
                 let gk = (0..m).map(|c| self.inv[r * m + c] * self.xk[c]).sum();
                 fill(
@@ -230,6 +260,9 @@ impl Linear {
                     &self.inv[r * m..(r + 1) * m],
                 );
             }
+        }
+        if self.direct.is_none() {
+            self.held = Some((spin, omega));
         }
         Ok(())
     }
@@ -246,8 +279,11 @@ impl Linear {
     ) -> Result<(), SolveError> {
         let (m, n) = (self.nl.len(), self.n);
         let zero = C64::new(0.0, 0.0);
+        let held = self.held == Some((spin, omega));
         for k in 0..=self.h {
-            self.factor(spin, k as f64 * omega, k)?;
+            if !held {
+                self.factor(spin, k as f64 * omega, k)?;
+            }
             self.col.fill(zero);
             for l in loads.iter().filter(|l| l.k == k) {
                 self.col[l.dof] += l.amplitude;
@@ -265,7 +301,7 @@ impl Linear {
                 };
                 self.col[d] += f;
             }
-            self.z.solve(&mut self.col, &mut self.work);
+            self.z[k.min(self.z.len() - 1)].solve(&mut self.col, &mut self.work);
             for d in 0..n {
                 if k == 0 {
                     out[d] = self.col[d].re;
@@ -276,6 +312,110 @@ impl Linear {
             }
         }
         Ok(())
+    }
+}
+
+impl Linear {
+    /// ∂(S z − G)/∂λ into `out` (nz, the residual's layout) at the last
+    /// condensation, at spin Ω and base frequency ω, for a parameter λ that
+    /// moves them at rates (Ω′, ω′), with the loads' amplitudes moving at
+    /// their [`LoadHarmonic::rate`]s. Per harmonic, with ρ_k = S_k(Q_k −
+    /// x_k) the balance's linear part and X_k = Z_k⁻¹(F_k + Pᵀρ_k) the
+    /// full response it implies (P X_k = Q_k):
+    /// ∂ρ_k/∂λ = S_k P Z_k⁻¹ (∂Z_k/∂λ X_k − ∂F_k/∂λ) — two solves with the
+    /// factorisation held instead of two condensations; on the direct path
+    /// (S_k = Z_k) it is ∂Z_k/∂λ Q_k − ∂F_k/∂λ itself. ∂Z_k/∂λ from
+    /// Z = K + K_s(Ω) − Ω²K_Ω² − ν²M + iν(C + C_s(Ω) + ΩG), ν = kω, with
+    /// the speed-dependent connections' K_s′, C_s′ by central differences
+    /// of their (piecewise linear) tables.
+    pub fn lambda_derivative(
+        &mut self,
+        (spin, omega): (f64, f64),
+        (dspin, domega): (f64, f64),
+        loads: &[LoadHarmonic],
+        z: &[f64],
+        out: &mut [f64],
+    ) {
+        let (m, h) = (self.nl.len(), self.h);
+        if m == 0 {
+            return;
+        }
+        let zero = C64::new(0.0, 0.0);
+        let direct = self.direct.is_some();
+        for k in 0..=h {
+            let ab = (k > 0).then(|| (cos_index(k) * m, (cos_index(k) + 1) * m));
+            let q = |r: usize| match ab {
+                None => C64::new(z[r], 0.0),
+                Some((a, b)) => C64::new(z[a + r], -z[b + r]),
+            };
+            // X_k, the full response, into col
+            self.col.fill(zero);
+            if direct {
+                for (r, &d) in self.nl.iter().enumerate() {
+                    self.col[d] = q(r);
+                }
+            } else {
+                let (sk, xk) = (
+                    &self.sk[k * m * m..(k + 1) * m * m],
+                    &self.xks[k * m..(k + 1) * m],
+                );
+                for l in loads.iter().filter(|l| l.k == k) {
+                    self.col[l.dof] += l.amplitude;
+                }
+                for (r, &d) in self.nl.iter().enumerate() {
+                    let rho: C64 = (0..m).map(|c| sk[r * m + c] * (q(c) - xk[c])).sum();
+                    self.col[d] += rho;
+                }
+                self.z[k].solve(&mut self.col, &mut self.work);
+            }
+            // ∂Z_k/∂λ X_k − ∂F_k/∂λ into col2
+            let (nu, dnu) = (k as f64 * omega, k as f64 * domega);
+            let i = C64::new(0.0, 1.0);
+            self.col2.fill(zero);
+            let [mm, cc, gg, k2] = &self.dz;
+            let (x, w) = (&self.col, &mut self.col2);
+            mm.matvec_add(C64::new(-2.0 * nu * dnu, 0.0), x, w);
+            cc.matvec_add(i * dnu, x, w);
+            gg.matvec_add(i * (dnu * spin + nu * dspin), x, w);
+            k2.matvec_add(C64::new(-2.0 * spin * dspin, 0.0), x, w);
+            let dw = 1e-6 * spin.abs().max(1.0);
+            for con in &self.connections {
+                con.for_each_entry(spin, |a, b, _, cv| w[a] += i * dnu * cv * x[b]);
+                if dspin != 0.0 {
+                    let s = dspin / (2.0 * dw);
+                    con.for_each_entry(spin + dw, |a, b, kv, cv| {
+                        w[a] += C64::new(kv, nu * cv) * s * x[b]
+                    });
+                    con.for_each_entry(spin - dw, |a, b, kv, cv| {
+                        w[a] -= C64::new(kv, nu * cv) * s * x[b]
+                    });
+                }
+            }
+            for l in loads.iter().filter(|l| l.k == k) {
+                w[l.dof] -= l.rate;
+            }
+            // ∂ρ_k/∂λ into xk
+            if direct {
+                for (r, &d) in self.nl.iter().enumerate() {
+                    self.xk[r] = self.col2[d];
+                }
+            } else {
+                self.z[k].solve(&mut self.col2, &mut self.work);
+                let sk = &self.sk[k * m * m..(k + 1) * m * m];
+                for r in 0..m {
+                    self.xk[r] = (0..m).map(|c| sk[r * m + c] * self.col2[self.nl[c]]).sum();
+                }
+            }
+            for r in 0..m {
+                match ab {
+                    None => out[r] = self.xk[r].re,
+                    Some((a, b)) => {
+                        out[a + r] = self.xk[r].re;
+                        out[b + r] = -self.xk[r].im;
+                    }
+                }
+            }
+        }
     }
 }
 

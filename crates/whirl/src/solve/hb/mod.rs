@@ -260,6 +260,18 @@ impl<'a> HbProblem<'a> {
         }
     }
 
+    /// (Ω′, ω′) = d(Ω, ω)/dλ, when the spin and the base frequency move
+    /// with λ alone (the speed, a frequency); None for a model field,
+    /// whose structure changes with λ.
+    pub fn rates(&self) -> Option<(f64, f64)> {
+        let nu = self.settings.subharmonic as f64;
+        match self.parameter {
+            Parameter::Speed => Some((1.0, 1.0 / nu)),
+            Parameter::Frequency { .. } => Some((0.0, 1.0 / nu)),
+            Parameter::Field { .. } => None,
+        }
+    }
+
     /// The harmonics of `loads` (the problem's, or a [`Family`]'s) at λ
     /// into `out` (cleared first; no allocation once its capacity is
     /// reached). Errors when a load's frequency is not a retained harmonic
@@ -292,6 +304,7 @@ impl<'a> HbProblem<'a> {
                         k: 0,
                         dof: d,
                         amplitude: C64::new(f, 0.0),
+                        rate: C64::new(0.0, 0.0),
                     });
                 }
             }
@@ -306,15 +319,20 @@ impl<'a> HbProblem<'a> {
             // m e (rΩ)² (cos(rΩt + β), sin(rΩt + β)), as the unbalance response
             let fy = C64::from_polar(u.me * we * we, u.phase);
             let fz = if we > 0.0 { -i * fy } else { i * fy };
+            // ∂(m e (rΩ)²)/∂λ = 2 m e r² Ω Ω′
+            let dspin = self.rates().map_or(0.0, |r| r.0);
+            let grow = 2.0 * u.speed_ratio * dspin / we;
             out.push(LoadHarmonic {
                 k,
                 dof: u.y,
                 amplitude: fy,
+                rate: fy * grow,
             });
             out.push(LoadHarmonic {
                 k,
                 dof: u.z,
                 amplitude: fz,
+                rate: fz * grow,
             });
         }
         for (n, x) in loads.harmonics.iter().enumerate() {
@@ -327,6 +345,7 @@ impl<'a> HbProblem<'a> {
                 k,
                 dof: x.dof,
                 amplitude: C64::from_polar(x.amplitude, x.phase),
+                rate: C64::new(0.0, 0.0),
             });
         }
         Ok(())
@@ -352,6 +371,10 @@ pub struct Evaluator<'p, 'a> {
     /// See [`jq`](Self::jq).
     pub jv: Vec<f64>,
     jt: Vec<f64>,
+    /// The coefficients' τ-derivative D z and the elements' explicit
+    /// ∂F/∂λ (nz each), for [`lambda_column`](Self::lambda_column).
+    dz: Vec<f64>,
+    fl: Vec<f64>,
 }
 
 impl<'p, 'a> Evaluator<'p, 'a> {
@@ -363,9 +386,13 @@ impl<'p, 'a> Evaluator<'p, 'a> {
             .samples
             .unwrap_or(fourier::default_samples(h, problem.settings.subharmonic));
         let nz = problem.unknowns();
+        let mut aft = Aft::new(&problem.elements, &problem.nl, h, n);
+        // the speed keeps the period's angles: the elements' ∂f/∂Ω is
+        // ∂R/∂λ's explicit part, from the Jacobians' pass
+        aft.record_spin_speed = matches!(problem.parameter, Parameter::Speed);
         Evaluator {
             problem,
-            aft: Aft::new(&problem.elements, &problem.nl, h, n),
+            aft,
             lin: Linear::new(problem.sys, &problem.nl, h),
             loads: Vec::with_capacity(
                 2 * problem.loads.unbalances.len()
@@ -378,6 +405,8 @@ impl<'p, 'a> Evaluator<'p, 'a> {
             jq: vec![0.0; nz * nz],
             jv: vec![0.0; nz * nz],
             jt: vec![0.0; nz * nz],
+            dz: vec![0.0; nz],
+            fl: vec![0.0; nz],
         }
     }
 
@@ -505,6 +534,55 @@ impl<'p, 'a> Evaluator<'p, 'a> {
             }
         }
         Ok(())
+    }
+
+    /// ∂R/∂λ into `rl` at the (z, λ) of the last [`residual`](Self::residual)
+    /// with the Jacobian, without evaluating R again: the linear part's
+    /// derivative through the factorisations held
+    /// ([`Linear::lambda_derivative`]), the velocities' part of the force
+    /// ω′ J_v D z (the AFT's J_v, D the τ-derivative of the coefficients)
+    /// and the elements' explicit dependence on (t, φ, Ω)
+    /// ([`Aft::explicit_derivative`], with step `d` in λ where an element
+    /// gives no derivative). False, `rl` untouched, for a model field:
+    /// its structure is rebuilt at each λ, the caller differentiates.
+    pub fn lambda_column(&mut self, z: &[f64], lambda: f64, d: f64, rl: &mut [f64]) -> bool {
+        let Some(rates) = self.problem.rates() else {
+            return false;
+        };
+        debug_assert_eq!(self.condensed_at, Some(lambda));
+        let nz = z.len();
+        let m = self.problem.nl.len();
+        let h = self.problem.settings.harmonics;
+        let (spin, omega) = self.problem.frequencies(lambda);
+        self.lin
+            .lambda_derivative((spin, omega), rates, &self.loads, z, rl);
+        self.dz[..m].fill(0.0);
+        for l in 1..=h {
+            let (a, b) = (fourier::cos_index(l) * m, (fourier::cos_index(l) + 1) * m);
+            for i in 0..m {
+                self.dz[a + i] = l as f64 * z[b + i];
+                self.dz[b + i] = -(l as f64) * z[a + i];
+            }
+        }
+        let dw = rates.1;
+        for (i, r) in rl[..nz].iter_mut().enumerate() {
+            let row = &self.jv[i * nz..(i + 1) * nz];
+            let jd: f64 = row.iter().zip(&self.dz).map(|(a, b)| a * b).sum();
+            *r -= dw * jd;
+        }
+        let elements = self
+            .own
+            .as_ref()
+            .map_or(&self.problem.elements, |r| &r.elements);
+        if self
+            .aft
+            .explicit_derivative(elements, (spin, omega), rates, d, &mut self.fl)
+        {
+            for (r, f) in rl[..nz].iter_mut().zip(&self.fl) {
+                *r -= f;
+            }
+        }
+        true
     }
 
     /// A scale of the residual at the last evaluation: the largest of |G|,
