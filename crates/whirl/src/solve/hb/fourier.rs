@@ -128,13 +128,14 @@ impl Fourier {
     /// The samples at τ_j + `shift` (N) of the series c₀ + 2 Σ_{k=1}^{K}
     /// (c_k cos kτ + s_k sin kτ) into `out`, from `c` and `s` (each K + 1,
     /// K ≤ 2H: a time-varying Jacobian from its
-    /// [`moments`](Self::moments)).
-    pub fn series(&mut self, c: &[f64], s: &[f64], shift: f64, out: &mut [f64]) {
-        assert!(c.len() == s.len() && c.len() <= 2 * self.h + 1);
+    /// [`moments`](Self::moments)), `turn` holding e^{ik·shift} for k = 0…K
+    /// ([`turns`]: one table for every series on the same shift).
+    pub fn series(&mut self, c: &[f64], s: &[f64], turn: &[C64], out: &mut [f64]) {
+        assert!(c.len() == s.len() && c.len() <= 2 * self.h + 1 && turn.len() >= c.len());
         self.spec.fill(C64::new(0.0, 0.0));
         self.spec[0] = C64::new(c[0], 0.0);
         for k in 1..c.len() {
-            self.spec[k] = C64::new(c[k], -s[k]) * C64::from_polar(1.0, k as f64 * shift);
+            self.spec[k] = C64::new(c[k], -s[k]) * turn[k];
         }
         // (N > 4H: the Nyquist bin stays zero)
         self.inv
@@ -147,6 +148,14 @@ impl Fourier {
         self.fwd
             .process_with_scratch(&mut self.buf, &mut self.spec, &mut self.scratch)
             .expect("buffers of the planned length");
+    }
+}
+
+/// e^{ik·shift} for k = 0…K into `out` (K + 1 long): the turn of
+/// [`Fourier::series`].
+pub fn turns(shift: f64, out: &mut [C64]) {
+    for (k, t) in out.iter_mut().enumerate() {
+        *t = C64::from_polar(1.0, k as f64 * shift);
     }
 }
 
@@ -206,7 +215,9 @@ mod tests {
         let s: Vec<f64> = (0..=2 * h).map(|k| 1.0 / (1.0 + k as f64)).collect();
         let mut out = vec![0.0; n];
         let shift = 0.37;
-        f.series(&c, &s, shift, &mut out);
+        let mut turn = vec![C64::new(0.0, 0.0); c.len()];
+        turns(shift, &mut turn);
+        f.series(&c, &s, &turn, &mut out);
         for (j, o) in out.iter().enumerate() {
             let tau = std::f64::consts::TAU * j as f64 / n as f64 + shift;
             let want = c[0]

@@ -296,6 +296,11 @@ impl<'a> Work<'a> {
         let mut fourier = super::fourier::Fourier::with_planner(self.h, g, self.planner);
         self.grid.resize(self.pairs.len() * 4 * g, 0.0);
         let shifts = GAUSS.map(|x| std::f64::consts::TAU * x / steps as f64);
+        // the turns e^{ik·shift} of the two grids, for every pair's series
+        let mut turn = vec![C64::new(0.0, 0.0); 2 * nc];
+        let (t0, t1) = turn.split_at_mut(nc);
+        super::fourier::turns(shifts[0], t0);
+        super::fourier::turns(shifts[1], t1);
         for pi in 0..self.pairs.len() {
             let jh = &self.jh[pi * 4 * nc..(pi + 1) * 4 * nc];
             let out = &mut self.grid[pi * 4 * g..(pi + 1) * 4 * g];
@@ -305,7 +310,8 @@ impl<'a> Work<'a> {
                 } else {
                     (&jh[2 * nc..3 * nc], &jh[3 * nc..])
                 };
-                fourier.series(c, s, shifts[b % 2], chunk);
+                let gi = b % 2;
+                fourier.series(c, s, &turn[gi * nc..(gi + 1) * nc], chunk);
             }
         }
     }
