@@ -256,22 +256,26 @@ fn newton_iteration(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement
     let (z, lambda) = (last.z.clone(), last.lambda);
     let nz = z.len();
     let mut ev = whirl::solve::hb::Evaluator::new(&p);
-    let (mut r, mut rp, mut rm) = (vec![0.0; nz], vec![0.0; nz], vec![0.0; nz]);
+    let (mut r, mut rl) = (vec![0.0; nz], vec![0.0; nz]);
     let mut jac = vec![0.0; nz * nz];
     let (mut a, mut rhs) = (vec![0.0; (nz + 1) * (nz + 1)], vec![0.0; nz + 1]);
     let d = 1e-6 * lambda;
-    // as the continuation's corrector: the residual at λ ± δ (∂R/∂λ by
-    // central differences), then at λ with its Jacobian, the bordered solve
+    // as the continuation's corrector: the residual with its Jacobian at
+    // a λ the linear part is condensed at anew (two alternating values,
+    // as each iterate has its own λ), ∂R/∂λ in closed form there, the
+    // bordered solve
+    let mut flip = false;
     g.bench_function("two_disk_newton_iteration_h10", |bch| {
         bch.iter(|| {
-            ev.residual(&z, lambda + d, &mut rp, None).unwrap();
-            ev.residual(&z, lambda - d, &mut rm, None).unwrap();
-            ev.residual(black_box(&z), lambda, &mut r, Some(&mut jac))
+            flip = !flip;
+            let l = if flip { lambda } else { lambda * (1.0 + 1e-12) };
+            ev.residual(black_box(&z), l, &mut r, Some(&mut jac))
                 .unwrap();
+            ev.lambda_column(&z, l, d, &mut rl);
             let k = nz + 1;
             for i in 0..nz {
                 a[i * k..i * k + nz].copy_from_slice(&jac[i * nz..(i + 1) * nz]);
-                a[i * k + nz] = (rp[i] - rm[i]) / (2.0 * d);
+                a[i * k + nz] = rl[i];
                 rhs[i] = -r[i];
             }
             a[nz * k..].fill(0.0);
