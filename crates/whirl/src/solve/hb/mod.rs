@@ -1048,15 +1048,16 @@ pub fn model_branch(
         })
         .cloned()
         .collect();
+    let mut fourier = response::transform(&ev);
     let responses = branch
         .points
         .iter()
-        .map(|p| response::respond(&mut ev, &p.z, p.lambda, &probes))
+        .map(|p| response::respond(&mut ev, &mut fourier, &p.z, p.lambda, &probes))
         .collect::<Result<Vec<_>, _>>()?;
     let bifurcation_responses = branch
         .bifurcations
         .iter()
-        .map(|f| response::respond(&mut ev, &f.z, f.lambda, &probes))
+        .map(|f| response::respond(&mut ev, &mut fourier, &f.z, f.lambda, &probes))
         .collect::<Result<Vec<_>, _>>()?;
     let samples = settings.samples.unwrap_or(fourier::default_samples(
         settings.harmonics,
@@ -1065,7 +1066,7 @@ pub fn model_branch(
     let at_responses = branch
         .at
         .iter()
-        .map(|a| response::respond(&mut ev, &a.point.z, a.point.lambda, &probes))
+        .map(|a| response::respond(&mut ev, &mut fourier, &a.point.z, a.point.lambda, &probes))
         .collect::<Result<Vec<_>, _>>()?;
     let at_frequencies = branch
         .at

@@ -113,9 +113,23 @@ pub fn orbit(
     Orbit { t, channels }
 }
 
-/// The response at the converged (z, λ).
+/// The transform [`respond`] takes for the points of `ev`'s problem.
+pub fn transform(ev: &Evaluator<'_, '_>) -> Fourier {
+    let p = ev.problem;
+    let h = p.settings.harmonics;
+    let ns = p
+        .settings
+        .samples
+        .unwrap_or(super::fourier::default_samples(h, p.settings.subharmonic));
+    Fourier::new(h, ns)
+}
+
+/// The response at the converged (z, λ); `fourier` is the problem's
+/// transform (H harmonics on its N samples: [`transform`], made once for
+/// all the points of a branch).
 pub fn respond(
     ev: &mut Evaluator<'_, '_>,
+    fourier: &mut Fourier,
     z: &[f64],
     lambda: f64,
     probes: &[Probe],
@@ -126,11 +140,7 @@ pub fn respond(
     let mut full = vec![0.0; n * nc];
     ev.recover(z, lambda, &mut full)?;
     let (spin, omega) = p.frequencies(lambda);
-    let ns = p
-        .settings
-        .samples
-        .unwrap_or(super::fourier::default_samples(h, p.settings.subharmonic));
-    let mut fourier = Fourier::new(h, ns);
+    let ns = fourier.samples();
     let coef = |d: usize| -> Vec<f64> { (0..nc).map(|c| full[c * n + d]).collect() };
     let mut x = vec![0.0; ns];
     let mut out = Vec::new();
