@@ -219,9 +219,9 @@ fn benches(c: &mut Criterion) {
 /// DOFs, 4 nonlinear, 1682.3 rpm, reached by continuation from 1600 rpm):
 ///
 /// - `two_disk_newton_iteration_h10`: what an iteration of the
-///   continuation's corrector costs — the condensed residual at λ ± δ (the
-///   λ column) and with its Jacobian at λ, then the bordered (84 + 1)
-///   solve;
+///   continuation's corrector costs — the condensed residual with its
+///   Jacobian at a λ condensed anew, the λ column in closed form, then the
+///   bordered (84 + 1) solve;
 /// - `two_disk_newton_iteration_h10_uncondensed`: the same Newton step on
 ///   the full system, n(2H + 1) = 2142 unknowns — the residual with the
 ///   AFT Jacobian at the nonlinear DOFs, the full harmonic-block Jacobian
