@@ -1136,3 +1136,46 @@ impl ForceElement for Undeclared {
 fn read(example: &str) -> String {
     std::fs::read_to_string(common::example(example)).unwrap()
 }
+
+/// The linear part with one factorisation refactored per harmonic (what a
+/// structure too large to keep H + 1 of them gets, ∂R/∂λ then by
+/// differences) condenses and recovers bit for bit as with every
+/// harmonic's kept: the same factorisations, in another slot. On paper
+/// 001's case 3 rotor (102 DOFs, 4 nonlinear) at H = 7.
+#[test]
+fn linear_part_is_the_same_with_one_factorisation_or_all() {
+    use whirl::solve::hb::linear::{Linear, LoadHarmonic};
+    let model =
+        whirl::model::Model::from_file(&common::example("hb/paper001_case3_steady.toml")).unwrap();
+    let sys = whirl::build_system(&model).unwrap();
+    let parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
+    let p = HbProblem::new(
+        &sys,
+        parts.elements,
+        parts.loads,
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let lambda = 176.0;
+    let mut loads: Vec<LoadHarmonic> = Vec::new();
+    p.load_harmonics(&p.loads, lambda, &mut loads).unwrap();
+    let (spin, omega) = p.frequencies(lambda);
+    let h = p.settings.harmonics;
+    let (mut all, mut one) = (
+        Linear::new(&sys, &p.nl, h, true),
+        Linear::new(&sys, &p.nl, h, false),
+    );
+    assert!(all.keeps_factorisations() && !one.keeps_factorisations());
+    all.condense(spin, omega, &loads).unwrap();
+    one.condense(spin, omega, &loads).unwrap();
+    assert_eq!(all.s, one.s);
+    assert_eq!(all.g, one.g);
+    let fz: Vec<f64> = (0..p.unknowns()).map(|i| (i as f64 * 0.37).sin()).collect();
+    let n = sys.n() * (2 * h + 1);
+    let (mut xa, mut xo) = (vec![0.0; n], vec![0.0; n]);
+    all.recover(spin, omega, &loads, &fz, &mut xa).unwrap();
+    one.recover(spin, omega, &loads, &fz, &mut xo).unwrap();
+    assert_eq!(xa, xo);
+    assert!(xa.iter().any(|x| *x != 0.0));
+}

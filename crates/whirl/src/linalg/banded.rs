@@ -183,6 +183,14 @@ impl<T: Scalar> BandedLu<T> {
         }
     }
 
+    /// The bytes its storage holds.
+    pub fn bytes(&self) -> usize {
+        let t = std::mem::size_of::<T>();
+        (self.a.len() + self.lcol.len() + self.inv_diag.len() + self.lw.len() + self.uw.len()) * t
+            + (self.piv.len() + self.ext.len()) * std::mem::size_of::<usize>()
+            + self.row_scale.len() * 8
+    }
+
     /// Set all entries to zero (keeps the allocation).
     pub fn clear(&mut self) {
         self.a.iter_mut().for_each(|v| *v = T::zero());

@@ -166,6 +166,11 @@ impl DynamicStiffness {
         self.lu.factor().is_ok()
     }
 
+    /// The bytes its factor storage holds.
+    pub fn bytes(&self) -> usize {
+        self.lu.bytes()
+    }
+
     /// Solve Z x = b in place for `b` in global order (`work`: n entries).
     pub fn solve(&self, b: &mut [C64], work: &mut [C64]) {
         let lay = &self.pencil.layout;

@@ -268,7 +268,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
     /// structure, the elements' Jacobian harmonics) is the point's, for its
     /// multipliers.
     fn linearise(&mut self) -> Result<f64, SolveError> {
-        let analytic = self.ev.problem.rates().is_some();
+        let analytic = self.ev.closed_form_lambda();
         if !analytic {
             self.lambda_column()?;
         }

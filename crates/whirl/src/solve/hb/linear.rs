@@ -78,17 +78,28 @@ struct Direct {
 /// Every DOF nonlinear and at most this many: S_k assembled directly.
 const DIRECT_MAX: usize = 64;
 
+/// The most bytes the H + 1 factorisations kept for ∂R/∂λ may hold;
+/// beyond it one is kept, refactored per harmonic, and ∂R/∂λ is left to
+/// the caller's differences ([`Linear::keeps_factorisations`]).
+const KEEP_MAX_BYTES: usize = 1 << 30;
+
 impl Linear {
-    /// Buffers for `sys` with nonlinear DOFs `nl`, H harmonics.
-    pub fn new(sys: &System, nl: &[usize], h: usize) -> Self {
+    /// Buffers for `sys` with nonlinear DOFs `nl`, H harmonics; with
+    /// `lambda`, every harmonic's factorisation is kept for
+    /// [`lambda_derivative`](Self::lambda_derivative) (within
+    /// [`KEEP_MAX_BYTES`]).
+    pub fn new(sys: &System, nl: &[usize], h: usize, lambda: bool) -> Self {
         let (n, m) = (sys.n(), nl.len());
         let nz = m * (2 * h + 1);
         let zero = C64::new(0.0, 0.0);
         let direct = m == n && n <= DIRECT_MAX;
+        let first = DynamicStiffness::new(sys);
+        let keep = lambda && !direct && (h + 1).saturating_mul(first.bytes()) <= KEEP_MAX_BYTES;
+        let z = std::iter::once(first)
+            .chain((0..if keep { h } else { 0 }).map(|_| DynamicStiffness::new(sys)))
+            .collect();
         Linear {
-            z: (0..if direct { 1 } else { h + 1 })
-                .map(|_| DynamicStiffness::new(sys))
-                .collect(),
+            z,
             held: None,
             dz: [sys.m.clone(), sys.c.clone(), sys.g.clone(), sys.k2.clone()],
             connections: sys.speed_dependent_connections().cloned().collect(),
@@ -100,8 +111,8 @@ impl Linear {
             hk: vec![zero; m * m],
             inv: vec![zero; m * m],
             xk: vec![zero; m],
-            sk: vec![zero; if direct { 0 } else { (h + 1) * m * m }],
-            xks: vec![zero; if direct { 0 } else { (h + 1) * m }],
+            sk: vec![zero; if keep { (h + 1) * m * m } else { 0 }],
+            xks: vec![zero; if keep { (h + 1) * m } else { 0 }],
             col2: vec![zero; n],
             s: vec![0.0; nz * nz],
             g: vec![0.0; nz],
@@ -176,9 +187,22 @@ impl Linear {
         Ok(())
     }
 
-    /// Factor Z_k (into its slot; the one slot of the direct path).
+    /// Whether ∂(S z − G)/∂λ is available ([`lambda_derivative`]): on the
+    /// direct path, or with every harmonic's factorisation kept.
+    ///
+    /// [`lambda_derivative`]: Self::lambda_derivative
+    pub fn keeps_factorisations(&self) -> bool {
+        self.direct.is_some() || self.z.len() == self.h + 1
+    }
+
+    /// The slot of Z_k's factorisation (the one slot when they are not kept).
+    fn slot(&self, k: usize) -> usize {
+        k.min(self.z.len() - 1)
+    }
+
+    /// Factor Z_k into its slot.
     fn factor(&mut self, spin: f64, freq: f64, k: usize) -> Result<(), SolveError> {
-        let slot = k.min(self.z.len() - 1);
+        let slot = self.slot(k);
         if self.z[slot].factor(spin, freq) {
             return Ok(());
         }
@@ -226,10 +250,11 @@ impl Linear {
                 continue;
             }
             self.factor(spin, k as f64 * omega, k)?;
+            let slot = self.slot(k);
             for i in 0..m {
                 self.col.fill(zero);
                 self.col[self.nl[i]] = C64::new(1.0, 0.0);
-                self.z[k].solve(&mut self.col, &mut self.work);
+                self.z[slot].solve(&mut self.col, &mut self.work);
                 for (r, &d) in self.nl.iter().enumerate() {
                     self.hk[r * m + i] = self.col[d];
                 }
@@ -238,18 +263,22 @@ impl Linear {
             for l in loads.iter().filter(|l| l.k == k) {
                 self.col[l.dof] += l.amplitude;
             }
-            self.z[k].solve(&mut self.col, &mut self.work);
+            self.z[slot].solve(&mut self.col, &mut self.work);
             for (r, &d) in self.nl.iter().enumerate() {
                 self.xk[r] = self.col[d];
             }
-            self.xks[k * m..(k + 1) * m].copy_from_slice(&self.xk);
+            if let Some(x) = self.xks.get_mut(k * m..(k + 1) * m) {
+                x.copy_from_slice(&self.xk);
+            }
             if !invert(&mut self.hk, &mut self.inv, m) {
                 return Err(SolveError::Singular {
                     what: format!("receptance at the nonlinear DOFs, harmonic {k}"),
                     hint: "a nonlinear DOF the linear structure does not move".into(),
                 });
             }
-            self.sk[k * m * m..(k + 1) * m * m].copy_from_slice(&self.inv);
+            if let Some(x) = self.sk.get_mut(k * m * m..(k + 1) * m * m) {
+                x.copy_from_slice(&self.inv);
+            }
             for r in 0..m {
                 let gk = (0..m).map(|c| self.inv[r * m + c] * self.xk[c]).sum();
                 fill(
@@ -261,7 +290,7 @@ impl Linear {
                 );
             }
         }
-        if self.direct.is_none() {
+        if self.direct.is_none() && self.keeps_factorisations() {
             self.held = Some((spin, omega));
         }
         Ok(())
@@ -301,7 +330,8 @@ impl Linear {
                 };
                 self.col[d] += f;
             }
-            self.z[k.min(self.z.len() - 1)].solve(&mut self.col, &mut self.work);
+            let slot = self.slot(k);
+            self.z[slot].solve(&mut self.col, &mut self.work);
             for d in 0..n {
                 if k == 0 {
                     out[d] = self.col[d].re;
@@ -327,7 +357,8 @@ impl Linear {
     /// (S_k = Z_k) it is ∂Z_k/∂λ Q_k − ∂F_k/∂λ itself. ∂Z_k/∂λ from
     /// Z = K + K_s(Ω) − Ω²K_Ω² − ν²M + iν(C + C_s(Ω) + ΩG), ν = kω, with
     /// the speed-dependent connections' K_s′, C_s′ by central differences
-    /// of their (piecewise linear) tables.
+    /// of their (piecewise linear) tables. Only when
+    /// [`keeps_factorisations`](Self::keeps_factorisations).
     pub fn lambda_derivative(
         &mut self,
         (spin, omega): (f64, f64),
@@ -337,6 +368,7 @@ impl Linear {
         out: &mut [f64],
     ) {
         let (m, h) = (self.nl.len(), self.h);
+        debug_assert!(self.keeps_factorisations());
         if m == 0 {
             return;
         }

@@ -393,7 +393,7 @@ impl<'p, 'a> Evaluator<'p, 'a> {
         Evaluator {
             problem,
             aft,
-            lin: Linear::new(problem.sys, &problem.nl, h),
+            lin: Linear::new(problem.sys, &problem.nl, h, problem.rates().is_some()),
             loads: Vec::with_capacity(
                 2 * problem.loads.unbalances.len()
                     + problem.loads.harmonics.len()
@@ -451,7 +451,7 @@ impl<'p, 'a> Evaluator<'p, 'a> {
                 ),
             });
         }
-        self.lin = Linear::new(&r.sys, &p.nl, p.settings.harmonics);
+        self.lin = Linear::new(&r.sys, &p.nl, p.settings.harmonics, false);
         self.own = Some(r);
         Ok(())
     }
@@ -543,12 +543,17 @@ impl<'p, 'a> Evaluator<'p, 'a> {
     /// ω′ J_v D z (the AFT's J_v, D the τ-derivative of the coefficients)
     /// and the elements' explicit dependence on (t, φ, Ω)
     /// ([`Aft::explicit_derivative`], with step `d` in λ where an element
-    /// gives no derivative). False, `rl` untouched, for a model field:
-    /// its structure is rebuilt at each λ, the caller differentiates.
+    /// gives no derivative). False, `rl` untouched, for a model field
+    /// (its structure is rebuilt at each λ) and for a structure too large
+    /// to keep every harmonic's factorisation: the caller differentiates
+    /// ([`closed_form_lambda`](Self::closed_form_lambda)).
     pub fn lambda_column(&mut self, z: &[f64], lambda: f64, d: f64, rl: &mut [f64]) -> bool {
         let Some(rates) = self.problem.rates() else {
             return false;
         };
+        if !self.lin.keeps_factorisations() {
+            return false;
+        }
         debug_assert_eq!(self.condensed_at, Some(lambda));
         let nz = z.len();
         let m = self.problem.nl.len();
@@ -583,6 +588,11 @@ impl<'p, 'a> Evaluator<'p, 'a> {
             }
         }
         true
+    }
+
+    /// Whether [`lambda_column`](Self::lambda_column) gives ∂R/∂λ.
+    pub fn closed_form_lambda(&self) -> bool {
+        self.problem.rates().is_some() && self.lin.keeps_factorisations()
     }
 
     /// A scale of the residual at the last evaluation: the largest of |G|,
