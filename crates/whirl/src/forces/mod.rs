@@ -351,13 +351,13 @@ impl ElementScratch {
     /// Evaluate element `e` at the local state in `q[e]`, `v[e]`: the
     /// outputs are zeroed first, as [`ElementOutput`] promises.
     pub fn eval(&mut self, e: usize, el: &dyn ForceElement, t: f64, phi: f64, omega: f64) {
-        self.run(e, el, (t, phi, omega), true);
+        self.run(e, el, (t, phi, omega), Want::Jacobians);
     }
 
     /// As [`eval`](Self::eval), the force only (`f[e]`; the Jacobian
     /// buffers are left as they are): what the explicit integrators need.
     pub fn eval_force(&mut self, e: usize, el: &dyn ForceElement, t: f64, phi: f64, omega: f64) {
-        self.run(e, el, (t, phi, omega), false);
+        self.run(e, el, (t, phi, omega), Want::Force);
     }
 
     /// As [`eval`](Self::eval), and ∂f/∂Ω into `dfdw[e]`
@@ -370,6 +370,18 @@ impl ElementScratch {
         phi: f64,
         omega: f64,
     ) {
+        self.run(e, el, (t, phi, omega), Want::SpinSpeed);
+    }
+
+    /// One evaluation: the force only, with the Jacobians, or with the
+    /// Jacobians and ∂f/∂Ω.
+    fn run(
+        &mut self,
+        e: usize,
+        el: &dyn ForceElement,
+        (t, phi, omega): (f64, f64, f64),
+        want: Want,
+    ) {
         let ElementScratch {
             q,
             v,
@@ -379,65 +391,40 @@ impl ElementScratch {
             dfdw,
         } = self;
         f[e].fill(0.0);
-        dfdq[e].fill(0.0);
-        dfdv[e].fill(0.0);
-        dfdw[e].fill(0.0);
-        el.eval_spin_speed(
-            &ElementState {
-                t,
-                phi,
-                omega,
-                q: &q[e],
-                v: &v[e],
-            },
-            &mut ElementOutput {
-                f: &mut f[e],
-                dfdq: &mut dfdq[e],
-                dfdv: &mut dfdv[e],
-            },
-            &mut dfdw[e],
-        );
-    }
-
-    /// One evaluation, with the Jacobians or the force only.
-    fn run(
-        &mut self,
-        e: usize,
-        el: &dyn ForceElement,
-        (t, phi, omega): (f64, f64, f64),
-        jac: bool,
-    ) {
-        let ElementScratch {
-            q,
-            v,
-            f,
-            dfdq,
-            dfdv,
-            ..
-        } = self;
-        f[e].fill(0.0);
-        let (jq, jv): (&mut [f64], &mut [f64]) = if jac {
+        let (jq, jv): (&mut [f64], &mut [f64]) = if want == Want::Force {
+            (&mut [], &mut [])
+        } else {
             dfdq[e].fill(0.0);
             dfdv[e].fill(0.0);
             (&mut dfdq[e], &mut dfdv[e])
-        } else {
-            (&mut [], &mut [])
         };
-        el.eval(
-            &ElementState {
-                t,
-                phi,
-                omega,
-                q: &q[e],
-                v: &v[e],
-            },
-            &mut ElementOutput {
-                f: &mut f[e],
-                dfdq: jq,
-                dfdv: jv,
-            },
-        );
+        let s = ElementState {
+            t,
+            phi,
+            omega,
+            q: &q[e],
+            v: &v[e],
+        };
+        let mut out = ElementOutput {
+            f: &mut f[e],
+            dfdq: jq,
+            dfdv: jv,
+        };
+        if want == Want::SpinSpeed {
+            dfdw[e].fill(0.0);
+            el.eval_spin_speed(&s, &mut out, &mut dfdw[e]);
+        } else {
+            el.eval(&s, &mut out);
+        }
     }
+}
+
+/// What [`ElementScratch::run`] evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Want {
+    Force,
+    Jacobians,
+    SpinSpeed,
 }
 
 #[cfg(test)]

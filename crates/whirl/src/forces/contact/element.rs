@@ -260,7 +260,7 @@ impl ForceElement for Contact {
         dfdw[0] = fw[0];
         dfdw[1] = fw[1];
         for k in 0..self.structural() - 2 {
-            dfdw[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * fw[a]).sum::<f64>();
+            dfdw[2 + k] = self.stator_reaction(k, fw);
         }
     }
 
@@ -275,9 +275,9 @@ impl ForceElement for Contact {
 
 impl Contact {
     /// The sums over the contact points at relative displacement `d` and
-    /// rate `dd` (with their Jacobians when `jac`).
+    /// rate `dd` (with their Jacobians when `jac`; with `spin_speed` and
+    /// `jac`, ∂f/∂Ω too).
     #[allow(clippy::needless_range_loop)] // 2-vectors in index form
-    /// With `spin_speed` (and `jac`), ∂f/∂Ω too.
     fn point_sums(
         &self,
         s: &ElementState<'_>,
@@ -353,7 +353,7 @@ impl Contact {
         let ms = self.structural();
         if !jac {
             for k in 0..ms - 2 {
-                out.f[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>();
+                out.f[2 + k] = self.stator_reaction(k, f);
             }
             return;
         }
@@ -383,7 +383,7 @@ impl Contact {
         let ms = self.structural();
         // the stator (u_s = S q_s) gets −Sᵀf: blocks −J S, −SᵀJ, SᵀJ S
         for k in 0..ms - 2 {
-            out.f[2 + k] = -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>();
+            out.f[2 + k] = self.stator_reaction(k, f);
             for a in 0..2 {
                 let (mut js, mut vs) = (0.0, 0.0);
                 for b in 0..2 {

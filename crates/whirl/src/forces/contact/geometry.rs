@@ -175,6 +175,12 @@ impl Contact {
         }
     }
 
+    /// The stator's share −Σ_a S[a][k] f_a of the rotor's lateral `f`
+    /// at stator DOF k.
+    pub(super) fn stator_reaction(&self, k: usize, f: [f64; 2]) -> f64 {
+        -(0..2).map(|a| self.stator_map(a, k) * f[a]).sum::<f64>()
+    }
+
     pub(super) fn relative(&self, q: &[f64]) -> [f64; 2] {
         let us = self.stator(q);
         [q[0] - us[0] - self.offset[0], q[1] - us[1] - self.offset[1]]

@@ -121,6 +121,15 @@ impl Default for HbSettings {
     }
 }
 
+impl HbSettings {
+    /// The AFT's samples N a period: `samples`, or the default for the
+    /// harmonics and the subharmonic order ([`fourier::default_samples`]).
+    pub fn sample_count(&self) -> usize {
+        self.samples
+            .unwrap_or(fourier::default_samples(self.harmonics, self.subharmonic))
+    }
+}
+
 /// Unknowns above which the Newton system's memory is refused up front.
 pub const MAX_UNKNOWNS: usize = 4096;
 
@@ -188,10 +197,7 @@ impl<'a> HbProblem<'a> {
         let mut nl: Vec<usize> = elements.iter().flat_map(|e| e.dofs().to_vec()).collect();
         nl.sort_unstable();
         nl.dedup();
-        let n = settings.samples.unwrap_or(fourier::default_samples(
-            settings.harmonics,
-            settings.subharmonic,
-        ));
+        let n = settings.sample_count();
         if !n.is_multiple_of(2) || n <= 4 * settings.harmonics {
             return Err(arg(
                 "samples",
@@ -381,10 +387,7 @@ impl<'p, 'a> Evaluator<'p, 'a> {
     /// Buffers for `problem`.
     pub fn new(problem: &'p HbProblem<'a>) -> Self {
         let h = problem.settings.harmonics;
-        let n = problem
-            .settings
-            .samples
-            .unwrap_or(fourier::default_samples(h, problem.settings.subharmonic));
+        let n = problem.settings.sample_count();
         let nz = problem.unknowns();
         let mut aft = Aft::new(&problem.elements, &problem.nl, h, n);
         // the speed keeps the period's angles: the elements' ∂f/∂Ω is
@@ -548,12 +551,9 @@ impl<'p, 'a> Evaluator<'p, 'a> {
     /// to keep every harmonic's factorisation: the caller differentiates
     /// ([`closed_form_lambda`](Self::closed_form_lambda)).
     pub fn lambda_column(&mut self, z: &[f64], lambda: f64, d: f64, rl: &mut [f64]) -> bool {
-        let Some(rates) = self.problem.rates() else {
+        let (Some(rates), true) = (self.problem.rates(), self.lin.keeps_factorisations()) else {
             return false;
         };
-        if !self.lin.keeps_factorisations() {
-            return false;
-        }
         debug_assert_eq!(self.condensed_at, Some(lambda));
         let nz = z.len();
         let m = self.problem.nl.len();
@@ -1069,10 +1069,7 @@ pub fn model_branch(
         .iter()
         .map(|f| response::respond(&mut ev, &mut fourier, &f.z, f.lambda, &probes))
         .collect::<Result<Vec<_>, _>>()?;
-    let samples = settings.samples.unwrap_or(fourier::default_samples(
-        settings.harmonics,
-        settings.subharmonic,
-    ));
+    let samples = settings.sample_count();
     let at_responses = branch
         .at
         .iter()

@@ -115,13 +115,8 @@ pub fn orbit(
 
 /// The transform [`respond`] takes for the points of `ev`'s problem.
 pub fn transform(ev: &Evaluator<'_, '_>) -> Fourier {
-    let p = ev.problem;
-    let h = p.settings.harmonics;
-    let ns = p
-        .settings
-        .samples
-        .unwrap_or(super::fourier::default_samples(h, p.settings.subharmonic));
-    Fourier::new(h, ns)
+    let s = &ev.problem.settings;
+    Fourier::new(s.harmonics, s.sample_count())
 }
 
 /// The response at the converged (z, λ); `fourier` is the problem's
