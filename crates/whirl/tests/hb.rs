@@ -1024,6 +1024,15 @@ fn lambda_column_matches_central_differences() {
             false,
         ),
         ("table bearing", table, 380.0, 1, false),
+        // the loose pedestal's switching instants (the crossing
+        // corrections' share, by their difference in ω)
+        (
+            "paper002 loose pedestal",
+            file("rotor_casing_nes/looseness.toml"),
+            140.0,
+            1,
+            false,
+        ),
         (
             "ring, nu = 2",
             file("hb/jeffcott_ring_lumped.toml"),

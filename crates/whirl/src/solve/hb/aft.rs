@@ -11,6 +11,7 @@
 //! pair instead of one per unknown — the same numbers as transforming
 //! the sampled derivative of every column, to round-off.
 
+use super::crossing::Crossings;
 use super::fourier::{cos_index, derivative, Fourier};
 use crate::forces::{ElementScratch, Explicit, ForceElement};
 
@@ -55,6 +56,74 @@ pub struct Aft {
     cv: Vec<f64>,
     gc: Vec<f64>,
     gs: Vec<f64>,
+    /// The corrections at the switching instants of the state-only
+    /// switching elements ([`Crossings`]).
+    crossings: Crossings,
+    /// The coefficients and (Ω, ω) of the last evaluation with the
+    /// Jacobian, where [`along`](Self::along) is needed.
+    last: (Vec<f64>, (f64, f64)),
+}
+
+/// The elements' ∂f/∂q and ∂f/∂q̇ along an orbit ([`Aft::along`]).
+pub struct Along<'a> {
+    aft: &'a Aft,
+    elements: &'a [Box<dyn ForceElement>],
+    scratch: ElementScratch,
+    basis: Vec<f64>,
+    q: Vec<f64>,
+}
+
+impl Along<'_> {
+    /// The impulses (τ, pair, D_q, D_v) by τ ∈ [0, 2π)
+    /// ([`Crossings::impulses`]).
+    pub fn impulses(&self) -> &[(f64, usize, f64, f64)] {
+        self.aft.crossings.impulses()
+    }
+
+    /// ∂f/∂q and ∂f/∂q̇ of every (force, DOF) pair at τ on the orbit into
+    /// `jq`, `jv` (one per pair).
+    pub fn jacobians(&mut self, tau: f64, jq: &mut [f64], jv: &mut [f64]) {
+        let a = self.aft;
+        let (m, h, nc) = (a.m, a.h, 2 * a.h + 1);
+        let (z, (spin, omega)) = (&a.last.0, a.last.1);
+        let (b0, b1) = self.basis.split_at_mut(nc);
+        b0[0] = 1.0;
+        b1[0] = 0.0;
+        for k in 1..=h {
+            let i = cos_index(k);
+            let (sn, cs) = (k as f64 * tau).sin_cos();
+            (b0[i], b0[i + 1]) = (cs, sn);
+            (b1[i], b1[i + 1]) = (-(k as f64) * sn, k as f64 * cs);
+        }
+        for i in 0..m {
+            let (mut x, mut v) = (0.0, 0.0);
+            for c in 0..nc {
+                x += z[c * m + i] * b0[c];
+                v += z[c * m + i] * b1[c];
+            }
+            self.q[i] = x;
+            self.q[m + i] = omega * v;
+        }
+        jq.fill(0.0);
+        jv.fill(0.0);
+        let t = tau / omega;
+        for (e, el) in self.elements.iter().enumerate() {
+            let loc = &a.map[e];
+            for (l, &i) in loc.iter().enumerate() {
+                self.scratch.q[e][l] = self.q[i];
+                self.scratch.v[e][l] = self.q[m + i];
+            }
+            self.scratch.eval(e, el.as_ref(), t, spin * t, spin);
+            let me = loc.len();
+            for (l, &r) in loc.iter().enumerate() {
+                for (l2, &d) in loc.iter().enumerate() {
+                    let p = a.pair_of[r * m + d];
+                    jq[p] += self.scratch.dfdq[e][l * me + l2];
+                    jv[p] += self.scratch.dfdv[e][l * me + l2];
+                }
+            }
+        }
+    }
 }
 
 impl Aft {
@@ -112,6 +181,8 @@ impl Aft {
             cv: vec![0.0; 2 * h + 1],
             gc: vec![0.0; 2 * h + 1],
             gs: vec![0.0; 2 * h + 1],
+            crossings: Crossings::new(elements, m, h, n),
+            last: (vec![0.0; m * (2 * h + 1)], (0.0, 0.0)),
         }
     }
 
@@ -151,6 +222,10 @@ impl Aft {
         jac: Option<(&mut [f64], &mut [f64])>,
     ) {
         let (m, n, nc) = (self.m, self.n, 2 * self.h + 1);
+        if jac.is_some() && self.crossings.any() {
+            self.last.0.copy_from_slice(z);
+            self.last.1 = (spin, omega);
+        }
         for i in 0..m {
             for (c, cz) in self.c.iter_mut().zip(z.iter().skip(i).step_by(m)) {
                 *c = *cz;
@@ -213,6 +288,18 @@ impl Aft {
             }
         }
         let Some((jq, jv)) = jac else {
+            if self.crossings.any() {
+                self.crossings.apply(
+                    elements,
+                    &self.map,
+                    &mut self.scratch,
+                    &mut self.fourier,
+                    z,
+                    omega,
+                    fz,
+                    None,
+                );
+            }
             return;
         };
         // every pair's block is written whole, the others stay zero
@@ -229,6 +316,65 @@ impl Aft {
             jh[2 * nc..3 * nc].copy_from_slice(&self.gc);
             jh[3 * nc..].copy_from_slice(&self.gs);
         }
+        if self.crossings.any() {
+            self.crossings.apply(
+                elements,
+                &self.map,
+                &mut self.scratch,
+                &mut self.fourier,
+                z,
+                omega,
+                fz,
+                Some((jq, jv, &mut self.jh, &self.pair_of)),
+            );
+        }
+    }
+
+    /// The elements' Jacobian along the orbit of the last
+    /// [`eval`](Self::eval) with the Jacobian, evaluated at any instant
+    /// and with its impulses at the switching instants: what the
+    /// monodromy integrates where J(t) jumps (its series would ring).
+    /// None when no switching instant is corrected on this orbit.
+    pub fn along<'a>(&'a self, elements: &'a [Box<dyn ForceElement>]) -> Option<Along<'a>> {
+        if !self.crossings.any() || self.crossings.impulses().is_empty() {
+            return None;
+        }
+        Some(Along {
+            aft: self,
+            elements,
+            scratch: ElementScratch::new(elements),
+            basis: vec![0.0; 2 * (2 * self.h + 1)],
+            q: vec![0.0; 2 * self.m],
+        })
+    }
+
+    /// Whether some element's switching instants are corrected
+    /// ([`Crossings`]): then ∂F/∂λ has their share
+    /// ([`crossing_rate`](Self::crossing_rate)).
+    pub fn corrects_crossings(&self) -> bool {
+        self.crossings.any()
+    }
+
+    /// The crossing corrections' share of ∂F/∂λ at fixed z less what the
+    /// velocity part ω′ J_v D z counts of them, into `out`, after
+    /// [`eval`](Self::eval) with the Jacobian at the same (z, ω);
+    /// `domega` the rate ω′, `d` the step in λ.
+    pub fn crossing_rate(
+        &mut self,
+        elements: &[Box<dyn ForceElement>],
+        z: &[f64],
+        (omega, domega, d): (f64, f64, f64),
+        out: &mut [f64],
+    ) {
+        self.crossings.lambda_rate(
+            elements,
+            &self.map,
+            &mut self.scratch,
+            &mut self.fourier,
+            z,
+            (omega, domega, d),
+            out,
+        );
     }
 
     /// The coefficients of ∂F/∂λ at fixed samples (q, q̇) into `fz` — the

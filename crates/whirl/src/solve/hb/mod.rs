@@ -22,6 +22,7 @@
 pub mod aft;
 pub mod bifurcation;
 pub mod continuation;
+pub mod crossing;
 pub mod fourier;
 pub mod linear;
 pub mod monodromy;
@@ -583,6 +584,13 @@ impl<'p, 'a> Evaluator<'p, 'a> {
             .aft
             .explicit_derivative(elements, (spin, omega), rates, d, &mut self.fl)
         {
+            for (r, f) in rl[..nz].iter_mut().zip(&self.fl) {
+                *r -= f;
+            }
+        }
+        if self.aft.corrects_crossings() {
+            self.aft
+                .crossing_rate(elements, z, (omega, rates.1, d), &mut self.fl);
             for (r, f) in rl[..nz].iter_mut().zip(&self.fl) {
                 *r -= f;
             }

@@ -31,6 +31,7 @@
 //! Hill's eigenproblem before agreeing, or M is singular (a massless
 //! DOF), there is no result and Hill's method is used.
 
+use super::aft::Along;
 use crate::linalg::C64;
 use faer::{Mat, Side};
 use realfft::RealFftPlanner;
@@ -70,6 +71,15 @@ pub const AGREE: f64 = 1e-8;
 /// definite or the integration has not converged within `budget` flops
 /// (Hill's cost: the caller's alternative). The FFT plans of J(t)'s
 /// samples come from `planner`.
+///
+/// With `along` (an orbit on which some element's law switches,
+/// [`Along`]), J(t) is the elements' own at the Gauss points, not its
+/// series (whose Gibbs ringing at a jump of a stiff law's slope gives
+/// negative stiffness, and multipliers of 10–300 on paper 002's loose
+/// pedestal where its transient settles), the steps are laid between the
+/// switching instants, and each instant's impulse D δ(t − t_s) is the
+/// saltation e^B, B = [0 0; M⁻¹P D_q Pᵀ M⁻¹P D_v Pᵀ] — I + B for a switch
+/// on the displacement.
 pub fn multipliers(
     (mm, d, k): (&Mat<f64>, &Mat<f64>, &Mat<f64>),
     nl: &[usize],
@@ -77,6 +87,7 @@ pub fn multipliers(
     (h, omega): (usize, f64),
     budget: f64,
     planner: &mut RealFftPlanner<f64>,
+    mut along: Option<&mut Along<'_>>,
 ) -> Option<Vec<C64>> {
     let n = mm.nrows();
     let mut w = Work::new((mm, d, k), nl, (pairs, jh), h, planner)?;
@@ -94,7 +105,8 @@ pub fn multipliers(
     }
     let mut spent = w.flops(steps);
     // the Romberg table's last row: Φ at S steps and its extrapolations
-    let mut row = vec![w.integrate(steps, period)];
+    let first = steps;
+    let mut row = vec![w.integrate((steps, first), period, along.as_deref_mut())];
     let mut best = eigenvalues(&row[0], p)?;
     let mut prev_gap = f64::INFINITY;
     loop {
@@ -103,7 +115,7 @@ pub fn multipliers(
         }
         steps *= 2;
         spent += w.flops(steps);
-        let mut next = vec![w.integrate(steps, period)];
+        let mut next = vec![w.integrate((steps, first), period, along.as_deref_mut())];
         for (j, prev) in row.iter().enumerate().take(EXTRAPOLATIONS) {
             // the error's next term ∝ h^(4 + 2j): factor 2^(4 + 2j) − 1
             let f = ((1u64 << (4 + 2 * j)) - 1) as f64;
@@ -320,15 +332,27 @@ impl<'a> Work<'a> {
     /// points, `stride` a step).
     #[inline(always)]
     fn state_matrix(&self, (s, gi, stride, g): (usize, usize, usize, usize), out: &mut [f64]) {
+        let at = s * stride;
+        out.copy_from_slice(&self.a0);
+        self.add_elements(
+            |pi| {
+                let base = pi * 4 * g + gi * g + at;
+                (self.grid[base], self.grid[base + 2 * g])
+            },
+            out,
+        );
+    }
+
+    /// The elements' part of A, pair `pi`'s (J_q, J_v) from `j`, added to
+    /// `out`.
+    #[inline(always)]
+    fn add_elements(&self, j: impl Fn(usize) -> (f64, f64), out: &mut [f64]) {
         let w = self;
         let (n, p) = (w.n, 2 * w.n);
         let m = w.nl.len();
-        let at = s * stride;
-        out.copy_from_slice(&w.a0);
         for (pi, &(r, dc)) in w.pairs.iter().enumerate() {
-            let base = pi * 4 * g + gi * g + at;
-            let jq = w.grid[base] / w.sx;
-            let jv = w.grid[base + 2 * g];
+            let (jq, jv) = j(pi);
+            let jq = jq / w.sx;
             let col = w.nl[dc];
             for i in 0..n {
                 let gm = w.minv_nl[i * m + r];
@@ -338,8 +362,19 @@ impl<'a> Work<'a> {
         }
     }
 
-    /// Φ(T) by `steps` Magnus steps (row-major p × p).
-    fn integrate(&mut self, steps: usize, period: f64) -> Vec<f64> {
+    /// Φ(T) by `steps` Magnus steps (row-major p × p); along a switching
+    /// orbit ([`multipliers`]) by steps between its switching instants,
+    /// as many in each stretch as its share of the period's `first` steps
+    /// (at least one), times steps/first.
+    fn integrate(
+        &mut self,
+        (steps, first): (usize, usize),
+        period: f64,
+        along: Option<&mut Along<'_>>,
+    ) -> Vec<f64> {
+        if let Some(along) = along {
+            return self.integrate_along((steps, first), period, along);
+        }
         // the body inlined with p a constant for the few-DOF sizes (the
         // products, the exponential's elimination and the element-wise
         // loops unrolled, without bounds checks)
@@ -372,20 +407,89 @@ impl<'a> Work<'a> {
         for s in 0..steps {
             self.state_matrix((s, 0, stride, g), &mut a1);
             self.state_matrix((s, 1, stride, g), &mut a2);
-            // Ω = h/2 (A1 + A2) + √3/12 h² (A2 A1 − A1 A2)
-            matmul(&a2, &a1, &mut self.t1, p);
-            matmul(&a1, &a2, &mut self.t2, p);
-            for i in 0..p * p {
-                self.om[i] = 0.5 * hs * (a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
+            self.magnus_step((&a1, &a2), (hs, cc), p);
+        }
+        (self.a1, self.a2) = (a1, a2);
+        self.phi.clone()
+    }
+
+    /// Φ ← e^Ω Φ with Ω = h/2 (A1 + A2) + √3/12 h² (A2 A1 − A1 A2).
+    #[inline(always)]
+    fn magnus_step(&mut self, (a1, a2): (&[f64], &[f64]), (hs, cc): (f64, f64), p: usize) {
+        matmul(a2, a1, &mut self.t1, p);
+        matmul(a1, a2, &mut self.t2, p);
+        for i in 0..p * p {
+            self.om[i] = 0.5 * hs * (a1[i] + a2[i]) + cc * (self.t1[i] - self.t2[i]);
+        }
+        self.exp_into_phi(p);
+    }
+
+    /// Φ ← e^{om} Φ.
+    #[inline(always)]
+    fn exp_into_phi(&mut self, p: usize) {
+        expm(
+            &mut self.om,
+            &mut self.e,
+            [&mut self.t1, &mut self.t2, &mut self.t3, &mut self.t4],
+            p,
+        );
+        matmul(&self.e, &self.phi, &mut self.t1, p);
+        std::mem::swap(&mut self.phi, &mut self.t1);
+    }
+
+    /// [`integrate`](Self::integrate) along a switching orbit: from one
+    /// switching instant to the next, the saltation at each, J(t) the
+    /// elements' own at the Gauss points.
+    fn integrate_along(
+        &mut self,
+        (steps, first): (usize, usize),
+        period: f64,
+        along: &mut Along<'_>,
+    ) -> Vec<f64> {
+        use std::f64::consts::TAU;
+        let (n, p) = (self.n, 2 * self.n);
+        let m = self.nl.len();
+        let np = self.pairs.len();
+        let impulses = along.impulses().to_vec();
+        let mut cuts: Vec<f64> = impulses.iter().map(|i| i.0).collect();
+        cuts.dedup_by(|a, b| (*a - *b).abs() <= 1e-13 * TAU);
+        self.phi.fill(0.0);
+        for i in 0..p {
+            self.phi[i * p + i] = 1.0;
+        }
+        let (mut a1, mut a2) = (std::mem::take(&mut self.a1), std::mem::take(&mut self.a2));
+        let mut j = [vec![0.0; np], vec![0.0; np], vec![0.0; np], vec![0.0; np]];
+        let mut next = 0;
+        for (ci, &c0) in cuts.iter().enumerate() {
+            // the saltation of every impulse at this instant
+            self.om.fill(0.0);
+            while next < impulses.len() && (impulses[next].0 - c0).abs() <= 1e-13 * TAU {
+                let (_, pi, dq, dv) = impulses[next];
+                let (r, dc) = self.pairs[pi];
+                let col = self.nl[dc];
+                for i in 0..n {
+                    let g = self.minv_nl[i * m + r];
+                    self.om[(n + i) * p + col] += g * dq / self.sx;
+                    self.om[(n + i) * p + n + col] += g * dv;
+                }
+                next += 1;
             }
-            expm(
-                &mut self.om,
-                &mut self.e,
-                [&mut self.t1, &mut self.t2, &mut self.t3, &mut self.t4],
-                p,
-            );
-            matmul(&self.e, &self.phi, &mut self.t1, p);
-            std::mem::swap(&mut self.phi, &mut self.t1);
+            self.exp_into_phi(p);
+            let c1 = cuts.get(ci + 1).copied().unwrap_or(cuts[0] + TAU);
+            let k = ((first as f64 * (c1 - c0) / TAU).ceil() as usize).max(1) * (steps / first);
+            let ht = (c1 - c0) / k as f64;
+            let hs = ht * period / TAU;
+            let cc = 3f64.sqrt() / 12.0 * hs * hs;
+            for s in 0..k {
+                let [jq1, jv1, jq2, jv2] = &mut j;
+                along.jacobians(c0 + (s as f64 + GAUSS[0]) * ht, jq1, jv1);
+                along.jacobians(c0 + (s as f64 + GAUSS[1]) * ht, jq2, jv2);
+                a1.copy_from_slice(&self.a0);
+                self.add_elements(|pi| (jq1[pi], jv1[pi]), &mut a1);
+                a2.copy_from_slice(&self.a0);
+                self.add_elements(|pi| (jq2[pi], jv2[pi]), &mut a2);
+                self.magnus_step((&a1, &a2), (hs, cc), p);
+            }
         }
         (self.a1, self.a2) = (a1, a2);
         self.phi.clone()
@@ -593,6 +697,7 @@ mod tests {
             (h, omega),
             1e12,
             &mut RealFftPlanner::new(),
+            None,
         )
         .unwrap();
         // the reference: ẏ = A(t) y with A built from the series directly
@@ -665,6 +770,7 @@ mod tests {
             (h, omega),
             1e12,
             &mut RealFftPlanner::new(),
+            None,
         )
         .unwrap();
         // λ² m + λ c + (k − jq) = 0

@@ -159,6 +159,7 @@ impl Floquet {
             } else {
                 hill
             };
+            let mut along = ev.aft().along(ev.elements());
             let found = super::monodromy::multipliers(
                 (&mm, &d, &k),
                 &nl,
@@ -166,6 +167,7 @@ impl Floquet {
                 (h, omega),
                 budget,
                 &mut self.planner,
+                along.as_mut(),
             );
             match found {
                 Some(mu) => {
