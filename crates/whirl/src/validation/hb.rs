@@ -28,6 +28,18 @@ pub(super) fn cases() -> Vec<Case> {
             source: "second method: the transient runs of `whirl sweep` (paper002_geometric_nonlinearity's sweep)",
             run: paper002_cubic,
         },
+        Case {
+            name: "hb_paper002_looseness",
+            description: "HB branch (H = 30) of paper 002's rotor with the loose pedestal (examples/rotor_casing_nes/looseness.toml), from a transient start at 145 rad/s both ways (120–156 rad/s), the switching instants of the looseness corrected (hb::crossing): the sweep's states from rest on its stable orbits (136–152 rad/s) and the sweep's peak on it; reported: where the branch loses stability against where the sweep continued down stops being periodic, and the branch's turn near 153 rad/s, which the sweep continued up passes",
+            source: "second method: the transient runs of `whirl sweep` from rest (and, reported, continued down)",
+            run: paper002_looseness,
+        },
+        Case {
+            name: "hb_paper002_rub",
+            description: "HB branch of paper 002's rotor with the blade–casing rub (examples/rotor_casing_nes/rub.toml) over 100–300 rad/s against the transient states of `whirl sweep` (DOPRI5, 250 + 50 revolutions, 1 rad/s): from rest (145–185 rad/s) and continued down from 175 rad/s, each on one of the branch's stable orbits; the sweep down's jump up at the branch's fold; the sweep up's loss of periodicity beside the first Neimark–Sacker point",
+            source: "second method: the transient runs of `whirl sweep`, from rest and continued (`--continue down`, `up`)",
+            run: paper002_rub,
+        },
     ]
 }
 
@@ -207,38 +219,41 @@ fn neimark_sacker() -> Result<Vec<Row>, String> {
     ])
 }
 
-fn paper002_cubic() -> Result<Vec<Row>, String> {
-    const CASE: &str = "hb_paper002_cubic";
-    // the whole branch: up the hardened resonance to its fold at 276 rad/s,
-    // back (unstable) to the fold at 159 rad/s, and on along the lower one
-    let b = branch("rotor_casing_nes", "base.toml", (100.0, 300.0), 0.02)?;
+/// (speed, largest |disc z|, stable) at every point of a paper 002 branch.
+fn disc_points(b: &ModelBranch) -> Result<Vec<(f64, f64, bool)>, String> {
     let probe = b
         .responses
         .first()
         .and_then(|r| r.probes.iter().position(|p| p.name == "disc.z"))
         .ok_or("no disc.z probe")?;
-    // stretches of the branch monotone in the speed with one stability
-    let pts: Vec<(f64, f64, bool)> = b
-        .branch
+    Ok(b.branch
         .points
         .iter()
         .zip(&b.responses)
         .map(|(p, r)| (p.lambda, r.probes[probe].max_abs, p.stable == Some(true)))
-        .collect();
-    let stable_at = |w: f64| -> Vec<f64> {
-        pts.windows(2)
-            .filter(|p| p[0].2 && p[1].2)
-            .filter_map(|p| {
-                let (lo, hi) = (p[0].0.min(p[1].0), p[0].0.max(p[1].0));
-                (lo <= w && w <= hi && hi > lo)
-                    .then(|| p[0].1 + (w - p[0].0) / (p[1].0 - p[0].0) * (p[1].1 - p[0].1))
-            })
-            .collect()
-    };
-    let sweep = super::paper002::response("base.toml", 140.0, 180.0)?;
+        .collect())
+}
+
+/// The amplitudes of the branch's stable orbits at speed w: one per
+/// stretch between two stable points that spans w (linear in between).
+fn stable_at(pts: &[(f64, f64, bool)], w: f64) -> Vec<f64> {
+    pts.windows(2)
+        .filter(|p| p[0].2 && p[1].2)
+        .filter_map(|p| {
+            let (lo, hi) = (p[0].0.min(p[1].0), p[0].0.max(p[1].0));
+            (lo <= w && w <= hi && hi > lo)
+                .then(|| p[0].1 + (w - p[0].0) / (p[1].0 - p[0].0) * (p[1].1 - p[0].1))
+        })
+        .collect()
+}
+
+/// The largest relative miss of the transient states `sweep` (speed,
+/// amplitude) to the nearest stable orbit of the branch at their speed,
+/// and where.
+fn worst_miss(pts: &[(f64, f64, bool)], sweep: &[(f64, f64)]) -> (f64, f64) {
     let (mut worst, mut at) = (0.0f64, f64::NAN);
-    for &(w, z) in &sweep {
-        let miss = stable_at(w)
+    for &(w, z) in sweep {
+        let miss = stable_at(pts, w)
             .into_iter()
             .map(|c| (c - z).abs() / z)
             .fold(f64::INFINITY, f64::min);
@@ -246,17 +261,29 @@ fn paper002_cubic() -> Result<Vec<Row>, String> {
             (worst, at) = (miss, w);
         }
     }
+    (worst, at)
+}
+
+/// The rows every paper 002 branch has: the worst miss of the sweep's
+/// states from rest to the branch's stable orbits, and the sweep's peak
+/// on the branch.
+fn sweep_rows(
+    case: &str,
+    pts: &[(f64, f64, bool)],
+    sweep: &[(f64, f64)],
+) -> Result<Vec<Row>, String> {
+    let (worst, at) = worst_miss(pts, sweep);
     let &(wp, zp) = sweep
         .iter()
         .max_by(|a, c| a.1.total_cmp(&c.1))
         .ok_or("empty sweep")?;
-    let on_branch = stable_at(wp)
+    let on_branch = stable_at(pts, wp)
         .into_iter()
         .min_by(|a, c| (a - zp).abs().total_cmp(&(c - zp).abs()))
         .unwrap_or(f64::NAN);
     Ok(vec![
         Row::new(
-            CASE,
+            case,
             format!(
                 "worst miss of a sweep state to the nearest stable HB orbit (at {at:.0} rad/s)"
             ),
@@ -266,20 +293,204 @@ fn paper002_cubic() -> Result<Vec<Row>, String> {
             Criterion::Below,
         ),
         Row::new(
-            CASE,
+            case,
             format!("the sweep's peak disc amplitude ({wp:.0} rad/s) on the branch, mm"),
             zp * 1e3,
             on_branch * 1e3,
             1e-2,
             Criterion::Relative,
         ),
-        Row::new(
-            CASE,
-            "folds located in 100–300 rad/s (reported)",
-            0.0,
-            folds(&b, BifurcationKind::Fold).len() as f64,
-            0.0,
-            Criterion::Report,
-        ),
     ])
+}
+
+fn paper002_cubic() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hb_paper002_cubic";
+    // the whole branch: up the hardened resonance to its fold at 276 rad/s,
+    // back (unstable) to the fold at 159 rad/s, and on along the lower one
+    let b = branch("rotor_casing_nes", "base.toml", (100.0, 300.0), 0.02)?;
+    let pts = disc_points(&b)?;
+    let sweep = super::paper002::response("base.toml", 140.0, 180.0)?;
+    let mut rows = sweep_rows(CASE, &pts, &sweep)?;
+    rows.push(Row::new(
+        CASE,
+        "folds located in 100–300 rad/s (reported)",
+        0.0,
+        folds(&b, BifurcationKind::Fold).len() as f64,
+        0.0,
+        Criterion::Report,
+    ));
+    Ok(rows)
+}
+
+fn paper002_looseness() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hb_paper002_looseness";
+    // the pedestal rests on its stop (x = 0) and rings at its bilinear
+    // frequency, ~683 rad/s: its transient dips into the locked side 11
+    // times a revolution at 145 rad/s, 16–17 times at 100 rad/s. At
+    // H = 15 the start from the transient does not converge at 145 rad/s,
+    // from H = 25 it does; H = 30 here. From 145 rad/s both ways: down
+    // to where the branch loses stability near 135.7 rad/s, up the
+    // resonance to its turn near 153 rad/s
+    let model = super::example_model("rotor_casing_nes", "looseness.toml")?;
+    let settings = HbSettings {
+        harmonics: 30,
+        ..HbSettings::default()
+    };
+    let run = |range: (f64, f64)| {
+        let mut set = ContinuationSettings::new((0.0, 0.0));
+        set.step = (set.step.0.min(0.02), set.step.1, 0.02);
+        model_branch(&model, "speed.rad_s", range, settings, set, Some(300.0))
+            .map_err(|e| format!("looseness.toml: {e}"))
+    };
+    let (down, up) = (run((145.0, 120.0))?, run((145.0, 156.0))?);
+    let mut pts = disc_points(&down)?;
+    pts.reverse();
+    pts.extend(disc_points(&up)?);
+    // the steady states: the runs whose recorded window is periodic (a
+    // run from rest still beating slowly at 0.2 Hz after 250 revolutions,
+    // as at 137, 138 and 140 rad/s, has not settled)
+    let periodic = |c: Vec<(f64, Vec<f64>)>| -> Vec<(f64, f64)> {
+        c.into_iter()
+            .filter(|(_, v)| v[1] == 1.0)
+            .map(|(w, v)| (w, v[0]))
+            .collect()
+    };
+    let cols = ["disc.z.peak", "orbit.period"];
+    let sweep = periodic(super::paper002::columns(
+        "looseness.toml",
+        "136:152:17",
+        &cols,
+    )?);
+    let mut rows = sweep_rows(CASE, &pts, &sweep)?;
+    rows[0].quantity += &format!(", {} periodic runs from rest", sweep.len());
+    let cont = super::paper002::continued("looseness.toml", 145.0, 125.0, &cols)?;
+    let steady = periodic(cont.clone());
+    let (worst, at) = worst_miss(
+        &pts,
+        &steady
+            .iter()
+            .copied()
+            .filter(|s| s.0 >= 136.0)
+            .collect::<Vec<_>>(),
+    );
+    rows.push(Row::new(
+        CASE,
+        format!("worst miss of a state of the sweep down (136–145 rad/s) to the nearest stable HB orbit (at {at:.0} rad/s)"),
+        1e-2,
+        worst,
+        0.0,
+        Criterion::Below,
+    ));
+    // reported, not passed: the branch loses stability (a multiplier
+    // through −1, its modulus then growing fast: a new pair of crossings)
+    // about 2 rad/s above where the sweep continued down stops being
+    // periodic
+    let lost = cont
+        .windows(2)
+        .find(|p| p[0].1[1] == 1.0 && p[1].1[1] != 1.0)
+        .map_or(f64::NAN, |p| p[0].0);
+    let pd = down
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::PeriodDoubling)
+        .map(|f| f.lambda)
+        .fold(f64::NEG_INFINITY, f64::max);
+    rows.push(Row::new(
+        CASE,
+        "period doubling, rad/s (reported; expected: the sweep down's last periodic speed)",
+        lost,
+        pd,
+        0.0,
+        Criterion::Report,
+    ));
+    // reported, not passed: near 153 rad/s the branch meets a branch point
+    // and turns (a fold), while the transient sweep up, continued, stays
+    // on a period-1 orbit to 160 rad/s (docs/harmonic-balance.md)
+    let turn = folds(&up, BifurcationKind::Fold)
+        .into_iter()
+        .fold(f64::NAN, f64::min);
+    rows.push(Row::new(
+        CASE,
+        "the branch's turn near the resonance, rad/s (reported: the sweep up continues past it)",
+        153.0,
+        turn,
+        0.0,
+        Criterion::Report,
+    ));
+    Ok(rows)
+}
+
+fn paper002_rub() -> Result<Vec<Row>, String> {
+    const CASE: &str = "hb_paper002_rub";
+    // up the resonance (stable to a Neimark–Sacker point near 173 rad/s,
+    // where the full-period orbit gives way to a quasi-periodic rub), on
+    // (unstable) to the fold near 190 rad/s, back to the fold near
+    // 159 rad/s, and along the lower branch
+    let b = branch("rotor_casing_nes", "rub.toml", (100.0, 300.0), 0.02)?;
+    let pts = disc_points(&b)?;
+    let sweep = super::paper002::response("rub.toml", 145.0, 185.0)?;
+    let mut rows = sweep_rows(CASE, &pts, &sweep)?;
+    // the sweep down from 175 rad/s, each speed from the last one's end
+    // state: on the lower branch until its fold, where it jumps up
+    // (and the sweep up, below; the two run side by side)
+    let (down, up) = rayon::join(
+        || super::paper002::continued("rub.toml", 175.0, 150.0, &["disc.z.peak"]),
+        || super::paper002::continued("rub.toml", 150.0, 180.0, &["orbit.period"]),
+    );
+    let (down, up) = (down?, up?);
+    let down: Vec<(f64, f64)> = down.into_iter().map(|(w, v)| (w, v[0])).collect();
+    let jump = down
+        .windows(2)
+        .find(|p| p[1].1 > 1.5 * p[0].1)
+        .map(|p| (p[1].0, p[0].0))
+        .ok_or("the sweep down does not jump up")?;
+    let fold = folds(&b, BifurcationKind::Fold)
+        .into_iter()
+        .filter(|&f| (150.0..=200.0).contains(&f))
+        .fold(f64::INFINITY, f64::min);
+    rows.push(Row::new(
+        CASE,
+        format!(
+            "jump-up fold (the sweep down jumps between {:.0} and {:.0} rad/s), rad/s",
+            jump.0, jump.1
+        ),
+        0.5 * (jump.0 + jump.1),
+        fold,
+        0.5 * (jump.1 - jump.0),
+        Criterion::Absolute,
+    ));
+    let (worst, at) = worst_miss(&pts, &down);
+    rows.push(Row::new(
+        CASE,
+        format!("worst miss of a state of the sweep down to the nearest stable HB orbit (at {at:.0} rad/s)"),
+        1e-2,
+        worst,
+        0.0,
+        Criterion::Below,
+    ));
+    // the sweep up, continued: periodic until the Neimark–Sacker point,
+    // then quasi-periodic (an incommensurate line); reported, as the
+    // transient's 300 revolutions cannot grow the new line from a
+    // multiplier of 1.0001
+    let first = up
+        .iter()
+        .find(|(_, v)| v[0] != 1.0)
+        .map_or(f64::NAN, |(w, _)| *w);
+    let ns = b
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::NeimarkSacker)
+        .map(|f| f.lambda)
+        .fold(f64::INFINITY, f64::min);
+    rows.push(Row::new(
+        CASE,
+        format!("first Neimark–Sacker point, rad/s (reported; the sweep up is first not periodic at {first:.0} rad/s)"),
+        first,
+        ns,
+        0.0,
+        Criterion::Report,
+    ));
+    Ok(rows)
 }

@@ -87,9 +87,43 @@ pub(crate) fn response(file: &str, from: f64, to: f64) -> Result<Vec<(f64, f64)>
     Ok(curve.into_iter().map(|(w, v)| (w, v[0])).collect())
 }
 
+/// (speed rad/s, the `cols` values) at every speed from `from` to `to`
+/// (1 rad/s; up or down), each from the last one's end state (the first
+/// from rest), 250 + 50 revolutions: `whirl sweep --continue up|down`.
+pub(crate) fn continued(
+    file: &str,
+    from: f64,
+    to: f64,
+    cols: &[&str],
+) -> Result<Vec<(f64, Vec<f64>)>, String> {
+    let model = example_model(file)?;
+    let n = (to - from).abs().round() as usize + 1;
+    let up = to > from;
+    let sw = Sweep {
+        params: vec![Param::parse(&format!(
+            "speed.rad_s={}:{}:{n}",
+            from.min(to),
+            from.max(to)
+        ))?],
+        mode: sweep::Mode::Continued { up, down: !up },
+        revolutions: Some(Revolutions {
+            discard: 250.0,
+            record: 50.0,
+            steps_per_rev: Some(400.0),
+        }),
+        listed: false,
+        keep_series: false,
+    };
+    super::sweep_columns(&model, &sw, cols, file)
+}
+
 /// (speed rad/s, the `cols` values) of a sweep of `speed.rad_s` over `speeds`
 /// (the CLI's `--set` syntax), each from rest, 250 + 50 revolutions.
-fn columns(file: &str, speeds: &str, cols: &[&str]) -> Result<Vec<(f64, Vec<f64>)>, String> {
+pub(crate) fn columns(
+    file: &str,
+    speeds: &str,
+    cols: &[&str],
+) -> Result<Vec<(f64, Vec<f64>)>, String> {
     columns_by(file, speeds, cols, None)
 }
 
