@@ -167,3 +167,33 @@ fn harmonic_balance_newton_does_not_allocate() {
     assert!(it >= 3, "{it} iterations: the test must exercise the loop");
     assert_eq!(n, 0, "{n} allocations in {it} Newton iterations");
 }
+
+/// The same with switching instants corrected in the AFT
+/// (`hb::crossing`): paper 002's loose pedestal at 100 rad/s, whose
+/// pedestal crosses its stop several times a revolution — the crossings
+/// located, their corrections, impulses and ∂R/∂λ share — counts zero
+/// allocations after a warm-up solve.
+#[test]
+fn harmonic_balance_newton_across_switching_instants_does_not_allocate() {
+    use whirl::solve::hb::continuation::{ContinuationSettings, Continuer};
+    use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
+    let model = Model::from_file(&example("rotor_casing_nes/looseness.toml")).unwrap();
+    let sys = whirl::build_system(&model).unwrap();
+    let parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
+    let p = HbProblem::new(
+        &sys,
+        parts.elements,
+        parts.loads,
+        HbSettings::default(),
+        Parameter::Speed,
+    )
+    .unwrap();
+    let mut c = Continuer::new(&p, ContinuationSettings::new((100.0, 120.0))).unwrap();
+    let w = 100.0;
+    assert!(c.solve_at(w).unwrap().is_some());
+    let mut iterations = None;
+    let n = count(|| iterations = c.solve_at(w).unwrap());
+    let it = iterations.expect("converged");
+    assert!(it >= 2, "{it} iterations: the test must exercise the loop");
+    assert_eq!(n, 0, "{n} allocations in {it} Newton iterations");
+}
