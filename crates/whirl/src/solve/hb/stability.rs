@@ -128,7 +128,6 @@ impl Floquet {
             self.k2 = sys.k2.to_dense();
         }
         let (spin, omega) = ev.problem.frequencies(lambda);
-        let nc = 2 * h + 1;
         // D and K at the spin (speed-dependent connections added)
         let mut d = Mat::<f64>::zeros(n, n);
         let mut k = Mat::<f64>::zeros(n, n);
@@ -148,6 +147,33 @@ impl Floquet {
         // the band (Craig–Bampton): the stiff and quasi-static interior is
         // linear, beyond the band, and only ill-conditions Hill's matrix
         let (mm, d, k, nl) = reduce(&self.m, &d, &k, &self.nl, 4.0 * h as f64 * omega);
+        // the part no nonzero of M, D or K joins to a nonlinear DOF moves
+        // time-invariantly: its multipliers are e^{λT} of its own state
+        // matrix's eigenvalues, the rest goes to Hill or the monodromy
+        let Some(((mm, d, k, nl), free)) = split_free((mm, d, k, nl)) else {
+            return Ok(Vec::new());
+        };
+        let mut mu = self.coupled(ev, (&mm, &d, &k, &nl), (h, omega))?;
+        if mu.is_empty() || free.is_empty() {
+            return Ok(mu);
+        }
+        let period = std::f64::consts::TAU / omega;
+        mu.extend(free.iter().map(|l| (l * period).exp()));
+        mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        Ok(mu)
+    }
+
+    /// [`multipliers`](Self::multipliers) of the (reduced) structure M, D,
+    /// K coupled to the nonlinear DOFs `nl`.
+    fn coupled(
+        &mut self,
+        ev: &Evaluator<'_, '_>,
+        (mm, d, k, nl): (&Mat<f64>, &Mat<f64>, &Mat<f64>, &[usize]),
+        (h, omega): (usize, f64),
+    ) -> Result<Vec<C64>, crate::SolveError> {
+        let nc = 2 * h + 1;
+        let (mm, d, k) = (mm.clone(), d.clone(), k.clone());
+        let nl = nl.to_vec();
         let n = mm.nrows();
         let nh = n * nc;
         // the dense Hill decomposition's work, ~25 (2nh)³ (capped at the
@@ -530,6 +556,72 @@ pub struct Candidate {
     pub harmonics: Vec<C64>,
 }
 
+/// The structure split into the part coupled to the nonlinear DOFs `nl`
+/// (through the nonzeros of M, D and K) — its matrices and the nonlinear
+/// DOFs' places in it — and the exponents λ (2 per DOF, eigenvalues of
+/// [0 I; −M⁻¹K −M⁻¹D]) of the rest, whose motion no element touches: a
+/// Duffing oscillator's idle second direction, an FE rotor's modes that
+/// decouple from the contact's. Everything coupled: the structure as it
+/// is, no exponents. None when the free part's M is singular.
+#[allow(clippy::type_complexity)]
+fn split_free(
+    (mm, d, k, nl): (Mat<f64>, Mat<f64>, Mat<f64>, Vec<usize>),
+) -> Option<((Mat<f64>, Mat<f64>, Mat<f64>, Vec<usize>), Vec<C64>)> {
+    let n = mm.nrows();
+    let joined = |i: usize, j: usize| {
+        [&mm, &d, &k]
+            .iter()
+            .any(|a| a[(i, j)] != 0.0 || a[(j, i)] != 0.0)
+    };
+    let mut coupled = vec![false; n];
+    let mut stack = nl.clone();
+    for &i in &nl {
+        coupled[i] = true;
+    }
+    while let Some(i) = stack.pop() {
+        for (j, c) in coupled.iter_mut().enumerate() {
+            if !*c && joined(i, j) {
+                *c = true;
+                stack.push(j);
+            }
+        }
+    }
+    let free: Vec<usize> = (0..n).filter(|&i| !coupled[i]).collect();
+    if free.is_empty() {
+        return Some(((mm, d, k, nl), Vec::new()));
+    }
+    let kept: Vec<usize> = (0..n).filter(|&i| coupled[i]).collect();
+    let sub =
+        |a: &Mat<f64>, r: &[usize]| Mat::<f64>::from_fn(r.len(), r.len(), |i, j| a[(r[i], r[j])]);
+    let nf = free.len();
+    let (mf, df, kf) = (sub(&mm, &free), sub(&d, &free), sub(&k, &free));
+    let lu = mf.partial_piv_lu();
+    use faer::linalg::solvers::Solve;
+    let (mk, md) = (lu.solve(&kf), lu.solve(&df));
+    let a = Mat::<f64>::from_fn(2 * nf, 2 * nf, |i, j| match (i < nf, j < nf) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - nf == i)),
+        (false, true) => -mk[(i - nf, j)],
+        (false, false) => -md[(i - nf, j - nf)],
+    });
+    if !(0..2 * nf).all(|i| (0..2 * nf).all(|j| a[(i, j)].is_finite())) {
+        return None;
+    }
+    let lambda = crate::linalg::dense::real_eigenvalues(&a).ok()?;
+    let place: Vec<usize> = nl
+        .iter()
+        .map(|&i| {
+            kept.iter()
+                .position(|&c| c == i)
+                .expect("a nonlinear DOF is coupled")
+        })
+        .collect();
+    Some((
+        (sub(&mm, &kept), sub(&d, &kept), sub(&k, &kept), place),
+        lambda,
+    ))
+}
+
 /// Craig–Bampton reduction of (M, D, K) onto the boundary DOFs `nl` and
 /// the fixed-interface modes of the interior below `cutoff` (rad/s):
 /// x = [I 0; Ψ Φ] (x_B, η) with Ψ = −K_II⁻¹K_IB. Returns the reduced
@@ -588,6 +680,34 @@ fn reduce(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A structure whose third DOF no nonzero joins to the nonlinear
+    /// first (the second is joined through K): the coupled part is DOFs
+    /// 0 and 1 with the nonlinear DOF first, and the free DOF's exponents
+    /// are its damped oscillator's closed form −ζω ± iω√(1 − ζ²) (1e-12).
+    #[test]
+    fn the_part_no_element_touches_is_split_off() {
+        let (m2, k2, c2) = (2.0, 800.0, 4.0);
+        let mm = Mat::<f64>::from_fn(3, 3, |i, j| if i == j { [1.0, 1.5, m2][i] } else { 0.0 });
+        let d = Mat::<f64>::from_fn(3, 3, |i, j| if i == j { [0.1, 0.2, c2][i] } else { 0.0 });
+        let k = Mat::<f64>::from_fn(3, 3, |i, j| match (i, j) {
+            (0, 0) | (1, 1) => 200.0,
+            (0, 1) | (1, 0) => -100.0,
+            (2, 2) => k2,
+            _ => 0.0,
+        });
+        let ((mc, _, kc, nl), lam) = split_free((mm, d, k, vec![0])).unwrap();
+        assert_eq!((mc.nrows(), nl), (2, vec![0]));
+        assert_eq!(kc[(0, 1)], -100.0);
+        let w = (k2 / m2).sqrt();
+        let zeta = c2 / (2.0 * (k2 * m2).sqrt());
+        let want = C64::new(-zeta * w, w * (1.0 - zeta * zeta).sqrt());
+        assert_eq!(lam.len(), 2);
+        for l in &lam {
+            let w2 = if l.im > 0.0 { want } else { want.conj() };
+            assert!((l - w2).norm() < 1e-12 * w, "{l} vs {w2}");
+        }
+    }
 
     /// A linear, time-invariant 4-DOF chain with gyroscopic coupling: its
     /// Hill matrix is block diagonal (each harmonic block gives the
