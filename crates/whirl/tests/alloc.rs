@@ -124,7 +124,6 @@ fn newmark_steps_with_a_drive_do_not_allocate() {
 #[test]
 fn harmonic_balance_newton_does_not_allocate() {
     use whirl::forces::contact::{DampingMode, Friction, Geometry, NormalLaw};
-    use whirl::solve::hb::continuation::{ContinuationSettings, Continuer};
     use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
     let src = "[meta]\nname = \"ring\"\n[[body]]\nname = \"disc\"\nmass = 2.0\nky = 8e4\nkz = 8e4\ncy = 80.0\ncz = 80.0\n[[unbalance]]\nbody = \"disc\"\nmagnitude = 1e-4\n";
     let sys = crate::common::system_from_str(src);
@@ -156,15 +155,29 @@ fn harmonic_balance_newton_does_not_allocate() {
         Parameter::Speed,
     )
     .unwrap();
-    let mut c = Continuer::new(&p, ContinuationSettings::new((100.0, 400.0))).unwrap();
     // η = 0.85: the linear orbit (R = 1.11) penetrates the ring; the full
     // rub is reached from it in several iterations
-    let w = 170.0;
+    newton_does_not_allocate(&p, (100.0, 400.0), 170.0, 3);
+}
+
+/// A solve at `w` from the linear response after a warm-up one counts no
+/// allocation, in at least `min_iterations` Newton iterations.
+fn newton_does_not_allocate(
+    p: &whirl::solve::hb::HbProblem<'_>,
+    range: (f64, f64),
+    w: f64,
+    min_iterations: usize,
+) {
+    use whirl::solve::hb::continuation::{ContinuationSettings, Continuer};
+    let mut c = Continuer::new(p, ContinuationSettings::new(range)).unwrap();
     assert!(c.solve_at(w).unwrap().is_some());
     let mut iterations = None;
     let n = count(|| iterations = c.solve_at(w).unwrap());
     let it = iterations.expect("converged");
-    assert!(it >= 3, "{it} iterations: the test must exercise the loop");
+    assert!(
+        it >= min_iterations,
+        "{it} iterations: the test must exercise the loop"
+    );
     assert_eq!(n, 0, "{n} allocations in {it} Newton iterations");
 }
 
@@ -175,25 +188,8 @@ fn harmonic_balance_newton_does_not_allocate() {
 /// allocations after a warm-up solve.
 #[test]
 fn harmonic_balance_newton_across_switching_instants_does_not_allocate() {
-    use whirl::solve::hb::continuation::{ContinuationSettings, Continuer};
-    use whirl::solve::hb::{HbProblem, HbSettings, Parameter};
     let model = Model::from_file(&example("rotor_casing_nes/looseness.toml")).unwrap();
     let sys = whirl::build_system(&model).unwrap();
-    let parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
-    let p = HbProblem::new(
-        &sys,
-        parts.elements,
-        parts.loads,
-        HbSettings::default(),
-        Parameter::Speed,
-    )
-    .unwrap();
-    let mut c = Continuer::new(&p, ContinuationSettings::new((100.0, 120.0))).unwrap();
-    let w = 100.0;
-    assert!(c.solve_at(w).unwrap().is_some());
-    let mut iterations = None;
-    let n = count(|| iterations = c.solve_at(w).unwrap());
-    let it = iterations.expect("converged");
-    assert!(it >= 2, "{it} iterations: the test must exercise the loop");
-    assert_eq!(n, 0, "{n} allocations in {it} Newton iterations");
+    let p = crate::common::speed_problem(&model, &sys);
+    newton_does_not_allocate(&p, (100.0, 120.0), 100.0, 2);
 }

@@ -33,3 +33,20 @@ pub fn assert_case(name: &str) {
     let failed: Vec<_> = rows.iter().filter(|r| !r.pass).collect();
     assert!(failed.is_empty(), "{name}: failing rows {failed:#?}");
 }
+
+/// The speed branch's harmonic-balance problem of a model's structure and
+/// elements, at the default settings.
+pub fn speed_problem<'a>(
+    model: &whirl::model::Model,
+    sys: &'a System,
+) -> whirl::solve::hb::HbProblem<'a> {
+    let parts = whirl::solve::problem::SteadyParts::from_model(model, sys).unwrap();
+    whirl::solve::hb::HbProblem::new(
+        sys,
+        parts.elements,
+        parts.loads,
+        whirl::solve::hb::HbSettings::default(),
+        whirl::solve::hb::Parameter::Speed,
+    )
+    .unwrap()
+}

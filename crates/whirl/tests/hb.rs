@@ -845,7 +845,7 @@ fn branch_starts_from_a_transient_steady_state() {
     assert!(matches!(mb.branch.stop, Stop::PointBudget | Stop::RangeEnd));
     // the start itself, from the same run
     let sys = whirl::build_system(&model).unwrap();
-    let p = speed_problem(&model, &sys);
+    let p = common::speed_problem(&model, &sys);
     let z0 = whirl::solve::hb::transient_start(&model, &p, "speed.rad_s", 280.0, 2000.0).unwrap();
     let first = &mb.branch.points[0];
     assert_eq!(first.lambda, 280.0);
@@ -897,7 +897,7 @@ fn shooting_multipliers_match_hill_on_the_ring() {
     .unwrap();
     assert_eq!(mb.branch.at.len(), 3);
     let sys = whirl::build_system(&model).unwrap();
-    let p = speed_problem(&model, &sys);
+    let p = common::speed_problem(&model, &sys);
     for a in &mb.branch.at {
         let hill = &a.point.multipliers;
         let shot = whirl::solve::hb::shooting_multipliers(
@@ -925,20 +925,6 @@ fn shooting_multipliers_match_hill_on_the_ring() {
             );
         }
     }
-}
-
-/// The speed branch's problem of a model file's structure and elements, at
-/// the default settings.
-fn speed_problem<'a>(model: &whirl::model::Model, sys: &'a whirl::system::System) -> HbProblem<'a> {
-    let parts = whirl::solve::problem::SteadyParts::from_model(model, sys).unwrap();
-    HbProblem::new(
-        sys,
-        parts.elements,
-        parts.loads,
-        HbSettings::default(),
-        Parameter::Speed,
-    )
-    .unwrap()
 }
 
 /// ∂R/∂λ in closed form (the linear part through the held factorisations,
@@ -1157,15 +1143,7 @@ fn linear_part_is_the_same_with_one_factorisation_or_all() {
     let model =
         whirl::model::Model::from_file(&common::example("hb/paper001_case3_steady.toml")).unwrap();
     let sys = whirl::build_system(&model).unwrap();
-    let parts = whirl::solve::problem::SteadyParts::from_model(&model, &sys).unwrap();
-    let p = HbProblem::new(
-        &sys,
-        parts.elements,
-        parts.loads,
-        HbSettings::default(),
-        Parameter::Speed,
-    )
-    .unwrap();
+    let p = common::speed_problem(&model, &sys);
     let lambda = 176.0;
     let mut loads: Vec<LoadHarmonic> = Vec::new();
     p.load_harmonics(&p.loads, lambda, &mut loads).unwrap();

@@ -287,34 +287,22 @@ impl Aft {
                 fz[c * m + i] = v;
             }
         }
-        let Some((jq, jv)) = jac else {
-            if self.crossings.any() {
-                self.crossings.apply(
-                    elements,
-                    &self.map,
-                    &mut self.scratch,
-                    &mut self.fourier,
-                    z,
-                    omega,
-                    fz,
-                    None,
-                );
+        let mut jac = jac;
+        if let Some((jq, jv)) = &mut jac {
+            // every pair's block is written whole, the others stay zero
+            for (p, &(r, d)) in self.pairs.iter().enumerate() {
+                let jh = &mut self.jh[p * 4 * nc..(p + 1) * 4 * nc];
+                self.fourier
+                    .moments(&self.jq[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
+                fill_block(jq, (m, self.h), (r, d), (&self.gc, &self.gs));
+                jh[..nc].copy_from_slice(&self.gc);
+                jh[nc..2 * nc].copy_from_slice(&self.gs);
+                self.fourier
+                    .moments(&self.jv[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
+                fill_block(jv, (m, self.h), (r, d), (&self.gc, &self.gs));
+                jh[2 * nc..3 * nc].copy_from_slice(&self.gc);
+                jh[3 * nc..].copy_from_slice(&self.gs);
             }
-            return;
-        };
-        // every pair's block is written whole, the others stay zero
-        for (p, &(r, d)) in self.pairs.iter().enumerate() {
-            let jh = &mut self.jh[p * 4 * nc..(p + 1) * 4 * nc];
-            self.fourier
-                .moments(&self.jq[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
-            fill_block(jq, (m, self.h), (r, d), (&self.gc, &self.gs));
-            jh[..nc].copy_from_slice(&self.gc);
-            jh[nc..2 * nc].copy_from_slice(&self.gs);
-            self.fourier
-                .moments(&self.jv[p * n..(p + 1) * n], &mut self.gc, &mut self.gs);
-            fill_block(jv, (m, self.h), (r, d), (&self.gc, &self.gs));
-            jh[2 * nc..3 * nc].copy_from_slice(&self.gc);
-            jh[3 * nc..].copy_from_slice(&self.gs);
         }
         if self.crossings.any() {
             self.crossings.apply(
@@ -325,7 +313,7 @@ impl Aft {
                 z,
                 omega,
                 fz,
-                Some((jq, jv, &mut self.jh, &self.pair_of)),
+                jac.map(|(jq, jv)| (jq, jv, &mut self.jh[..], &self.pair_of[..])),
             );
         }
     }

@@ -639,7 +639,6 @@ mod tests {
                 worst = worst.max((fd - an).abs() / big);
             }
         }
-        eprintln!("worst {worst:e} of {big:e}");
         assert!(worst < 1e-7, "{worst:e}");
     }
 }
