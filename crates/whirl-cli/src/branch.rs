@@ -337,7 +337,7 @@ pub fn branch(path: &Path, out: &Path, o: &Options) -> Result<(), Failure> {
         "stop": b.stop,
         "diagnosis": b.diagnosis,
         "stability": !o.no_stability && b.points.iter().all(|p| p.stable.is_some()),
-        "stability_by": {"monodromy": b.stability_by.0, "hill": b.stability_by.1},
+        "stability_by": b.stability_by,
         "notes": b.notes,
         "bifurcations": b.bifurcations.iter().map(|f| json!({
             "kind": f.kind,

@@ -927,6 +927,78 @@ fn shooting_multipliers_match_hill_on_the_ring() {
     }
 }
 
+/// Shooting's Newton (`hb::shooting::Shooter::correct`, the Jacobian the
+/// monodromy matrix less the identity) on the lumped ring's three orbits
+/// at Ω = 300 rad/s, started 1e-3 of the amplitude off the HB orbit: it
+/// comes back to the HB orbit (circular, so the balance is exact but for
+/// its 1e-10 residual and RK4's (ωh)⁴ ≈ 1e-13: 1e-7 of the amplitude is
+/// ample) within 4 iterations (Newton's quadratic convergence from 1e-3:
+/// 1e-6, 1e-12), and the corrected orbit's multipliers are Hill's (1e-6
+/// of max(1, |μ|), as above).
+#[test]
+fn shooting_newton_returns_to_the_rings_orbits() {
+    use whirl::model::Model;
+    use whirl::solve::hb::shooting::Shooter;
+    let src = std::fs::read_to_string(common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
+    let model = Model::from_toml_str(
+        &format!("{src}\n[solver]\nmethod = \"rk4\"\ndt = 1.0e-6\nt_end = 1.0\n"),
+        "ring.toml",
+    )
+    .unwrap();
+    let mut set = ContinuationSettings::new((0.0, 0.0));
+    set.at = vec![300.0];
+    let mb = whirl::solve::hb::model_branch(
+        &model,
+        "speed.rad_s",
+        (60.0, 600.0),
+        HbSettings::default(),
+        set,
+        None,
+    )
+    .unwrap();
+    assert_eq!(mb.branch.at.len(), 3);
+    let sys = whirl::build_system(&model).unwrap();
+    let p = common::speed_problem(&model, &sys);
+    for a in &mb.branch.at {
+        let (z, lambda) = (&a.point.z, a.point.lambda);
+        let shooter = Shooter::new(&model, &p, "speed.rad_s", lambda).unwrap();
+        let (x, eps) = shooter.hb_state(&p, z, lambda).unwrap();
+        // off by 1e-3 of each component's scale (eps is 1e-6 of it)
+        let start: Vec<f64> = x
+            .iter()
+            .zip(&eps)
+            .enumerate()
+            .map(|(i, (x, e))| x + if i % 2 == 0 { 1e3 } else { -1e3 } * e)
+            .collect();
+        let shot = shooter.correct(start, &eps, 1e-12, 6).unwrap();
+        let off = shot
+            .state
+            .iter()
+            .zip(&x)
+            .zip(&eps)
+            .map(|((s, x), e)| ((s - x) / e * 1e-6).abs())
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "λ {lambda}: {} iterations, residual {:.2e}, off the HB orbit by {off:.2e} of the amplitude",
+            shot.iterations, shot.residual
+        );
+        assert!(shot.iterations <= 4, "{} iterations", shot.iterations);
+        assert!(off <= 1e-7, "{off:.2e}");
+        for mu in &a.point.multipliers {
+            let d = shot
+                .multipliers
+                .iter()
+                .map(|s| (s - mu).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d <= 1e-6 * mu.norm().max(1.0),
+                "Hill μ {mu} not among the corrected orbit's {:?}",
+                shot.multipliers
+            );
+        }
+    }
+}
+
 /// ∂R/∂λ in closed form (the linear part through the held factorisations,
 /// J_v D z, the elements' ∂f/∂Ω) against differences of R in λ, on the
 /// direct path (the lumped ring), the banded path with a stator (paper

@@ -30,7 +30,7 @@ pub(super) fn cases() -> Vec<Case> {
         },
         Case {
             name: "hb_paper002_looseness",
-            description: "HB branch (H = 30) of paper 002's rotor with the loose pedestal (examples/rotor_casing_nes/looseness.toml), from a transient start at 145 rad/s both ways (120–156 rad/s), the switching instants of the looseness corrected (hb::crossing): the sweep's states from rest on its stable orbits (136–152 rad/s) and the sweep's peak on it; reported: where the branch loses stability against where the sweep continued down stops being periodic, and the branch's turn near 153 rad/s, which the sweep continued up passes",
+            description: "HB branch (H = 30) of paper 002's rotor with the loose pedestal (examples/rotor_casing_nes/looseness.toml), from a transient start at 145 rad/s both ways (120–156 rad/s), the switching instants of the looseness corrected (hb::crossing), the multipliers the flow's by shooting (hb::shooting): the sweep's states from rest on its stable orbits (136–152 rad/s), the sweep's peak on it, and the period doubling where the sweep continued down stops being periodic; reported: the branch's fold near 153 rad/s, which the sweep continued up passes on a coexisting orbit",
             source: "second method: the transient runs of `whirl sweep` from rest (and, reported, continued down)",
             run: paper002_looseness,
         },
@@ -381,40 +381,54 @@ fn paper002_looseness() -> Result<Vec<Row>, String> {
         0.0,
         Criterion::Below,
     ));
-    // reported, not passed: the branch loses stability (a multiplier
-    // through −1, its modulus then growing fast: a new pair of crossings)
-    // about 2 rad/s above where the sweep continued down stops being
-    // periodic
+    // the branch loses stability (a multiplier through −1) where the
+    // sweep continued down stops being periodic: the multipliers of a
+    // switching orbit are the flow's, by shooting (the balance's put the
+    // loss at 135.66 rad/s: a near-grazing crossing placed off)
     let lost = cont
         .windows(2)
         .find(|p| p[0].1[1] == 1.0 && p[1].1[1] != 1.0)
-        .map_or(f64::NAN, |p| p[0].0);
-    let pd = down
-        .branch
-        .bifurcations
-        .iter()
-        .filter(|f| f.kind == BifurcationKind::PeriodDoubling)
-        .map(|f| f.lambda)
+        .map(|p| (p[1].0, p[0].0))
+        .ok_or("the sweep continued down stays periodic")?;
+    let pd = folds(&down, BifurcationKind::PeriodDoubling)
+        .into_iter()
         .fold(f64::NEG_INFINITY, f64::max);
     rows.push(Row::new(
         CASE,
-        "period doubling, rad/s (reported; expected: the sweep down's last periodic speed)",
-        lost,
+        format!(
+            "period doubling (the sweep continued down is periodic at {:.0}, not at {:.0} rad/s), rad/s",
+            lost.1, lost.0
+        ),
+        0.5 * (lost.0 + lost.1),
         pd,
+        0.5 * (lost.1 - lost.0).abs(),
+        Criterion::Absolute,
+    ));
+    // reported, not passed: near 153 rad/s the branch turns (a fold onto
+    // a saddle branch, which shooting confirms: the flow's orbit next to
+    // the returning branch has a real multiplier above 1), while the sweep
+    // up, continued, goes on to 160 rad/s on a coexisting stable orbit
+    // (shooting follows it from 153 to 156 rad/s) that this branch, started
+    // at 145 rad/s, does not reach (docs/harmonic-balance.md)
+    let turn = up
+        .branch
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::Fold)
+        .min_by(|a, b| a.lambda.total_cmp(&b.lambda));
+    rows.push(Row::new(
+        CASE,
+        "the branch's fold near the resonance, rad/s (reported: the sweep continued up passes it on a coexisting orbit)",
+        153.0,
+        turn.map_or(f64::NAN, |f| f.lambda),
         0.0,
         Criterion::Report,
     ));
-    // reported, not passed: near 153 rad/s the branch meets a branch point
-    // and turns (a fold), while the transient sweep up, continued, stays
-    // on a period-1 orbit to 160 rad/s (docs/harmonic-balance.md)
-    let turn = folds(&up, BifurcationKind::Fold)
-        .into_iter()
-        .fold(f64::NAN, f64::min);
     rows.push(Row::new(
         CASE,
-        "the branch's turn near the resonance, rad/s (reported: the sweep up continues past it)",
-        153.0,
-        turn,
+        "the real multiplier of the flow's orbit next to that fold, by shooting (reported: +1 at the flow's own fold)",
+        1.0,
+        turn.map_or(f64::NAN, |f| f.multiplier.0),
         0.0,
         Criterion::Report,
     ));

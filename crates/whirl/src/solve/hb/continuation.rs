@@ -160,12 +160,27 @@ pub struct Branch {
     /// What was not computed and why (stability of a large model).
     pub notes: Vec<String>,
     /// Multiplier computations (the points', and those locating the
-    /// bifurcations) by the monodromy matrix and by Hill's method.
-    pub stability_by: (usize, usize),
+    /// bifurcations) by each method.
+    pub stability_by: StabilityBy,
     /// The points solved at [`ContinuationSettings::at`], per requested
     /// value in order, then along the branch.
     pub at: Vec<AtPoint>,
 }
+
+/// How many multiplier computations each method made.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct StabilityBy {
+    /// The monodromy matrix of the balance's linearisation.
+    pub monodromy: usize,
+    /// Hill's method.
+    pub hill: usize,
+    /// Shooting with the model's own integrator ([`Continuer::with_shooting`]).
+    pub shooting: usize,
+}
+
+/// Multipliers from outside the balance: (z, λ) → the Floquet multipliers
+/// of the orbit, e.g. by shooting ([`super::shooting`]).
+pub type MultiplierSource<'p> = Box<dyn FnMut(&[f64], f64) -> Result<Vec<C64>, SolveError> + 'p>;
 
 /// A point solved exactly at a requested λ where the branch passes it.
 #[derive(Debug, Clone, Serialize)]
@@ -203,6 +218,10 @@ pub struct Continuer<'p, 'a> {
     w: Work,
     iterations: usize,
     floquet: Option<Floquet>,
+    /// Multipliers by another method, used before the Floquet ones.
+    shoot: Option<MultiplierSource<'p>>,
+    /// Shooting computations done and failed.
+    shot: (usize, usize),
     notes: Vec<String>,
     last_residual: f64,
 }
@@ -257,6 +276,8 @@ impl<'p, 'a> Continuer<'p, 'a> {
             set,
             iterations: 0,
             floquet,
+            shoot: None,
+            shot: (0, 0),
             notes,
             last_residual: 0.0,
         })
@@ -441,11 +462,8 @@ impl<'p, 'a> Continuer<'p, 'a> {
     ) -> Result<BranchPoint, SolveError> {
         let nz = self.w.nz;
         let (z, lambda) = (self.w.y[..nz].to_vec(), self.w.y[nz]);
-        let multipliers = match self.floquet.as_mut() {
-            Some(f) => f.multipliers(&self.ev, lambda)?,
-            None => Vec::new(),
-        };
-        let computed = self.floquet.is_some() && !multipliers.is_empty();
+        let multipliers = self.multipliers(&z, lambda)?;
+        let computed = !multipliers.is_empty();
         let stable = computed.then(|| {
             multipliers
                 .iter()
@@ -461,6 +479,41 @@ impl<'p, 'a> Continuer<'p, 'a> {
             multipliers,
             stable,
         })
+    }
+
+    /// The Floquet multipliers of the point (z, λ) just corrected: from
+    /// [`with_shooting`](Self::with_shooting)'s source where set and it
+    /// succeeds, else by the balance's linearisation (the evaluator's last,
+    /// the point's); none when stability is off.
+    fn multipliers(&mut self, z: &[f64], lambda: f64) -> Result<Vec<C64>, SolveError> {
+        if let Some(shoot) = self.shoot.as_mut() {
+            match shoot(z, lambda) {
+                Ok(mu) => {
+                    self.shot.0 += 1;
+                    return Ok(mu);
+                }
+                Err(e) => {
+                    if self.shot.1 == 0 {
+                        self.notes.push(format!(
+                            "shooting failed at λ = {lambda:.6e} ({e}): the balance's multipliers there"
+                        ));
+                    }
+                    self.shot.1 += 1;
+                }
+            }
+        }
+        match self.floquet.as_mut() {
+            Some(f) => f.multipliers(&self.ev, lambda),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// Take every point's multipliers from `source` (e.g. shooting with
+    /// the model's own integrator, [`super::shooting`]) rather than the
+    /// balance's linearisation; where it fails, the balance's.
+    pub fn with_shooting(mut self, source: MultiplierSource<'p>) -> Self {
+        self.shoot = Some(source);
+        self
     }
 
     /// The periodic solution at a fixed λ (rad/s) by Newton from the
@@ -673,9 +726,19 @@ impl<'p, 'a> Continuer<'p, 'a> {
             diagnosis,
             newton_iterations: self.iterations,
             scales: (self.zs, self.ls),
-            stability_by: self.floquet.as_ref().map_or((0, 0), |f| f.by),
+            stability_by: StabilityBy {
+                monodromy: self.floquet.as_ref().map_or(0, |f| f.by.0),
+                hill: self.floquet.as_ref().map_or(0, |f| f.by.1),
+                shooting: self.shot.0,
+            },
             notes: {
                 let mut notes = self.notes;
+                if self.shot.1 > 0 {
+                    notes.push(format!(
+                        "shooting failed at {} point(s), whose multipliers are the balance's",
+                        self.shot.1
+                    ));
+                }
                 if let Some(f) = self.floquet.as_ref().filter(|f| f.too_large > 0) {
                     notes.push(format!(
                         "Hill's matrix of {} unknowns (after the reduction onto the nonlinear DOFs and the modes in the band) exceeds {}: those points have no stability",
@@ -800,9 +863,10 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 let lambda = me.w.y[nz];
                 // a fold's test is the tangent: its multipliers are wanted
                 // only at the located point (below)
-                let mults = match me.floquet.as_mut() {
-                    Some(f) if kind != BifurcationKind::Fold => f.multipliers(&me.ev, lambda)?,
-                    _ => Vec::new(),
+                let z = me.w.y[..nz].to_vec();
+                let mults = match kind {
+                    BifurcationKind::Fold => Vec::new(),
+                    _ => me.multipliers(&z, lambda)?,
                 };
                 let (g, mu) = match kind {
                     BifurcationKind::Fold => (tn[nz], C64::new(f64::NAN, 0.0)),
@@ -847,8 +911,9 @@ impl<'p, 'a> Continuer<'p, 'a> {
         }
         if kind == BifurcationKind::Fold && tested {
             // the evaluator's last linearisation is the located point's
-            if let Some(f) = self.floquet.as_mut() {
-                best.1 = bif::critical(&f.multipliers(&self.ev, best.0)?, kind);
+            if self.floquet.is_some() || self.shoot.is_some() {
+                let z = best.2.clone();
+                best.1 = bif::critical(&self.multipliers(&z, best.0)?, kind);
             }
         }
         // a multiplier-defined change whose critical multiplier never

@@ -27,6 +27,7 @@ pub mod fourier;
 pub mod linear;
 pub mod monodromy;
 pub mod response;
+pub mod shooting;
 pub mod stability;
 
 use crate::forces::ForceElement;
@@ -36,6 +37,7 @@ use crate::system::System;
 use crate::SolveError;
 use aft::Aft;
 use linear::{Linear, LoadHarmonic};
+pub use shooting::{shooting_multipliers, SHOOT_MAX};
 
 /// What the continuation parameter λ (rad/s) is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -385,6 +387,12 @@ pub struct Evaluator<'p, 'a> {
 }
 
 impl<'p, 'a> Evaluator<'p, 'a> {
+    /// Whether some element's switching instants are corrected
+    /// ([`crossing::Crossings`]): its orbits cross a switching surface.
+    pub fn corrects_crossings(&self) -> bool {
+        self.aft.corrects_crossings()
+    }
+
     /// Buffers for `problem`.
     pub fn new(problem: &'p HbProblem<'a>) -> Self {
         let h = problem.settings.harmonics;
@@ -777,132 +785,6 @@ fn model_at(
     Ok(m)
 }
 
-/// The most DOFs [`model_branch`] computes an orbit's multipliers for by
-/// shooting (4n transient runs of one period and a dense 2n × 2n
-/// eigenproblem: paper 001's 102 DOFs take ~2 s an orbit).
-pub const SHOOT_MAX: usize = 400;
-
-/// Floquet multipliers (by |μ| descending) of the orbit `z` at λ by
-/// shooting: the monodromy matrix of the model's own transient
-/// integration (its `[solver]`: method, step, tolerances, event location)
-/// over one period T = 2π/ω, column by column by central differences —
-/// each of the 2n state components (q, q̇) perturbed by ±ε from the HB
-/// orbit's state at t = 0 and integrated over T (4n runs, in parallel).
-/// ε is 1e-6 of each DOF's amplitude over the orbit (at least 1e-3 of the
-/// largest; velocities ω times it). For the orbits whose Hill matrix is
-/// too large to decompose (paper 001's impact orbits at H ≥ 128), and as
-/// an independent check: it linearises the integrated equations, not the
-/// truncated balance, so it agrees with Hill's method to the HB
-/// truncation and the integrator's error.
-pub fn shooting_multipliers(
-    model: &crate::model::Model,
-    problem: &HbProblem<'_>,
-    path: &str,
-    z: &[f64],
-    lambda: f64,
-) -> Result<Vec<C64>, SolveError> {
-    use rayon::prelude::*;
-    let m = model_at(model, problem, path, lambda)?;
-    let (_, omega) = problem.frequencies(lambda);
-    let period = std::f64::consts::TAU / omega;
-    let mut m = m;
-    if crate::model::path::get_number(&m, "solver.record_from").is_some() {
-        m = crate::model::path::set_number(&m, "solver.record_from", 0.0)?;
-    }
-    m = crate::model::path::set_number(&m, "solver.t_end", period)?;
-    // a fixed step divides the period (a fixed-step run ends on a whole
-    // step: a period's remainder would shift the end state by up to h/2)
-    if let Some(dt) = crate::model::path::get_number(&m, "solver.dt") {
-        m = crate::model::path::set_number(&m, "solver.dt", period / (period / dt).ceil())?;
-    }
-    let sys = crate::build_system(&m)?;
-    let n = sys.n();
-    let h = problem.settings.harmonics;
-    let mut full = vec![0.0; n * (2 * h + 1)];
-    Evaluator::new(problem).recover(z, lambda, &mut full)?;
-    // the state at t = 0 and each DOF's amplitude
-    let (mut u0, mut v0, mut amp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for d in 0..n {
-        u0[d] = full[d];
-        amp[d] = full[d].abs();
-        for k in 1..=h {
-            let (a, b) = (
-                full[fourier::cos_index(k) * n + d],
-                full[(fourier::cos_index(k) + 1) * n + d],
-            );
-            u0[d] += a;
-            v0[d] += k as f64 * omega * b;
-            amp[d] += a.hypot(b);
-        }
-    }
-    let top = amp.iter().fold(0.0f64, |a, x| a.max(*x));
-    if !(top > 0.0 && top.is_finite()) {
-        return Err(SolveError::Argument {
-            name: "z".into(),
-            reason: "the orbit has no motion to scale the perturbations by".into(),
-        });
-    }
-    let eps: Vec<f64> = (0..2 * n)
-        .map(|j| {
-            let e = 1e-6 * amp[j % n].max(1e-3 * top);
-            if j < n {
-                e
-            } else {
-                omega * e
-            }
-        })
-        .collect();
-    // the state after one period from (u0, v0) + s·ε_j e_j
-    // one problem per worker, reused run after run: a run starts afresh
-    // from `initial` and commits the elements' history there
-    let fresh = || -> Result<crate::solve::problem::TransientProblem, SolveError> {
-        let mut tp = crate::solve::problem::TransientProblem::from_model(&m, &sys)?;
-        tp.probes.clear();
-        Ok(tp)
-    };
-    let run = |tp: &mut crate::solve::problem::TransientProblem,
-               j: usize,
-               s: f64|
-     -> Result<Vec<f64>, SolveError> {
-        let (mut u, mut v) = (u0.clone(), v0.clone());
-        if j < n {
-            u[j] += s * eps[j];
-        } else {
-            v[j - n] += s * eps[j];
-        }
-        tp.initial = Some((u, v));
-        let mut sim = crate::solve::transient::Simulation::start_at(&sys, tp, 0.0)?;
-        let status = sim.advance_to(period)?;
-        if status != crate::solve::transient::RunStatus::Completed {
-            return Err(SolveError::NoConvergence {
-                what: format!("the shooting run of state component {j} over one period"),
-                detail: format!("{status:?}"),
-            });
-        }
-        let (_, u, v, _) = sim.state();
-        Ok(u.into_iter().chain(v).collect())
-    };
-    let cols: Vec<Vec<f64>> = (0..2 * n)
-        .into_par_iter()
-        .map_init(fresh, |tp, j| {
-            let tp = tp.as_mut().map_err(|e| e.clone())?;
-            let (p, q) = (run(tp, j, 1.0)?, run(tp, j, -1.0)?);
-            Ok(p.iter()
-                .zip(&q)
-                .map(|(a, b)| (a - b) / (2.0 * eps[j]))
-                .collect())
-        })
-        .collect::<Result<_, SolveError>>()?;
-    let phi = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| cols[j][i]);
-    let mut mu =
-        crate::linalg::dense::real_eigenvalues(&phi).map_err(|_| SolveError::NoConvergence {
-            what: "the monodromy matrix's eigenvalues".into(),
-            detail: "shooting".into(),
-        })?;
-    mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-    Ok(mu)
-}
-
 /// The unit [`model_branch`] reports for a model field: its value as
 /// written in the model file (docs/model-file.md gives each field's unit).
 pub const FIELD_UNIT: &str = "(model-file unit)";
@@ -1026,7 +908,26 @@ pub fn model_branch(
         )?);
     }
     let stability = set.stability;
-    let mut branch = continuation::Continuer::new(&problem, set)?.run()?;
+    let mut continuer = continuation::Continuer::new(&problem, set)?;
+    // an orbit crossing a switching surface (the looseness) gets the
+    // multipliers of the flow's orbit next to it, by shooting with the
+    // model's own integrator: the truncated series places a near-grazing
+    // crossing slightly off, and its saltation (∝ 1/ġ) then decides the
+    // balance's multipliers — paper 002's loose pedestal loses stability
+    // at 135.66 rad/s by the balance, the flow's orbit there is stable
+    // (|μ| 0.94) down to 134.2 rad/s, as the sweep continued down says
+    let shoots = stability
+        && model.solver.is_some()
+        && sys.n() <= SHOOT_MAX
+        && continuer.ev.corrects_crossings()
+        && !matches!(problem.parameter, Parameter::Frequency { .. });
+    if shoots {
+        let problem = &problem;
+        continuer = continuer.with_shooting(Box::new(move |z, lambda| {
+            shooting::corrected_multipliers(model, problem, path, z, lambda)
+        }));
+    }
+    let mut branch = continuer.run()?;
     // the orbits asked for whose Hill matrix is too large: by shooting
     // with the model's [solver] (4n transient runs of one period each)
     // (4n runs and a dense 2n × 2n matrix: up to SHOOT_MAX DOFs)
