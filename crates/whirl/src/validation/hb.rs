@@ -30,7 +30,7 @@ pub(super) fn cases() -> Vec<Case> {
         },
         Case {
             name: "hb_paper002_looseness",
-            description: "HB branch (H = 30) of paper 002's rotor with the loose pedestal (examples/rotor_casing_nes/looseness.toml), from a transient start at 145 rad/s both ways (120–156 rad/s), the switching instants of the looseness corrected (hb::crossing), the multipliers the flow's by shooting (hb::shooting): the sweep's states from rest on its stable orbits (136–152 rad/s), the sweep's peak on it, and the period doubling where the sweep continued down stops being periodic; reported: the branch's fold near 153 rad/s, which the sweep continued up passes on a coexisting orbit",
+            description: "HB branch (H = 30) of paper 002's rotor with the loose pedestal (examples/rotor_casing_nes/looseness.toml), from a transient start at 145 rad/s both ways (120–156 rad/s), the switching instants of the looseness corrected (hb::crossing), the multipliers the flow's by shooting (hb::shooting): the sweep's states from rest on its stable orbits (136–152 rad/s), the sweep's peak on it, and the period doubling where the sweep continued down stops being periodic; from a transient start at 158 rad/s the branch beyond the resonance, its states from rest and its fold where the sweep from rest drops; reported: the branch's fold near 153 rad/s, which the sweep continued up passes on a coexisting orbit",
             source: "second method: the transient runs of `whirl sweep` from rest (and, reported, continued down)",
             run: paper002_looseness,
         },
@@ -343,6 +343,10 @@ fn paper002_looseness() -> Result<Vec<Row>, String> {
             .map_err(|e| format!("looseness.toml: {e}"))
     };
     let (down, up) = (run((145.0, 120.0))?, run((145.0, 156.0))?);
+    // and from a transient start at 158 rad/s, on the branch beyond the
+    // resonance: down to its fold, where the sweep from rest jumps, and
+    // back up the unstable middle branch
+    let low = run((158.0, 140.0))?;
     let mut pts = disc_points(&down)?;
     pts.reverse();
     pts.extend(disc_points(&up)?);
@@ -402,6 +406,45 @@ fn paper002_looseness() -> Result<Vec<Row>, String> {
         0.5 * (lost.0 + lost.1),
         pd,
         0.5 * (lost.1 - lost.0).abs(),
+        Criterion::Absolute,
+    ));
+    // beyond the resonance: the states from rest on the lower branch
+    // (after 1000 revolutions: at 250 the run at 157 rad/s has not
+    // settled, 1.901 mm against 1.8755 after 1000 and 2500 alike), and
+    // its fold where the sweep from rest jumps between 153 and 154 rad/s
+    let beyond = periodic(super::paper002::settled_columns(
+        "looseness.toml",
+        "154:158:5",
+        &cols,
+        1000.0,
+    )?);
+    let (worst, at) = worst_miss(&disc_points(&low)?, &beyond);
+    rows.push(Row::new(
+        CASE,
+        format!("worst miss of a state from rest after 1000 revolutions (154–158 rad/s) to the nearest stable orbit of the branch from 158 rad/s (at {at:.0} rad/s), {} periodic runs", beyond.len()),
+        1e-2,
+        worst,
+        0.0,
+        Criterion::Below,
+    ));
+    let from_rest = super::paper002::columns("looseness.toml", "150:158:9", &["disc.z.peak"])?;
+    let drop = from_rest
+        .windows(2)
+        .find(|p| p[1].1[0] < 0.6 * p[0].1[0])
+        .map(|p| (p[0].0, p[1].0))
+        .ok_or("the sweep from rest does not drop past the resonance")?;
+    let fold = folds(&low, BifurcationKind::Fold)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    rows.push(Row::new(
+        CASE,
+        format!(
+            "the lower branch's fold (the sweep from rest drops between {:.0} and {:.0} rad/s), rad/s",
+            drop.0, drop.1
+        ),
+        0.5 * (drop.0 + drop.1),
+        fold,
+        0.5 * (drop.1 - drop.0),
         Criterion::Absolute,
     ));
     // reported, not passed: near 153 rad/s the branch turns (a fold onto

@@ -124,17 +124,30 @@ pub(crate) fn columns(
     speeds: &str,
     cols: &[&str],
 ) -> Result<Vec<(f64, Vec<f64>)>, String> {
-    columns_by(file, speeds, cols, None)
+    columns_by(file, speeds, cols, None, 250.0)
+}
+
+/// [`columns`] with `discard` revolutions before the 50 recorded, for a
+/// run that settles slowly.
+pub(crate) fn settled_columns(
+    file: &str,
+    speeds: &str,
+    cols: &[&str],
+    discard: f64,
+) -> Result<Vec<(f64, Vec<f64>)>, String> {
+    columns_by(file, speeds, cols, None, discard)
 }
 
 /// [`columns`] with the shipped method (`rk4 = None`, sampled 400 times
 /// a revolution) or RK4 at
-/// `rk4 = Some(n)` steps per revolution (paper 002's own integration).
+/// `rk4 = Some(n)` steps per revolution (paper 002's own integration),
+/// `discard` revolutions before the 50 recorded.
 fn columns_by(
     file: &str,
     speeds: &str,
     cols: &[&str],
     rk4: Option<f64>,
+    discard: f64,
 ) -> Result<Vec<(f64, Vec<f64>)>, String> {
     let mut model = example_model(file)?;
     if rk4.is_some() {
@@ -147,7 +160,7 @@ fn columns_by(
         params: vec![Param::parse(&format!("speed.rad_s={speeds}"))?],
         mode: sweep::Mode::Independent,
         revolutions: Some(Revolutions {
-            discard: 250.0,
+            discard,
             record: 50.0,
             // the adaptive runs record 400 samples per revolution: the
             // largest sample is then within 3e-5 of a harmonic's peak
@@ -444,8 +457,8 @@ fn rk4_crosscheck() -> Result<Vec<Row>, String> {
         ("looseness.toml", "152,250"),
         ("absorber.toml", "145,250"),
     ] {
-        let a = columns_by(file, speeds, &cols, None)?;
-        let b = columns_by(file, speeds, &cols, Some(1000.0))?;
+        let a = columns_by(file, speeds, &cols, None, 250.0)?;
+        let b = columns_by(file, speeds, &cols, Some(1000.0), 250.0)?;
         for ((w, x), (_, y)) in a.iter().zip(&b) {
             for (k, c) in cols.iter().enumerate() {
                 // the disc amplitudes are the 0.5 % comparison; the
