@@ -1238,3 +1238,105 @@ fn linear_part_is_the_same_with_one_factorisation_or_all() {
     assert_eq!(xa, xo);
     assert!(xa.iter().any(|x| *x != 0.0));
 }
+
+/// Hunt and Crossley's own law Kδⁿ(1 + αδ̇) (`damping_factor`, no impact
+/// velocity latched) is balanced like any memoryless law: a Jeffcott rotor
+/// with unequal support stiffnesses in the ring touches it twice a
+/// revolution at 155 rad/s (37.5 % of the period in contact, δ̇ ≠ 0 there,
+/// so the damping works; the transient's spectrum has only harmonics of
+/// the spin: a period-1 orbit). The HB orbit at
+/// H = 25 against the last period of a long transient run (second method;
+/// `hb::transient_start`, 3000 revolutions, DOPRI5 rtol 1e-10): both the
+/// flow's period-1 orbit, they differ by the balance's truncation, which
+/// the H = 25 → 40 change measures; the bound is ten times that. And α
+/// matters: the orbit with α = 0 (Hertz) is farther from it than that
+/// bound by orders of magnitude.
+#[test]
+fn hunt_crossley_with_a_damping_factor_is_balanced() {
+    let model = |alpha: f64| {
+        whirl::model::Model::from_toml_str(
+            &format!(
+                r#"
+[[body]]
+name = "disc"
+mass = 2.0
+ky = 8.0e4
+kz = 3.0e4
+cy = 120.0
+cz = 120.0
+
+[[unbalance]]
+body = "disc"
+magnitude = 1.5e-4
+
+[[contact]]
+name = "ring"
+body = "disc"
+geometry = "annular"
+clearance = 1.0e-4
+law = "hunt_crossley"
+stiffness = 2.0e8
+damping_factor = {alpha}
+
+[speed]
+rad_s = 155.0
+
+[solver]
+method = "dopri5"
+t_end = 1.0
+rtol = 1e-10
+atol = 1e-14
+"#
+            ),
+            "hunt.toml",
+        )
+        .unwrap()
+    };
+    let at = |alpha: f64, h: usize| {
+        let m = model(alpha);
+        let sys = whirl::build_system(&m).unwrap();
+        let settings = HbSettings {
+            harmonics: h,
+            ..HbSettings::default()
+        };
+        let mut set = ContinuationSettings::new((0.0, 0.0));
+        (set.max_points, set.stability) = (1, false);
+        let mb = whirl::solve::hb::model_branch(
+            &m,
+            "speed.rad_s",
+            (155.0, 156.0),
+            settings,
+            set,
+            Some(3000.0),
+        )
+        .unwrap();
+        let first = &mb.branch.points[0];
+        let parts = whirl::solve::problem::SteadyParts::from_model(&m, &sys).unwrap();
+        let p = HbProblem::new(
+            &sys,
+            parts.elements,
+            parts.loads,
+            settings,
+            Parameter::Speed,
+        )
+        .unwrap();
+        let z0 = whirl::solve::hb::transient_start(&m, &p, "speed.rad_s", 155.0, 3000.0).unwrap();
+        (first.z.clone(), z0, first.iterations)
+    };
+    let (z25, tr25, it) = at(20.0, 25);
+    let (z40, _, _) = at(20.0, 40);
+    let (z0a, _, _) = at(0.0, 25);
+    let norm = z25.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let dist = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+            / norm
+    };
+    let truncation = dist(&z25, &z40[..z25.len()]);
+    let to_run = dist(&z25, &tr25);
+    let alpha_effect = dist(&z25, &z0a);
+    eprintln!("Newton {it}; H 25 vs 40: {truncation:.2e}; HB vs run: {to_run:.2e}; α = 20 vs 0: {alpha_effect:.2e}");
+    assert!(to_run <= 10.0 * truncation.max(1e-9), "{to_run:.2e}");
+    assert!(alpha_effect > 100.0 * to_run, "{alpha_effect:.2e}");
+}

@@ -420,6 +420,14 @@ fn laws() -> Vec<(&'static str, NormalLaw)> {
         ),
         ("hertz", NormalLaw::Hertz { k: 5e9, n: 1.5 }),
         (
+            "hunt-crossley/factor",
+            NormalLaw::HuntCrossleyFactor {
+                k: 5e9,
+                n: 1.5,
+                alpha: 20.0,
+            },
+        ),
+        (
             "hunt-crossley",
             NormalLaw::HuntCrossley {
                 k: 5e9,

@@ -201,6 +201,11 @@ pub struct ContactSpec {
     /// Coefficient of restitution of the hysteresis laws.
     #[serde(default)]
     pub restitution: Option<f64>,
+    /// Hunt–Crossley's damping factor α, s/m, of its own form
+    /// Kδⁿ(1 + α δ̇), instead of `restitution` (no impact velocity latched:
+    /// memoryless).
+    #[serde(default)]
+    pub damping_factor: Option<f64>,
     /// Coulomb friction coefficient μ (default 0).
     #[serde(default)]
     pub friction: f64,

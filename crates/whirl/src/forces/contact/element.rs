@@ -215,7 +215,7 @@ impl ForceElement for Contact {
             (NormalLaw::HuntCrossley { .. }, _)
             | (NormalLaw::LankaraniNikravesh { .. }, _)
             | (NormalLaw::Flores { .. }, _) => {
-                "its dissipative term divides by the approach velocity latched at each impact (a history)"
+                "its dissipative term divides by the approach velocity latched at each impact (a history); Hunt–Crossley's own form with a constant `damping_factor` instead of `restitution` is memoryless"
             }
             (NormalLaw::AugmentedLagrangian { .. }, _) => {
                 "its multipliers are updated from step to step (a history); use the penalty law"

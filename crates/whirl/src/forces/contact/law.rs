@@ -1,7 +1,8 @@
 //! Normal contact laws: the compressive normal force F(δ, δ̇) ≥ 0 for a
 //! penetration δ > 0 and penetration rate δ̇ (positive while approaching),
 //! with ∂F/∂δ and ∂F/∂δ̇. Laws with restitution use the impact velocity
-//! δ̇⁻ latched at contact onset (by the contact element's `commit`).
+//! δ̇⁻ latched at contact onset (by the contact element's `commit`);
+//! Hunt and Crossley's own form with a damping factor does not.
 //!
 //! References: Hunt & Crossley, J. Appl. Mech. 42 (1975); Lankarani &
 //! Nikravesh, J. Mech. Des. 112 (1990) (paper 004 eqs. 10–15); Flores et
@@ -36,6 +37,17 @@ pub enum NormalLaw {
         n: f64,
         /// Coefficient of restitution.
         e: f64,
+    },
+    /// Hunt and Crossley's own form K·δⁿ(1 + α δ̇) (their eq. for the
+    /// force λδⁿδ̇ + Kδⁿ, α = λ/K), floored at 0: the damping factor α is
+    /// a constant, so the law is a function of (δ, δ̇) alone.
+    HuntCrossleyFactor {
+        /// K, N/mⁿ.
+        k: f64,
+        /// Exponent.
+        n: f64,
+        /// Damping factor α, s/m.
+        alpha: f64,
     },
     /// Lankarani–Nikravesh K·δⁿ(1 + 3(1−e²)/4 · δ̇/δ̇⁻).
     LankaraniNikravesh {
@@ -92,21 +104,20 @@ impl NormalLaw {
     /// `impact` is the latched impact velocity δ̇⁻ (> 0), used by the
     /// restitution laws (if it is not positive they act as pure Hertz).
     pub fn force(&self, delta: f64, rate: f64, impact: f64) -> LawValue {
-        let hysteresis = |k: f64, n: f64, chi: f64| -> LawValue {
-            // K δⁿ (1 + χ δ̇/δ̇⁻)
+        // K δⁿ (1 + a δ̇)
+        let damped = |k: f64, n: f64, a: f64| -> LawValue {
             let dn = power(delta, n);
-            let (a, da) = if impact > 0.0 {
-                (chi / impact, chi / impact)
-            } else {
-                (0.0, 0.0)
-            };
             let br = 1.0 + a * rate;
             let f = k * dn * br;
             if f <= 0.0 {
                 return (0.0, 0.0, 0.0);
             }
             // δ^(n−1) = δⁿ/δ (δ > 0): one powf per evaluation, not two
-            (f, k * n * (dn / delta) * br, k * dn * da)
+            (f, k * n * (dn / delta) * br, k * dn * a)
+        };
+        // K δⁿ (1 + χ δ̇/δ̇⁻)
+        let hysteresis = |k: f64, n: f64, chi: f64| -> LawValue {
+            damped(k, n, if impact > 0.0 { chi / impact } else { 0.0 })
         };
         match *self {
             NormalLaw::Penalty { k, c, mode } => match mode {
@@ -133,6 +144,7 @@ impl NormalLaw {
                 (k * dn, k * n * (dn / delta), 0.0)
             }
             NormalLaw::HuntCrossley { k, n, e } => hysteresis(k, n, 1.5 * (1.0 - e)),
+            NormalLaw::HuntCrossleyFactor { k, n, alpha } => damped(k, n, alpha),
             NormalLaw::LankaraniNikravesh { k, n, e } => hysteresis(k, n, 0.75 * (1.0 - e * e)),
             NormalLaw::Flores { k, n, e } => hysteresis(k, n, 1.6 * (1.0 - e) / e),
         }
@@ -190,6 +202,14 @@ impl NormalLaw {
                 pos("stiffness", k)?;
                 pos("exponent", n)
             }
+            NormalLaw::HuntCrossleyFactor { k, n, alpha } => {
+                pos("stiffness", k)?;
+                pos("exponent", n)?;
+                if !(alpha.is_finite() && alpha >= 0.0) {
+                    return Err(format!("damping_factor must be ≥ 0, got {alpha}"));
+                }
+                Ok(())
+            }
             NormalLaw::HuntCrossley { k, n, e }
             | NormalLaw::LankaraniNikravesh { k, n, e }
             | NormalLaw::Flores { k, n, e } => {
@@ -232,6 +252,11 @@ mod tests {
                 mode: DampingMode::Approach,
             },
             NormalLaw::Hertz { k: 1e10, n: 1.5 },
+            NormalLaw::HuntCrossleyFactor {
+                k: 1e10,
+                n: 1.5,
+                alpha: 0.8,
+            },
             NormalLaw::HuntCrossley {
                 k: 1e10,
                 n: 1.5,

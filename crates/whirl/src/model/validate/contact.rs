@@ -239,6 +239,24 @@ fn law(m: &Model, f: &str, c: &ContactSpec) -> Result<(), InputError> {
     if let Some(x) = c.damping {
         non_negative(&format!("{f}.damping"), x)?;
     }
+    // Hunt–Crossley's own form: a damping factor instead of restitution
+    let hunt = c.law == LawKind::HuntCrossley;
+    if let Some(a) = c.damping_factor {
+        if !hunt {
+            return Err(err(
+                format!("{f}.damping_factor"),
+                "only the hunt_crossley law takes `damping_factor` (its own form Kδⁿ(1 + αδ̇))",
+            ));
+        }
+        if c.restitution.is_some() {
+            return Err(err(
+                format!("{f}.damping_factor"),
+                "give either `restitution` (δ̇⁻ latched at each impact) or `damping_factor` (a constant α), not both",
+            ));
+        }
+        non_negative(&format!("{f}.damping_factor"), a)?;
+        return Ok(());
+    }
     match (hysteresis, c.restitution) {
         (false, Some(e)) if augmented => {
             finite(&format!("{f}.restitution"), e)?;
@@ -261,7 +279,11 @@ fn law(m: &Model, f: &str, c: &ContactSpec) -> Result<(), InputError> {
         (true, None) => {
             return Err(err(
                 format!("{f}.restitution"),
-                "this law needs the coefficient of restitution `restitution`",
+                if hunt {
+                    "this law needs the coefficient of restitution `restitution` (or, for Hunt–Crossley's own memoryless form, the damping factor `damping_factor`, s/m)"
+                } else {
+                    "this law needs the coefficient of restitution `restitution`"
+                },
             ))
         }
         (false, Some(_)) => return Err(err(

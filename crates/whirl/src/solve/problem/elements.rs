@@ -245,7 +245,10 @@ fn contact_element(model: &Model, sys: &System, i: usize) -> Contact {
             mode: c.damping_mode.unwrap_or(DampingMode::Floor),
         },
         LawKind::Hertz => NormalLaw::Hertz { k, n },
-        LawKind::HuntCrossley => NormalLaw::HuntCrossley { k, n, e },
+        LawKind::HuntCrossley => match c.damping_factor {
+            Some(alpha) => NormalLaw::HuntCrossleyFactor { k, n, alpha },
+            None => NormalLaw::HuntCrossley { k, n, e },
+        },
         LawKind::LankaraniNikravesh => NormalLaw::LankaraniNikravesh { k, n, e },
         LawKind::Flores => NormalLaw::Flores { k, n, e },
         LawKind::AugmentedLagrangian => NormalLaw::AugmentedLagrangian {
