@@ -482,25 +482,27 @@ impl<'p, 'a> Continuer<'p, 'a> {
     }
 
     /// The Floquet multipliers of the point (z, λ) just corrected: from
-    /// [`with_shooting`](Self::with_shooting)'s source where set and it
-    /// succeeds, else by the balance's linearisation (the evaluator's last,
-    /// the point's); none when stability is off.
+    /// [`with_shooting`](Self::with_shooting)'s source where set (none
+    /// where it fails: it is set where the balance's are not trusted), else
+    /// by the balance's linearisation (the evaluator's last, the point's);
+    /// none when stability is off.
     fn multipliers(&mut self, z: &[f64], lambda: f64) -> Result<Vec<C64>, SolveError> {
         if let Some(shoot) = self.shoot.as_mut() {
-            match shoot(z, lambda) {
+            return Ok(match shoot(z, lambda) {
                 Ok(mu) => {
                     self.shot.0 += 1;
-                    return Ok(mu);
+                    mu
                 }
                 Err(e) => {
                     if self.shot.1 == 0 {
                         self.notes.push(format!(
-                            "shooting failed at λ = {lambda:.6e} ({e}): the balance's multipliers there"
+                            "shooting failed at λ = {lambda:.6e} ({e}): no multipliers there"
                         ));
                     }
                     self.shot.1 += 1;
+                    Vec::new()
                 }
-            }
+            });
         }
         match self.floquet.as_mut() {
             Some(f) => f.multipliers(&self.ev, lambda),
@@ -510,7 +512,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
 
     /// Take every point's multipliers from `source` (e.g. shooting with
     /// the model's own integrator, [`super::shooting`]) rather than the
-    /// balance's linearisation; where it fails, the balance's.
+    /// balance's linearisation; where it fails, none.
     pub fn with_shooting(mut self, source: MultiplierSource<'p>) -> Self {
         self.shoot = Some(source);
         self
@@ -735,7 +737,7 @@ impl<'p, 'a> Continuer<'p, 'a> {
                 let mut notes = self.notes;
                 if self.shot.1 > 0 {
                     notes.push(format!(
-                        "shooting failed at {} point(s), whose multipliers are the balance's",
+                        "shooting failed at {} point(s), which have no multipliers",
                         self.shot.1
                     ));
                 }

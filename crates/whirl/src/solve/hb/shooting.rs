@@ -196,16 +196,20 @@ impl Shooter {
                 .sum::<f64>()
                 .sqrt()
         };
+        let residual_at = |tp: &mut TransientProblem, x: &[f64]| -> Result<_, SolveError> {
+            let r: Vec<f64> = self
+                .flow(tp, x)?
+                .iter()
+                .zip(x)
+                .map(|(p, x)| p - x)
+                .collect();
+            let norm = scaled(&r);
+            Ok((r, norm))
+        };
+        let (mut r, mut residual) = residual_at(&mut tp, &x)?;
         let mut iterations = 0;
         loop {
             let phi = self.monodromy(&x, eps)?;
-            let mut r: Vec<f64> = self
-                .flow(&mut tp, &x)?
-                .iter()
-                .zip(&x)
-                .map(|(p, x)| p - x)
-                .collect();
-            let residual = scaled(&r);
             if residual <= tol || iterations == max_iterations {
                 let mu = multipliers_of(&phi)?;
                 if residual > tol {
@@ -230,14 +234,15 @@ impl Shooter {
                     phi[(i, j)] - if i == j { 1.0 } else { 0.0 }
                 })
                 .collect();
-            r.iter_mut().for_each(|r| *r = -*r);
-            if !crate::linalg::dense::dense_solve(&mut a, &mut r, m) {
+            let mut dx: Vec<f64> = r.iter().map(|r| -r).collect();
+            if !crate::linalg::dense::dense_solve(&mut a, &mut dx, m) {
                 return Err(SolveError::NoConvergence {
                     what: "the shooting Newton iteration".into(),
                     detail: "Φ − I is singular (a multiplier at 1)".into(),
                 });
             }
-            x.iter_mut().zip(&r).for_each(|(x, d)| *x += d);
+            x.iter_mut().zip(&dx).for_each(|(x, d)| *x += d);
+            (r, residual) = residual_at(&mut tp, &x)?;
             iterations += 1;
         }
     }
@@ -275,10 +280,36 @@ pub fn corrected_multipliers(
 ) -> Result<Vec<C64>, SolveError> {
     let shooter = Shooter::new(model, problem, path, lambda)?;
     let (x, eps) = shooter.hb_state(problem, z, lambda)?;
-    Ok(shooter
-        .correct(x, &eps, CORRECT_TOL, CORRECT_ITERATIONS)?
-        .multipliers)
+    let shot = shooter.correct(x.clone(), &eps, CORRECT_TOL, CORRECT_ITERATIONS)?;
+    // the flow's orbit found must be the balance's, not another one
+    // nearby: every component within CORRECT_REACH of its DOF's amplitude
+    let moved = shot
+        .state
+        .iter()
+        .zip(&x)
+        .zip(&eps)
+        .map(|((s, x), e)| ((s - x) / e * 1e-6).abs())
+        .fold(0.0f64, f64::max);
+    if moved > CORRECT_REACH {
+        return Err(SolveError::NoConvergence {
+            what: "the shooting Newton iteration".into(),
+            detail: format!(
+                "it reached an orbit {moved:.2} of a DOF's amplitude away from the balance's: another orbit"
+            ),
+        });
+    }
+    Ok(shot.multipliers)
 }
+
+/// How far (a fraction of each DOF's amplitude) the flow's orbit
+/// [`corrected_multipliers`] finds may lie from the balance's: on paper
+/// 002's loose pedestal at H = 30 the two differ by up to 4.3 % (the
+/// pedestal's velocity); a Newton that wanders off near grazing (14
+/// iterations at 139.77 rad/s with the CLI's steps) lands 56 % away, on
+/// another orbit (|μ| 2.56 against its neighbours' 0.945). Halving the
+/// steps until the residual falls keeps that one but stalls at others:
+/// the differences straddle crossings there.
+pub const CORRECT_REACH: f64 = 0.2;
 
 /// The residual [`corrected_multipliers`] corrects to, a fraction of each
 /// DOF's amplitude: well below the perturbations of the differences
