@@ -18,6 +18,7 @@ mod lumped;
 mod modal_fast_path;
 mod newton_line_search;
 mod partial_eigen;
+mod sensitivity;
 mod stepping;
 mod timoshenko;
 mod transient;

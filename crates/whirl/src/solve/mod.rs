@@ -6,6 +6,7 @@ pub mod hb;
 pub mod modal;
 pub(crate) mod newton;
 pub mod problem;
+pub mod sensitivity;
 pub mod statics;
 pub mod transient;
 pub mod unbalance;
