@@ -72,7 +72,7 @@ pub const FD_STEP: f64 = 1e-4;
 /// The model with field `path` at `v`, assembled.
 fn system_at(model: &Model, path: &str, v: f64) -> Result<crate::system::System, SolveError> {
     let m = crate::model::path::set_number(model, path, v)?;
-    Ok(crate::build_system(&m)?)
+    crate::build_system(&m)
 }
 
 /// Each field's value and its difference step h (`step` relative).
