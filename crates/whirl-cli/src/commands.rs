@@ -276,6 +276,122 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `whirl sensitivity`: the natural frequencies of the lowest modes at one
+/// speed and their sensitivities to the fields `params`
+/// ([`whirl::solve::sensitivity`]).
+pub fn sensitivity(
+    path: &Path,
+    params: &[String],
+    (speed_rpm, speed_given): (f64, String),
+    n: Option<usize>,
+    fd: bool,
+    json_out: bool,
+    out: Option<&Path>,
+) -> Result<(), Failure> {
+    use whirl::solve::sensitivity as sens;
+    if n == Some(0) {
+        return Err(Failure::Input("argument `--modes`: must be ≥ 1".into()));
+    }
+    let (model, sys) = load_linear(path)?;
+    let n = n.unwrap_or(6.min(sys.n()));
+    modal::partial::check_request(&sys, n, true)?;
+    let w = whirl::rpm_to_rad_s(speed_rpm);
+    let in_file = |e: whirl::SolveError| -> Failure {
+        match e {
+            whirl::SolveError::Argument { name, reason } => {
+                Failure::Input(format!("{}: field `{name}`: {reason}", path.display()))
+            }
+            e => e.into(),
+        }
+    };
+    let s = if fd {
+        sens::frequency_sensitivities_fd(&model, params, w, n)
+    } else {
+        sens::frequency_sensitivities(&model, params, w, n)
+    }
+    .map_err(in_file)?;
+    let normalised = s.normalised();
+    let method = if fd {
+        "central differences of the frequencies"
+    } else {
+        "closed-form eigenvalue derivatives"
+    };
+    let doc = json!({
+        "speed_rpm": speed_rpm,
+        "method": method,
+        "params": s.params,
+        "values": s.values,
+        "frequencies_hz": s.frequencies_hz,
+        "d_hz_per_unit": s.d,
+        "normalised": normalised,
+    });
+    if let Some(dir) = out {
+        outdir::prepare(dir)?;
+        let mut files = Files::new();
+        files.add("sensitivity.csv").add("summary.json");
+        let mut csv = Csv::new(&[
+            "mode",
+            "frequency_hz",
+            "param",
+            "value",
+            "d_hz_per_unit",
+            "normalised",
+        ]);
+        for (k, (row, nrow)) in s.d.iter().zip(&normalised).enumerate() {
+            for (j, p) in s.params.iter().enumerate() {
+                csv.row(vec![
+                    (k + 1).to_string(),
+                    num(s.frequencies_hz[k]),
+                    p.clone(),
+                    num(s.values[j]),
+                    num(row[j]),
+                    num(nrow[j]),
+                ]);
+            }
+        }
+        csv.write(&dir.join("sensitivity.csv"))?;
+        let summary = json!({
+            "model": path.display().to_string(),
+            "name": model.meta.name,
+            "model_sha256": model_hash(path),
+            "whirl_version": env!("CARGO_PKG_VERSION"),
+            "sensitivity": doc,
+            "files": files.json(),
+        });
+        write_json(&dir.join("summary.json"), &summary)?;
+    }
+    if json_out {
+        say!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        return Ok(());
+    }
+    say!(
+        "sensitivities of {} at {speed_given} ({method}): (∂f/∂p)·p/f",
+        path.display()
+    );
+    let mut head = format!("{:>4} {:>12}", "mode", "f (Hz)");
+    for p in &s.params {
+        head += &format!(
+            " {:>14}",
+            p.chars()
+                .rev()
+                .take(14)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect::<String>()
+        );
+    }
+    say!("{head}");
+    for (k, row) in normalised.iter().enumerate() {
+        let mut line = format!("{:>4} {:>12.4}", k + 1, s.frequencies_hz[k]);
+        for v in row {
+            line += &format!(" {v:>14.6}");
+        }
+        say!("{line}");
+    }
+    Ok(())
+}
+
 /// `whirl modal` (`speed`: rpm and as given, from `speeds::speed`).
 pub fn modal(
     path: &Path,

@@ -78,6 +78,44 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Sensitivities of the natural frequencies to model fields: ∂f/∂p and (∂f/∂p)·p/f.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Each --param is a numeric field by its dotted path, as in whirl sweep (bearing[0].kyy, rotor[0].section[1].outer_diameter, disk[0].mass, …). The eigenvalue derivatives are in closed form with the system matrices' derivatives by central differences of the assembly; --fd differences the frequencies themselves (the cross-check). See docs/sensitivity.md.\n\nExample:\n  whirl sensitivity examples/two_disk_rotor.toml --param bearing[0].kyy --param rotor[0].section[1].outer_diameter --speed-rpm 3000 --modes 4"
+    )]
+    Sensitivity {
+        /// Model file (TOML).
+        model: PathBuf,
+        /// A numeric field by its dotted path (repeat for more, or comma-separate).
+        #[arg(
+            long = "param",
+            value_name = "PATH",
+            required = true,
+            value_delimiter = ','
+        )]
+        params: Vec<String>,
+        /// Spin speed, rpm [default: 0]. Or give it in rad/s or Hz (one of the three).
+        #[arg(long, value_name = "RPM")]
+        speed_rpm: Option<f64>,
+        /// Spin speed, rad/s.
+        #[arg(long, value_name = "RAD_S")]
+        speed_rad_s: Option<f64>,
+        /// Spin speed, Hz (revolutions per second).
+        #[arg(long, value_name = "HZ")]
+        speed_hz: Option<f64>,
+        /// Number of modes [default: 6, or the model's DOF count if it has fewer]
+        #[arg(long)]
+        modes: Option<usize>,
+        /// Central differences of the frequencies instead of the closed form.
+        #[arg(long)]
+        fd: bool,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Also write sensitivity.csv and summary.json into DIR.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Campbell diagram and critical speeds over a speed range.
     #[command(
         after_help = "Speeds in rpm, rad/s or Hz: --speeds-rpm 0:8000:81, --speeds-rad-s 0:837.76:81 or\n--speeds-hz 0:133.33:81 are the same grid (default 0:10000:101 rpm). DIR/summary.json lists the files written (`files`);\na later run into DIR first removes those.\n\nExample:\n  whirl campbell examples/two_disk_rotor.toml --speeds-rpm 0:8000:81 --out out/campbell\n  whirl campbell examples/two_disk_rotor.toml --speeds-hz 0:133.33:81 --out out/campbell"
@@ -268,6 +306,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 outdir::check(o, false)?;
             }
             commands::modal(&model, speed, modes, json, dense, out.as_deref())
+        }
+        Command::Sensitivity {
+            model,
+            params,
+            speed_rpm,
+            speed_rad_s,
+            speed_hz,
+            modes,
+            fd,
+            json,
+            out,
+        } => {
+            let speed = speeds::speed(speed_rpm, speed_rad_s, speed_hz)?;
+            if let Some(o) = &out {
+                outdir::check(o, false)?;
+            }
+            commands::sensitivity(&model, &params, speed, modes, fd, json, out.as_deref())
         }
         Command::Campbell {
             model,

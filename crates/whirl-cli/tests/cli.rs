@@ -15,6 +15,8 @@
 //!   directory (a second run removes the first run's files; a file as `--out`).
 //! - [`report`]: `--report` (HTML run report), including the headless
 //!   Chromium check.
+//! - [`sensitivity`]: `whirl sensitivity` (files, the closed form of a
+//!   mass on springs, bad fields).
 //! - [`simulate`]: transient runs (outputs, divergence, Ctrl-C, SIGTERM and
 //!   SIGHUP, setup errors) and `whirl validate`.
 //! - [`sweep`]: `whirl sweep` / `whirl merge` (determinism, shards, resume
@@ -39,6 +41,8 @@ mod help;
 mod report;
 #[path = "cli/robustness.rs"]
 mod robustness;
+#[path = "cli/sensitivity.rs"]
+mod sensitivity;
 #[path = "cli/simulate.rs"]
 mod simulate;
 #[path = "cli/sweep.rs"]

@@ -4,7 +4,14 @@
 
 use crate::common::whirl;
 
-const SUBCOMMANDS: [&str; 5] = ["check", "modal", "campbell", "unbalance", "branch"];
+const SUBCOMMANDS: [&str; 6] = [
+    "check",
+    "modal",
+    "sensitivity",
+    "campbell",
+    "unbalance",
+    "branch",
+];
 
 #[test]
 fn every_subcommand_help_has_an_example() {
@@ -46,6 +53,10 @@ fn version() {
 fn help_names_the_speed_units() {
     for (sub, flags) in [
         ("modal", ["--speed-rpm", "--speed-rad-s", "--speed-hz"]),
+        (
+            "sensitivity",
+            ["--speed-rpm", "--speed-rad-s", "--speed-hz"],
+        ),
         (
             "campbell",
             ["--speeds-rpm", "--speeds-rad-s", "--speeds-hz"],
