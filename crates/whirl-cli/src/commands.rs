@@ -276,13 +276,21 @@ pub fn check(path: &Path, json_out: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// What `whirl sensitivity` differentiates.
+pub enum Sensed {
+    /// The natural frequencies at one speed (rpm, as given).
+    Frequencies((f64, String)),
+    /// The critical speeds of an order found on a Campbell grid (rpm).
+    Criticals(Vec<f64>, f64),
+}
+
 /// `whirl sensitivity`: the natural frequencies of the lowest modes at one
-/// speed and their sensitivities to the fields `params`
-/// ([`whirl::solve::sensitivity`]).
+/// speed, or the critical speeds on a Campbell grid, and their
+/// sensitivities to the fields `params` ([`whirl::solve::sensitivity`]).
 pub fn sensitivity(
     path: &Path,
     params: &[String],
-    (speed_rpm, speed_given): (f64, String),
+    what: Sensed,
     n: Option<usize>,
     fd: bool,
     json_out: bool,
@@ -295,7 +303,6 @@ pub fn sensitivity(
     let (model, sys) = load_linear(path)?;
     let n = n.unwrap_or(6.min(sys.n()));
     modal::partial::check_request(&sys, n, true)?;
-    let w = whirl::rpm_to_rad_s(speed_rpm);
     let in_file = |e: whirl::SolveError| -> Failure {
         match e {
             whirl::SolveError::Argument { name, reason } => {
@@ -304,46 +311,95 @@ pub fn sensitivity(
             e => e.into(),
         }
     };
-    let s = if fd {
-        sens::frequency_sensitivities_fd(&model, params, w, n)
-    } else {
-        sens::frequency_sensitivities(&model, params, w, n)
-    }
-    .map_err(in_file)?;
-    let normalised = s.normalised();
     let method = if fd {
-        "central differences of the frequencies"
+        "central differences"
     } else {
         "closed-form eigenvalue derivatives"
     };
+    // one row per mode or critical speed: (label, its value, ∂/∂p, normalised)
+    let (quantity, unit, labels, base, d, normalised, speed_given, values, names) = match what {
+        Sensed::Frequencies((speed_rpm, given)) => {
+            let w = whirl::rpm_to_rad_s(speed_rpm);
+            let s = if fd {
+                sens::frequency_sensitivities_fd(&model, params, w, n)
+            } else {
+                sens::frequency_sensitivities(&model, params, w, n)
+            }
+            .map_err(in_file)?;
+            let labels: Vec<String> = (1..=s.frequencies_hz.len())
+                .map(|k| k.to_string())
+                .collect();
+            let nrm = s.normalised();
+            (
+                "frequency_hz",
+                "hz",
+                labels,
+                s.frequencies_hz,
+                s.d,
+                nrm,
+                given,
+                s.values,
+                s.params,
+            )
+        }
+        Sensed::Criticals(grid, order) => {
+            let s = if fd {
+                sens::critical_speed_sensitivities_fd(&model, params, &grid, n, order)
+            } else {
+                sens::critical_speed_sensitivities(&model, params, &grid, n, order)
+            }
+            .map_err(in_file)?;
+            if s.critical.is_empty() {
+                return Err(Failure::Input(format!(
+                    "argument `--criticals-rpm`: no critical speed of order {order} between {} and {} rpm",
+                    grid.first().copied().unwrap_or(0.0),
+                    grid.last().copied().unwrap_or(0.0)
+                )));
+            }
+            let labels = s
+                .critical
+                .iter()
+                .map(|c| format!("{} {}", c.branch + 1, c.whirl.as_str()))
+                .collect();
+            let nrm = s.normalised();
+            let base = s.critical.iter().map(|c| c.speed_rpm).collect();
+            let given = format!("critical speeds of order {order}");
+            (
+                "speed_rpm",
+                "rpm",
+                labels,
+                base,
+                s.d,
+                nrm,
+                given,
+                s.values,
+                s.params,
+            )
+        }
+    };
     let doc = json!({
-        "speed_rpm": speed_rpm,
+        "quantity": quantity,
         "method": method,
-        "params": s.params,
-        "values": s.values,
-        "frequencies_hz": s.frequencies_hz,
-        "d_hz_per_unit": s.d,
+        "params": names,
+        "values": values,
+        "rows": labels,
+        quantity: base,
+        format!("d_{unit}_per_unit"): d,
         "normalised": normalised,
     });
     if let Some(dir) = out {
         outdir::prepare(dir)?;
         let mut files = Files::new();
         files.add("sensitivity.csv").add("summary.json");
-        let mut csv = Csv::new(&[
-            "mode",
-            "frequency_hz",
-            "param",
-            "value",
-            "d_hz_per_unit",
-            "normalised",
-        ]);
-        for (k, (row, nrow)) in s.d.iter().zip(&normalised).enumerate() {
-            for (j, p) in s.params.iter().enumerate() {
+        let dname = format!("d_{unit}_per_unit");
+        let mut csv = Csv::new(&["row", quantity, "param", "value", &dname, "normalised"]);
+        for (k, (row, nrow)) in d.iter().zip(&normalised).enumerate() {
+            for (j, p) in names.iter().enumerate() {
                 csv.row(vec![
-                    (k + 1).to_string(),
-                    num(s.frequencies_hz[k]),
+                    labels[k].clone(),
+                    num(base[k]),
                     p.clone(),
-                    num(s.values[j]),
+                    num(values[j]),
                     num(row[j]),
                     num(nrow[j]),
                 ]);
@@ -365,25 +421,20 @@ pub fn sensitivity(
         return Ok(());
     }
     say!(
-        "sensitivities of {} at {speed_given} ({method}): (∂f/∂p)·p/f",
+        "sensitivities of {} at {speed_given} ({method}): normalised (∂q/∂p)·p/q",
         path.display()
     );
-    let mut head = format!("{:>4} {:>12}", "mode", "f (Hz)");
-    for p in &s.params {
-        head += &format!(
-            " {:>14}",
-            p.chars()
-                .rev()
-                .take(14)
-                .collect::<Vec<_>>()
-                .into_iter()
-                .rev()
-                .collect::<String>()
-        );
+    let tail = |p: &str| {
+        let c: Vec<char> = p.chars().collect();
+        c[c.len().saturating_sub(14)..].iter().collect::<String>()
+    };
+    let mut head = format!("{:>12} {:>12}", "row", quantity);
+    for p in &names {
+        head += &format!(" {:>14}", tail(p));
     }
     say!("{head}");
     for (k, row) in normalised.iter().enumerate() {
-        let mut line = format!("{:>4} {:>12.4}", k + 1, s.frequencies_hz[k]);
+        let mut line = format!("{:>12} {:>12.4}", labels[k], base[k]);
         for v in row {
             line += &format!(" {v:>14.6}");
         }

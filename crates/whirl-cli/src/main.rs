@@ -81,7 +81,7 @@ enum Command {
     /// Sensitivities of the natural frequencies to model fields: ∂f/∂p and (∂f/∂p)·p/f.
     #[command(
         allow_negative_numbers = true,
-        after_help = "Each --param is a numeric field by its dotted path, as in whirl sweep (bearing[0].kyy, rotor[0].section[1].outer_diameter, disk[0].mass, …). The eigenvalue derivatives are in closed form with the system matrices' derivatives by central differences of the assembly; --fd differences the frequencies themselves (the cross-check). See docs/sensitivity.md.\n\nExample:\n  whirl sensitivity examples/two_disk_rotor.toml --param bearing[0].kyy --param rotor[0].section[1].outer_diameter --speed-rpm 3000 --modes 4"
+        after_help = "Each --param is a numeric field by its dotted path, as in whirl sweep (bearing[0].kyy, rotor[0].section[1].outer_diameter, disk[0].mass, …). The eigenvalue derivatives are in closed form with the system matrices' derivatives by central differences of the assembly; --fd differences the frequencies themselves (the cross-check). See docs/sensitivity.md.\n\nExample:\n  whirl sensitivity examples/two_disk_rotor.toml --param bearing[0].kyy --param rotor[0].section[1].outer_diameter --speed-rpm 3000 --modes 4\n  whirl sensitivity examples/two_disk_rotor.toml --param disk[1].polar_inertia --criticals-rpm 0:8000:81"
     )]
     Sensitivity {
         /// Model file (TOML).
@@ -106,6 +106,12 @@ enum Command {
         /// Number of modes [default: 6, or the model's DOF count if it has fewer]
         #[arg(long)]
         modes: Option<usize>,
+        /// The critical speeds found on this Campbell grid, rpm (A:B:N), instead of the frequencies at one speed.
+        #[arg(long, value_name = "A:B:N")]
+        criticals_rpm: Option<String>,
+        /// Excitation order of the critical speeds (1: synchronous).
+        #[arg(long, default_value_t = 1.0)]
+        order: f64,
         /// Central differences of the frequencies instead of the closed form.
         #[arg(long)]
         fd: bool,
@@ -314,15 +320,25 @@ fn run(cli: Cli) -> Result<(), Failure> {
             speed_rad_s,
             speed_hz,
             modes,
+            criticals_rpm,
+            order,
             fd,
             json,
             out,
         } => {
             let speed = speeds::speed(speed_rpm, speed_rad_s, speed_hz)?;
+            let criticals = match &criticals_rpm {
+                Some(g) => Some(speeds::parse_grid(g, "--criticals-rpm")?),
+                None => None,
+            };
             if let Some(o) = &out {
                 outdir::check(o, false)?;
             }
-            commands::sensitivity(&model, &params, speed, modes, fd, json, out.as_deref())
+            let what = match criticals {
+                Some(grid) => commands::Sensed::Criticals(grid, order),
+                None => commands::Sensed::Frequencies(speed),
+            };
+            commands::sensitivity(&model, &params, what, modes, fd, json, out.as_deref())
         }
         Command::Campbell {
             model,

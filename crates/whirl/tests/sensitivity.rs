@@ -87,3 +87,44 @@ fn analytic_frequency_sensitivities_match_central_differences() {
         }
     }
 }
+
+/// The critical speeds' sensitivities in closed form
+/// (dΩ_c/dp = Im ∂λ/∂p / (1 − Im ∂λ/∂Ω)) against central differences of
+/// the critical speeds themselves (a Campbell diagram at p ± h, each
+/// critical speed refined to 1e-10 of its speed) on the two-disk rotor's
+/// forward and backward criticals below 8000 rpm (paper 001's 1680 and
+/// 6450 rpm among them), the same fields as above.
+#[test]
+fn critical_speed_sensitivities_match_central_differences() {
+    use whirl::solve::sensitivity::{
+        critical_speed_sensitivities, critical_speed_sensitivities_fd,
+    };
+    let model = Model::from_file(&common::example("two_disk_rotor.toml")).unwrap();
+    let params: Vec<String> = [
+        "bearing[0].kyy",
+        "bearing[1].kzz",
+        "rotor[0].section[1].outer_diameter",
+        "disk[0].mass",
+        "disk[1].polar_inertia",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let grid: Vec<f64> = (0..=80).map(|i| 100.0 * i as f64).collect();
+    let a = critical_speed_sensitivities(&model, &params, &grid, 6, 1.0).unwrap();
+    let b = critical_speed_sensitivities_fd(&model, &params, &grid, 6, 1.0).unwrap();
+    assert!(a.critical.len() >= 4, "{:?}", a.critical);
+    for (i, (ra, rb)) in a.normalised().iter().zip(b.normalised()).enumerate() {
+        let top = ra.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = ra
+            .iter()
+            .zip(&rb)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+            / top;
+        eprintln!(
+            "critical {i} ({:.2} rpm, {:?}): {ra:.6?}, off by {worst:.1e}",
+            a.critical[i].speed_rpm, a.critical[i].whirl
+        );
+        assert!(worst <= 1e-6, "critical {i}: {ra:?} vs {rb:?}");
+    }
+}

@@ -43,7 +43,7 @@ fn a_mass_on_springs_writes_its_closed_form() {
         assert!((v - want).abs() <= 1e-9, "{row:?}");
     }
     let s = read_json(&out.join("summary.json"));
-    let f = s["sensitivity"]["frequencies_hz"][0].as_f64().unwrap();
+    let f = s["sensitivity"]["frequency_hz"][0].as_f64().unwrap();
     let exact = (3.0e4f64 / 2.0).sqrt() / std::f64::consts::TAU;
     assert!((f - exact).abs() <= 1e-9 * exact, "{f} vs {exact}");
 }
@@ -69,4 +69,75 @@ fn a_bad_field_is_one_clear_line() {
             "{line}"
         );
     }
+}
+
+/// `--criticals-rpm`: the two-disk rotor's four critical speeds below
+/// 8000 rpm (paper 001's 1680 and 6450 rpm forward among them), the closed
+/// form and `--fd` agreeing to 1e-6 of each row's largest normalised
+/// sensitivity (the library test's bound); a grid with no crossing is bad
+/// input (exit 2, one line).
+#[test]
+fn critical_speeds_by_both_methods_agree() {
+    let rows = |fd: bool| {
+        let out = TempDir::new("sens_crit");
+        let o = out.path().display().to_string();
+        let mut args = vec![
+            "sensitivity",
+            "examples/two_disk_rotor.toml",
+            "--param",
+            "disk[1].polar_inertia,rotor[0].section[1].outer_diameter",
+            "--criticals-rpm",
+            "0:8000:81",
+            "--out",
+            &o,
+        ];
+        if fd {
+            args.push("--fd");
+        }
+        whirl(args).expect_ok();
+        let s = read_json(&out.join("summary.json"));
+        let speeds: Vec<f64> = s["sensitivity"]["speed_rpm"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let n: Vec<Vec<f64>> = s["sensitivity"]["normalised"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect()
+            })
+            .collect();
+        (speeds, n)
+    };
+    let ((sa, na), (sb, nb)) = (rows(false), rows(true));
+    assert_eq!(sa, sb);
+    assert_eq!(sa.len(), 4, "{sa:?}");
+    assert!(sa.iter().any(|s| (s - 1680.0).abs() < 5.0), "{sa:?}");
+    for (ra, rb) in na.iter().zip(&nb) {
+        let top = ra.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for (a, b) in ra.iter().zip(rb) {
+            assert!((a - b).abs() <= 1e-6 * top, "{ra:?} vs {rb:?}");
+        }
+    }
+    let run = whirl([
+        "sensitivity",
+        "examples/two_disk_rotor.toml",
+        "--param",
+        "disk[1].mass",
+        "--criticals-rpm",
+        "0:500:11",
+    ]);
+    run.expect_code(2);
+    assert!(
+        run.stderr.trim_end() == "error: argument `--criticals-rpm`: no critical speed of order 1 between 0 and 500 rpm",
+        "{}",
+        run.stderr
+    );
 }

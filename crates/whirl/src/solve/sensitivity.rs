@@ -23,7 +23,7 @@
 
 use crate::linalg::C64;
 use crate::model::Model;
-use crate::solve::modal;
+use crate::solve::{campbell, modal};
 use crate::SolveError;
 use faer::linalg::solvers::Solve;
 use faer::Mat;
@@ -129,6 +129,92 @@ fn bilinear(y: &[C64], a: &Mat<f64>, x: &[C64]) -> C64 {
     s
 }
 
+/// The model assembled at p ± h of each field (the matrices'
+/// derivatives at any speed come from these pairs).
+struct Perturbed {
+    pairs: Vec<(crate::system::System, crate::system::System, f64)>,
+}
+
+impl Perturbed {
+    fn new(
+        model: &Model,
+        sys: &crate::system::System,
+        params: &[String],
+        values: &[(f64, f64)],
+    ) -> Result<Perturbed, SolveError> {
+        let pairs = params
+            .iter()
+            .zip(values)
+            .map(|(p, &(v, h))| {
+                let (a, b) = (system_at(model, p, v + h)?, system_at(model, p, v - h)?);
+                if a.n() != sys.n() || b.n() != sys.n() {
+                    return Err(SolveError::Argument {
+                        name: p.clone(),
+                        reason: "changing it changes the model's DOFs: no derivative".into(),
+                    });
+                }
+                Ok((a, b, h))
+            })
+            .collect::<Result<_, SolveError>>()?;
+        Ok(Perturbed { pairs })
+    }
+
+    /// (∂M, ∂D, ∂K) of each field at the spin `speed`.
+    fn at(&self, speed: f64) -> Vec<[Mat<f64>; 3]> {
+        self.pairs
+            .iter()
+            .map(|(a, b, h)| {
+                let diff = |x: Mat<f64>, y: Mat<f64>| (x - y) * faer::Scale(1.0 / (2.0 * h));
+                [
+                    diff(a.m.to_dense(), b.m.to_dense()),
+                    diff(a.d_at(speed).to_dense(), b.d_at(speed).to_dense()),
+                    diff(a.k_at(speed).to_dense(), b.k_at(speed).to_dense()),
+                ]
+            })
+            .collect()
+    }
+}
+
+/// One eigenpair of Q(λ) = λ²M + λD + K with its left vector, ready to
+/// give ∂λ for any (∂M, ∂D, ∂K).
+struct Eigenpair<'a> {
+    lambda: C64,
+    x: &'a [C64],
+    y: Vec<C64>,
+    /// yᵀ(2λM + D)x.
+    denom: C64,
+}
+
+impl<'a> Eigenpair<'a> {
+    fn new(mdk: &[Mat<f64>; 3], lambda: C64, x: &'a [C64]) -> Eigenpair<'a> {
+        let [m, d, k] = mdk;
+        let y = left_vector(m, d, k, lambda, x);
+        let denom = bilinear(&y, m, x) * (2.0 * lambda) + bilinear(&y, d, x);
+        Eigenpair {
+            lambda,
+            x,
+            y,
+            denom,
+        }
+    }
+
+    /// ∂λ = −yᵀ(λ²∂M + λ∂D + ∂K)x / yᵀ(2λM + D)x.
+    fn derivative(&self, [dm, dd, dk]: &[Mat<f64>; 3]) -> C64 {
+        let (l, y, x) = (self.lambda, &self.y, self.x);
+        let num = bilinear(y, dm, x) * (l * l) + bilinear(y, dd, x) * l + bilinear(y, dk, x);
+        -num / self.denom
+    }
+}
+
+/// M, D(Ω), K(Ω) dense.
+fn matrices(sys: &crate::system::System, speed: f64) -> [Mat<f64>; 3] {
+    [
+        sys.m.to_dense(),
+        sys.d_at(speed).to_dense(),
+        sys.k_at(speed).to_dense(),
+    ]
+}
+
 /// The natural frequencies of the lowest `n_modes` modes of `model` at
 /// `speed` (rad/s) and their sensitivities to the fields `params`, with
 /// the eigenvalue derivatives in closed form (module docs).
@@ -141,56 +227,163 @@ pub fn frequency_sensitivities(
     let sys = crate::build_system(model)?;
     let res = modal::modes(&sys, speed, n_modes)?;
     let values = fields(model, params, FIELD_STEP)?;
-    let (m, d, k) = (
-        sys.m.to_dense(),
-        sys.d_at(speed).to_dense(),
-        sys.k_at(speed).to_dense(),
-    );
-    // the matrices' derivatives, one field at a time
-    let derivs = params
+    let derivs = Perturbed::new(model, &sys, params, &values)?.at(speed);
+    let mdk = matrices(&sys, speed);
+    let rows = res
+        .modes
         .iter()
-        .zip(&values)
-        .map(|(p, &(v, h))| {
-            let (a, b) = (system_at(model, p, v + h)?, system_at(model, p, v - h)?);
-            if a.n() != sys.n() || b.n() != sys.n() {
-                return Err(SolveError::Argument {
-                    name: p.clone(),
-                    reason: "changing it changes the model's DOFs: no derivative".into(),
-                });
-            }
-            let diff = |x: Mat<f64>, y: Mat<f64>| (x - y) * faer::Scale(1.0 / (2.0 * h));
-            Ok((
-                diff(a.m.to_dense(), b.m.to_dense()),
-                diff(a.d_at(speed).to_dense(), b.d_at(speed).to_dense()),
-                diff(a.k_at(speed).to_dense(), b.k_at(speed).to_dense()),
-            ))
-        })
-        .collect::<Result<Vec<_>, SolveError>>()?;
-    let mut rows = Vec::with_capacity(res.modes.len());
-    for mode in &res.modes {
-        let (l, x) = (mode.eigenvalue, &mode.shape);
-        let y = left_vector(&m, &d, &k, l, x);
-        // yᵀ ∂Q/∂λ x = yᵀ(2λM + D)x
-        let denom = bilinear(&y, &m, x) * (2.0 * l) + bilinear(&y, &d, x);
-        rows.push(
+        .map(|mode| {
+            let e = Eigenpair::new(&mdk, mode.eigenvalue, &mode.shape);
+            let l = mode.eigenvalue;
             derivs
                 .iter()
-                .map(|(dm, dd, dk)| {
-                    let num = bilinear(&y, dm, x) * (l * l)
-                        + bilinear(&y, dd, x) * l
-                        + bilinear(&y, dk, x);
-                    let dl = -num / denom;
-                    (l.conj() * dl).re / (std::f64::consts::TAU * l.norm())
-                })
-                .collect(),
-        );
-    }
+                .map(|dq| (l.conj() * e.derivative(dq)).re / (std::f64::consts::TAU * l.norm()))
+                .collect()
+        })
+        .collect();
     Ok(FrequencySensitivity {
         speed,
         params: params.to_vec(),
         values: values.iter().map(|v| v.0).collect(),
         frequencies_hz: res.modes.iter().map(|m| m.natural_frequency_hz).collect(),
         d: rows,
+    })
+}
+
+/// Sensitivities of the critical speeds (where a mode's damped frequency
+/// Im λ/2π meets `order` × the spin) found on a Campbell grid.
+#[derive(Debug, Clone)]
+pub struct CriticalSensitivity {
+    /// The fields' dotted paths.
+    pub params: Vec<String>,
+    /// The fields' values.
+    pub values: Vec<f64>,
+    /// The critical speeds ([`campbell::Campbell::critical_speeds`]).
+    pub critical: Vec<campbell::CriticalSpeed>,
+    /// ∂Ω_c/∂p_j, rpm per field unit: one row per critical speed.
+    pub d: Vec<Vec<f64>>,
+}
+
+impl CriticalSensitivity {
+    /// (∂Ω_c/∂p_j)·p_j/Ω_c.
+    pub fn normalised(&self) -> Vec<Vec<f64>> {
+        self.d
+            .iter()
+            .zip(&self.critical)
+            .map(|(row, c)| {
+                row.iter()
+                    .zip(&self.values)
+                    .map(|(d, p)| d * p / c.speed_rpm)
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The critical speeds of `order` on the Campbell grid `speeds_rpm`
+/// (`n_modes` tracked) and their sensitivities to the fields: at a
+/// critical speed Ω_c, Im λ(Ω_c, p) = order·Ω_c, so
+/// dΩ_c/dp = Im ∂λ/∂p / (order − Im ∂λ/∂Ω), both derivatives in closed
+/// form (∂D/∂Ω and ∂K/∂Ω by central differences of D(Ω) and K(Ω), exact:
+/// they are polynomials of degree ≤ 2 in Ω).
+pub fn critical_speed_sensitivities(
+    model: &Model,
+    params: &[String],
+    speeds_rpm: &[f64],
+    n_modes: usize,
+    order: f64,
+) -> Result<CriticalSensitivity, SolveError> {
+    let sys = crate::build_system(model)?;
+    let cb = campbell::campbell(&sys, speeds_rpm, n_modes, order)?;
+    let values = fields(model, params, FIELD_STEP)?;
+    let perturbed = Perturbed::new(model, &sys, params, &values)?;
+    let mut rows = Vec::with_capacity(cb.critical_speeds.len());
+    for c in &cb.critical_speeds {
+        let w = crate::rpm_to_rad_s(c.speed_rpm);
+        // the mode there: the damped frequency the Campbell diagram found
+        let res = modal::modes(&sys, w, n_modes + 2)?;
+        let mode = res
+            .modes
+            .iter()
+            .min_by(|a, b| {
+                (a.damped_frequency_hz - c.frequency_hz)
+                    .abs()
+                    .total_cmp(&(b.damped_frequency_hz - c.frequency_hz).abs())
+            })
+            .ok_or_else(|| SolveError::NoConvergence {
+                what: "the mode at a critical speed".into(),
+                detail: format!("{:.3} rpm", c.speed_rpm),
+            })?;
+        let mdk = matrices(&sys, w);
+        let e = Eigenpair::new(&mdk, mode.eigenvalue, &mode.shape);
+        // ∂/∂Ω of (M, D, K): D linear, K quadratic in Ω
+        let hw = 1e-3 * w.abs().max(1.0);
+        let (up, down) = (matrices(&sys, w + hw), matrices(&sys, w - hw));
+        let dq_dw: [Mat<f64>; 3] = [
+            Mat::zeros(sys.n(), sys.n()),
+            (&up[1] - &down[1]) * faer::Scale(1.0 / (2.0 * hw)),
+            (&up[2] - &down[2]) * faer::Scale(1.0 / (2.0 * hw)),
+        ];
+        let slope = order - e.derivative(&dq_dw).im;
+        rows.push(
+            perturbed
+                .at(w)
+                .iter()
+                .map(|dq| e.derivative(dq).im / slope * 60.0 / std::f64::consts::TAU)
+                .collect(),
+        );
+    }
+    Ok(CriticalSensitivity {
+        params: params.to_vec(),
+        values: values.iter().map(|v| v.0).collect(),
+        critical: cb.critical_speeds,
+        d: rows,
+    })
+}
+
+/// [`critical_speed_sensitivities`] by central differences of the
+/// critical speeds themselves (a Campbell diagram at p ± h of each field;
+/// each critical speed matched by its branch and whirl).
+pub fn critical_speed_sensitivities_fd(
+    model: &Model,
+    params: &[String],
+    speeds_rpm: &[f64],
+    n_modes: usize,
+    order: f64,
+) -> Result<CriticalSensitivity, SolveError> {
+    let sys = crate::build_system(model)?;
+    let cb = campbell::campbell(&sys, speeds_rpm, n_modes, order)?;
+    let values = fields(model, params, FD_STEP)?;
+    let mut cols = Vec::with_capacity(params.len());
+    for (p, &(v, h)) in params.iter().zip(&values) {
+        let at = |x: f64| campbell::campbell(&system_at(model, p, x)?, speeds_rpm, n_modes, order);
+        let (up, down) = (at(v + h)?, at(v - h)?);
+        let find = |other: &campbell::Campbell, c: &campbell::CriticalSpeed| {
+            other
+                .critical_speeds
+                .iter()
+                .filter(|o| o.branch == c.branch && o.whirl == c.whirl)
+                .min_by(|a, b| {
+                    (a.speed_rpm - c.speed_rpm)
+                        .abs()
+                        .total_cmp(&(b.speed_rpm - c.speed_rpm).abs())
+                })
+                .map_or(f64::NAN, |o| o.speed_rpm)
+        };
+        cols.push(
+            cb.critical_speeds
+                .iter()
+                .map(|c| (find(&up, c) - find(&down, c)) / (2.0 * h))
+                .collect::<Vec<f64>>(),
+        );
+    }
+    Ok(CriticalSensitivity {
+        params: params.to_vec(),
+        values: values.iter().map(|v| v.0).collect(),
+        d: (0..cb.critical_speeds.len())
+            .map(|i| cols.iter().map(|c| c[i]).collect())
+            .collect(),
+        critical: cb.critical_speeds,
     })
 }
 
