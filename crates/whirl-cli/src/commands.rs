@@ -326,8 +326,17 @@ pub fn sensitivity(
                 sens::frequency_sensitivities(&model, params, w, n)
             }
             .map_err(in_file)?;
+            // a member of a repeated frequency: its row is the derivative for
+            // an increase of each field (the pair splits)
             let labels: Vec<String> = (1..=s.frequencies_hz.len())
-                .map(|k| k.to_string())
+                .zip(&s.repeated)
+                .map(|(k, r)| {
+                    if *r {
+                        format!("{k} (rep.)")
+                    } else {
+                        k.to_string()
+                    }
+                })
                 .collect();
             let nrm = s.normalised();
             (
@@ -424,6 +433,9 @@ pub fn sensitivity(
         "sensitivities of {} at {speed_given} ({method}): normalised (∂q/∂p)·p/q",
         path.display()
     );
+    if labels.iter().any(|l| l.ends_with("(rep.)")) {
+        say!("(rep.): one of a repeated frequency, which an increase of the field splits: the derivatives for an increase, the lower frequency the lower one");
+    }
     let tail = |p: &str| {
         let c: Vec<char> = p.chars().collect();
         c[c.len().saturating_sub(14)..].iter().collect::<String>()

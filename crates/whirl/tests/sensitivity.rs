@@ -128,3 +128,133 @@ fn critical_speed_sensitivities_match_central_differences() {
         assert!(worst <= 1e-6, "critical {i}: {ra:?} vs {rb:?}");
     }
 }
+
+/// An isotropic body (ky = kz) has one repeated frequency: raising ky
+/// splits it, the y mode rising with (∂f/∂ky)·ky/f = ½, the z mode not at
+/// all — the derivatives for an increase, the lower frequency the lower
+/// one ([0, ½]) — while the mass moves both by −½. The reduced problem
+/// gives them to 1e-9 (closed form), the one-sided differences
+/// (Richardson-extrapolated) to 1e-6.
+#[test]
+fn a_repeated_frequency_splits_as_the_closed_form_says() {
+    let model = Model::from_toml_str(
+        "[[body]]\nname = \"disc\"\nmass = 2.0\nky = 8.0e4\nkz = 8.0e4\n\n[speed]\nrad_s = 0.0\n",
+        "iso.toml",
+    )
+    .unwrap();
+    let params = vec!["body[0].ky".to_string(), "body[0].mass".to_string()];
+    let a = frequency_sensitivities(&model, &params, 0.0, 2).unwrap();
+    let b = frequency_sensitivities_fd(&model, &params, 0.0, 2).unwrap();
+    assert_eq!(a.repeated, vec![true, true]);
+    let expect = [[0.0, -0.5], [0.5, -0.5]];
+    for ((ra, rb), e) in a.normalised().iter().zip(b.normalised()).zip(expect) {
+        eprintln!("{ra:?} {rb:?}");
+        for ((x, y), z) in ra.iter().zip(&rb).zip(e) {
+            assert!((x - z).abs() <= 1e-9, "{ra:?}");
+            assert!((y - z).abs() <= 1e-6, "{rb:?}");
+        }
+    }
+}
+
+/// Every shipped example: the closed form against the differences (1e-6
+/// of each mode's largest normalised sensitivity, that largest taken as at
+/// least 1e-3: the differences' own floor is the eigenvalues' round-off,
+/// ~10⁻¹³ of a frequency, over their step 10⁻⁴, 10⁻⁹ in normalised units,
+/// so a mode the fields barely move — 4e-5 for a bearing of the engine's
+/// casing — cannot be checked to 1e-6 of itself) at rest, for the lowest
+/// 4 modes and up to four of the fields it has among a bearing's
+/// stiffnesses, a disk's or a body's mass, a body's stiffness, a shaft
+/// section's diameter, a DOF's stiffness and a link's stiffness. Not a
+/// bearing of 1e11 N/m or more: such a bearing pins the shaft (the
+/// Jeffcott ring's 1e13 N/m), its true sensitivity ~k_shaft/k_bearing is
+/// below the eigenvalues' round-off on a system that stiff (~1e-16 ×
+/// 1e8), and the differences return that round-off over their step
+/// (6.8e-6 of the ring's largest, the closed form 1e-27).
+#[test]
+fn analytic_sensitivities_match_differences_on_every_example() {
+    const PINNED: f64 = 1e11;
+    let candidates = [
+        "bearing[0].kyy",
+        "bearing[0].kzz",
+        "disk[0].mass",
+        "body[0].mass",
+        "body[0].ky",
+        "rotor[0].section[0].outer_diameter",
+        "dof[0].stiffness",
+        "link[0].kyy",
+    ];
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut files = Vec::new();
+    let mut stack = vec![root];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let (mut checked, mut skipped) = (0, Vec::new());
+    for f in &files {
+        // a fragment others include (an excitation alone) is not a model
+        let model = match Model::from_file(f) {
+            Ok(m) => m,
+            Err(e) => {
+                assert!(
+                    e.to_string().contains("has no [[rotor]]"),
+                    "{}: {e}",
+                    f.display()
+                );
+                skipped.push(format!("{}: a fragment", f.display()));
+                continue;
+            }
+        };
+        let params: Vec<String> = candidates
+            .iter()
+            .filter(|c| {
+                whirl::model::path::get_number(&model, c)
+                    .is_some_and(|v| v != 0.0 && !(c.starts_with("bearing") && v >= PINNED))
+            })
+            .take(4)
+            .map(|c| c.to_string())
+            .collect();
+        assert!(!params.is_empty(), "{}: no candidate field", f.display());
+        let a = frequency_sensitivities(&model, &params, 0.0, 4)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        let b = frequency_sensitivities_fd(&model, &params, 0.0, 4)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        // a body held only by a nonlinear ball bearing has no linear mode
+        if a.frequencies_hz.is_empty() {
+            assert!(!model.ball_bearings.is_empty(), "{}: no modes", f.display());
+            skipped.push(format!(
+                "{}: no linear mode (a ball bearing holds it)",
+                f.display()
+            ));
+            continue;
+        }
+        let mut worst = 0.0f64;
+        for (ra, rb) in a.normalised().iter().zip(b.normalised()) {
+            let top = ra.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let off = ra
+                .iter()
+                .zip(&rb)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+                / top.max(1e-3);
+            assert!(off <= 1e-6, "{}: {ra:?} vs {rb:?}", f.display());
+            worst = worst.max(off);
+        }
+        eprintln!(
+            "{}: {params:?}, {} modes ({} repeated), worst {worst:.1e}",
+            f.display(),
+            a.frequencies_hz.len(),
+            a.repeated.iter().filter(|r| **r).count()
+        );
+        checked += 1;
+    }
+    eprintln!("skipped: {skipped:#?}");
+    assert_eq!(checked + skipped.len(), files.len());
+    assert!(checked >= 50, "{checked} of {} checked", files.len());
+}

@@ -41,6 +41,11 @@ pub struct FrequencySensitivity {
     pub frequencies_hz: Vec<f64>,
     /// ∂f_i/∂p_j, Hz per field unit: one row per mode.
     pub d: Vec<Vec<f64>>,
+    /// Whether mode i is one of a repeated eigenvalue ([`REPEATED_TOL`]):
+    /// then its row holds the derivatives for an increase of each field
+    /// (the repeated frequencies split, so a decrease gives them in the
+    /// other order), the lower frequency the lower derivative.
+    pub repeated: Vec<bool>,
 }
 
 impl FrequencySensitivity {
@@ -68,6 +73,11 @@ pub const FIELD_STEP: f64 = 1e-6;
 /// The relative step of [`frequency_sensitivities_fd`]: the eigenvalues'
 /// own error (~10⁻¹³) over it stays at 10⁻⁹, the truncation at ~10⁻⁸.
 pub const FD_STEP: f64 = 1e-4;
+
+/// The relative step of the one-sided differences of a repeated
+/// eigenvalue's members in [`frequency_sensitivities_fd`]: extrapolated
+/// to O(h³), truncation ~10⁻⁹, round-off ~10 × 10⁻¹³/10⁻³ = 10⁻⁹.
+pub const REPEATED_STEP: f64 = 1e-3;
 
 /// The model with field `path` at `v`, assembled.
 fn system_at(model: &Model, path: &str, v: f64) -> Result<crate::system::System, SolveError> {
@@ -229,25 +239,93 @@ pub fn frequency_sensitivities(
     let values = fields(model, params, FIELD_STEP)?;
     let derivs = Perturbed::new(model, &sys, params, &values)?.at(speed);
     let mdk = matrices(&sys, speed);
-    let rows = res
+    let nm = res.modes.len();
+    let pairs: Vec<Eigenpair> = res
         .modes
         .iter()
-        .map(|mode| {
-            let e = Eigenpair::new(&mdk, mode.eigenvalue, &mode.shape);
-            let l = mode.eigenvalue;
-            derivs
-                .iter()
-                .map(|dq| (l.conj() * e.derivative(dq)).re / (std::f64::consts::TAU * l.norm()))
-                .collect()
-        })
+        .map(|m| Eigenpair::new(&mdk, m.eigenvalue, &m.shape))
         .collect();
+    let df = |l: C64, dl: C64| (l.conj() * dl).re / (std::f64::consts::TAU * l.norm());
+    let mut rows = vec![vec![0.0; params.len()]; nm];
+    let mut repeated = vec![false; nm];
+    for c in clusters(&res.modes) {
+        if let [i] = c[..] {
+            for (j, dq) in derivs.iter().enumerate() {
+                rows[i][j] = df(pairs[i].lambda, pairs[i].derivative(dq));
+            }
+            continue;
+        }
+        // a repeated eigenvalue: its derivatives are the eigenvalues of
+        // the reduced problem −(YᵀBX)⁻¹(Yᵀ∂Q X), the directional ones for
+        // an increase of the field (the pair splits: not differentiable)
+        for (j, dq) in derivs.iter().enumerate() {
+            let mut d = cluster_derivatives(&pairs, &c, &mdk, dq)
+                .into_iter()
+                .map(|dl| df(pairs[c[0]].lambda, dl))
+                .collect::<Vec<f64>>();
+            d.sort_by(f64::total_cmp);
+            for (&i, v) in c.iter().zip(d) {
+                rows[i][j] = v;
+            }
+        }
+        for &i in &c {
+            repeated[i] = true;
+        }
+    }
     Ok(FrequencySensitivity {
         speed,
         params: params.to_vec(),
         values: values.iter().map(|v| v.0).collect(),
         frequencies_hz: res.modes.iter().map(|m| m.natural_frequency_hz).collect(),
         d: rows,
+        repeated,
     })
+}
+
+/// Modes whose eigenvalues agree to this relative distance count as one
+/// repeated eigenvalue (an isotropic rotor at rest: each bending pair).
+pub const REPEATED_TOL: f64 = 1e-8;
+
+/// The modes grouped into repeated eigenvalues (single ones alone), in
+/// order.
+fn clusters(modes: &[modal::Mode]) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for (i, m) in modes.iter().enumerate() {
+        match out.last_mut() {
+            Some(c)
+                if (modes[c[0]].eigenvalue - m.eigenvalue).norm()
+                    <= REPEATED_TOL * m.eigenvalue.norm() =>
+            {
+                c.push(i)
+            }
+            _ => out.push(vec![i]),
+        }
+    }
+    out
+}
+
+/// The derivatives of a repeated eigenvalue (modes `c`, right vectors X,
+/// left Y): the eigenvalues of −(Yᵀ(2λM + D)X)⁻¹ Yᵀ(λ²∂M + λ∂D + ∂K)X.
+fn cluster_derivatives(
+    pairs: &[Eigenpair],
+    c: &[usize],
+    [m, d, _]: &[Mat<f64>; 3],
+    [dm, dd, dk]: &[Mat<f64>; 3],
+) -> Vec<C64> {
+    let r = c.len();
+    let l = pairs[c[0]].lambda;
+    let a = Mat::<C64>::from_fn(r, r, |i, j| {
+        let (y, x) = (&pairs[c[i]].y, pairs[c[j]].x);
+        bilinear(y, dm, x) * (l * l) + bilinear(y, dd, x) * l + bilinear(y, dk, x)
+    });
+    let b = Mat::<C64>::from_fn(r, r, |i, j| {
+        let (y, x) = (&pairs[c[i]].y, pairs[c[j]].x);
+        bilinear(y, m, x) * (2.0 * l) + bilinear(y, d, x)
+    });
+    let reduced = b.partial_piv_lu().solve(&a) * faer::Scale(C64::new(-1.0, 0.0));
+    reduced
+        .eigenvalues()
+        .unwrap_or_else(|_| vec![C64::new(f64::NAN, f64::NAN); r])
 }
 
 /// Sensitivities of the critical speeds (where a mode's damped frequency
@@ -407,18 +485,55 @@ pub fn frequency_sensitivities_fd(
             .max_by(|a, b| modal::mac(&a.shape, shape).total_cmp(&modal::mac(&b.shape, shape)))
             .map_or(f64::NAN, |m| m.natural_frequency_hz)
     };
+    let groups = clusters(&res.modes);
+    // a repeated eigenvalue's members after an increase h: the perturbed
+    // modes nearest its frequency, in order (a MAC cannot tell them apart)
+    let split = |other: &modal::ModalResult, c: &[usize]| -> Vec<f64> {
+        let f0 = res.modes[c[0]].natural_frequency_hz;
+        let mut near: Vec<f64> = other.modes.iter().map(|m| m.natural_frequency_hz).collect();
+        near.sort_by(|a, b| (a - f0).abs().total_cmp(&(b - f0).abs()));
+        near.truncate(c.len());
+        near.sort_by(f64::total_cmp);
+        near
+    };
     let mut cols = Vec::with_capacity(params.len());
     for (p, &(v, h)) in params.iter().zip(&values) {
         // a mode or two more on each side, for the ones that move past
         // the nominal count
-        let up = modal::modes(&system_at(model, p, v + h)?, speed, n_modes + 2)?;
-        let down = modal::modes(&system_at(model, p, v - h)?, speed, n_modes + 2)?;
-        cols.push(
-            res.modes
-                .iter()
-                .map(|mo| (follow(&up, &mo.shape) - follow(&down, &mo.shape)) / (2.0 * h))
-                .collect::<Vec<f64>>(),
-        );
+        let at = |x: f64| modal::modes(&system_at(model, p, x)?, speed, n_modes + 2);
+        let (up, down) = (at(v + h)?, at(v - h)?);
+        let mut col: Vec<f64> = res
+            .modes
+            .iter()
+            .map(|mo| (follow(&up, &mo.shape) - follow(&down, &mo.shape)) / (2.0 * h))
+            .collect();
+        // repeated: one-sided (the split is not differentiable), forward
+        // differences D(g) at g = H/4, H/2, H (H = REPEATED_STEP of the
+        // value) extrapolated twice (Richardson: (8D(H/4) − 6D(H/2) +
+        // D(H))/3, error O(H³))
+        if groups.iter().any(|c| c.len() > 1) {
+            let hr = if v == 0.0 {
+                REPEATED_STEP
+            } else {
+                REPEATED_STEP * v.abs()
+            };
+            let fwd = [at(v + 0.25 * hr)?, at(v + 0.5 * hr)?, at(v + hr)?];
+            for c in groups.iter().filter(|c| c.len() > 1) {
+                let f: Vec<Vec<f64>> = fwd.iter().map(|r| split(r, c)).collect();
+                for (k, &i) in c.iter().enumerate() {
+                    let f0 = res.modes[i].natural_frequency_hz;
+                    let d = |j: usize, g: f64| (f[j][k] - f0) / g;
+                    col[i] = (8.0 * d(0, 0.25 * hr) - 6.0 * d(1, 0.5 * hr) + d(2, hr)) / 3.0;
+                }
+            }
+        }
+        cols.push(col);
+    }
+    let mut repeated = vec![false; res.modes.len()];
+    for c in groups.iter().filter(|c| c.len() > 1) {
+        for &i in c {
+            repeated[i] = true;
+        }
     }
     Ok(FrequencySensitivity {
         speed,
@@ -428,5 +543,6 @@ pub fn frequency_sensitivities_fd(
         d: (0..res.modes.len())
             .map(|i| cols.iter().map(|c| c[i]).collect())
             .collect(),
+        repeated,
     })
 }
