@@ -368,7 +368,15 @@ pub fn sensitivity(
             let labels = s
                 .critical
                 .iter()
-                .map(|c| format!("{} {}", c.branch + 1, c.whirl.as_str()))
+                .zip(&s.repeated)
+                .map(|(c, r)| {
+                    let l = format!("{} {}", c.branch + 1, c.whirl.as_str());
+                    if *r {
+                        l + " (rep.)"
+                    } else {
+                        l
+                    }
+                })
                 .collect();
             let nrm = s.normalised();
             let base = s.critical.iter().map(|c| c.speed_rpm).collect();
@@ -434,7 +442,11 @@ pub fn sensitivity(
         path.display()
     );
     if labels.iter().any(|l| l.ends_with("(rep.)")) {
-        say!("(rep.): one of a repeated frequency, which an increase of the field splits: the derivatives for an increase, the lower frequency the lower one");
+        if quantity == "speed_rpm" {
+            say!("(rep.): the critical speed of a repeated frequency (no gyroscopic splitting), which a field breaking the symmetry splits: not differentiable (NaN)");
+        } else {
+            say!("(rep.): one of a repeated frequency, which an increase of the field splits: the derivatives for an increase, the lower frequency the lower one");
+        }
     }
     let tail = |p: &str| {
         let c: Vec<char> = p.chars().collect();

@@ -338,8 +338,15 @@ pub struct CriticalSensitivity {
     pub values: Vec<f64>,
     /// The critical speeds ([`campbell::Campbell::critical_speeds`]).
     pub critical: Vec<campbell::CriticalSpeed>,
-    /// ∂Ω_c/∂p_j, rpm per field unit: one row per critical speed.
+    /// ∂Ω_c/∂p_j, rpm per field unit: one row per critical speed (NaN for
+    /// a repeated one).
     pub d: Vec<Vec<f64>>,
+    /// Whether the mode at the critical speed is one of a repeated
+    /// frequency there (a rotor without gyroscopic splitting: forward and
+    /// backward coincide): a field that breaks the symmetry splits the
+    /// critical speed, which is then not differentiable, and its row is
+    /// NaN.
+    pub repeated: Vec<bool>,
 }
 
 impl CriticalSensitivity {
@@ -356,6 +363,36 @@ impl CriticalSensitivity {
             })
             .collect()
     }
+}
+
+/// The mode at critical speed `c` (the damped frequency the Campbell
+/// diagram found) and whether it is one of a repeated frequency there.
+fn critical_mode(
+    sys: &crate::system::System,
+    c: &campbell::CriticalSpeed,
+    n_modes: usize,
+) -> Result<(modal::Mode, bool), SolveError> {
+    let res = modal::modes(sys, crate::rpm_to_rad_s(c.speed_rpm), n_modes + 2)?;
+    let mode = res
+        .modes
+        .iter()
+        .min_by(|a, b| {
+            (a.damped_frequency_hz - c.frequency_hz)
+                .abs()
+                .total_cmp(&(b.damped_frequency_hz - c.frequency_hz).abs())
+        })
+        .ok_or_else(|| SolveError::NoConvergence {
+            what: "the mode at a critical speed".into(),
+            detail: format!("{:.3} rpm", c.speed_rpm),
+        })?;
+    let twins = res
+        .modes
+        .iter()
+        .filter(|m| {
+            (m.eigenvalue - mode.eigenvalue).norm() <= REPEATED_TOL * mode.eigenvalue.norm()
+        })
+        .count();
+    Ok((mode.clone(), twins > 1))
 }
 
 /// The critical speeds of `order` on the Campbell grid `speeds_rpm`
@@ -376,22 +413,16 @@ pub fn critical_speed_sensitivities(
     let values = fields(model, params, FIELD_STEP)?;
     let perturbed = Perturbed::new(model, &sys, params, &values)?;
     let mut rows = Vec::with_capacity(cb.critical_speeds.len());
+    let mut repeated = Vec::with_capacity(cb.critical_speeds.len());
     for c in &cb.critical_speeds {
         let w = crate::rpm_to_rad_s(c.speed_rpm);
-        // the mode there: the damped frequency the Campbell diagram found
-        let res = modal::modes(&sys, w, n_modes + 2)?;
-        let mode = res
-            .modes
-            .iter()
-            .min_by(|a, b| {
-                (a.damped_frequency_hz - c.frequency_hz)
-                    .abs()
-                    .total_cmp(&(b.damped_frequency_hz - c.frequency_hz).abs())
-            })
-            .ok_or_else(|| SolveError::NoConvergence {
-                what: "the mode at a critical speed".into(),
-                detail: format!("{:.3} rpm", c.speed_rpm),
-            })?;
+        let (mode, twin) = critical_mode(&sys, c, n_modes)?;
+        if twin {
+            repeated.push(true);
+            rows.push(vec![f64::NAN; params.len()]);
+            continue;
+        }
+        repeated.push(false);
         let mdk = matrices(&sys, w);
         let e = Eigenpair::new(&mdk, mode.eigenvalue, &mode.shape);
         // ∂/∂Ω of (M, D, K): D linear, K quadratic in Ω
@@ -416,6 +447,7 @@ pub fn critical_speed_sensitivities(
         values: values.iter().map(|v| v.0).collect(),
         critical: cb.critical_speeds,
         d: rows,
+        repeated,
     })
 }
 
@@ -432,6 +464,11 @@ pub fn critical_speed_sensitivities_fd(
     let sys = crate::build_system(model)?;
     let cb = campbell::campbell(&sys, speeds_rpm, n_modes, order)?;
     let values = fields(model, params, FD_STEP)?;
+    let repeated = cb
+        .critical_speeds
+        .iter()
+        .map(|c| critical_mode(&sys, c, n_modes).map(|m| m.1))
+        .collect::<Result<Vec<bool>, SolveError>>()?;
     let mut cols = Vec::with_capacity(params.len());
     for (p, &(v, h)) in params.iter().zip(&values) {
         let at = |x: f64| campbell::campbell(&system_at(model, p, x)?, speeds_rpm, n_modes, order);
@@ -451,7 +488,14 @@ pub fn critical_speed_sensitivities_fd(
         cols.push(
             cb.critical_speeds
                 .iter()
-                .map(|c| (find(&up, c) - find(&down, c)) / (2.0 * h))
+                .zip(&repeated)
+                .map(|(c, r)| {
+                    if *r {
+                        f64::NAN
+                    } else {
+                        (find(&up, c) - find(&down, c)) / (2.0 * h)
+                    }
+                })
                 .collect::<Vec<f64>>(),
         );
     }
@@ -461,6 +505,7 @@ pub fn critical_speed_sensitivities_fd(
         d: (0..cb.critical_speeds.len())
             .map(|i| cols.iter().map(|c| c[i]).collect())
             .collect(),
+        repeated,
         critical: cb.critical_speeds,
     })
 }
