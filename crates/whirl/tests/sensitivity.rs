@@ -258,3 +258,29 @@ fn analytic_sensitivities_match_differences_on_every_example() {
     assert_eq!(checked + skipped.len(), files.len());
     assert!(checked >= 50, "{checked} of {} checked", files.len());
 }
+
+/// A lumped isotropic Jeffcott rotor (no gyroscopic splitting) has its
+/// forward and backward critical speeds at one speed, of one repeated
+/// frequency: not differentiable, so NaN and flagged, by both methods.
+#[test]
+fn a_repeated_critical_speed_is_flagged_not_differentiated() {
+    use whirl::solve::sensitivity::{
+        critical_speed_sensitivities, critical_speed_sensitivities_fd,
+    };
+    let model = Model::from_file(&common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
+    let params = vec!["body[0].ky".to_string()];
+    let grid: Vec<f64> = (0..=50).map(|i| 100.0 * i as f64).collect();
+    for s in [
+        critical_speed_sensitivities(&model, &params, &grid, 2, 1.0).unwrap(),
+        critical_speed_sensitivities_fd(&model, &params, &grid, 2, 1.0).unwrap(),
+    ] {
+        assert_eq!(s.critical.len(), 2, "{:?}", s.critical);
+        assert_eq!(s.repeated, vec![true, true]);
+        assert!(s.d.iter().flatten().all(|v| v.is_nan()), "{:?}", s.d);
+        // where the damped frequency ω_n√(1 − ζ²) meets the spin:
+        // ω_n = √(8e4/2) = 200 rad/s, ζ = 80/(2√(8e4·2)) = 0.1 (1e-9: the
+        // crossing is refined to 1e-10)
+        let wd = whirl::rad_s_to_rpm(200.0 * (1.0f64 - 0.01).sqrt());
+        assert!((s.critical[0].speed_rpm - wd).abs() <= 1e-9 * wd);
+    }
+}
