@@ -866,20 +866,11 @@ fn branch_starts_from_a_transient_steady_state() {
     assert!(r_hb > 1.5e-4, "not the full rub: R = {r_hb}");
 }
 
-/// Shooting — the model's own transient integration over one period from
-/// the HB orbit's state, the monodromy matrix by central differences
-/// (`hb::shooting_multipliers`) — gives the multipliers Hill's method gives
-/// on the lumped ring's three coexisting orbits at Ω = 300 rad/s (the
-/// stable free orbit, the unstable and the stable full rub; 1e-6 of
-/// max(1, |μ|), the bound of the Hill–monodromy test above: RK4 at 1 µs
-/// errs by ~(ωh)⁴ ≈ 1e-13 over a period, the differences by ~ε² = 1e-12,
-/// the orbit itself — solved to a residual of 1e-10 of the balance's
-/// scale — by ~1e-9, which is the agreement measured, 5e-9).
-#[test]
-fn shooting_multipliers_match_hill_on_the_ring() {
-    use whirl::model::Model;
+/// The lumped ring with an RK4 `[solver]` (1 µs) and its branch with the
+/// three coexisting orbits at Ω = 300 rad/s solved exactly (`at`).
+fn ring_orbits_at_300() -> (whirl::model::Model, whirl::solve::hb::ModelBranch) {
     let src = std::fs::read_to_string(common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
-    let model = Model::from_toml_str(
+    let model = whirl::model::Model::from_toml_str(
         &format!("{src}\n[solver]\nmethod = \"rk4\"\ndt = 1.0e-6\nt_end = 1.0\n"),
         "ring.toml",
     )
@@ -896,6 +887,21 @@ fn shooting_multipliers_match_hill_on_the_ring() {
     )
     .unwrap();
     assert_eq!(mb.branch.at.len(), 3);
+    (model, mb)
+}
+
+/// Shooting — the model's own transient integration over one period from
+/// the HB orbit's state, the monodromy matrix by central differences
+/// (`hb::shooting_multipliers`) — gives the multipliers Hill's method gives
+/// on the lumped ring's three coexisting orbits at Ω = 300 rad/s (the
+/// stable free orbit, the unstable and the stable full rub; 1e-6 of
+/// max(1, |μ|), the bound of the Hill–monodromy test above: RK4 at 1 µs
+/// errs by ~(ωh)⁴ ≈ 1e-13 over a period, the differences by ~ε² = 1e-12,
+/// the orbit itself — solved to a residual of 1e-10 of the balance's
+/// scale — by ~1e-9, which is the agreement measured, 5e-9).
+#[test]
+fn shooting_multipliers_match_hill_on_the_ring() {
+    let (model, mb) = ring_orbits_at_300();
     let sys = whirl::build_system(&model).unwrap();
     let p = common::speed_problem(&model, &sys);
     for a in &mb.branch.at {
@@ -937,26 +943,8 @@ fn shooting_multipliers_match_hill_on_the_ring() {
 /// of max(1, |μ|), as above).
 #[test]
 fn shooting_newton_returns_to_the_rings_orbits() {
-    use whirl::model::Model;
     use whirl::solve::hb::shooting::Shooter;
-    let src = std::fs::read_to_string(common::example("hb/jeffcott_ring_lumped.toml")).unwrap();
-    let model = Model::from_toml_str(
-        &format!("{src}\n[solver]\nmethod = \"rk4\"\ndt = 1.0e-6\nt_end = 1.0\n"),
-        "ring.toml",
-    )
-    .unwrap();
-    let mut set = ContinuationSettings::new((0.0, 0.0));
-    set.at = vec![300.0];
-    let mb = whirl::solve::hb::model_branch(
-        &model,
-        "speed.rad_s",
-        (60.0, 600.0),
-        HbSettings::default(),
-        set,
-        None,
-    )
-    .unwrap();
-    assert_eq!(mb.branch.at.len(), 3);
+    let (model, mb) = ring_orbits_at_300();
     let sys = whirl::build_system(&model).unwrap();
     let p = common::speed_problem(&model, &sys);
     for a in &mb.branch.at {

@@ -52,17 +52,16 @@ impl FrequencySensitivity {
     /// (∂f_i/∂p_j)·p_j/f_i: the relative change of frequency i per
     /// relative change of field j.
     pub fn normalised(&self) -> Vec<Vec<f64>> {
-        self.d
-            .iter()
-            .zip(&self.frequencies_hz)
-            .map(|(row, f)| {
-                row.iter()
-                    .zip(&self.values)
-                    .map(|(d, p)| d * p / f)
-                    .collect()
-            })
-            .collect()
+        normalise(&self.d, &self.values, self.frequencies_hz.iter().copied())
     }
+}
+
+/// Rows d_i scaled to (d_ij·p_j/q_i).
+fn normalise(d: &[Vec<f64>], p: &[f64], q: impl Iterator<Item = f64>) -> Vec<Vec<f64>> {
+    d.iter()
+        .zip(q)
+        .map(|(row, q)| row.iter().zip(p).map(|(d, p)| d * p / q).collect())
+        .collect()
 }
 
 /// The relative step of the matrices' central differences in a field
@@ -352,16 +351,11 @@ pub struct CriticalSensitivity {
 impl CriticalSensitivity {
     /// (∂Ω_c/∂p_j)·p_j/Ω_c.
     pub fn normalised(&self) -> Vec<Vec<f64>> {
-        self.d
-            .iter()
-            .zip(&self.critical)
-            .map(|(row, c)| {
-                row.iter()
-                    .zip(&self.values)
-                    .map(|(d, p)| d * p / c.speed_rpm)
-                    .collect()
-            })
-            .collect()
+        normalise(
+            &self.d,
+            &self.values,
+            self.critical.iter().map(|c| c.speed_rpm),
+        )
     }
 }
 

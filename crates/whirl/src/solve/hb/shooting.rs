@@ -74,6 +74,20 @@ impl Shooter {
         })
     }
 
+    /// [`Shooter::new`] at `lambda` with the HB orbit `z`'s state at t = 0
+    /// and its perturbation scales ([`Shooter::hb_state`]).
+    pub fn at_orbit(
+        model: &crate::model::Model,
+        problem: &HbProblem<'_>,
+        path: &str,
+        z: &[f64],
+        lambda: f64,
+    ) -> Result<(Shooter, Vec<f64>, Vec<f64>), SolveError> {
+        let shooter = Shooter::new(model, problem, path, lambda)?;
+        let (x, eps) = shooter.hb_state(problem, z, lambda)?;
+        Ok((shooter, x, eps))
+    }
+
     /// The DOFs n (the state has 2n components).
     pub fn n(&self) -> usize {
         self.sys.n()
@@ -259,8 +273,7 @@ pub fn shooting_multipliers(
     z: &[f64],
     lambda: f64,
 ) -> Result<Vec<C64>, SolveError> {
-    let shooter = Shooter::new(model, problem, path, lambda)?;
-    let (x, eps) = shooter.hb_state(problem, z, lambda)?;
+    let (shooter, x, eps) = Shooter::at_orbit(model, problem, path, z, lambda)?;
     multipliers_of(&shooter.monodromy(&x, &eps)?)
 }
 
@@ -278,8 +291,7 @@ pub fn corrected_multipliers(
     z: &[f64],
     lambda: f64,
 ) -> Result<Vec<C64>, SolveError> {
-    let shooter = Shooter::new(model, problem, path, lambda)?;
-    let (x, eps) = shooter.hb_state(problem, z, lambda)?;
+    let (shooter, x, eps) = Shooter::at_orbit(model, problem, path, z, lambda)?;
     let shot = shooter.correct(x.clone(), &eps, CORRECT_TOL, CORRECT_ITERATIONS)?;
     // the flow's orbit found must be the balance's, not another one
     // nearby: every component within CORRECT_REACH of its DOF's amplitude
