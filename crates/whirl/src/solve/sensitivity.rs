@@ -18,9 +18,12 @@
 //! ([`frequency_sensitivities_fd`], the cross-check).
 //!
 //! The left eigenvector comes from two steps of inverse iteration on
-//! Q(σ)ᵀ at σ = λ(1 + 10⁻¹⁰): a dense complex LU, so this is for models of
-//! up to a few thousand DOFs.
+//! Q(σ)ᵀ at σ = λ(1 + 10⁻¹⁰), a banded complex LU; the matrices and
+//! their derivatives stay sparse (the bilinear forms cost their nonzeros),
+//! so the cost is the modal solution's plus O(n b²) a mode.
 
+use crate::linalg::banded::{BandedLu, Pencil};
+use crate::linalg::sparse::Sparse;
 use crate::linalg::C64;
 use crate::model::Model;
 use crate::solve::{campbell, modal};
@@ -99,43 +102,54 @@ fn fields(model: &Model, params: &[String], step: f64) -> Result<Vec<(f64, f64)>
         .collect()
 }
 
-/// Q(s) = s²M + sD + K at the spin `speed`, dense complex.
-fn quadratic(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>, s: C64) -> Mat<C64> {
-    let n = m.nrows();
-    Mat::<C64>::from_fn(n, n, |i, j| s * s * m[(i, j)] + s * d[(i, j)] + k[(i, j)])
+/// Qᵀ(s) = s²Mᵀ + sDᵀ + Kᵀ at one spin as a banded pencil: what the left
+/// vectors solve with.
+struct Transposed {
+    pencil: Pencil,
+    lu: BandedLu<C64>,
+    work: Vec<C64>,
 }
 
-/// The left eigenvector y of λ (yᵀQ(λ) = 0): inverse iteration on Q(σ)ᵀ.
-fn left_vector(m: &Mat<f64>, d: &Mat<f64>, k: &Mat<f64>, lambda: C64, x: &[C64]) -> Vec<C64> {
-    let sigma = lambda * (1.0 + 1e-10);
-    let q = quadratic(m, d, k, sigma);
-    let lu = q.transpose().to_owned().partial_piv_lu();
-    // start from the conjugate right vector (exact for symmetric M, D, K)
-    let mut y = Mat::<C64>::from_fn(x.len(), 1, |i, _| x[i].conj());
-    for _ in 0..2 {
-        y = lu.solve(&y);
-        let norm = (0..y.nrows())
-            .map(|i| y[(i, 0)].norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        for i in 0..y.nrows() {
-            y[(i, 0)] /= norm;
+impl Transposed {
+    fn new([m, d, k]: &[Sparse; 3]) -> Transposed {
+        let pencil = Pencil::new(&[&m.transpose(), &d.transpose(), &k.transpose()], &[]);
+        let lu = BandedLu::new(&pencil.layout);
+        Transposed {
+            pencil,
+            lu,
+            work: vec![C64::new(0.0, 0.0); m.n],
         }
     }
-    (0..y.nrows()).map(|i| y[(i, 0)]).collect()
+
+    /// The left eigenvector y of λ (yᵀQ(λ) = 0): two steps of inverse
+    /// iteration on Q(σ)ᵀ, σ = λ(1 + 10⁻¹⁰), from the conjugate right
+    /// vector (exact for symmetric M, D, K). Banded: O(n b²).
+    fn left_vector(&mut self, lambda: C64, x: &[C64]) -> Result<Vec<C64>, SolveError> {
+        let sigma = lambda * (1.0 + 1e-10);
+        let one = C64::new(1.0, 0.0);
+        self.pencil.fill(&mut self.lu, &[sigma * sigma, sigma, one]);
+        self.lu.factor().map_err(|_| SolveError::Singular {
+            what: "the quadratic pencil next to an eigenvalue".into(),
+            hint: "a mode's left vector could not be found".into(),
+        })?;
+        let mut y: Vec<C64> = x.iter().map(|v| v.conj()).collect();
+        let lay = &self.pencil.layout;
+        for _ in 0..2 {
+            lay.to_solver(&y, &mut self.work);
+            self.lu.solve_in_place(&mut self.work);
+            lay.from_solver(&self.work, &mut y);
+            let norm = y.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+            y.iter_mut().for_each(|v| *v /= norm);
+        }
+        Ok(y)
+    }
 }
 
-/// yᵀ A x for a real A.
-fn bilinear(y: &[C64], a: &Mat<f64>, x: &[C64]) -> C64 {
-    let mut s = C64::new(0.0, 0.0);
-    for i in 0..y.len() {
-        let mut r = C64::new(0.0, 0.0);
-        for j in 0..x.len() {
-            r += x[j] * a[(i, j)];
-        }
-        s += y[i] * r;
-    }
-    s
+/// yᵀ A x for a sparse real A: O(nonzeros).
+fn bilinear(y: &[C64], a: &Sparse, x: &[C64]) -> C64 {
+    a.entries
+        .iter()
+        .fold(C64::new(0.0, 0.0), |s, &(i, j, v)| s + y[i] * x[j] * v)
 }
 
 /// The model assembled at p ± h of each field (the matrices'
@@ -168,18 +182,11 @@ impl Perturbed {
         Ok(Perturbed { pairs })
     }
 
-    /// (∂M, ∂D, ∂K) of each field at the spin `speed`.
-    fn at(&self, speed: f64) -> Vec<[Mat<f64>; 3]> {
+    /// (∂M, ∂D, ∂K) of each field at the spin `speed`, sparse.
+    fn at(&self, speed: f64) -> Vec<[Sparse; 3]> {
         self.pairs
             .iter()
-            .map(|(a, b, h)| {
-                let diff = |x: Mat<f64>, y: Mat<f64>| (x - y) * faer::Scale(1.0 / (2.0 * h));
-                [
-                    diff(a.m.to_dense(), b.m.to_dense()),
-                    diff(a.d_at(speed).to_dense(), b.d_at(speed).to_dense()),
-                    diff(a.k_at(speed).to_dense(), b.k_at(speed).to_dense()),
-                ]
-            })
+            .map(|(a, b, h)| difference(&matrices(a, speed), &matrices(b, speed), *h))
             .collect()
     }
 }
@@ -195,33 +202,40 @@ struct Eigenpair<'a> {
 }
 
 impl<'a> Eigenpair<'a> {
-    fn new(mdk: &[Mat<f64>; 3], lambda: C64, x: &'a [C64]) -> Eigenpair<'a> {
-        let [m, d, k] = mdk;
-        let y = left_vector(m, d, k, lambda, x);
+    fn new(
+        mdk: &[Sparse; 3],
+        qt: &mut Transposed,
+        lambda: C64,
+        x: &'a [C64],
+    ) -> Result<Eigenpair<'a>, SolveError> {
+        let [m, d, _] = mdk;
+        let y = qt.left_vector(lambda, x)?;
         let denom = bilinear(&y, m, x) * (2.0 * lambda) + bilinear(&y, d, x);
-        Eigenpair {
+        Ok(Eigenpair {
             lambda,
             x,
             y,
             denom,
-        }
+        })
     }
 
     /// ∂λ = −yᵀ(λ²∂M + λ∂D + ∂K)x / yᵀ(2λM + D)x.
-    fn derivative(&self, [dm, dd, dk]: &[Mat<f64>; 3]) -> C64 {
+    fn derivative(&self, [dm, dd, dk]: &[Sparse; 3]) -> C64 {
         let (l, y, x) = (self.lambda, &self.y, self.x);
         let num = bilinear(y, dm, x) * (l * l) + bilinear(y, dd, x) * l + bilinear(y, dk, x);
         -num / self.denom
     }
 }
 
-/// M, D(Ω), K(Ω) dense.
-fn matrices(sys: &crate::system::System, speed: f64) -> [Mat<f64>; 3] {
-    [
-        sys.m.to_dense(),
-        sys.d_at(speed).to_dense(),
-        sys.k_at(speed).to_dense(),
-    ]
+/// M, D(Ω), K(Ω).
+fn matrices(sys: &crate::system::System, speed: f64) -> [Sparse; 3] {
+    [sys.m.clone(), sys.d_at(speed), sys.k_at(speed)]
+}
+
+/// (a − b)/(2h), matrix by matrix.
+fn difference(a: &[Sparse; 3], b: &[Sparse; 3], h: f64) -> [Sparse; 3] {
+    let s = 1.0 / (2.0 * h);
+    [0, 1, 2].map(|i| Sparse::combine(s, &a[i], -s, &b[i]))
 }
 
 /// The natural frequencies of the lowest `n_modes` modes of `model` at
@@ -238,12 +252,13 @@ pub fn frequency_sensitivities(
     let values = fields(model, params, FIELD_STEP)?;
     let derivs = Perturbed::new(model, &sys, params, &values)?.at(speed);
     let mdk = matrices(&sys, speed);
+    let mut qt = Transposed::new(&mdk);
     let nm = res.modes.len();
     let pairs: Vec<Eigenpair> = res
         .modes
         .iter()
-        .map(|m| Eigenpair::new(&mdk, m.eigenvalue, &m.shape))
-        .collect();
+        .map(|m| Eigenpair::new(&mdk, &mut qt, m.eigenvalue, &m.shape))
+        .collect::<Result<_, _>>()?;
     let df = |l: C64, dl: C64| (l.conj() * dl).re / (std::f64::consts::TAU * l.norm());
     let mut rows = vec![vec![0.0; params.len()]; nm];
     let mut repeated = vec![false; nm];
@@ -308,8 +323,8 @@ fn clusters(modes: &[modal::Mode]) -> Vec<Vec<usize>> {
 fn cluster_derivatives(
     pairs: &[Eigenpair],
     c: &[usize],
-    [m, d, _]: &[Mat<f64>; 3],
-    [dm, dd, dk]: &[Mat<f64>; 3],
+    [m, d, _]: &[Sparse; 3],
+    [dm, dd, dk]: &[Sparse; 3],
 ) -> Vec<C64> {
     let r = c.len();
     let l = pairs[c[0]].lambda;
@@ -418,15 +433,15 @@ pub fn critical_speed_sensitivities(
         }
         repeated.push(false);
         let mdk = matrices(&sys, w);
-        let e = Eigenpair::new(&mdk, mode.eigenvalue, &mode.shape);
+        let e = Eigenpair::new(
+            &mdk,
+            &mut Transposed::new(&mdk),
+            mode.eigenvalue,
+            &mode.shape,
+        )?;
         // ∂/∂Ω of (M, D, K): D linear, K quadratic in Ω
         let hw = 1e-3 * w.abs().max(1.0);
-        let (up, down) = (matrices(&sys, w + hw), matrices(&sys, w - hw));
-        let dq_dw: [Mat<f64>; 3] = [
-            Mat::zeros(sys.n(), sys.n()),
-            (&up[1] - &down[1]) * faer::Scale(1.0 / (2.0 * hw)),
-            (&up[2] - &down[2]) * faer::Scale(1.0 / (2.0 * hw)),
-        ];
+        let dq_dw = difference(&matrices(&sys, w + hw), &matrices(&sys, w - hw), hw);
         let slope = order - e.derivative(&dq_dw).im;
         rows.push(
             perturbed
